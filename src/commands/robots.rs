@@ -1,0 +1,33 @@
+use std::process::ExitCode;
+
+use crate::cli::RobotsArgs;
+use crate::errors::{CommandError, GeometryError};
+use crate::geometry::{Geometry, PRESET_NAMES};
+
+pub fn run(args: RobotsArgs) -> Result<ExitCode, CommandError> {
+    match args.name {
+        None => {
+            for name in PRESET_NAMES {
+                let robot = Geometry::preset(name).expect("every listed preset exists");
+                println!(
+                    "{name:16} rail {:>4}°  rod {:>6} mm  base_radius {:>8} mm  effector_radius {:>5} mm  stroke {}…{} mm",
+                    robot.rail_angle_deg,
+                    robot.rod_length,
+                    robot.base_radius,
+                    robot.effector_radius,
+                    robot.stroke_min,
+                    robot.stroke_max
+                );
+            }
+            println!("\n`deltaspace robots NAME > my-robot.toml` starts a custom robot from a preset.");
+        }
+        Some(name) => {
+            let robot = Geometry::preset(&name).ok_or_else(|| GeometryError::UnknownRobot {
+                spec: name.clone(),
+                presets: PRESET_NAMES.join(", "),
+            })?;
+            print!("# deltaspace robot file: lengths in mm, angles in degrees, z down from the base plane.\n{}", robot.to_toml());
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,15 @@
+//! deltaspace: workspace maps of delta parallel robots, evaluated on the GPU (WGSL) and
+//! checked against an f64 CPU reference. See DESIGN.md for the model and the contract.
+
+pub mod cli;
+pub mod commands;
+pub mod errors;
+pub mod geometry;
+pub mod kinematics;
+pub mod linalg;
+pub mod output;
+pub mod render;
+
+pub use errors::{CommandError, FkError, GeometryError, IkError, IkFailure};
+pub use geometry::{Architecture, Geometry};
+pub use kinematics::{evaluate, fk, ik, jacobian, Joints, Model, Point, Sample};

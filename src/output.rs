@@ -1,0 +1,40 @@
+//! Atomic file output: every file is written to a temporary file in the target folder and
+//! renamed into place, so a killed run never leaves a half-written file behind.
+
+use std::io::Write;
+use std::path::Path;
+
+use crate::errors::CommandError;
+
+/// Writes `path` atomically with whatever `fill` writes.
+pub fn write_atomic(
+    path: &Path,
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), CommandError> {
+    let parent = match path.parent() {
+        Some(parent) if !parent.as_os_str().is_empty() => parent,
+        _ => Path::new("."),
+    };
+    let display = path.display();
+    let mut temp = tempfile::Builder::new()
+        .prefix(".deltaspace-")
+        .suffix(".partial")
+        .tempfile_in(parent)
+        .map_err(|err| CommandError::io(&display, err))?;
+    {
+        let mut writer = std::io::BufWriter::new(temp.as_file_mut());
+        fill(&mut writer).map_err(|err| CommandError::io(&display, err))?;
+        writer.flush().map_err(|err| CommandError::io(&display, err))?;
+    }
+    temp.as_file()
+        .sync_all()
+        .map_err(|err| CommandError::io(&display, err))?;
+    temp.persist(path)
+        .map_err(|err| CommandError::io(&display, err.error))?;
+    Ok(())
+}
+
+/// Writes `bytes` to `path` atomically.
+pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), CommandError> {
+    write_atomic(path, |writer| writer.write_all(bytes))
+}

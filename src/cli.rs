@@ -25,6 +25,142 @@ pub enum Command {
     /// Forward kinematics: carriage travel Q1 Q2 Q3 (mm) → platform position x y z (mm).
     #[command(long_about = FRAME_HELP)]
     Fk(FkArgs),
+    /// List GPU adapters (name, backend, type, key limits) and the one a map would use.
+    Info(InfoArgs),
+    /// Map the workspace on a grid: reachability, singularities, dexterity, ball-joint angles.
+    #[command(long_about = MAP_HELP)]
+    Map(MapArgs),
+    /// Compare the GPU (f32) and the CPU reference (f64) on the same grid; non-zero exit when out
+    /// of tolerance.
+    #[command(long_about = CHECK_HELP)]
+    Check(CheckArgs),
+    /// Plan a moveL/moveJ trajectory through waypoints and check every sample against the robot.
+    #[command(long_about = FRAME_HELP)]
+    Traj(crate::commands::traj::TrajArgs),
+}
+
+const MAP_HELP: &str = "Map the workspace on a regular grid (x fastest, then y, then z). \
+Frame: origin at the centre of the base plane, z points DOWN, mm. Writes summary.json, layers.csv, \
+workspace.vti (ParaView) and one .npy per array (NumPy, shape (nz, ny, nx)) into --out. \
+A sample is reachable when every leg has a real IK root inside [stroke_min, stroke_max], the \
+ball-joint cone holds (when set) and the platform is in the home assembly mode.";
+
+const CHECK_HELP: &str = "Evaluate the same grid on the GPU (f32) and with the f64 reference, \
+sample by sample. A class (reachable/unreachable) mismatch is allowed only inside the boundary \
+band: where moving the point by --band-mm along any axis changes its f64 class. Where both are \
+reachable: |Δq| <= --tol-q mm (default 1e-3), |Δlci| <= --tol-lci (default 1e-3), \
+|Δσ|/σmax <= --tol-sigma (default 1e-3), compared only where t1 >= --near-type1 (the Jacobian \
+rows scale as 1/t1, so f32 error grows without bound toward a type-1 singularity; those samples \
+are counted and reported separately). Exit code 1 when out of tolerance.";
+
+/// Comma-separated numbers that may start with '-'.
+fn parse_list(text: &str) -> Result<Vec<f64>, String> {
+    text.split(',')
+        .map(|item| {
+            item.trim()
+                .parse::<f64>()
+                .map_err(|_| format!("'{item}' is not a number"))
+        })
+        .collect()
+}
+
+/// `--box x0,x1,y0,y1,z0,z1` in mm.
+pub fn parse_box(text: &str) -> Result<[f64; 6], String> {
+    let values = parse_list(text)?;
+    values.try_into().map_err(|values: Vec<f64>| {
+        format!(
+            "expected 6 values x0,x1,y0,y1,z0,z1 (mm), got {}",
+            values.len()
+        )
+    })
+}
+
+#[derive(Debug, Args)]
+pub struct AdapterArg {
+    /// Use the GPU adapter whose name contains NAME (case-insensitive); default: WGPU_ADAPTER_NAME,
+    /// else wgpu's choice. WGPU_BACKEND=vulkan|gl limits the backends searched.
+    #[arg(long)]
+    pub adapter: Option<String>,
+}
+
+#[derive(Debug, Args)]
+pub struct InfoArgs {
+    #[command(flatten)]
+    pub adapter: AdapterArg,
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct MapArgs {
+    #[command(flatten)]
+    pub robot: RobotArg,
+    /// Grid step in mm (the same on x, y and z).
+    #[arg(long, default_value_t = 2.0)]
+    pub step: f64,
+    /// Grid box x0,x1,y0,y1,z0,z1 in mm; default: derived from the geometry (it contains every
+    /// reachable point), centred on the z axis and snapped to the step.
+    #[arg(long = "box", value_parser = parse_box, allow_hyphen_values = true)]
+    pub bounds: Option<[f64; 6]>,
+    #[arg(long, value_enum, default_value = "auto")]
+    pub backend: crate::workspace::Backend,
+    #[command(flatten)]
+    pub adapter: AdapterArg,
+    /// Also report the tallest centred cylinder of this diameter (mm). igus-delta-360 defaults
+    /// to 360, its advertised working diameter.
+    #[arg(long)]
+    pub cylinder_diameter: Option<f64>,
+    /// Output folder; default deltaspace-out/<robot>.
+    #[arg(long)]
+    pub out: Option<std::path::PathBuf>,
+    /// Print the summary as JSON (also quiets the progress bar).
+    #[arg(long)]
+    pub json: bool,
+    /// Keep only per-layer reductions: no per-sample arrays, no .vti/.npy.
+    #[arg(long)]
+    pub summary_only: bool,
+    /// A reachable sample with t1 = min |ρ̂·w| below this counts as near a type-1 singularity.
+    #[arg(long, default_value_t = 0.1)]
+    pub near_type1: f64,
+    /// A reachable sample with t2 = |det[ρ̂₁ ρ̂₂ ρ̂₃]| below this counts as near type 2.
+    #[arg(long, default_value_t = 0.1)]
+    pub near_type2: f64,
+    /// Refuse a full map whose arrays need more host memory than this (MiB).
+    #[arg(long, default_value_t = 4096)]
+    pub max_memory_mib: u64,
+}
+
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct CheckArgs {
+    #[command(flatten)]
+    pub robot: RobotArg,
+    /// About this many grid samples over the default box (sets the step).
+    #[arg(long, default_value_t = 1_000_000)]
+    pub samples: u64,
+    /// Grid step in mm; overrides --samples.
+    #[arg(long)]
+    pub step: Option<f64>,
+    #[command(flatten)]
+    pub adapter: AdapterArg,
+    /// Boundary band half-width, mm.
+    #[arg(long, default_value_t = 0.01)]
+    pub band_mm: f64,
+    /// Largest allowed |Δq|, mm.
+    #[arg(long, default_value_t = 1e-3)]
+    pub tol_q: f64,
+    /// Largest allowed |Δlci|.
+    #[arg(long, default_value_t = 1e-3)]
+    pub tol_lci: f64,
+    /// Largest allowed |Δσ| / σmax (σmax and σmin).
+    #[arg(long, default_value_t = 1e-3)]
+    pub tol_sigma: f64,
+    /// Metrics are compared where t1 >= this.
+    #[arg(long, default_value_t = 0.1)]
+    pub near_type1: f64,
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Debug, Args)]

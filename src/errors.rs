@@ -34,7 +34,8 @@ pub enum GeometryError {
     #[error("--robot {spec}: neither a preset nor an existing file (presets: {presets})")]
     UnknownRobot { spec: String, presets: String },
     #[error(
-        "the robot has no home pose: FK at mid-stroke ({mid_stroke} mm on every rail) fails: {reason}"
+        "the robot cannot be assembled at its home pose (every carriage at mid-stroke, \
+         {mid_stroke} mm): {reason}; its workspace is empty there — is rod_length too short?"
     )]
     NoHomePose { mid_stroke: f64, reason: FkError },
 }
@@ -43,7 +44,9 @@ pub enum GeometryError {
 #[derive(Debug, Clone, Copy, PartialEq, Error)]
 #[non_exhaustive]
 pub enum IkFailure {
-    #[error("no real solution: the rod cannot reach the rail (discriminant {discriminant:.6} mm² < 0)")]
+    #[error(
+        "no real solution: the rod cannot reach the rail (discriminant {discriminant:.6} mm² < 0)"
+    )]
     NoRealSolution { discriminant: f64 },
     #[error("carriage travel {q:.6} mm is below stroke_min = {stroke_min} mm")]
     BelowStroke { q: f64, stroke_min: f64 },
@@ -72,15 +75,81 @@ pub enum FkError {
     NoIntersection { height_squared: f64 },
     #[error("degenerate sphere centres ({what}); FK has no unique solution")]
     Degenerate { what: &'static str },
+    #[error(
+        "leg {leg}: the platform this would give has its rod pointing back up the rail \
+         (ρ·w = {rod_dot_rail:.6} mm < 0), the other IK branch, which the robot cannot reach"
+    )]
+    OtherBranch { leg: usize, rod_dot_rail: f64 },
     #[error("joint value q{leg} = {value} is not finite")]
     NotFinite { leg: usize, value: f64 },
-    #[error("joint value q{leg} = {value} mm is outside the stroke [{stroke_min}, {stroke_max}] mm")]
+    #[error(
+        "joint value q{leg} = {value} mm is outside the stroke [{stroke_min}, {stroke_max}] mm"
+    )]
     OutsideStroke {
         leg: usize,
         value: f64,
         stroke_min: f64,
         stroke_max: f64,
     },
+}
+
+/// A map that cannot be computed as asked.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum MapError {
+    #[error("--step {step}: the grid step must be a finite length > 0 mm")]
+    BadStep { step: f64 },
+    #[error("--box: {axis} range [{low}, {high}] is empty or inverted; accepted: finite {axis}0 < {axis}1 (mm)")]
+    BadBox {
+        axis: &'static str,
+        low: f64,
+        high: f64,
+    },
+    #[error(
+        "{count} {what} exceeds the limit of {limit}; use a coarser --step or a smaller --box"
+    )]
+    TooManySamples {
+        what: &'static str,
+        count: u64,
+        limit: u64,
+    },
+    #[error(
+        "a full map of {samples} samples needs about {needed_mib} MiB of host memory, over the \
+         {limit_mib} MiB limit; use --summary-only (per-layer reductions only), a coarser --step \
+         or a smaller --box"
+    )]
+    TooLargeForMemory {
+        samples: u64,
+        needed_mib: u64,
+        limit_mib: u64,
+    },
+    #[error("--cylinder-diameter {value}: accepted a finite diameter > 0 mm")]
+    BadDiameter { value: f64 },
+    #[error("--{name} {value}: accepted {accepted}")]
+    BadThreshold {
+        name: &'static str,
+        value: f64,
+        accepted: &'static str,
+    },
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
+}
+
+/// The GPU could not be used.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum GpuError {
+    #[error("no GPU adapter{requested} (adapters found: {available}); use --backend cpu, or install a Vulkan/GL driver such as Mesa's (mesa-vulkan-drivers)")]
+    NoAdapter {
+        requested: String,
+        available: String,
+    },
+    #[error("the adapter {adapter} refused a device: {message}")]
+    RequestDevice { adapter: String, message: String },
+    #[error("the GPU device was lost or failed: {message}")]
+    DeviceLost { message: String },
+    #[error("reading GPU results back failed: {message}")]
+    Readback { message: String },
 }
 
 /// What a CLI command can fail with; `main.rs` prints it and exits with [`CommandError::exit_code`].
@@ -93,6 +162,10 @@ pub enum CommandError {
     Ik(#[from] IkError),
     #[error("{0}")]
     Fk(#[from] FkError),
+    #[error(transparent)]
+    Map(#[from] MapError),
+    #[error(transparent)]
+    Trajectory(#[from] crate::trajectory::TrajectoryError),
     #[error("{path}: {message}")]
     Io { path: String, message: String },
     #[error("{origin}: {message}")]

@@ -131,7 +131,7 @@ impl Geometry {
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, GeometryError> {
         let geometry: Geometry = toml::from_str(text).map_err(|err| GeometryError::Parse {
             origin: origin.to_string(),
-            message: err.message().to_string(),
+            message: parse_message(text, &err),
         })?;
         geometry.validate()?;
         Ok(geometry)
@@ -225,12 +225,20 @@ impl Geometry {
         }
         if let Some(cone) = self.ball_joint_cone_deg {
             if !(cone.is_finite() && cone > 0.0 && cone <= 180.0) {
-                return Err(out_of_range("ball_joint_cone_deg", cone, "(0, 180] degrees"));
+                return Err(out_of_range(
+                    "ball_joint_cone_deg",
+                    cone,
+                    "(0, 180] degrees",
+                ));
             }
         }
         if let Some(spacing) = self.rod_pair_spacing {
             if !(spacing.is_finite() && spacing >= 0.0) {
-                return Err(out_of_range("rod_pair_spacing", spacing, "a finite length >= 0 mm"));
+                return Err(out_of_range(
+                    "rod_pair_spacing",
+                    spacing,
+                    "a finite length >= 0 mm",
+                ));
             }
         }
         if let Some(masses) = self.masses {
@@ -257,6 +265,30 @@ fn out_of_range(field: &str, value: f64, accepted: &str) -> GeometryError {
         value,
         accepted: accepted.to_string(),
     }
+}
+
+/// toml's message alone does not name the key of a badly typed value ("invalid type: string
+/// \"wide\", expected f64"); the line it points at does, so it is appended. A span over a whole
+/// table (a missing field) is located only by its `[table]` header line.
+fn parse_message(text: &str, err: &toml::de::Error) -> String {
+    let message = err.message().to_string();
+    let Some(span) = err.span() else {
+        return message;
+    };
+    let start = span.start.min(text.len());
+    let end = span.end.clamp(start, text.len());
+    if !(text.is_char_boundary(start) && text.is_char_boundary(end)) {
+        return message;
+    }
+    let line_start = text[..start].rfind('\n').map_or(0, |at| at + 1);
+    let line_end = text[start..].find('\n').map_or(text.len(), |at| start + at);
+    let line = text[line_start..line_end].trim();
+    let whole_table = text[start..end].trim_end().contains('\n');
+    if line.is_empty() || (whole_table && !line.starts_with('[')) {
+        return message;
+    }
+    let number = text[..line_start].matches('\n').count() + 1;
+    format!("{message} (line {number}: {line})")
 }
 
 /// The smallest angle between two azimuths, degrees in [0, 180].

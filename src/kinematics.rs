@@ -61,13 +61,11 @@ impl Model {
             home_rod_dir: [DVec3::Z; 3],
         };
         let mid_stroke = 0.5 * (geometry.stroke_min + geometry.stroke_max);
-        let home = sphere_intersection(&model, [mid_stroke; 3]).map_err(|reason| {
-            GeometryError::NoHomePose { mid_stroke, reason }
-        })?;
+        let home = sphere_intersection(&model, [mid_stroke; 3])
+            .map_err(|reason| GeometryError::NoHomePose { mid_stroke, reason })?;
         model.home = home;
-        model.home_rod_dir = std::array::from_fn(|leg| {
-            rod_vector(&model, leg, home, mid_stroke).normalize()
-        });
+        model.home_rod_dir =
+            std::array::from_fn(|leg| rod_vector(&model, leg, home, mid_stroke).normalize());
         Ok(model)
     }
 
@@ -142,10 +140,16 @@ pub fn ik(model: &Model, p: Point) -> Result<Joints, IkError> {
             discriminant: root.discriminant,
         }))?;
         if value < stroke_min {
-            return Err(fail(IkFailure::BelowStroke { q: value, stroke_min }));
+            return Err(fail(IkFailure::BelowStroke {
+                q: value,
+                stroke_min,
+            }));
         }
         if value > stroke_max {
-            return Err(fail(IkFailure::AboveStroke { q: value, stroke_max }));
+            return Err(fail(IkFailure::AboveStroke {
+                q: value,
+                stroke_max,
+            }));
         }
         if let Some(limit_deg) = model.geometry.ball_joint_cone_deg {
             let angle_deg = ball_joint_angle_deg(model, leg, rod_vector(model, leg, p, value));
@@ -161,12 +165,17 @@ pub fn ik(model: &Model, p: Point) -> Result<Joints, IkError> {
     Ok(q)
 }
 
-/// Forward kinematics: joint values must be finite and inside the stroke.
+/// Forward kinematics: joint values must be finite and inside the stroke, and the platform
+/// must be on IK's branch (every rod pointing down its rail, ρᵢ·wᵢ ≥ 0), so that
+/// `ik(fk(q)) = q` wherever `fk` succeeds.
 pub fn fk(model: &Model, q: Joints) -> Result<Point, FkError> {
     let (stroke_min, stroke_max) = model.stroke();
     for (leg, &value) in q.iter().enumerate() {
         if !value.is_finite() {
-            return Err(FkError::NotFinite { leg: leg + 1, value });
+            return Err(FkError::NotFinite {
+                leg: leg + 1,
+                value,
+            });
         }
         if !(stroke_min..=stroke_max).contains(&value) {
             return Err(FkError::OutsideStroke {
@@ -177,13 +186,24 @@ pub fn fk(model: &Model, q: Joints) -> Result<Point, FkError> {
             });
         }
     }
-    sphere_intersection(model, q)
+    let p = sphere_intersection(model, q)?;
+    for (leg, &value) in q.iter().enumerate() {
+        let rod_dot_rail = rod_vector(model, leg, p, value).dot(model.rail[leg]);
+        if rod_dot_rail < 0.0 {
+            return Err(FkError::OtherBranch {
+                leg: leg + 1,
+                rod_dot_rail,
+            });
+        }
+    }
+    Ok(p)
 }
 
 /// The intersection of the three rod spheres, for any azimuths, larger-z root; no stroke check.
 pub fn sphere_intersection(model: &Model, q: Joints) -> Result<Point, FkError> {
     let c: [DVec3; 3] = std::array::from_fn(|leg| model.sphere_centre(leg, q[leg]));
-    let scale = model.geometry.rod_length + model.pivot_offset.abs() + q.map(f64::abs).iter().sum::<f64>();
+    let scale =
+        model.geometry.rod_length + model.pivot_offset.abs() + q.map(f64::abs).iter().sum::<f64>();
     let e21 = c[1] - c[0];
     let d = e21.length();
     if d <= 1e-12 * scale {
@@ -264,7 +284,11 @@ pub fn evaluate(model: &Model, p: Point) -> Sample {
         }
         let rod = rod_vector(model, leg, p, q);
         let angle = ball_joint_angle_deg(model, leg, rod);
-        if model.geometry.ball_joint_cone_deg.is_some_and(|limit| angle > limit) {
+        if model
+            .geometry
+            .ball_joint_cone_deg
+            .is_some_and(|limit| angle > limit)
+        {
             sample.reasons |= reason_bit(leg, REASON_BALL_JOINT);
         }
         ball_joint_deg = ball_joint_deg.max(angle);
@@ -284,7 +308,11 @@ pub fn evaluate(model: &Model, p: Point) -> Sample {
     sample.reachable = true;
     sample.sigma_max = sigma_max;
     sample.sigma_min = sigma_min;
-    sample.lci = if sigma_max > 0.0 { sigma_min / sigma_max } else { 0.0 };
+    sample.lci = if sigma_max > 0.0 {
+        sigma_min / sigma_max
+    } else {
+        0.0
+    };
     sample.t1 = (0..3)
         .map(|leg| unit[leg].dot(model.rail[leg]).abs())
         .fold(f64::INFINITY, f64::min);

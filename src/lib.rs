@@ -4,12 +4,17 @@
 pub mod cli;
 pub mod commands;
 pub mod errors;
+pub mod export;
 pub mod geometry;
+pub mod gpu;
+pub mod grid;
 pub mod kinematics;
 pub mod linalg;
 pub mod output;
 pub mod render;
+pub mod trajectory;
+pub mod workspace;
 
-pub use errors::{CommandError, FkError, GeometryError, IkError, IkFailure};
+pub use errors::{CommandError, FkError, GeometryError, GpuError, IkError, IkFailure, MapError};
 pub use geometry::{Architecture, Geometry};
 pub use kinematics::{evaluate, fk, ik, jacobian, Joints, Model, Point, Sample};

@@ -24,7 +24,17 @@ pub fn write_atomic(
     {
         let mut writer = std::io::BufWriter::new(temp.as_file_mut());
         fill(&mut writer).map_err(|err| CommandError::io(&display, err))?;
-        writer.flush().map_err(|err| CommandError::io(&display, err))?;
+        writer
+            .flush()
+            .map_err(|err| CommandError::io(&display, err))?;
+    }
+    // tempfile creates 0600; outputs are ordinary files others may read.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        temp.as_file()
+            .set_permissions(std::fs::Permissions::from_mode(0o644))
+            .map_err(|err| CommandError::io(&display, err))?;
     }
     temp.as_file()
         .sync_all()

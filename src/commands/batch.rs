@@ -21,7 +21,12 @@ struct Row {
     result: Result<[f64; 3], String>,
 }
 
-pub fn run(spec: &BatchSpec, input: &Path, output: Option<&Path>, json: bool) -> Result<ExitCode, CommandError> {
+pub fn run(
+    spec: &BatchSpec,
+    input: &Path,
+    output: Option<&Path>,
+    json: bool,
+) -> Result<ExitCode, CommandError> {
     let origin = input.display().to_string();
     let text = read_input(input)?;
     let mut reader = csv::ReaderBuilder::new()
@@ -34,7 +39,8 @@ pub fn run(spec: &BatchSpec, input: &Path, output: Option<&Path>, json: bool) ->
         .iter()
         .map(str::to_string)
         .collect();
-    let index = column_indices(&headers, spec.input_columns).map_err(|message| CommandError::input(&origin, message))?;
+    let index = column_indices(&headers, spec.input_columns)
+        .map_err(|message| CommandError::input(&origin, message))?;
     let mut rows = Vec::new();
     for (line, record) in reader.records().enumerate() {
         let record = record.map_err(|err| CommandError::input(&origin, err))?;
@@ -51,13 +57,18 @@ pub fn run(spec: &BatchSpec, input: &Path, output: Option<&Path>, json: bool) ->
         render_csv(&headers, spec, &rows)
     };
     match output {
-        Some(path) if path != Path::new("-") => write_atomic(path, |writer| writer.write_all(body.as_bytes()))?,
+        Some(path) if path != Path::new("-") => {
+            write_atomic(path, |writer| writer.write_all(body.as_bytes()))?
+        }
         _ => std::io::stdout()
             .write_all(body.as_bytes())
             .map_err(|err| CommandError::io("stdout", err))?,
     }
     if failed > 0 {
-        eprintln!("{failed} of {} rows failed; see the error column", rows.len());
+        eprintln!(
+            "{failed} of {} rows failed; see the error column",
+            rows.len()
+        );
         Ok(ExitCode::from(EXIT_PARTIAL_BATCH))
     } else {
         Ok(ExitCode::SUCCESS)
@@ -71,7 +82,8 @@ fn read_input(input: &Path) -> Result<String, CommandError> {
             .read_to_string(&mut text)
             .map_err(|err| CommandError::io("stdin", err))?;
     } else {
-        text = std::fs::read_to_string(input).map_err(|err| CommandError::io(input.display(), err))?;
+        text =
+            std::fs::read_to_string(input).map_err(|err| CommandError::io(input.display(), err))?;
     }
     Ok(text)
 }

@@ -39,9 +39,15 @@ pub fn run_ik(args: IkArgs) -> Result<ExitCode, CommandError> {
                     "t2": sample.t2,
                     "ball_joint_deg": sample.ball_joint_deg,
                 });
-                println!("{}", serde_json::to_string_pretty(&value).expect("plain JSON"));
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&value).expect("plain JSON")
+                );
             } else {
-                println!("q1 = {:.6} mm\nq2 = {:.6} mm\nq3 = {:.6} mm", q[0], q[1], q[2]);
+                println!(
+                    "q1 = {:.6} mm\nq2 = {:.6} mm\nq3 = {:.6} mm",
+                    q[0], q[1], q[2]
+                );
                 println!(
                     "lci = {:.6}  sigma_max = {:.6}  sigma_min = {:.6}  t1 = {:.6}  t2 = {:.6}  ball_joint = {:.3}°",
                     sample.lci, sample.sigma_max, sample.sigma_min, sample.t1, sample.t2, sample.ball_joint_deg
@@ -58,7 +64,10 @@ pub fn run_ik(args: IkArgs) -> Result<ExitCode, CommandError> {
                     "leg": err.leg,
                     "reason": failure_name(&err.failure),
                 });
-                println!("{}", serde_json::to_string_pretty(&value).expect("plain JSON"));
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&value).expect("plain JSON")
+                );
             }
             Err(CommandError::from(err))
         }
@@ -68,7 +77,11 @@ pub fn run_ik(args: IkArgs) -> Result<ExitCode, CommandError> {
 pub fn run_fk(args: FkArgs) -> Result<ExitCode, CommandError> {
     let model = model_for(&args.robot.robot)?;
     if let Some(input) = &args.batch.input {
-        let convert = |q: [f64; 3]| fk(&model, q).map(|p| p.to_array()).map_err(|err| err.to_string());
+        let convert = |q: [f64; 3]| {
+            fk(&model, q)
+                .map(|p| p.to_array())
+                .map_err(|err| err.to_string())
+        };
         let spec = BatchSpec {
             input_columns: ["q1", "q2", "q3"],
             output_columns: ["x", "y", "z"],
@@ -80,8 +93,12 @@ pub fn run_fk(args: FkArgs) -> Result<ExitCode, CommandError> {
     match fk(&model, q) {
         Ok(p) => {
             if args.batch.json {
-                let value = json!({ "robot": model.geometry.name, "q_mm": q, "point_mm": p.to_array() });
-                println!("{}", serde_json::to_string_pretty(&value).expect("plain JSON"));
+                let value =
+                    json!({ "robot": model.geometry.name, "q_mm": q, "point_mm": p.to_array() });
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&value).expect("plain JSON")
+                );
             } else {
                 println!("x = {:.6} mm\ny = {:.6} mm\nz = {:.6} mm", p.x, p.y, p.z);
             }
@@ -89,8 +106,12 @@ pub fn run_fk(args: FkArgs) -> Result<ExitCode, CommandError> {
         }
         Err(err) => {
             if args.batch.json {
-                let value = json!({ "robot": model.geometry.name, "q_mm": q, "error": err.to_string() });
-                println!("{}", serde_json::to_string_pretty(&value).expect("plain JSON"));
+                let value =
+                    json!({ "robot": model.geometry.name, "q_mm": q, "error": err.to_string() });
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&value).expect("plain JSON")
+                );
             }
             Err(CommandError::from(err))
         }

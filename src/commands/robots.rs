@@ -19,7 +19,9 @@ pub fn run(args: RobotsArgs) -> Result<ExitCode, CommandError> {
                     robot.stroke_max
                 );
             }
-            println!("\n`deltaspace robots NAME > my-robot.toml` starts a custom robot from a preset.");
+            println!(
+                "\n`deltaspace robots NAME > my-robot.toml` starts a custom robot from a preset."
+            );
         }
         Some(name) => {
             let robot = Geometry::preset(&name).ok_or_else(|| GeometryError::UnknownRobot {

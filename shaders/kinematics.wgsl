@@ -1,0 +1,190 @@
+// The f32 twin of src/kinematics.rs: the evaluation contract of DESIGN §3.
+// Keep in sync with src/kinematics.rs (same branch, same cancellation-free root, same flags)
+// and with RobotParams in src/gpu/params.rs (same field order, sizes and offsets).
+
+struct Robot {
+    // xyz: uᵢ, the radial unit vectors; w unused (no vec3 in buffers).
+    radial: array<vec4<f32>, 3>,
+    // xyz: wᵢ, the unit rail directions.
+    rail: array<vec4<f32>, 3>,
+    // xyz: unit rod directions at home (mid-stroke); ball-joint angles are measured from these.
+    home_dir: array<vec4<f32>, 3>,
+    // R_b − r_e, mm.
+    pivot_offset: f32,
+    rod_length: f32,
+    stroke_min: f32,
+    stroke_max: f32,
+    // Ball-joint cone limit in degrees; negative when the robot has none.
+    cone_limit_deg: f32,
+    _pad0: f32,
+    _pad1: f32,
+    _pad2: f32,
+}
+
+// Reason bits, 4 per leg: bit 4·leg + k (src/kinematics.rs REASON_*).
+const REASON_NO_SOLUTION: u32 = 0u;
+const REASON_BELOW_STROKE: u32 = 1u;
+const REASON_ABOVE_STROKE: u32 = 2u;
+const REASON_BALL_JOINT: u32 = 3u;
+const REASON_ASSEMBLY_MODE_BIT: u32 = 4096u;
+// Every leg's ball-joint bit: 0x888.
+const BALL_JOINT_BITS: u32 = 2184u;
+
+// Jacobi sweeps for the 3×3 singular values; 5 reach f32 precision (the f64 reference
+// iterates to convergence, usually in 3–4).
+const SVD_SWEEPS: u32 = 5u;
+
+struct Sample {
+    q: vec3<f32>,
+    reasons: u32,
+    lci: f32,
+    sigma_max: f32,
+    sigma_min: f32,
+    t1: f32,
+    t2: f32,
+    ball_joint_deg: f32,
+}
+
+fn reason_bit(leg: u32, kind: u32) -> u32 {
+    return 1u << (4u * leg + kind);
+}
+
+// The seed's branch s = b − √D, in the form without cancellation when b > 0.
+// Returns (q, D); D < 0 means no real solution.
+fn leg_root(robot: Robot, leg: u32, p: vec3<f32>) -> vec2<f32> {
+    let d = p - robot.pivot_offset * robot.radial[leg].xyz;
+    let b = dot(d, robot.rail[leg].xyz);
+    let c = dot(d, d) - robot.rod_length * robot.rod_length;
+    let disc = b * b - c;
+    if (disc < 0.0) {
+        return vec2<f32>(0.0, disc);
+    }
+    let root = sqrt(disc);
+    var q: f32;
+    if (b > 0.0) {
+        q = c / (b + root);
+    } else {
+        q = b - root;
+    }
+    return vec2<f32>(q, disc);
+}
+
+fn sphere_centre(robot: Robot, leg: u32, q: f32) -> vec3<f32> {
+    return robot.pivot_offset * robot.radial[leg].xyz + q * robot.rail[leg].xyz;
+}
+
+// Angle between two vectors in degrees, atan2 form (exact near 0°, unlike acos).
+fn angle_deg(a: vec3<f32>, b: vec3<f32>) -> f32 {
+    return degrees(atan2(length(cross(a, b)), dot(a, b)));
+}
+
+// One one-sided Jacobi rotation making a and b orthogonal (src/linalg.rs).
+fn jacobi_pair(a: ptr<function, vec3<f32>>, b: ptr<function, vec3<f32>>) {
+    let va = *a;
+    let vb = *b;
+    let alpha = dot(va, va);
+    let beta = dot(vb, vb);
+    let gamma = dot(va, vb);
+    if (abs(gamma) <= 1.1920929e-7 * sqrt(alpha * beta)) {
+        return;
+    }
+    let zeta = (beta - alpha) / (2.0 * gamma);
+    var t: f32;
+    if (abs(zeta) > 1e18) {
+        t = 0.5 / zeta;
+    } else {
+        // Not sign(): WGSL's sign(0) is 0, which would skip the 45° rotation that equal
+        // norms (α = β, e.g. mirror-symmetric legs at x = 0) need; Rust's signum(0) is 1.
+        t = select(-1.0, 1.0, zeta >= 0.0) / (abs(zeta) + sqrt(1.0 + zeta * zeta));
+    }
+    let c = inverseSqrt(1.0 + t * t);
+    let s = c * t;
+    *a = c * va - s * vb;
+    *b = s * va + c * vb;
+}
+
+// (σmax, σmin) of the matrix with rows r0, r1, r2.
+fn sigma_extremes(r0: vec3<f32>, r1: vec3<f32>, r2: vec3<f32>) -> vec2<f32> {
+    var a = r0;
+    var b = r1;
+    var c = r2;
+    for (var sweep = 0u; sweep < SVD_SWEEPS; sweep++) {
+        jacobi_pair(&a, &b);
+        jacobi_pair(&a, &c);
+        jacobi_pair(&b, &c);
+    }
+    let la = length(a);
+    let lb = length(b);
+    let lc = length(c);
+    return vec2<f32>(max(la, max(lb, lc)), min(la, min(lb, lc)));
+}
+
+fn evaluate(robot: Robot, p: vec3<f32>) -> Sample {
+    var s: Sample;
+    s.q = vec3<f32>(0.0);
+    s.reasons = 0u;
+    s.lci = 0.0;
+    s.sigma_max = 0.0;
+    s.sigma_min = 0.0;
+    s.t1 = 0.0;
+    s.t2 = 0.0;
+    s.ball_joint_deg = 0.0;
+    var rods: array<vec3<f32>, 3>;
+    var ball = 0.0;
+    for (var leg = 0u; leg < 3u; leg++) {
+        let root = leg_root(robot, leg, p);
+        if (root.y < 0.0) {
+            s.reasons |= reason_bit(leg, REASON_NO_SOLUTION);
+            rods[leg] = vec3<f32>(0.0, 0.0, 1.0);
+            continue;
+        }
+        let q = root.x;
+        s.q[leg] = q;
+        if (q < robot.stroke_min) {
+            s.reasons |= reason_bit(leg, REASON_BELOW_STROKE);
+        }
+        if (q > robot.stroke_max) {
+            s.reasons |= reason_bit(leg, REASON_ABOVE_STROKE);
+        }
+        let rod = p - sphere_centre(robot, leg, q);
+        let angle = angle_deg(rod, robot.home_dir[leg].xyz);
+        if (robot.cone_limit_deg >= 0.0 && angle > robot.cone_limit_deg) {
+            s.reasons |= reason_bit(leg, REASON_BALL_JOINT);
+        }
+        ball = max(ball, angle);
+        rods[leg] = rod;
+    }
+    if (s.reasons != 0u) {
+        return s;
+    }
+    // FK takes the root on the side of n = (c₂−c₁)×(c₃−c₁) with positive z, and
+    // det[ρ₁ρ₂ρ₃] = (P − c₁)·n says which side this configuration is on.
+    let c0 = sphere_centre(robot, 0u, s.q.x);
+    let c1 = sphere_centre(robot, 1u, s.q.y);
+    let c2 = sphere_centre(robot, 2u, s.q.z);
+    let normal_z = cross(c1 - c0, c2 - c0).z;
+    let det = dot(rods[0], cross(rods[1], rods[2]));
+    let same_mode = select(det <= 0.0, det >= 0.0, normal_z >= 0.0);
+    if (!same_mode) {
+        s.reasons |= REASON_ASSEMBLY_MODE_BIT;
+        return s;
+    }
+    var t1 = 1e30;
+    var rows: array<vec3<f32>, 3>;
+    var units: array<vec3<f32>, 3>;
+    for (var leg = 0u; leg < 3u; leg++) {
+        let rod = rods[leg];
+        let w = robot.rail[leg].xyz;
+        rows[leg] = rod / dot(rod, w);
+        units[leg] = normalize(rod);
+        t1 = min(t1, abs(dot(units[leg], w)));
+    }
+    let sigma = sigma_extremes(rows[0], rows[1], rows[2]);
+    s.sigma_max = sigma.x;
+    s.sigma_min = sigma.y;
+    s.lci = select(0.0, sigma.y / sigma.x, sigma.x > 0.0);
+    s.t1 = t1;
+    s.t2 = abs(dot(units[0], cross(units[1], units[2])));
+    s.ball_joint_deg = ball;
+    return s;
+}

@@ -1,0 +1,52 @@
+use std::process::ExitCode;
+
+use serde_json::json;
+
+use crate::cli::InfoArgs;
+use crate::errors::CommandError;
+use crate::gpu::{list_adapters, GpuContext};
+
+pub fn run(args: InfoArgs) -> Result<ExitCode, CommandError> {
+    let adapters = list_adapters();
+    let chosen = GpuContext::new(args.adapter.adapter.as_deref());
+    let chosen_label = match &chosen {
+        Ok(ctx) => format!("gpu: {}", ctx.adapter.label()),
+        Err(err) => format!("cpu (f64 reference): {err}"),
+    };
+    if args.json {
+        let value = json!({
+            "adapters": adapters,
+            "map_backend": chosen_label,
+            "cpu_threads": rayon::current_num_threads(),
+        });
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&value).expect("plain JSON")
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    if adapters.is_empty() {
+        println!("no GPU adapters found");
+    }
+    for adapter in &adapters {
+        println!("{}", adapter.label());
+        println!("  type {}, driver {}", adapter.device_type, adapter.driver);
+        println!(
+            "  max_storage_buffer_binding_size {} MiB, max_buffer_size {} MiB",
+            adapter.max_storage_buffer_binding_size >> 20,
+            adapter.max_buffer_size >> 20
+        );
+        println!(
+            "  max_compute_workgroups_per_dimension {}, max_compute_invocations_per_workgroup {}, workgroup storage {} KiB",
+            adapter.max_compute_workgroups_per_dimension,
+            adapter.max_compute_invocations_per_workgroup,
+            adapter.max_compute_workgroup_storage_size >> 10
+        );
+    }
+    println!("map --backend auto uses: {chosen_label}");
+    println!(
+        "cpu backend: f64 reference on {} rayon threads",
+        rayon::current_num_threads()
+    );
+    Ok(ExitCode::SUCCESS)
+}

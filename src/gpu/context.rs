@@ -1,0 +1,219 @@
+//! A headless wgpu device: no window, no surface. The adapter comes from `--adapter NAME`
+//! or the environment (WGPU_BACKEND, WGPU_ADAPTER_NAME, WGPU_POWER_PREF), and the device is
+//! created with the adapter's real limits, not wgpu's defaults.
+
+use std::sync::{Arc, Mutex};
+
+use crate::errors::GpuError;
+
+/// One adapter as `deltaspace info` lists it.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct AdapterSummary {
+    pub name: String,
+    pub backend: String,
+    pub device_type: String,
+    pub driver: String,
+    pub max_storage_buffer_binding_size: u64,
+    pub max_buffer_size: u64,
+    pub max_compute_workgroups_per_dimension: u32,
+    pub max_compute_invocations_per_workgroup: u32,
+    pub max_compute_workgroup_storage_size: u32,
+}
+
+impl AdapterSummary {
+    fn new(adapter: &wgpu::Adapter) -> Self {
+        let info = adapter.get_info();
+        let limits = adapter.limits();
+        AdapterSummary {
+            name: info.name,
+            backend: format!("{:?}", info.backend),
+            device_type: format!("{:?}", info.device_type),
+            driver: format!("{} {}", info.driver, info.driver_info)
+                .trim()
+                .to_string(),
+            max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size,
+            max_buffer_size: limits.max_buffer_size,
+            max_compute_workgroups_per_dimension: limits.max_compute_workgroups_per_dimension,
+            max_compute_invocations_per_workgroup: limits.max_compute_invocations_per_workgroup,
+            max_compute_workgroup_storage_size: limits.max_compute_workgroup_storage_size,
+        }
+    }
+
+    /// "name (Backend)", the adapter label used in summaries.
+    pub fn label(&self) -> String {
+        format!("{} ({})", self.name, self.backend)
+    }
+}
+
+fn instance() -> wgpu::Instance {
+    wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env())
+}
+
+/// Every adapter of the backends WGPU_BACKEND allows (all when unset).
+pub fn list_adapters() -> Vec<AdapterSummary> {
+    let instance = instance();
+    let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all());
+    pollster::block_on(instance.enumerate_adapters(backends))
+        .iter()
+        .map(AdapterSummary::new)
+        .collect()
+}
+
+/// A device and queue with the adapter they came from.
+pub struct GpuContext {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub adapter: AdapterSummary,
+    pub limits: wgpu::Limits,
+    lost: Arc<Mutex<Option<String>>>,
+}
+
+impl GpuContext {
+    /// Opens the adapter whose name contains `name` (case-insensitive), else WGPU_ADAPTER_NAME,
+    /// else wgpu's default choice for WGPU_POWER_PREF. Never panics on a missing adapter.
+    pub fn new(name: Option<&str>) -> Result<Self, GpuError> {
+        let instance = instance();
+        let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all());
+        let adapters = pollster::block_on(instance.enumerate_adapters(backends));
+        let wanted = name
+            .map(str::to_string)
+            .or_else(|| std::env::var("WGPU_ADAPTER_NAME").ok())
+            .filter(|wanted| !wanted.is_empty());
+        let available = || {
+            let names: Vec<String> = adapters
+                .iter()
+                .map(|adapter| AdapterSummary::new(adapter).label())
+                .collect();
+            if names.is_empty() {
+                "none".to_string()
+            } else {
+                names.join(", ")
+            }
+        };
+        let adapter = match &wanted {
+            Some(wanted) => adapters
+                .iter()
+                .find(|adapter| {
+                    adapter
+                        .get_info()
+                        .name
+                        .to_lowercase()
+                        .contains(&wanted.to_lowercase())
+                })
+                .cloned()
+                .ok_or_else(|| GpuError::NoAdapter {
+                    requested: format!(" matching '{wanted}'"),
+                    available: available(),
+                })?,
+            None => pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::from_env().unwrap_or_default(),
+                force_fallback_adapter: false,
+                compatible_surface: None,
+                ..Default::default()
+            }))
+            .map_err(|_| GpuError::NoAdapter {
+                requested: String::new(),
+                available: available(),
+            })?,
+        };
+        let summary = AdapterSummary::new(&adapter);
+        let limits = adapter.limits();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("deltaspace"),
+            required_features: wgpu::Features::empty(),
+            required_limits: limits.clone(),
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .map_err(|err| GpuError::RequestDevice {
+            adapter: summary.label(),
+            message: err.to_string(),
+        })?;
+        let lost = Arc::new(Mutex::new(None));
+        let lost_slot = Arc::clone(&lost);
+        device.set_device_lost_callback(move |reason, message| {
+            if let Ok(mut slot) = lost_slot.lock() {
+                *slot = Some(format!("{reason:?}: {message}"));
+            }
+        });
+        let error_slot = Arc::clone(&lost);
+        device.on_uncaptured_error(Arc::new(move |error: wgpu::Error| {
+            if let Ok(mut slot) = error_slot.lock() {
+                slot.get_or_insert_with(|| error.to_string());
+            }
+        }));
+        Ok(GpuContext {
+            device,
+            queue,
+            adapter: summary,
+            limits,
+            lost,
+        })
+    }
+
+    /// Fails if the device was lost or raised an uncaptured error since it was made.
+    pub fn check(&self) -> Result<(), GpuError> {
+        match self.lost.lock().ok().and_then(|slot| slot.clone()) {
+            Some(message) => Err(GpuError::DeviceLost { message }),
+            None => Ok(()),
+        }
+    }
+
+    /// Waits for all submitted work.
+    pub fn wait(&self) -> Result<(), GpuError> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|err| GpuError::DeviceLost {
+                message: err.to_string(),
+            })?;
+        self.check()
+    }
+
+    /// Copies the first `size` bytes of `source` back to the host and hands them to `take`.
+    pub fn read_buffer<R>(
+        &self,
+        source: &wgpu::Buffer,
+        staging: &wgpu::Buffer,
+        size: u64,
+        take: impl FnOnce(&[u8]) -> R,
+    ) -> Result<R, GpuError> {
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("readback"),
+            });
+        encoder.copy_buffer_to_buffer(source, 0, staging, 0, size);
+        self.queue.submit([encoder.finish()]);
+        let slice = staging.slice(0..size);
+        let status = Arc::new(Mutex::new(None));
+        let status_slot = Arc::clone(&status);
+        slice.map_async(wgpu::MapMode::Read, move |result| {
+            if let Ok(mut slot) = status_slot.lock() {
+                *slot = Some(result);
+            }
+        });
+        self.wait()?;
+        match status.lock().ok().and_then(|mut slot| slot.take()) {
+            Some(Ok(())) => {}
+            Some(Err(err)) => {
+                return Err(GpuError::Readback {
+                    message: err.to_string(),
+                })
+            }
+            None => {
+                return Err(GpuError::Readback {
+                    message: "the map callback never ran".into(),
+                })
+            }
+        }
+        let result = {
+            let view = slice.get_mapped_range().map_err(|err| GpuError::Readback {
+                message: err.to_string(),
+            })?;
+            take(&view)
+        };
+        staging.unmap();
+        Ok(result)
+    }
+}

@@ -1,0 +1,9 @@
+//! GPU compute with wgpu: a headless context, the WGSL sources and the map evaluator.
+
+pub mod context;
+pub mod params;
+pub mod shaders;
+pub mod workspace;
+
+pub use context::{list_adapters, AdapterSummary, GpuContext};
+pub use workspace::GpuEvaluator;

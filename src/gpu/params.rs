@@ -1,0 +1,113 @@
+//! Structs shared with WGSL. Keep in sync with `shaders/kinematics.wgsl` (Robot) and
+//! `shaders/workspace.wgsl` (Grid, SampleRecord, LayerAccum): same field order, 4-byte
+//! scalars only, vec3 padded to vec4. The layout tests check sizes and offsets against naga's
+//! own layout of the shaders.
+
+use bytemuck::{Pod, Zeroable};
+
+use crate::grid::GridSpec;
+use crate::kinematics::Model;
+
+/// WGSL `Robot`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct RobotParams {
+    pub radial: [[f32; 4]; 3],
+    pub rail: [[f32; 4]; 3],
+    pub home_dir: [[f32; 4]; 3],
+    pub pivot_offset: f32,
+    pub rod_length: f32,
+    pub stroke_min: f32,
+    pub stroke_max: f32,
+    /// Negative when the robot has no ball-joint cone.
+    pub cone_limit_deg: f32,
+    pub _pad: [f32; 3],
+}
+
+fn vec4(v: glam::DVec3) -> [f32; 4] {
+    [v.x as f32, v.y as f32, v.z as f32, 0.0]
+}
+
+impl RobotParams {
+    pub fn new(model: &Model) -> Self {
+        let geometry = &model.geometry;
+        RobotParams {
+            radial: model.radial.map(vec4),
+            rail: model.rail.map(vec4),
+            home_dir: model.home_rod_dir.map(vec4),
+            pivot_offset: model.pivot_offset as f32,
+            rod_length: geometry.rod_length as f32,
+            stroke_min: geometry.stroke_min as f32,
+            stroke_max: geometry.stroke_max as f32,
+            cone_limit_deg: geometry.ball_joint_cone_deg.map_or(-1.0, |deg| deg as f32),
+            _pad: [0.0; 3],
+        }
+    }
+}
+
+/// WGSL `Grid`: one slab of the map.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct GridParams {
+    pub origin: [f32; 4],
+    pub step: f32,
+    pub nx: u32,
+    pub ny: u32,
+    pub z_begin: u32,
+    pub write_samples: u32,
+    pub near_type1: f32,
+    pub near_type2: f32,
+    pub _pad0: u32,
+}
+
+impl GridParams {
+    pub fn new(grid: &GridSpec, z_begin: u32, write_samples: bool, near: (f64, f64)) -> Self {
+        GridParams {
+            origin: [
+                grid.origin[0] as f32,
+                grid.origin[1] as f32,
+                grid.origin[2] as f32,
+                0.0,
+            ],
+            step: grid.step as f32,
+            nx: grid.nx(),
+            ny: grid.ny(),
+            z_begin,
+            write_samples: write_samples as u32,
+            near_type1: near.0 as f32,
+            near_type2: near.1 as f32,
+            _pad0: 0,
+        }
+    }
+}
+
+/// WGSL `SampleRecord`: one evaluated sample as the kernel writes it.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Pod, Zeroable)]
+pub struct SampleRecord {
+    pub q: [f32; 3],
+    pub reasons: u32,
+    pub lci: f32,
+    pub sigma_max: f32,
+    pub sigma_min: f32,
+    pub t1: f32,
+    pub t2: f32,
+    pub ball_joint_deg: f32,
+}
+
+/// WGSL `LayerAccum`: the per-layer reductions of one dispatch.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Pod, Zeroable)]
+pub struct LayerAccum {
+    pub reachable: u32,
+    pub min_unreachable_r2_inv: u32,
+    pub lci_lo: u32,
+    pub lci_hi: u32,
+    pub near_type1: u32,
+    pub near_type2: u32,
+    pub ball_joint_limited: u32,
+    pub assembly_mode: u32,
+}
+
+/// Fixed-point scale of the kernel's lci sums (LCI_SCALE in workspace.wgsl).
+pub const LCI_SCALE: f64 = 1048576.0;

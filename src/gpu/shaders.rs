@@ -1,0 +1,15 @@
+//! WGSL sources. Shared math lives once in `shaders/kinematics.wgsl` and is composed in
+//! front of each kernel, so every kernel evaluates exactly the same contract.
+
+pub const KINEMATICS: &str = include_str!("../../shaders/kinematics.wgsl");
+pub const WORKSPACE: &str = include_str!("../../shaders/workspace.wgsl");
+
+/// A kernel's full source: the shared kinematics followed by the kernel.
+pub fn compose(kernel: &str) -> String {
+    format!("{KINEMATICS}\n{kernel}")
+}
+
+/// Every kernel the crate builds, by name, for validation.
+pub fn all_kernels() -> Vec<(&'static str, String)> {
+    vec![("workspace", compose(WORKSPACE))]
+}

@@ -1,0 +1,261 @@
+//! The GPU evaluator: `shaders/workspace.wgsl` over one slab of z layers per dispatch.
+//! Pipelines and buffers are made once and reused across slabs; buffers grow only when a
+//! larger slab arrives.
+
+use super::context::GpuContext;
+use super::params::{GridParams, LayerAccum, RobotParams, SampleRecord, LCI_SCALE};
+use super::shaders;
+use crate::errors::{GpuError, MapError};
+use crate::grid::GridSpec;
+use crate::workspace::evaluator::{Evaluator, LayerStats, Slab};
+
+/// Threads per workgroup (WORKGROUP in workspace.wgsl).
+pub const WORKGROUP: u64 = 256;
+/// Samples per dispatch, so that one dispatch stays well under a driver's watchdog.
+const MAX_DISPATCH_SAMPLES: u64 = 1 << 26;
+/// Bytes of per-sample records one slab may hold, to bound host and device memory.
+const MAX_SLAB_SAMPLE_BYTES: u64 = 256 << 20;
+
+struct Buffers {
+    samples_capacity: u64,
+    layers_capacity: u64,
+    samples: wgpu::Buffer,
+    samples_staging: wgpu::Buffer,
+    layers: wgpu::Buffer,
+    layers_staging: wgpu::Buffer,
+}
+
+pub struct GpuEvaluator {
+    ctx: GpuContext,
+    pipeline: wgpu::ComputePipeline,
+    robot: wgpu::Buffer,
+    grid: wgpu::Buffer,
+    buffers: Option<Buffers>,
+}
+
+fn storage(device: &wgpu::Device, label: &str, size: u64) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: size.max(64),
+        usage: wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::COPY_SRC
+            | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
+fn staging(device: &wgpu::Device, label: &str, size: u64) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: size.max(64),
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
+fn uniform(device: &wgpu::Device, label: &str, size: u64) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
+impl GpuEvaluator {
+    pub fn new(ctx: GpuContext) -> Result<Self, GpuError> {
+        let source = shaders::compose(shaders::WORKSPACE);
+        let module = ctx
+            .device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("workspace.wgsl"),
+                source: wgpu::ShaderSource::Wgsl(source.into()),
+            });
+        let pipeline = ctx
+            .device
+            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("workspace"),
+                layout: None,
+                module: &module,
+                entry_point: Some("main"),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+        let robot = uniform(&ctx.device, "robot", size_of::<RobotParams>() as u64);
+        let grid = uniform(&ctx.device, "grid", size_of::<GridParams>() as u64);
+        ctx.check()?;
+        Ok(GpuEvaluator {
+            ctx,
+            pipeline,
+            robot,
+            grid,
+            buffers: None,
+        })
+    }
+
+    pub fn context(&self) -> &GpuContext {
+        &self.ctx
+    }
+
+    fn ensure_buffers(&mut self, sample_bytes: u64, layer_bytes: u64) {
+        let fits = self.buffers.as_ref().is_some_and(|b| {
+            b.samples_capacity >= sample_bytes && b.layers_capacity >= layer_bytes
+        });
+        if fits {
+            return;
+        }
+        let (old_samples, old_layers) = self
+            .buffers
+            .as_ref()
+            .map_or((0, 0), |b| (b.samples_capacity, b.layers_capacity));
+        let samples_capacity = sample_bytes.max(old_samples).max(64);
+        let layers_capacity = layer_bytes.max(old_layers).max(64);
+        let device = &self.ctx.device;
+        self.buffers = Some(Buffers {
+            samples_capacity,
+            layers_capacity,
+            samples: storage(device, "samples", samples_capacity),
+            samples_staging: staging(device, "samples staging", samples_capacity),
+            layers: storage(device, "layers", layers_capacity),
+            layers_staging: staging(device, "layers staging", layers_capacity),
+        });
+    }
+
+    /// Workgroup counts (x, y = layers, z) covering `layer_len` samples per layer.
+    fn dispatch_shape(&self, layer_len: u64, layers: u32) -> (u32, u32, u32) {
+        let max_dim = self.ctx.limits.max_compute_workgroups_per_dimension as u64;
+        let chunks = layer_len.div_ceil(WORKGROUP).max(1);
+        let x = chunks.min(max_dim);
+        let z = chunks.div_ceil(x);
+        (x as u32, layers, z as u32)
+    }
+}
+
+impl Evaluator for GpuEvaluator {
+    fn backend_name(&self) -> &'static str {
+        "gpu"
+    }
+
+    fn adapter(&self) -> String {
+        self.ctx.adapter.label()
+    }
+
+    fn max_slab_layers(&self, grid: &GridSpec, with_samples: bool) -> u32 {
+        let layer_len = grid.layer_len().max(1);
+        let limits = &self.ctx.limits;
+        let mut layers = (MAX_DISPATCH_SAMPLES / layer_len)
+            .min(limits.max_compute_workgroups_per_dimension as u64)
+            .min(grid.nz() as u64);
+        if with_samples {
+            let binding = limits
+                .max_storage_buffer_binding_size
+                .min(limits.max_buffer_size)
+                .min(MAX_SLAB_SAMPLE_BYTES);
+            layers = layers.min(binding / (layer_len * size_of::<SampleRecord>() as u64));
+        }
+        layers.max(1) as u32
+    }
+
+    fn evaluate_slab(
+        &mut self,
+        slab: &Slab,
+        samples: Option<&mut Vec<SampleRecord>>,
+    ) -> Result<Vec<LayerStats>, MapError> {
+        let grid = slab.grid;
+        let layer_len = grid.layer_len();
+        let with_samples = samples.is_some();
+        let sample_bytes = if with_samples {
+            layer_len * slab.layers as u64 * size_of::<SampleRecord>() as u64
+        } else {
+            0
+        };
+        let layer_bytes = slab.layers as u64 * size_of::<LayerAccum>() as u64;
+        self.ensure_buffers(sample_bytes, layer_bytes);
+        let buffers = self.buffers.as_ref().expect("ensured above");
+        let queue = &self.ctx.queue;
+        queue.write_buffer(
+            &self.robot,
+            0,
+            bytemuck::bytes_of(&RobotParams::new(slab.model)),
+        );
+        let params = GridParams::new(
+            grid,
+            slab.z_begin,
+            with_samples,
+            (slab.thresholds.near_type1, slab.thresholds.near_type2),
+        );
+        queue.write_buffer(&self.grid, 0, bytemuck::bytes_of(&params));
+        let device = &self.ctx.device;
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("workspace"),
+            layout: &self.pipeline.get_bind_group_layout(0),
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: self.robot.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: self.grid.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: buffers.samples.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: buffers.layers.as_entire_binding(),
+                },
+            ],
+        });
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("workspace"),
+        });
+        encoder.clear_buffer(&buffers.layers, 0, Some(layer_bytes));
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("workspace"),
+                timestamp_writes: None,
+            });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &bind_group, &[]);
+            let (x, y, z) = self.dispatch_shape(layer_len, slab.layers);
+            pass.dispatch_workgroups(x, y, z);
+        }
+        queue.submit([encoder.finish()]);
+        let accums: Vec<LayerAccum> = self.ctx.read_buffer(
+            &buffers.layers,
+            &buffers.layers_staging,
+            layer_bytes,
+            bytemuck::pod_collect_to_vec,
+        )?;
+        if let Some(out) = samples {
+            out.clear();
+            out.resize(
+                (layer_len * slab.layers as u64) as usize,
+                SampleRecord::default(),
+            );
+            self.ctx.read_buffer(
+                &buffers.samples,
+                &buffers.samples_staging,
+                sample_bytes,
+                |bytes| bytemuck::cast_slice_mut::<SampleRecord, u8>(out).copy_from_slice(bytes),
+            )?;
+        }
+        Ok(accums.iter().map(layer_stats).collect())
+    }
+}
+
+fn layer_stats(accum: &LayerAccum) -> LayerStats {
+    let lci_fixed = ((accum.lci_hi as u64) << 32) | accum.lci_lo as u64;
+    LayerStats {
+        reachable: accum.reachable as u64,
+        min_unreachable_radius: (accum.min_unreachable_r2_inv != 0)
+            .then(|| (f32::from_bits(!accum.min_unreachable_r2_inv) as f64).sqrt()),
+        lci_sum: lci_fixed as f64 / LCI_SCALE,
+        near_type1: accum.near_type1 as u64,
+        near_type2: accum.near_type2 as u64,
+        ball_joint_limited: accum.ball_joint_limited as u64,
+        assembly_mode: accum.assembly_mode as u64,
+    }
+}

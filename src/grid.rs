@@ -1,0 +1,194 @@
+//! The sample grid of a map: a box, a step and the dims, x fastest, then y, then z.
+
+use crate::errors::MapError;
+use crate::kinematics::{evaluate, Model};
+
+/// An axis-aligned box in mm: `[x0, x1, y0, y1, z0, z1]`, inclusive.
+pub type BoxMm = [f64; 6];
+
+/// Samples at `origin + step·(i, j, k)` for `i < nx, j < ny, k < nz`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridSpec {
+    /// Position of sample (0, 0, 0), mm.
+    pub origin: [f64; 3],
+    /// Spacing in mm, the same on every axis.
+    pub step: f64,
+    /// Sample counts (nx, ny, nz).
+    pub dims: [u32; 3],
+}
+
+/// Beyond this many samples per layer a layer index no longer fits the GPU's u32 arithmetic.
+pub const MAX_LAYER_SAMPLES: u64 = 1 << 31;
+
+impl GridSpec {
+    /// A grid covering `bounds` with `step`; the last sample on each axis is at or before the
+    /// upper bound. Refuses a step that is not finite and > 0, and an empty or inverted box.
+    pub fn from_box(bounds: BoxMm, step: f64) -> Result<Self, MapError> {
+        if !(step.is_finite() && step > 0.0) {
+            return Err(MapError::BadStep { step });
+        }
+        let mut dims = [0u32; 3];
+        for axis in 0..3 {
+            let (lo, hi) = (bounds[2 * axis], bounds[2 * axis + 1]);
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                return Err(MapError::BadBox {
+                    axis: ["x", "y", "z"][axis],
+                    low: lo,
+                    high: hi,
+                });
+            }
+            // The tiny slack keeps a bound that is an exact multiple of the step inside.
+            let count = ((hi - lo) / step * (1.0 + 1e-12)).floor() + 1.0;
+            if count > u32::MAX as f64 {
+                return Err(MapError::TooManySamples {
+                    what: "samples along one axis",
+                    count: count as u64,
+                    limit: u32::MAX as u64,
+                });
+            }
+            dims[axis] = count as u32;
+        }
+        let grid = GridSpec {
+            origin: [bounds[0], bounds[2], bounds[4]],
+            step,
+            dims,
+        };
+        if grid.layer_len() > MAX_LAYER_SAMPLES {
+            return Err(MapError::TooManySamples {
+                what: "samples in one z layer",
+                count: grid.layer_len(),
+                limit: MAX_LAYER_SAMPLES,
+            });
+        }
+        Ok(grid)
+    }
+
+    pub fn nx(&self) -> u32 {
+        self.dims[0]
+    }
+    pub fn ny(&self) -> u32 {
+        self.dims[1]
+    }
+    pub fn nz(&self) -> u32 {
+        self.dims[2]
+    }
+
+    /// Samples in one z layer.
+    pub fn layer_len(&self) -> u64 {
+        self.dims[0] as u64 * self.dims[1] as u64
+    }
+
+    pub fn len(&self) -> u64 {
+        self.layer_len() * self.dims[2] as u64
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Position of sample (i, j, k), mm.
+    pub fn position(&self, i: u32, j: u32, k: u32) -> [f64; 3] {
+        [
+            self.origin[0] + self.step * i as f64,
+            self.origin[1] + self.step * j as f64,
+            self.origin[2] + self.step * k as f64,
+        ]
+    }
+
+    /// z of layer k, mm.
+    pub fn layer_z(&self, k: u32) -> f64 {
+        self.origin[2] + self.step * k as f64
+    }
+
+    /// The box spanned by the samples.
+    pub fn bounds(&self) -> BoxMm {
+        let last = self.position(self.nx() - 1, self.ny() - 1, self.nz() - 1);
+        [
+            self.origin[0],
+            last[0],
+            self.origin[1],
+            last[1],
+            self.origin[2],
+            last[2],
+        ]
+    }
+
+    /// Radius of the largest centred (x = y = 0) disc inside the box's xy extent, mm.
+    pub fn inscribed_radius(&self) -> f64 {
+        let b = self.bounds();
+        [-b[0], b[1], -b[2], b[3]]
+            .into_iter()
+            .fold(f64::INFINITY, f64::min)
+            .max(0.0)
+    }
+}
+
+/// A box that provably contains every reachable point: leg i's platform point lies within
+/// rod_length of the segment of its sphere centres over the stroke, so inside that capsule's
+/// bounding box; the reachable set lies in the intersection of the three.
+pub fn capsule_box(model: &Model) -> BoxMm {
+    let (stroke_min, stroke_max) = model.stroke();
+    let rod = model.geometry.rod_length;
+    let mut bounds = [f64::NEG_INFINITY, f64::INFINITY].repeat(3);
+    for leg in 0..3 {
+        let a = model.sphere_centre(leg, stroke_min).to_array();
+        let b = model.sphere_centre(leg, stroke_max).to_array();
+        for axis in 0..3 {
+            bounds[2 * axis] = bounds[2 * axis].max(a[axis].min(b[axis]) - rod);
+            bounds[2 * axis + 1] = bounds[2 * axis + 1].min(a[axis].max(b[axis]) + rod);
+        }
+    }
+    [
+        bounds[0], bounds[1], bounds[2], bounds[3], bounds[4], bounds[5],
+    ]
+}
+
+/// Cells per axis of the coarse scan that tightens the capsule box.
+const TIGHTEN_CELLS: u32 = 96;
+
+/// The default map box: the capsule box, tightened to the reachable samples of a coarse f64
+/// scan, grown by two coarse cells on every side (and never beyond the capsule box). The
+/// tests check on presets and random geometries that a fine map has no reachable sample on
+/// the faces of this box. Returns the capsule box itself when the coarse scan finds nothing.
+pub fn default_box(model: &Model) -> BoxMm {
+    let capsule = capsule_box(model);
+    let extent = (0..3)
+        .map(|axis| capsule[2 * axis + 1] - capsule[2 * axis])
+        .fold(0.0, f64::max);
+    let coarse_step = extent / TIGHTEN_CELLS as f64;
+    let Ok(coarse) = GridSpec::from_box(capsule, coarse_step) else {
+        return capsule;
+    };
+    let mut found = [f64::INFINITY, f64::NEG_INFINITY].repeat(3);
+    let mut any = false;
+    for k in 0..coarse.nz() {
+        for j in 0..coarse.ny() {
+            for i in 0..coarse.nx() {
+                let p = coarse.position(i, j, k);
+                if evaluate(model, glam::DVec3::from_array(p)).reachable {
+                    any = true;
+                    for axis in 0..3 {
+                        found[2 * axis] = found[2 * axis].min(p[axis]);
+                        found[2 * axis + 1] = found[2 * axis + 1].max(p[axis]);
+                    }
+                }
+            }
+        }
+    }
+    if !any {
+        return capsule;
+    }
+    let margin = 2.0 * coarse_step;
+    let mut tight = [0.0; 6];
+    for axis in 0..3 {
+        tight[2 * axis] = (found[2 * axis] - margin).max(capsule[2 * axis]);
+        tight[2 * axis + 1] = (found[2 * axis + 1] + margin).min(capsule[2 * axis + 1]);
+    }
+    // Centre x and y on the axis so that centred discs are not clipped by an off-centre box.
+    for axis in 0..2 {
+        let half = tight[2 * axis].abs().max(tight[2 * axis + 1].abs());
+        tight[2 * axis] = -half;
+        tight[2 * axis + 1] = half;
+    }
+    tight
+}

@@ -1,0 +1,5 @@
+#[derive(Debug, thiserror::Error)]
+pub enum TrajectoryError {
+    #[error("{0}")]
+    Invalid(String),
+}

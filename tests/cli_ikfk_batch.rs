@@ -1,0 +1,285 @@
+//! The built `deltaspace` binary in batch mode: CSV through files and stdin/stdout ('-'). One
+//! output row per input row, in order, with the input columns kept; a failing row fills the
+//! error column and the batch goes on. Exit codes: 0 all rows ok, 1 error, 3 some rows failed.
+
+use deltaspace::kinematics::{fk, ik, Model, Point};
+use deltaspace::Geometry;
+use std::io::Write;
+use std::path::Path;
+use std::process::{Command, Stdio};
+
+struct Run {
+    code: Option<i32>,
+    stdout: String,
+    stderr: String,
+}
+
+/// Runs the binary with `args` in `dir` (also its XDG_RUNTIME_DIR), feeding `stdin`.
+fn deltaspace(dir: &Path, args: &[&str], stdin: &str) -> Run {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_deltaspace"))
+        .args(args)
+        .current_dir(dir)
+        .env("XDG_RUNTIME_DIR", dir)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(stdin.as_bytes())
+        .unwrap();
+    let output = child.wait_with_output().unwrap();
+    Run {
+        code: output.status.code(),
+        stdout: String::from_utf8(output.stdout).unwrap(),
+        stderr: String::from_utf8(output.stderr).unwrap(),
+    }
+}
+
+fn igus() -> Model {
+    Model::new(&Geometry::igus_delta_360()).unwrap()
+}
+
+/// serde_json (without its float_roundtrip feature) may parse a float 1 ulp off what was printed.
+fn assert_json_close(found: &[f64], expected: &[f64]) {
+    for (a, b) in found.iter().zip(expected) {
+        assert!(
+            (a - b).abs() <= 1e-12 * b.abs().max(1.0),
+            "{found:?} vs {expected:?}"
+        );
+    }
+}
+
+/// Parses CSV output into its header and rows.
+fn parse_csv(text: &str) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut reader = csv::ReaderBuilder::new()
+        .flexible(true)
+        .from_reader(text.as_bytes());
+    let header = reader
+        .headers()
+        .unwrap()
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let rows = reader
+        .records()
+        .map(|record| record.unwrap().iter().map(str::to_string).collect())
+        .collect();
+    (header, rows)
+}
+
+/// Rows `id,z,note,x,y`, columns deliberately out of order; every 7th is unreachable and
+/// every 11th has a non-number, so the failures are spread through the batch.
+fn ik_batch_input(rows: usize) -> (String, Vec<Result<[f64; 3], &'static str>>) {
+    let model = igus();
+    let mut text = String::from("id,z,note,x,y\n");
+    let mut expected = Vec::new();
+    for i in 0..rows {
+        let angle = i as f64 * 0.37;
+        let (x, y, z) = (
+            60.0 * angle.cos(),
+            60.0 * angle.sin(),
+            380.0 + (i % 40) as f64,
+        );
+        if i % 11 == 5 {
+            text.push_str(&format!("r{i},{z},\"bad, value\",{x},oops\n"));
+            expected.push(Err("y = 'oops' is not a finite number"));
+        } else if i % 7 == 3 {
+            text.push_str(&format!("r{i},{},far,{x},{y}\n", z + 900.0));
+            expected.push(Err("leg 1: no real solution"));
+        } else {
+            text.push_str(&format!("r{i},{z},ok,{x},{y}\n"));
+            expected.push(Ok(ik(&model, Point::new(x, y, z)).unwrap()));
+        }
+    }
+    (text, expected)
+}
+
+/// Where `output` departs from `expected`, if anywhere.
+fn ik_batch_mismatch(output: &str, expected: &[Result<[f64; 3], &str>]) -> Result<(), String> {
+    let (header, rows) = parse_csv(output);
+    if header != ["id", "z", "note", "x", "y", "q1", "q2", "q3", "error"] {
+        return Err(format!("header {header:?}"));
+    }
+    if rows.len() != expected.len() {
+        return Err(format!(
+            "{} rows for {} input rows",
+            rows.len(),
+            expected.len()
+        ));
+    }
+    for (i, (row, want)) in rows.iter().zip(expected).enumerate() {
+        let fine = row[0] == format!("r{i}")
+            && match want {
+                Ok(q) => {
+                    row[8].is_empty()
+                        && (0..3).all(|leg| {
+                            row[5 + leg]
+                                .parse::<f64>()
+                                .is_ok_and(|found| (found - q[leg]).abs() <= 1e-9)
+                        })
+                }
+                Err(message) => row[5..8].iter().all(String::is_empty) && row[8].contains(message),
+            };
+        if !fine {
+            return Err(format!("row {i}: {row:?}, expected {want:?}"));
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn ik_batch_through_files_keeps_rows_and_reports_failures() {
+    let dir = tempfile::tempdir().unwrap();
+    let (input, expected) = ik_batch_input(300);
+    std::fs::write(dir.path().join("in.csv"), &input).unwrap();
+    std::fs::write(dir.path().join("out.csv"), "stale content that must go\n").unwrap();
+    let run = deltaspace(
+        dir.path(),
+        &["ik", "--input", "in.csv", "--output", "out.csv"],
+        "",
+    );
+    assert_eq!(run.code, Some(3), "some rows failed: {}", run.stderr);
+    assert!(run.stdout.is_empty());
+    let failed = expected.iter().filter(|row| row.is_err()).count();
+    assert!(
+        run.stderr.contains(&format!("{failed} of 300 rows failed")),
+        "{}",
+        run.stderr
+    );
+    let output = std::fs::read_to_string(dir.path().join("out.csv")).unwrap();
+    ik_batch_mismatch(&output, &expected).unwrap();
+    // Written atomically: nothing but the input and the output is left in the folder.
+    let mut names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|entry| entry.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["in.csv", "out.csv"]);
+    // The check can fail: a shifted expectation is caught.
+    assert!(ik_batch_mismatch(&output, &expected[1..]).is_err());
+    let mut swapped = expected.clone();
+    swapped.swap(0, 1);
+    assert!(ik_batch_mismatch(&output, &swapped).is_err());
+}
+
+#[test]
+fn ik_batch_through_stdin_and_stdout() {
+    let dir = tempfile::tempdir().unwrap();
+    let (input, expected) = ik_batch_input(40);
+    for args in [
+        &["ik", "--input", "-"][..],
+        &["ik", "--input", "-", "--output", "-"][..],
+    ] {
+        let run = deltaspace(dir.path(), args, &input);
+        assert_eq!(run.code, Some(3), "{}", run.stderr);
+        ik_batch_mismatch(&run.stdout, &expected).unwrap();
+    }
+    // All rows good: exit 0 and an empty error column.
+    let good = "x,y,z\n0,0,400\n10,-20,420\n";
+    let run = deltaspace(dir.path(), &["ik", "--input", "-"], good);
+    assert_eq!(run.code, Some(0), "{}", run.stderr);
+    let (header, rows) = parse_csv(&run.stdout);
+    assert_eq!(header, ["x", "y", "z", "q1", "q2", "q3", "error"]);
+    assert_eq!(rows.len(), 2);
+    assert!(rows.iter().all(|row| row[6].is_empty()), "{rows:?}");
+    assert!(
+        dir.path().read_dir().unwrap().next().is_none(),
+        "stdout mode writes no file"
+    );
+}
+
+#[test]
+fn fk_batch_and_json_batch() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = igus();
+    let input = "q3,q1,q2,label\n73.4,73.4,73.4,home\n10,200,10,over\n140,5,60,corner\n1,2\n";
+    let run = deltaspace(
+        dir.path(),
+        &["fk", "--input", "-", "--output", "fk.csv"],
+        input,
+    );
+    assert_eq!(run.code, Some(3), "{}", run.stderr);
+    let (header, rows) = parse_csv(&std::fs::read_to_string(dir.path().join("fk.csv")).unwrap());
+    assert_eq!(header, ["q3", "q1", "q2", "label", "x", "y", "z", "error"]);
+    assert_eq!(rows.len(), 4);
+    let point =
+        |row: &Vec<String>| -> [f64; 3] { std::array::from_fn(|i| row[4 + i].parse().unwrap()) };
+    for (row, q) in [(&rows[0], [73.4; 3]), (&rows[2], [5.0, 60.0, 140.0])] {
+        let p = fk(&model, q).unwrap().to_array();
+        assert!(
+            (0..3).all(|i| (point(row)[i] - p[i]).abs() <= 1e-9),
+            "{row:?} vs {p:?}"
+        );
+        assert_eq!(row[7], "");
+    }
+    assert!(
+        rows[1][7].contains("q1 = 200 mm is outside the stroke"),
+        "{:?}",
+        rows[1]
+    );
+    assert!(
+        rows[3][7].contains("column 'q2' is missing"),
+        "short row: {:?}",
+        rows[3]
+    );
+    assert_eq!(
+        rows[3][..4],
+        ["1", "2", "", ""],
+        "a short row is padded, not dropped"
+    );
+
+    let run = deltaspace(
+        dir.path(),
+        &["fk", "--input", "-", "--json"],
+        "q1,q2,q3\n73.4,73.4,73.4\n0,0,-5\n",
+    );
+    assert_eq!(run.code, Some(3), "{}", run.stderr);
+    let value: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    let rows = value.as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[0]["error"], serde_json::Value::Null);
+    assert_json_close(&[rows[0]["z"].as_f64().unwrap()], &[model.home.z]);
+    assert!(
+        rows[1]["error"].as_str().unwrap().contains("q3 = -5 mm"),
+        "{}",
+        rows[1]
+    );
+}
+
+#[test]
+fn a_header_without_the_needed_columns_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("in.csv"), "x,y,height\n0,0,400\n").unwrap();
+    let run = deltaspace(
+        dir.path(),
+        &["ik", "--input", "in.csv", "--output", "out.csv"],
+        "",
+    );
+    assert_eq!(run.code, Some(1));
+    assert!(run.stdout.is_empty());
+    for part in [
+        "in.csv",
+        "no column 'z'",
+        "expected columns x,y,z",
+        "found x,y,height",
+    ] {
+        assert!(run.stderr.contains(part), "{:?} lacks {part:?}", run.stderr);
+    }
+    assert!(
+        !dir.path().join("out.csv").exists(),
+        "no output on a failed batch"
+    );
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+    assert_eq!(leftovers.len(), 1, "only in.csv: {leftovers:?}");
+
+    let run = deltaspace(dir.path(), &["fk", "--input", "-"], "x,y,z\n0,0,400\n");
+    assert_eq!(run.code, Some(1));
+    assert!(run.stderr.contains("no column 'q1'"), "{}", run.stderr);
+    let run = deltaspace(dir.path(), &["ik", "--input", "missing.csv"], "");
+    assert_eq!(run.code, Some(1));
+    assert!(run.stderr.contains("missing.csv"), "{}", run.stderr);
+}

@@ -1,0 +1,62 @@
+//! Shared by the GPU integration tests: the adapter gate and random geometries.
+
+use deltaspace::gpu::{GpuContext, GpuEvaluator};
+use deltaspace::Geometry;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A GPU evaluator on the adapter WGPU_BACKEND / WGPU_ADAPTER_NAME select, or `None` (the test
+/// is skipped with a note) — except under DELTASPACE_REQUIRE_GPU=1, where a missing adapter
+/// fails the test.
+pub fn gpu() -> Option<GpuEvaluator> {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        let dir = std::env::temp_dir().join("deltaspace-xdg");
+        let _ = std::fs::create_dir_all(&dir);
+        // SAFETY: set before any thread of this test process reads the environment.
+        unsafe { std::env::set_var("XDG_RUNTIME_DIR", dir) };
+    }
+    match GpuContext::new(None).and_then(GpuEvaluator::new) {
+        Ok(gpu) => {
+            eprintln!("GPU adapter: {}", gpu.context().adapter.label());
+            Some(gpu)
+        }
+        Err(err) => {
+            if std::env::var("DELTASPACE_REQUIRE_GPU").as_deref() == Ok("1") {
+                panic!("DELTASPACE_REQUIRE_GPU=1 but no GPU: {err}");
+            }
+            eprintln!("skipping GPU test: {err}");
+            None
+        }
+    }
+}
+
+/// A random valid linear delta: rail angle 0–90°, radii, rod and stroke in proportion.
+pub fn random_geometry(rng: &mut ChaCha8Rng, index: usize) -> Geometry {
+    let base_radius = rng.random_range(100.0..300.0);
+    let effector_radius = rng.random_range(10.0..0.5 * base_radius);
+    let rod_length = rng.random_range(1.0..2.5) * base_radius;
+    let stroke_min = rng.random_range(-50.0..50.0);
+    let stroke_max = stroke_min + rng.random_range(50.0..300.0);
+    let spin = rng.random_range(0.0..360.0);
+    let jitter = |rng: &mut ChaCha8Rng| rng.random_range(-15.0..15.0);
+    Geometry {
+        name: format!("random-{index}"),
+        base_radius,
+        effector_radius,
+        rod_length,
+        rail_angle_deg: rng.random_range(0.0..=90.0),
+        azimuths_deg: [
+            spin + jitter(rng),
+            spin + 120.0 + jitter(rng),
+            spin + 240.0 + jitter(rng),
+        ],
+        stroke_min,
+        stroke_max,
+        ball_joint_cone_deg: rng.random_bool(0.3).then(|| rng.random_range(20.0..60.0)),
+        ..Geometry::igus_delta_360()
+    }
+}
+
+pub fn rng(seed: u64) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed)
+}

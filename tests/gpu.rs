@@ -1,0 +1,166 @@
+//! GPU (WGSL f32) against the f64 reference, per sample and per summary, on every adapter that
+//! WGPU_BACKEND selects (CI runs this file on Vulkan lavapipe and on GL llvmpipe).
+
+mod common;
+
+use deltaspace::grid::{default_box, GridSpec};
+use deltaspace::workspace::compare::{CheckReport, Tolerances};
+use deltaspace::workspace::{compute_map, CpuEvaluator, MapOptions, Thresholds};
+use deltaspace::{Geometry, Model};
+
+fn check(
+    gpu: &mut deltaspace::gpu::GpuEvaluator,
+    gpu_model: &Model,
+    reference: &Model,
+    grid: &GridSpec,
+) -> CheckReport {
+    deltaspace::commands::check_grid(gpu, gpu_model, reference, grid, &Tolerances::default())
+        .expect("GPU runs")
+}
+
+fn grid_with_samples(model: &Model, samples: u64) -> GridSpec {
+    let bounds = default_box(model);
+    let step = deltaspace::commands::step_for_samples(&bounds, samples);
+    GridSpec::from_box(bounds, step).expect("valid grid")
+}
+
+fn assert_within(report: &CheckReport, what: &str) {
+    let tol = Tolerances::default();
+    eprintln!("{what}: {report:?}");
+    assert_eq!(
+        report.mismatches_outside_band, 0,
+        "{what}: class mismatches outside the band: {report:?}"
+    );
+    assert!(
+        report.max_dq_mm <= tol.q_mm,
+        "{what}: |Δq| {} mm",
+        report.max_dq_mm
+    );
+    assert!(
+        report.max_dlci <= tol.lci,
+        "{what}: |Δlci| {}",
+        report.max_dlci
+    );
+    assert!(
+        report.max_dsigma_rel <= tol.sigma_rel,
+        "{what}: |Δσ|/σmax {}",
+        report.max_dsigma_rel
+    );
+    assert!(
+        report.max_dt1 <= 1e-4 && report.max_dt2 <= 1e-4,
+        "{what}: |Δt1| {} |Δt2| {}",
+        report.max_dt1,
+        report.max_dt2
+    );
+    assert!(
+        report.max_dball_joint_deg <= 1e-2,
+        "{what}: |Δball| {}°",
+        report.max_dball_joint_deg
+    );
+    assert!(report.passes(&tol));
+}
+
+#[test]
+fn igus_million_samples_agree() {
+    let Some(mut gpu) = common::gpu() else { return };
+    let model = Model::new(&Geometry::igus_delta_360()).unwrap();
+    let grid = grid_with_samples(&model, 1_100_000);
+    assert!(grid.len() >= 1_000_000, "{} samples", grid.len());
+    let report = check(&mut gpu, &model, &model, &grid);
+    assert!(
+        report.reachable_cpu > 100_000,
+        "the grid must cover the workspace: {report:?}"
+    );
+    assert_within(&report, "igus");
+}
+
+#[test]
+fn random_geometries_agree() {
+    let Some(mut gpu) = common::gpu() else { return };
+    let mut rng = common::rng(7);
+    let mut with_reach = 0;
+    let mut total = 0;
+    for index in 0..24 {
+        let geometry = common::random_geometry(&mut rng, index);
+        let Ok(model) = Model::new(&geometry) else {
+            continue;
+        };
+        let grid = grid_with_samples(&model, 60_000);
+        let report = check(&mut gpu, &model, &model, &grid);
+        total += report.samples;
+        with_reach += (report.reachable_cpu > 0) as usize;
+        assert_within(&report, &format!("{geometry:?}"));
+    }
+    assert!(
+        with_reach >= 20,
+        "only {with_reach} random geometries had a workspace"
+    );
+    assert!(total >= 1_000_000, "{total} samples");
+}
+
+/// The comparison must be able to fail: rod_length 0.05 mm longer on the GPU side.
+#[test]
+fn negative_control_rod_length_fails() {
+    let Some(mut gpu) = common::gpu() else { return };
+    let reference = Model::new(&Geometry::igus_delta_360()).unwrap();
+    let perturbed = Model::new(&Geometry {
+        rod_length: 400.05,
+        ..Geometry::igus_delta_360()
+    })
+    .unwrap();
+    let grid = grid_with_samples(&reference, 200_000);
+    let report = check(&mut gpu, &perturbed, &reference, &grid);
+    eprintln!("negative control: {report:?}");
+    assert!(
+        !report.passes(&Tolerances::default()),
+        "a 0.05 mm rod change went unnoticed: {report:?}"
+    );
+    assert!(report.max_dq_mm > 1e-3);
+}
+
+#[test]
+fn gpu_and_cpu_summaries_agree() {
+    let Some(mut gpu) = common::gpu() else { return };
+    for geometry in [Geometry::igus_delta_360(), Geometry::kossel_mini()] {
+        let model = Model::new(&geometry).unwrap();
+        let grid = grid_with_samples(&model, 400_000);
+        let options = MapOptions {
+            thresholds: Thresholds::default(),
+            full: false,
+            memory_limit_bytes: u64::MAX,
+            progress: false,
+        };
+        let on_gpu = compute_map(&mut gpu, &model, &grid, &options).unwrap();
+        let on_cpu = compute_map(&mut CpuEvaluator, &model, &grid, &options).unwrap();
+        let a = on_gpu.summary(&model, options.thresholds, Some(200.0));
+        let b = on_cpu.summary(&model, options.thresholds, Some(200.0));
+        eprintln!("gpu {a:?}\ncpu {b:?}");
+        let tolerance = (b.reachable / 10_000).max(2);
+        assert!(
+            a.reachable.abs_diff(b.reachable) <= tolerance,
+            "reachable {} vs {}",
+            a.reachable,
+            b.reachable
+        );
+        assert!((a.gci - b.gci).abs() < 1e-4, "gci {} vs {}", a.gci, b.gci);
+        assert!((a.max_disc_diameter_mm - b.max_disc_diameter_mm).abs() <= 2.0 * grid.step);
+        assert_eq!(a.z_range_mm, b.z_range_mm);
+        assert!(
+            a.near_type2.abs_diff(b.near_type2) <= tolerance,
+            "near_type2 {} vs {}",
+            a.near_type2,
+            b.near_type2
+        );
+        // Per-layer reductions computed on the GPU equal the CPU's layer by layer.
+        for (k, (g, c)) in on_gpu.layers.iter().zip(&on_cpu.layers).enumerate() {
+            assert!(
+                g.reachable.abs_diff(c.reachable) <= tolerance,
+                "layer {k}: {g:?} vs {c:?}"
+            );
+            assert!(
+                (g.lci_sum - c.lci_sum).abs() <= 1e-3 * c.lci_sum.max(1.0),
+                "layer {k}"
+            );
+        }
+    }
+}

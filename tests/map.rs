@@ -1,0 +1,325 @@
+//! `deltaspace map`: exports round-trip against the in-memory map, bad input is refused with a
+//! clear message and a non-zero exit, and nothing half-written is left behind.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use deltaspace::commands::map::write_outputs;
+use deltaspace::export::{read_npy, read_vti, OwnedArray};
+use deltaspace::grid::{default_box, GridSpec};
+use deltaspace::workspace::{compute_map, CpuEvaluator, MapOptions, Thresholds};
+use deltaspace::{Geometry, Model};
+
+fn deltaspace(args: &[&str]) -> Output {
+    let xdg = std::env::temp_dir().join("deltaspace-xdg");
+    std::fs::create_dir_all(&xdg).unwrap();
+    Command::new(env!("CARGO_BIN_EXE_deltaspace"))
+        .args(args)
+        .env("XDG_RUNTIME_DIR", xdg)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+fn no_partial_files(dir: &Path) {
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(!name.ends_with(".partial"), "left behind: {name}");
+    }
+}
+
+#[test]
+fn exports_round_trip_the_in_memory_map() {
+    let model = Model::new(&Geometry::igus_delta_360()).unwrap();
+    let grid = GridSpec::from_box(default_box(&model), 12.0).unwrap();
+    let options = MapOptions {
+        thresholds: Thresholds::default(),
+        full: true,
+        memory_limit_bytes: u64::MAX,
+        progress: false,
+    };
+    let map = compute_map(&mut CpuEvaluator, &model, &grid, &options).unwrap();
+    let summary = map.summary(&model, options.thresholds, None);
+    let dir = tempfile::tempdir().unwrap();
+    write_outputs(dir.path(), &map, &summary).unwrap();
+    no_partial_files(dir.path());
+    let arrays = map.arrays.as_ref().unwrap();
+    let nzyx = vec![grid.nz() as usize, grid.ny() as usize, grid.nx() as usize];
+    let expected = [
+        ("reachable", OwnedArray::U8(arrays.reachable())),
+        ("reasons", OwnedArray::U16(arrays.reasons.clone())),
+        ("lci", OwnedArray::F32(arrays.lci.clone())),
+        ("sigma_max", OwnedArray::F32(arrays.sigma_max.clone())),
+        ("t1", OwnedArray::F32(arrays.t1.clone())),
+        ("t2", OwnedArray::F32(arrays.t2.clone())),
+        (
+            "ball_joint_deg",
+            OwnedArray::F32(arrays.ball_joint_deg.clone()),
+        ),
+    ];
+    for (name, data) in &expected {
+        let npy = read_npy(&dir.path().join(format!("{name}.npy"))).unwrap();
+        assert_eq!(npy.shape, nzyx, "{name}");
+        assert_eq!(&npy.data, data, "{name}.npy");
+    }
+    let (frame, vti_arrays) = read_vti(&dir.path().join("workspace.vti")).unwrap();
+    assert_eq!(frame.dims, grid.dims.map(|n| n as usize));
+    assert_eq!(frame.origin, grid.origin);
+    assert_eq!(frame.spacing, [grid.step; 3]);
+    assert_eq!(vti_arrays.len(), expected.len());
+    for ((name, data), (vti_name, vti_data)) in expected.iter().zip(&vti_arrays) {
+        assert_eq!(name, vti_name);
+        assert_eq!(data, vti_data, "{name} in workspace.vti");
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["reachable"].as_u64().unwrap(), summary.reachable);
+    assert!(summary.reachable > 0);
+    // A comparison that can fail: a one-sample change is seen.
+    let mut changed = arrays.lci.clone();
+    let first_reachable = arrays.reasons.iter().position(|&r| r == 0).unwrap();
+    changed[first_reachable] += 1e-3;
+    assert_ne!(OwnedArray::F32(changed), expected[2].1);
+}
+
+#[test]
+fn map_json_has_every_design_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let output = deltaspace(&[
+        "map",
+        "--robot",
+        "igus-delta-360",
+        "--step",
+        "8",
+        "--backend",
+        "cpu",
+        "--json",
+        "--out",
+        out,
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    for field in [
+        "robot",
+        "backend",
+        "adapter",
+        "step_mm",
+        "dims",
+        "samples",
+        "reachable",
+        "volume_l",
+        "z_range_mm",
+        "max_disc_diameter_mm",
+        "max_disc_z_mm",
+        "cylinder",
+        "cylinder_at_diameter",
+        "gci",
+        "near_type1",
+        "near_type2",
+        "seconds",
+        "samples_per_s",
+    ] {
+        assert!(json.get(field).is_some(), "summary lacks {field}: {json}");
+    }
+    for field in ["diameter_mm", "height_mm", "z_top_mm", "z_bottom_mm"] {
+        assert!(
+            json["cylinder"].get(field).is_some(),
+            "cylinder lacks {field}"
+        );
+    }
+    assert_eq!(json["cylinder_at_diameter"]["diameter_mm"], 360.0);
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
+            .unwrap();
+    assert_eq!(file, json);
+    for name in ["workspace.vti", "lci.npy", "reachable.npy", "layers.csv"] {
+        assert!(dir.path().join(name).exists(), "{name}");
+    }
+}
+
+#[test]
+fn summary_only_writes_no_arrays() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let output = deltaspace(&[
+        "map",
+        "--step",
+        "8",
+        "--backend",
+        "cpu",
+        "--summary-only",
+        "--out",
+        out,
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(dir.path().join("summary.json").exists());
+    assert!(!dir.path().join("workspace.vti").exists());
+    assert!(!dir.path().join("lci.npy").exists());
+    let text = String::from_utf8_lossy(&output.stdout);
+    assert!(text.contains("Ø360 mm cylinder"), "{text}");
+}
+
+fn refused(args: &[&str], needles: &[&str]) {
+    let output = deltaspace(args);
+    assert!(!output.status.success(), "{args:?} was accepted");
+    let message = stderr(&output);
+    for needle in needles {
+        assert!(
+            message.contains(needle),
+            "{args:?}: '{needle}' not in: {message}"
+        );
+    }
+}
+
+#[test]
+fn bad_steps_and_boxes_are_refused() {
+    refused(
+        &["map", "--step", "0", "--backend", "cpu"],
+        &["--step 0", "> 0"],
+    );
+    refused(&["map", "--step", "-2", "--backend", "cpu"], &["--step -2"]);
+    refused(
+        &["map", "--step", "NaN", "--backend", "cpu"],
+        &["--step NaN"],
+    );
+    refused(
+        &["map", "--step", "inf", "--backend", "cpu"],
+        &["--step inf"],
+    );
+    refused(
+        &["map", "--backend", "cpu", "--box", "10,-10,-10,10,300,400"],
+        &["x range [10, -10]", "x0 < x1"],
+    );
+    refused(
+        &["map", "--backend", "cpu", "--box", "-10,10,5,5,300,400"],
+        &["y range [5, 5]"],
+    );
+    refused(
+        &["map", "--backend", "cpu", "--box", "1,2,3"],
+        &["expected 6 values"],
+    );
+    refused(
+        &["map", "--backend", "cpu", "--cylinder-diameter", "-5"],
+        &["--cylinder-diameter -5"],
+    );
+    refused(
+        &["map", "--backend", "cpu", "--near-type1", "2"],
+        &["--near-type1 2", "[0, 1]"],
+    );
+}
+
+#[test]
+fn a_full_map_too_large_is_refused_up_front() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("big");
+    let start = std::time::Instant::now();
+    refused(
+        &[
+            "map",
+            "--step",
+            "0.05",
+            "--backend",
+            "cpu",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &["MiB", "--summary-only"],
+    );
+    assert!(
+        start.elapsed().as_secs() < 30,
+        "refusal must come before any evaluation"
+    );
+    assert!(!out.exists(), "nothing is written for a refused map");
+}
+
+#[test]
+fn an_empty_workspace_is_reported_without_nan() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    // A box above the base plane (z < 0): nothing there is reachable.
+    let output = deltaspace(&[
+        "map",
+        "--backend",
+        "cpu",
+        "--step",
+        "10",
+        "--box",
+        "-100,100,-100,100,-300,-100",
+        "--out",
+        out,
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(String::from_utf8_lossy(&output.stdout).contains("EMPTY"));
+    let text = std::fs::read_to_string(dir.path().join("summary.json")).unwrap();
+    assert!(!text.to_lowercase().contains("nan"), "{text}");
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(json["reachable"], 0);
+    assert_eq!(json["gci"], 0.0);
+    assert!(json["z_range_mm"].is_null());
+    // A rod too short to assemble the robot at all: a clear error naming rod_length.
+    let robot = dir.path().join("short.toml");
+    let toml = Geometry::igus_delta_360()
+        .to_toml()
+        .replace("rod_length = 400.0", "rod_length = 50.0");
+    std::fs::write(&robot, toml).unwrap();
+    refused(
+        &[
+            "map",
+            "--backend",
+            "cpu",
+            "--robot",
+            robot.to_str().unwrap(),
+        ],
+        &["rod_length", "cannot be assembled"],
+    );
+}
+
+#[test]
+fn an_unwritable_out_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("a-file");
+    std::fs::write(&file, "not a folder").unwrap();
+    let inside = file.join("out");
+    refused(
+        &[
+            "map",
+            "--backend",
+            "cpu",
+            "--step",
+            "10",
+            "--out",
+            inside.to_str().unwrap(),
+        ],
+        &["a-file"],
+    );
+}
+
+#[test]
+fn explicit_gpu_without_adapter_is_an_error() {
+    let output = Command::new(env!("CARGO_BIN_EXE_deltaspace"))
+        .args([
+            "map",
+            "--backend",
+            "gpu",
+            "--adapter",
+            "no-such-adapter-xyz",
+            "--step",
+            "10",
+            "--summary-only",
+        ])
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    let message = stderr(&output);
+    assert!(
+        message.contains("no GPU adapter matching 'no-such-adapter-xyz'"),
+        "{message}"
+    );
+    assert!(!message.contains("panicked"), "{message}");
+}

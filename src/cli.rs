@@ -34,6 +34,17 @@ pub enum Command {
     /// of tolerance.
     #[command(long_about = CHECK_HELP)]
     Check(CheckArgs),
+    /// Re-render the figures of a saved map folder without recomputing it.
+    Render(crate::commands::render::RenderArgs),
+    /// Draw the robot alone at a pose (joint values or platform position).
+    #[command(allow_negative_numbers = true)]
+    Pose(crate::commands::render::PoseArgs),
+    /// Regenerate the gallery (maps, views, trajectory and sweep figures) into --out.
+    Demo(crate::commands::demo::DemoArgs),
+    /// Sweep design parameters: many geometries per GPU dispatch, a results table and the best design.
+    Sweep(crate::commands::sweep::SweepArgs),
+    /// Merge the shards of a sharded sweep into the outputs a single run would write.
+    SweepMerge(crate::commands::sweep::SweepMergeArgs),
     /// Plan a moveL/moveJ trajectory through waypoints and check every sample against the robot.
     #[command(long_about = FRAME_HELP)]
     Traj(crate::commands::traj::TrajArgs),
@@ -117,6 +128,11 @@ pub struct MapArgs {
     /// Print the summary as JSON (also quiets the progress bar).
     #[arg(long)]
     pub json: bool,
+    /// Skip the PNG figures (slice_xy, slice_xz, slice_yz, view3d).
+    #[arg(long)]
+    pub no_render: bool,
+    #[command(flatten)]
+    pub render: crate::commands::render::FigureArgs,
     /// Keep only per-layer reductions: no per-sample arrays, no .vti/.npy.
     #[arg(long)]
     pub summary_only: bool,

@@ -2,9 +2,12 @@
 
 mod batch;
 pub mod check;
+pub mod demo;
 mod ikfk;
 mod info;
 pub mod map;
+pub mod render;
+pub mod sweep;
 mod robots;
 pub mod traj;
 
@@ -26,6 +29,11 @@ pub fn run(cli: Cli) -> Result<ExitCode, CommandError> {
         Command::Info(args) => info::run(args),
         Command::Map(args) => map::run(args),
         Command::Check(args) => check::run(args),
+        Command::Render(args) => render::run_render(args),
+        Command::Pose(args) => render::run_pose(args),
+        Command::Demo(args) => demo::run(args),
+        Command::Sweep(args) => sweep::run(args),
+        Command::SweepMerge(args) => sweep::run_merge(args),
         Command::Traj(args) => traj::run(args),
     }
 }

@@ -16,9 +16,10 @@ struct Robot {
     stroke_max: f32,
     // Ball-joint cone limit in degrees; negative when the robot has none.
     cone_limit_deg: f32,
+    // cos(cone_limit_deg), or −2 when there is no cone: the kernel compares cosines, not angles.
+    cone_cos: f32,
     _pad0: f32,
     _pad1: f32,
-    _pad2: f32,
 }
 
 // Reason bits, 4 per leg: bit 4·leg + k (src/kinematics.rs REASON_*).
@@ -78,25 +79,21 @@ fn angle_deg(a: vec3<f32>, b: vec3<f32>) -> f32 {
     return degrees(atan2(length(cross(a, b)), dot(a, b)));
 }
 
-// One one-sided Jacobi rotation making a and b orthogonal (src/linalg.rs).
+// One one-sided Jacobi rotation making a and b orthogonal (src/linalg.rs), branch-free so
+// that SIMD lanes never diverge: an already orthogonal pair gets t = 0, the identity.
 fn jacobi_pair(a: ptr<function, vec3<f32>>, b: ptr<function, vec3<f32>>) {
     let va = *a;
     let vb = *b;
     let alpha = dot(va, va);
     let beta = dot(vb, vb);
     let gamma = dot(va, vb);
-    if (abs(gamma) <= 1.1920929e-7 * sqrt(alpha * beta)) {
-        return;
-    }
     let zeta = (beta - alpha) / (2.0 * gamma);
-    var t: f32;
-    if (abs(zeta) > 1e18) {
-        t = 0.5 / zeta;
-    } else {
-        // Not sign(): WGSL's sign(0) is 0, which would skip the 45° rotation that equal
-        // norms (α = β, e.g. mirror-symmetric legs at x = 0) need; Rust's signum(0) is 1.
-        t = select(-1.0, 1.0, zeta >= 0.0) / (abs(zeta) + sqrt(1.0 + zeta * zeta));
-    }
+    // Not sign(): WGSL's sign(0) is 0, which would skip the 45° rotation that equal norms
+    // (α = β, e.g. mirror-symmetric legs at x = 0) need; Rust's signum(0) is 1. For huge |ζ|
+    // the rotation is below f32 resolution, as is the case γ ≈ 0.
+    let t_raw = select(-1.0, 1.0, zeta >= 0.0) / (abs(zeta) + sqrt(1.0 + zeta * zeta));
+    let skip = abs(gamma) <= 1.1920929e-7 * sqrt(alpha * beta) || abs(zeta) > 1e18;
+    let t = select(t_raw, 0.0, skip);
     let c = inverseSqrt(1.0 + t * t);
     let s = c * t;
     *a = c * va - s * vb;
@@ -119,7 +116,9 @@ fn sigma_extremes(r0: vec3<f32>, r1: vec3<f32>, r2: vec3<f32>) -> vec2<f32> {
     return vec2<f32>(max(la, max(lb, lc)), min(la, min(lb, lc)));
 }
 
-fn evaluate(robot: Robot, p: vec3<f32>) -> Sample {
+// `full` = false skips what only per-sample exports need (the ball-joint angle itself; the
+// cone test uses cosines either way). Callers pass a constant, so the dead branch compiles out.
+fn evaluate(robot: Robot, p: vec3<f32>, full: bool) -> Sample {
     var s: Sample;
     s.q = vec3<f32>(0.0);
     s.reasons = 0u;
@@ -129,13 +128,16 @@ fn evaluate(robot: Robot, p: vec3<f32>) -> Sample {
     s.t1 = 0.0;
     s.t2 = 0.0;
     s.ball_joint_deg = 0.0;
-    var rods: array<vec3<f32>, 3>;
-    var ball = 0.0;
+    // Unit rods: |ρ| = L on every solved leg, so ρ/L needs no square root.
+    var units: array<vec3<f32>, 3>;
+    let inv_rod = 1.0 / robot.rod_length;
+    var min_cos = 2.0;
+    var worst_leg = 0u;
     for (var leg = 0u; leg < 3u; leg++) {
         let root = leg_root(robot, leg, p);
         if (root.y < 0.0) {
             s.reasons |= reason_bit(leg, REASON_NO_SOLUTION);
-            rods[leg] = vec3<f32>(0.0, 0.0, 1.0);
+            units[leg] = vec3<f32>(0.0, 0.0, 1.0);
             continue;
         }
         let q = root.x;
@@ -146,13 +148,16 @@ fn evaluate(robot: Robot, p: vec3<f32>) -> Sample {
         if (q > robot.stroke_max) {
             s.reasons |= reason_bit(leg, REASON_ABOVE_STROKE);
         }
-        let rod = p - sphere_centre(robot, leg, q);
-        let angle = angle_deg(rod, robot.home_dir[leg].xyz);
-        if (robot.cone_limit_deg >= 0.0 && angle > robot.cone_limit_deg) {
+        let unit = (p - sphere_centre(robot, leg, q)) * inv_rod;
+        let cos_home = dot(unit, robot.home_dir[leg].xyz);
+        if (cos_home < robot.cone_cos) {
             s.reasons |= reason_bit(leg, REASON_BALL_JOINT);
         }
-        ball = max(ball, angle);
-        rods[leg] = rod;
+        if (cos_home < min_cos) {
+            min_cos = cos_home;
+            worst_leg = leg;
+        }
+        units[leg] = unit;
     }
     if (s.reasons != 0u) {
         return s;
@@ -163,28 +168,28 @@ fn evaluate(robot: Robot, p: vec3<f32>) -> Sample {
     let c1 = sphere_centre(robot, 1u, s.q.y);
     let c2 = sphere_centre(robot, 2u, s.q.z);
     let normal_z = cross(c1 - c0, c2 - c0).z;
-    let det = dot(rods[0], cross(rods[1], rods[2]));
+    let det = dot(units[0], cross(units[1], units[2]));
     let same_mode = select(det <= 0.0, det >= 0.0, normal_z >= 0.0);
     if (!same_mode) {
         s.reasons |= REASON_ASSEMBLY_MODE_BIT;
         return s;
     }
+    // Rows of J: ρᵢ/(ρᵢ·wᵢ) = ρ̂ᵢ/(ρ̂ᵢ·wᵢ).
     var t1 = 1e30;
     var rows: array<vec3<f32>, 3>;
-    var units: array<vec3<f32>, 3>;
     for (var leg = 0u; leg < 3u; leg++) {
-        let rod = rods[leg];
-        let w = robot.rail[leg].xyz;
-        rows[leg] = rod / dot(rod, w);
-        units[leg] = normalize(rod);
-        t1 = min(t1, abs(dot(units[leg], w)));
+        let along = dot(units[leg], robot.rail[leg].xyz);
+        rows[leg] = units[leg] / along;
+        t1 = min(t1, abs(along));
     }
     let sigma = sigma_extremes(rows[0], rows[1], rows[2]);
     s.sigma_max = sigma.x;
     s.sigma_min = sigma.y;
     s.lci = select(0.0, sigma.y / sigma.x, sigma.x > 0.0);
     s.t1 = t1;
-    s.t2 = abs(dot(units[0], cross(units[1], units[2])));
-    s.ball_joint_deg = ball;
+    s.t2 = abs(det);
+    if (full) {
+        s.ball_joint_deg = angle_deg(units[worst_leg], robot.home_dir[worst_leg].xyz);
+    }
     return s;
 }

@@ -5,6 +5,9 @@
 // Keep in sync with GridParams, SampleRecord and LayerAccum in src/gpu/params.rs.
 
 const WORKGROUP: u32 = 256u;
+// Pipeline constant: 0 for summary-only maps, whose pipeline then never computes or stores what
+// only per-sample exports use.
+override WRITE_SAMPLES: bool = true;
 // lci is accumulated in fixed point (2^20 per unit): integer sums are exact and
 // order-independent, so the GCI is deterministic; 256 samples · 2^20 fits in u32.
 const LCI_SCALE: f32 = 1048576.0;
@@ -17,10 +20,10 @@ struct Grid {
     ny: u32,
     // First layer of this slab (absolute k).
     z_begin: u32,
-    write_samples: u32,
     near_type1: f32,
     near_type2: f32,
     _pad0: u32,
+    _pad1: u32,
 }
 
 // 10 × 4 bytes; no vec3 (16-byte alignment in WGSL).
@@ -87,7 +90,7 @@ fn main(
         let iy = index / grid.nx;
         let iz = grid.z_begin + layer;
         let p = grid.origin.xyz + grid.step * vec3<f32>(f32(ix), f32(iy), f32(iz));
-        let s = evaluate(robot, p);
+        let s = evaluate(robot, p, WRITE_SAMPLES);
         if (s.reasons == 0u) {
             atomicAdd(&wg_reachable, 1u);
             atomicAdd(&wg_lci, u32(round(s.lci * LCI_SCALE)));
@@ -98,8 +101,12 @@ fn main(
                 atomicAdd(&wg_near2, 1u);
             }
         } else {
-            let r2 = dot(p.xy, p.xy);
-            atomicMax(&wg_r2_inv, ~bitcast<u32>(r2));
+            // A plain load first: max is monotone, so a stale value only costs an extra atomic,
+            // and most unreachable samples then skip the read-modify-write.
+            let r2_inv = ~bitcast<u32>(dot(p.xy, p.xy));
+            if (r2_inv > atomicLoad(&wg_r2_inv)) {
+                atomicMax(&wg_r2_inv, r2_inv);
+            }
             if ((s.reasons & BALL_JOINT_BITS) != 0u) {
                 atomicAdd(&wg_ball, 1u);
             }
@@ -107,7 +114,7 @@ fn main(
                 atomicAdd(&wg_mode, 1u);
             }
         }
-        if (grid.write_samples != 0u) {
+        if (WRITE_SAMPLES) {
             var record: SampleRecord;
             record.q0 = s.q.x;
             record.q1 = s.q.y;

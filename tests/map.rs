@@ -323,3 +323,34 @@ fn explicit_gpu_without_adapter_is_an_error() {
     );
     assert!(!message.contains("panicked"), "{message}");
 }
+
+/// DESIGN §4 / issue 3: a summary-only map of 1024³ samples streams in bounded memory.
+#[test]
+fn summary_only_1024_cubed_stays_under_1_gib() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let output = deltaspace(&[
+        "map",
+        "--summary-only",
+        "--json",
+        "--step",
+        "0.5",
+        "--box",
+        "-256,255.5,-256,255.5,250,761.5",
+        "--out",
+        out,
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    assert_eq!(json["dims"], serde_json::json!([1024, 1024, 1024]));
+    assert_eq!(json["samples"].as_u64(), Some(1 << 30));
+    let peak = json["peak_rss_mib"]
+        .as_f64()
+        .expect("peak RSS is known on Linux");
+    eprintln!(
+        "1024³ summary-only: peak RSS {peak:.1} MiB, {} s on {}",
+        json["seconds"], json["adapter"]
+    );
+    assert!(peak < 1024.0, "peak RSS {peak} MiB");
+    assert!(json["reachable"].as_u64().unwrap() > 1_000_000);
+}

@@ -90,6 +90,7 @@ fn robot_params_layout_matches_wgsl() {
             ("stroke_min", offset_of!(RobotParams, stroke_min)),
             ("stroke_max", offset_of!(RobotParams, stroke_max)),
             ("cone_limit_deg", offset_of!(RobotParams, cone_limit_deg)),
+            ("cone_cos", offset_of!(RobotParams, cone_cos)),
         ],
     );
     assert_eq!(size_of::<RobotParams>(), 176);
@@ -108,7 +109,6 @@ fn grid_params_layout_matches_wgsl() {
             ("nx", offset_of!(GridParams, nx)),
             ("ny", offset_of!(GridParams, ny)),
             ("z_begin", offset_of!(GridParams, z_begin)),
-            ("write_samples", offset_of!(GridParams, write_samples)),
             ("near_type1", offset_of!(GridParams, near_type1)),
             ("near_type2", offset_of!(GridParams, near_type2)),
         ],

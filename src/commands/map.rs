@@ -107,9 +107,12 @@ pub fn run(args: MapArgs) -> Result<ExitCode, CommandError> {
     let map = compute_map(evaluator.as_mut(), &model, &grid, &options)?;
     let summary = map.summary(&model, thresholds, diameter);
     write_outputs(&out, &map, &summary)?;
-    write_atomic(&out.join("robot.toml"), |w| w.write_all(geometry.to_toml().as_bytes()))?;
+    write_atomic(&out.join("robot.toml"), |w| {
+        w.write_all(geometry.to_toml().as_bytes())
+    })?;
     if !args.no_render {
-        for figure in crate::render::render_map_figures(&out, &map, &summary, &model, &args.render)? {
+        for figure in crate::render::render_map_figures(&out, &map, &summary, &model, &args.render)?
+        {
             if !args.json {
                 println!("wrote {}", figure.display());
             }

@@ -7,8 +7,8 @@ mod ikfk;
 mod info;
 pub mod map;
 pub mod render;
-pub mod sweep;
 mod robots;
+pub mod sweep;
 pub mod traj;
 
 pub use check::{check_grid, step_for_samples};

@@ -21,7 +21,9 @@ pub struct RobotParams {
     pub stroke_max: f32,
     /// Negative when the robot has no ball-joint cone.
     pub cone_limit_deg: f32,
-    pub _pad: [f32; 3],
+    /// cos(cone_limit_deg), or −2 (never reached) when there is no cone.
+    pub cone_cos: f32,
+    pub _pad: [f32; 2],
 }
 
 fn vec4(v: glam::DVec3) -> [f32; 4] {
@@ -40,7 +42,10 @@ impl RobotParams {
             stroke_min: geometry.stroke_min as f32,
             stroke_max: geometry.stroke_max as f32,
             cone_limit_deg: geometry.ball_joint_cone_deg.map_or(-1.0, |deg| deg as f32),
-            _pad: [0.0; 3],
+            cone_cos: geometry
+                .ball_joint_cone_deg
+                .map_or(-2.0, |deg| deg.to_radians().cos() as f32),
+            _pad: [0.0; 2],
         }
     }
 }
@@ -54,14 +59,13 @@ pub struct GridParams {
     pub nx: u32,
     pub ny: u32,
     pub z_begin: u32,
-    pub write_samples: u32,
     pub near_type1: f32,
     pub near_type2: f32,
-    pub _pad0: u32,
+    pub _pad: [u32; 2],
 }
 
 impl GridParams {
-    pub fn new(grid: &GridSpec, z_begin: u32, write_samples: bool, near: (f64, f64)) -> Self {
+    pub fn new(grid: &GridSpec, z_begin: u32, near: (f64, f64)) -> Self {
         GridParams {
             origin: [
                 grid.origin[0] as f32,
@@ -73,10 +77,9 @@ impl GridParams {
             nx: grid.nx(),
             ny: grid.ny(),
             z_begin,
-            write_samples: write_samples as u32,
             near_type1: near.0 as f32,
             near_type2: near.1 as f32,
-            _pad0: 0,
+            _pad: [0; 2],
         }
     }
 }

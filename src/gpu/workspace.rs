@@ -11,6 +11,7 @@ use crate::workspace::evaluator::{Evaluator, LayerStats, Slab};
 
 /// Threads per workgroup (WORKGROUP in workspace.wgsl).
 pub const WORKGROUP: u64 = 256;
+
 /// Samples per dispatch, so that one dispatch stays well under a driver's watchdog.
 const MAX_DISPATCH_SAMPLES: u64 = 1 << 26;
 /// Bytes of per-sample records one slab may hold, to bound host and device memory.
@@ -27,7 +28,9 @@ struct Buffers {
 
 pub struct GpuEvaluator {
     ctx: GpuContext,
-    pipeline: wgpu::ComputePipeline,
+    layout: wgpu::BindGroupLayout,
+    full_pipeline: wgpu::ComputePipeline,
+    summary_pipeline: wgpu::ComputePipeline,
     robot: wgpu::Buffer,
     grid: wgpu::Buffer,
     buffers: Option<Buffers>,
@@ -65,28 +68,73 @@ fn uniform(device: &wgpu::Device, label: &str, size: u64) -> wgpu::Buffer {
 impl GpuEvaluator {
     pub fn new(ctx: GpuContext) -> Result<Self, GpuError> {
         let source = shaders::compose(shaders::WORKSPACE);
+
         let module = ctx
             .device
             .create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some("workspace.wgsl"),
                 source: wgpu::ShaderSource::Wgsl(source.into()),
             });
-        let pipeline = ctx
+        let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let storage_rw = wgpu::BufferBindingType::Storage { read_only: false };
+        // Explicit, so that the summary pipeline (which never touches `samples`) still takes
+        // the same bind group.
+        let layout = ctx
             .device
-            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("workspace"),
-                layout: None,
-                module: &module,
-                entry_point: Some("main"),
-                compilation_options: Default::default(),
-                cache: None,
+                entries: &[
+                    entry(0, wgpu::BufferBindingType::Uniform),
+                    entry(1, wgpu::BufferBindingType::Uniform),
+                    entry(2, storage_rw),
+                    entry(3, storage_rw),
+                ],
             });
+        let pipeline_layout = ctx
+            .device
+            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("workspace"),
+                bind_group_layouts: &[Some(&layout)],
+                immediate_size: 0,
+            });
+        let pipeline = |write_samples: bool| {
+            let constants = [("WRITE_SAMPLES", write_samples as u32 as f64)];
+            ctx.device
+                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(if write_samples {
+                        "workspace full"
+                    } else {
+                        "workspace summary"
+                    }),
+                    layout: Some(&pipeline_layout),
+                    module: &module,
+                    entry_point: Some("main"),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &constants,
+                        ..Default::default()
+                    },
+                    cache: None,
+                })
+        };
+        let full_pipeline = pipeline(true);
+        let summary_pipeline = pipeline(false);
         let robot = uniform(&ctx.device, "robot", size_of::<RobotParams>() as u64);
         let grid = uniform(&ctx.device, "grid", size_of::<GridParams>() as u64);
         ctx.check()?;
         Ok(GpuEvaluator {
             ctx,
-            pipeline,
+            layout,
+            full_pipeline,
+            summary_pipeline,
             robot,
             grid,
             buffers: None,
@@ -181,14 +229,13 @@ impl Evaluator for GpuEvaluator {
         let params = GridParams::new(
             grid,
             slab.z_begin,
-            with_samples,
             (slab.thresholds.near_type1, slab.thresholds.near_type2),
         );
         queue.write_buffer(&self.grid, 0, bytemuck::bytes_of(&params));
         let device = &self.ctx.device;
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("workspace"),
-            layout: &self.pipeline.get_bind_group_layout(0),
+            layout: &self.layout,
             entries: &[
                 wgpu::BindGroupEntry {
                     binding: 0,
@@ -217,7 +264,11 @@ impl Evaluator for GpuEvaluator {
                 label: Some("workspace"),
                 timestamp_writes: None,
             });
-            pass.set_pipeline(&self.pipeline);
+            pass.set_pipeline(if with_samples {
+                &self.full_pipeline
+            } else {
+                &self.summary_pipeline
+            });
             pass.set_bind_group(0, &bind_group, &[]);
             let (x, y, z) = self.dispatch_shape(layer_len, slab.layers);
             pass.dispatch_workgroups(x, y, z);

@@ -193,6 +193,7 @@ impl WorkspaceMap {
             } else {
                 0.0
             },
+            peak_rss_mib: summary::peak_rss_mib(),
         }
     }
 }

@@ -55,6 +55,16 @@ pub struct Summary {
     pub assembly_mode_excluded: u64,
     pub seconds: f64,
     pub samples_per_s: f64,
+    /// Peak resident memory of this process so far, MiB (Linux; `None` elsewhere).
+    pub peak_rss_mib: Option<f64>,
+}
+
+/// VmHWM of /proc/self/status: the process's peak resident set, MiB.
+pub fn peak_rss_mib() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|line| line.starts_with("VmHWM:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib / 1024.0)
 }
 
 /// Radius of the largest centred disc of layer `stats` with no unreachable sample inside,

@@ -145,11 +145,16 @@ pub fn capsule_box(model: &Model) -> BoxMm {
 
 /// Cells per axis of the coarse scan that tightens the capsule box.
 const TIGHTEN_CELLS: u32 = 96;
+/// Cells per side of the face scans that grow a tightened box back over thin features
+/// (workspace tips and cusps) that the coarse scan stepped over.
+const FACE_CELLS: u32 = 400;
 
 /// The default map box: the capsule box, tightened to the reachable samples of a coarse f64
-/// scan, grown by two coarse cells on every side (and never beyond the capsule box). The
-/// tests check on presets and random geometries that a fine map has no reachable sample on
-/// the faces of this box. Returns the capsule box itself when the coarse scan finds nothing.
+/// scan and grown by two coarse cells on every side; then every face on which a finer scan
+/// still finds a reachable sample moves out by a coarse cell until none does (never beyond
+/// the capsule box, which provably contains the workspace). The tests check on presets and
+/// random geometries that a fine map has no reachable sample on the faces of this box.
+/// Returns the capsule box itself when the coarse scan finds nothing.
 pub fn default_box(model: &Model) -> BoxMm {
     let capsule = capsule_box(model);
     let extent = (0..3)
@@ -179,6 +184,14 @@ pub fn default_box(model: &Model) -> BoxMm {
         return capsule;
     }
     let margin = 2.0 * coarse_step;
+    // The reachable set can touch the capsule box (a rod lying along an axis, D = 0), so the
+    // limit a face may grow to is the capsule box plus the same margin.
+    let mut limit = capsule;
+    for axis in 0..3 {
+        limit[2 * axis] -= margin;
+        limit[2 * axis + 1] += margin;
+    }
+    let capsule = limit;
     let mut tight = [0.0; 6];
     for axis in 0..3 {
         tight[2 * axis] = (found[2 * axis] - margin).max(capsule[2 * axis]);
@@ -190,5 +203,54 @@ pub fn default_box(model: &Model) -> BoxMm {
         tight[2 * axis] = -half;
         tight[2 * axis + 1] = half;
     }
-    tight
+    grow_faces(model, tight, capsule, coarse_step)
+}
+
+/// Moves out each face of `bounds` that has a reachable sample on a fine scan of it.
+fn grow_faces(model: &Model, mut bounds: BoxMm, capsule: BoxMm, coarse_step: f64) -> BoxMm {
+    for _ in 0..4 * TIGHTEN_CELLS {
+        let mut grown = false;
+        for face in 0..6 {
+            let at_limit = if face % 2 == 0 {
+                bounds[face] <= capsule[face]
+            } else {
+                bounds[face] >= capsule[face]
+            };
+            if !at_limit && face_has_reachable(model, &bounds, face) {
+                let outward = if face % 2 == 0 {
+                    -coarse_step
+                } else {
+                    coarse_step
+                };
+                bounds[face] += outward;
+                grown = true;
+            }
+        }
+        if !grown {
+            break;
+        }
+    }
+    bounds
+}
+
+fn face_has_reachable(model: &Model, bounds: &BoxMm, face: usize) -> bool {
+    use rayon::prelude::*;
+    let axis = face / 2;
+    let (u, v) = match axis {
+        0 => (1, 2),
+        1 => (0, 2),
+        _ => (0, 1),
+    };
+    let at = bounds[face];
+    let span = |a: usize| (bounds[2 * a], bounds[2 * a + 1] - bounds[2 * a]);
+    let ((u0, du), (v0, dv)) = (span(u), span(v));
+    (0..=FACE_CELLS).into_par_iter().any(|i| {
+        (0..=FACE_CELLS).any(|j| {
+            let mut p = [0.0; 3];
+            p[axis] = at;
+            p[u] = u0 + du * i as f64 / FACE_CELLS as f64;
+            p[v] = v0 + dv * j as f64 / FACE_CELLS as f64;
+            evaluate(model, glam::DVec3::from_array(p)).reachable
+        })
+    })
 }

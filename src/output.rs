@@ -48,3 +48,18 @@ pub fn write_atomic(
 pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), CommandError> {
     write_atomic(path, |writer| writer.write_all(bytes))
 }
+
+/// Removes temporary files a killed earlier run left in `dir` (the `.deltaspace-*.partial`
+/// names [`write_atomic`] uses); finished files are never touched.
+pub fn remove_stale_partials(dir: &Path) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let name = name.to_string_lossy();
+        if name.starts_with(".deltaspace-") && name.ends_with(".partial") {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+}

@@ -354,3 +354,74 @@ fn summary_only_1024_cubed_stays_under_1_gib() {
     assert!(peak < 1024.0, "peak RSS {peak} MiB");
     assert!(json["reachable"].as_u64().unwrap() > 1_000_000);
 }
+
+/// Writes go to a temporary file and are renamed: a run killed in mid-write leaves every
+/// finished file whole and no file under a final name half-written; the next run clears the
+/// temporaries.
+#[test]
+fn a_kill_in_mid_write_leaves_no_half_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let xdg = std::env::temp_dir().join("deltaspace-xdg");
+    std::fs::create_dir_all(&xdg).unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_deltaspace"))
+        .args([
+            "map",
+            "--backend",
+            "cpu",
+            "--step",
+            "1.5",
+            "--no-render",
+            "--out",
+            out,
+        ])
+        .env("XDG_RUNTIME_DIR", &xdg)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let partial_seen = (0..6000).any(|_| {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+        std::fs::read_dir(dir.path())
+            .unwrap()
+            .flatten()
+            .any(|e| e.file_name().to_string_lossy().ends_with(".partial"))
+    });
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(
+        partial_seen,
+        "the run finished before a temporary file was seen"
+    );
+    for entry in std::fs::read_dir(dir.path()).unwrap().flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if name.ends_with(".npy") {
+            read_npy(&entry.path()).unwrap_or_else(|err| panic!("{name} is not whole: {err}"));
+        } else if name.ends_with(".json") {
+            serde_json::from_str::<serde_json::Value>(
+                &std::fs::read_to_string(entry.path()).unwrap(),
+            )
+            .unwrap_or_else(|err| panic!("{name} is not whole: {err}"));
+        } else if name.ends_with(".vti") {
+            read_vti(&entry.path()).unwrap_or_else(|err| panic!("{name} is not whole: {err}"));
+        } else {
+            assert!(
+                name.ends_with(".partial") || name.ends_with(".csv"),
+                "unexpected {name}"
+            );
+        }
+    }
+    // The next run removes what the killed one left.
+    let output = deltaspace(&[
+        "map",
+        "--backend",
+        "cpu",
+        "--step",
+        "10",
+        "--no-render",
+        "--out",
+        out,
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    no_partial_files(dir.path());
+}

@@ -93,6 +93,7 @@ pub fn run(args: MapArgs) -> Result<ExitCode, CommandError> {
         .clone()
         .unwrap_or_else(|| PathBuf::from("deltaspace-out").join(&geometry.name));
     std::fs::create_dir_all(&out).map_err(|err| CommandError::io(out.display(), err))?;
+    crate::output::remove_stale_partials(&out);
     let diameter = args
         .cylinder_diameter
         .or((geometry.name == "igus-delta-360").then_some(360.0));

@@ -1,4 +1,8 @@
-//! Shared by the GPU integration tests: the adapter gate and random geometries.
+//! Shared by the integration tests: the adapter gate and random geometries.
+#![allow(
+    dead_code,
+    reason = "each test binary uses a different part of this module"
+)]
 
 use deltaspace::gpu::{GpuContext, GpuEvaluator};
 use deltaspace::Geometry;

@@ -1,0 +1,122 @@
+//! The default box contains the reachable set: a fine map over it has no reachable sample on
+//! any face, for the presets and for random geometries; and the capsule box it starts from is
+//! never cut by the tightening.
+
+mod common;
+
+use deltaspace::grid::{capsule_box, default_box, GridSpec};
+use deltaspace::workspace::{compute_map, CpuEvaluator, MapOptions, Thresholds};
+use deltaspace::{Geometry, Model};
+
+fn reachable_on_faces(model: &Model, bounds: [f64; 6], step: f64) -> (u64, u64) {
+    let grid = GridSpec::from_box(bounds, step).unwrap();
+    let options = MapOptions {
+        thresholds: Thresholds::default(),
+        full: true,
+        memory_limit_bytes: u64::MAX,
+        progress: false,
+    };
+    let map = compute_map(&mut CpuEvaluator, model, &grid, &options).unwrap();
+    let arrays = map.arrays.unwrap();
+    let [nx, ny, nz] = grid.dims;
+    let mut on_faces = 0;
+    let mut total = 0;
+    for k in 0..nz {
+        for j in 0..ny {
+            for i in 0..nx {
+                let index = (i + nx * (j + ny * k)) as usize;
+                if arrays.reasons[index] == 0 {
+                    total += 1;
+                    let face =
+                        i == 0 || j == 0 || k == 0 || i == nx - 1 || j == ny - 1 || k == nz - 1;
+                    on_faces += face as u64;
+                }
+            }
+        }
+    }
+    (on_faces, total)
+}
+
+fn assert_contains(geometry: &Geometry) {
+    let model = Model::new(geometry).unwrap();
+    let bounds = default_box(&model);
+    let capsule = capsule_box(&model);
+    for axis in 0..3 {
+        assert!(
+            bounds[2 * axis] < bounds[2 * axis + 1],
+            "{}: empty box {bounds:?}",
+            geometry.name
+        );
+        if axis == 2 {
+            let margin = 2.0
+                * (capsule[5] - capsule[4])
+                    .max(capsule[1] - capsule[0])
+                    .max(capsule[3] - capsule[2])
+                / 96.0;
+            assert!(
+                bounds[4] >= capsule[4] - margin - 1e-9 && bounds[5] <= capsule[5] + margin + 1e-9,
+                "z stays within two coarse cells of the capsule box"
+            );
+        }
+    }
+    let extent = (0..3)
+        .map(|a| bounds[2 * a + 1] - bounds[2 * a])
+        .fold(0.0, f64::max);
+    let (on_faces, total) = reachable_on_faces(&model, bounds, extent / 120.0);
+    assert!(
+        total > 0,
+        "{}: nothing reachable in {bounds:?}",
+        geometry.name
+    );
+    assert_eq!(
+        on_faces, 0,
+        "{}: {on_faces} of {total} reachable samples on the faces of {bounds:?}",
+        geometry.name
+    );
+}
+
+#[test]
+fn presets_fit_their_default_box() {
+    assert_contains(&Geometry::igus_delta_360());
+    assert_contains(&Geometry::kossel_mini());
+}
+
+#[test]
+fn random_geometries_fit_their_default_box() {
+    let mut rng = common::rng(11);
+    let mut checked = 0;
+    for index in 0..12 {
+        let geometry = common::random_geometry(&mut rng, index);
+        if Model::new(&geometry).is_ok() {
+            assert_contains(&geometry);
+            checked += 1;
+        }
+    }
+    assert!(checked >= 10, "{checked}");
+}
+
+/// The check can fail: a box cut through the workspace has reachable samples on its faces.
+#[test]
+fn a_cut_box_is_detected() {
+    let model = Model::new(&Geometry::igus_delta_360()).unwrap();
+    let mut bounds = default_box(&model);
+    bounds[5] = 420.0;
+    let (on_faces, _) = reachable_on_faces(&model, bounds, 6.0);
+    assert!(on_faces > 0);
+}
+
+#[test]
+fn grids_cover_their_box_and_refuse_bad_input() {
+    let grid = GridSpec::from_box([-10.0, 10.0, -10.0, 10.0, 0.0, 5.0], 0.5).unwrap();
+    assert_eq!(grid.dims, [41, 41, 11]);
+    assert_eq!(grid.bounds(), [-10.0, 10.0, -10.0, 10.0, 0.0, 5.0]);
+    assert_eq!(grid.position(20, 20, 0), [0.0, 0.0, 0.0]);
+    assert!(GridSpec::from_box([0.0, 1.0, 0.0, 1.0, 0.0, 1.0], 0.0).is_err());
+    assert!(GridSpec::from_box([0.0, 1.0, 0.0, 1.0, 0.0, 1.0], f64::NAN).is_err());
+    assert!(GridSpec::from_box([1.0, 0.0, 0.0, 1.0, 0.0, 1.0], 0.1).is_err());
+    assert!(GridSpec::from_box([0.0, 1.0, 0.0, 1.0, 0.0, f64::INFINITY], 0.1).is_err());
+    assert!(
+        GridSpec::from_box([0.0, 1e6, 0.0, 1e6, 0.0, 1.0], 1e-3).is_err(),
+        "a layer beyond u32 is refused"
+    );
+}

@@ -21,6 +21,7 @@ pub use vti::{read_vti, write_vti};
 pub enum ArrayData<'a> {
     U8(&'a [u8]),
     U16(&'a [u16]),
+    U32(&'a [u32]),
     F32(&'a [f32]),
 }
 
@@ -29,6 +30,7 @@ pub enum ArrayData<'a> {
 pub enum OwnedArray {
     U8(Vec<u8>),
     U16(Vec<u16>),
+    U32(Vec<u32>),
     F32(Vec<f32>),
 }
 
@@ -55,16 +57,23 @@ pub struct GridFrame {
 pub(crate) enum ScalarKind {
     U8,
     U16,
+    U32,
     F32,
 }
 
 impl ScalarKind {
-    pub(crate) const ALL: [ScalarKind; 3] = [ScalarKind::U8, ScalarKind::U16, ScalarKind::F32];
+    pub(crate) const ALL: [ScalarKind; 4] = [
+        ScalarKind::U8,
+        ScalarKind::U16,
+        ScalarKind::U32,
+        ScalarKind::F32,
+    ];
 
     pub(crate) fn size_bytes(self) -> usize {
         match self {
             ScalarKind::U8 => 1,
             ScalarKind::U16 => 2,
+            ScalarKind::U32 => 4,
             ScalarKind::F32 => 4,
         }
     }
@@ -74,6 +83,7 @@ impl ScalarKind {
         match self {
             ScalarKind::U8 => "|u1",
             ScalarKind::U16 => "<u2",
+            ScalarKind::U32 => "<u4",
             ScalarKind::F32 => "<f4",
         }
     }
@@ -83,6 +93,7 @@ impl ScalarKind {
         match self {
             ScalarKind::U8 => "UInt8",
             ScalarKind::U16 => "UInt16",
+            ScalarKind::U32 => "UInt32",
             ScalarKind::F32 => "Float32",
         }
     }
@@ -95,6 +106,12 @@ impl ScalarKind {
                 bytes
                     .chunks_exact(2)
                     .map(|pair| u16::from_le_bytes([pair[0], pair[1]]))
+                    .collect(),
+            ),
+            ScalarKind::U32 => OwnedArray::U32(
+                bytes
+                    .chunks_exact(4)
+                    .map(|quad| u32::from_le_bytes([quad[0], quad[1], quad[2], quad[3]]))
                     .collect(),
             ),
             ScalarKind::F32 => OwnedArray::F32(
@@ -113,6 +130,7 @@ impl ArrayData<'_> {
         match self {
             ArrayData::U8(values) => values.len(),
             ArrayData::U16(values) => values.len(),
+            ArrayData::U32(values) => values.len(),
             ArrayData::F32(values) => values.len(),
         }
     }
@@ -140,6 +158,7 @@ impl ArrayData<'_> {
         match self {
             ArrayData::U8(_) => ScalarKind::U8,
             ArrayData::U16(_) => ScalarKind::U16,
+            ArrayData::U32(_) => ScalarKind::U32,
             ArrayData::F32(_) => ScalarKind::F32,
         }
     }
@@ -149,6 +168,7 @@ impl ArrayData<'_> {
         match self {
             ArrayData::U8(values) => writer.write_all(values),
             ArrayData::U16(values) => write_pod_le(writer, values, u16::to_le_bytes),
+            ArrayData::U32(values) => write_pod_le(writer, values, u32::to_le_bytes),
             ArrayData::F32(values) => write_pod_le(writer, values, f32::to_le_bytes),
         }
     }
@@ -160,6 +180,7 @@ impl OwnedArray {
         match self {
             OwnedArray::U8(values) => ArrayData::U8(values),
             OwnedArray::U16(values) => ArrayData::U16(values),
+            OwnedArray::U32(values) => ArrayData::U32(values),
             OwnedArray::F32(values) => ArrayData::F32(values),
         }
     }

@@ -1,5 +1,31 @@
-#[derive(Debug, thiserror::Error)]
-pub enum TrajectoryError {
-    #[error("{0}")]
-    Invalid(String),
-}
+//! Trajectories in the seed's manner (its appendix "Trajectory Generation"): point-to-point
+//! moves in task space (`moveL`) and in joint space (`moveJ`), each axis on a velocity profile
+//! synchronised to the slowest axis, chained through via points, then sampled in both spaces
+//! and checked against the robot at every sample.
+//!
+//! Data flow: [`spec`] (waypoint file) → [`plan`](mod@plan) (per-segment profiles from
+//! [`profile`], timeline, blends) → [`sample`] (task and joint space at `dt`) →
+//! [`validate`](mod@validate) (reach, drive limits, lci, planner limits) → [`report`]
+//! (report.json), [`samples_csv`], [`summary_text`], [`plot_velocity`], [`plot_path`].
+
+mod error;
+mod fields;
+mod figure;
+pub mod plan;
+pub mod plot_path;
+pub mod plot_velocity;
+pub mod profile;
+pub mod report;
+pub mod sample;
+pub mod samples_csv;
+pub mod spec;
+pub mod summary_text;
+pub mod validate;
+mod workspace_scan;
+
+pub use error::TrajectoryError;
+pub use plan::{plan, Plan, PlannedSegment};
+pub use profile::{SeedSync, SyncProfile};
+pub use sample::{sample_plan, Reach, TrajSample};
+pub use spec::{Mode, Overrides, Planner, SegmentSpec, Waypoints};
+pub use validate::{validate, DriveLimits, Validation, Violation, ViolationKind};

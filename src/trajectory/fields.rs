@@ -1,0 +1,240 @@
+//! Field readers for the waypoint file: each turns a missing, mistyped or out-of-range
+//! value into a [`TrajectoryError`] naming the field, its value and the accepted range.
+
+use glam::DVec3;
+
+use super::spec::{Mode, MODES};
+use super::TrajectoryError;
+
+/// The per-segment keys as found in one table (top level or one [[segments]] entry).
+#[derive(Debug, Clone, Default)]
+pub(super) struct SegmentFields {
+    pub mode: Option<Mode>,
+    pub v_max: Option<[f64; 3]>,
+    pub a_max: Option<[f64; 3]>,
+    pub j_max: Option<[f64; 3]>,
+    pub dwell: Option<f64>,
+    pub blend: Option<bool>,
+}
+
+/// Field readers that turn every mistake into an error naming the field.
+pub(super) struct Reader<'a> {
+    pub origin: &'a str,
+}
+
+impl Reader<'_> {
+    pub(super) fn reject_unknown(
+        &self,
+        table: &toml::Table,
+        prefix: &str,
+        accepted: &[&str],
+    ) -> Result<(), TrajectoryError> {
+        match table.keys().find(|key| !accepted.contains(&key.as_str())) {
+            Some(key) => Err(TrajectoryError::UnknownField {
+                origin: self.origin.to_string(),
+                field: format!("{prefix}{key}"),
+                accepted: accepted.join(", "),
+            }),
+            None => Ok(()),
+        }
+    }
+
+    pub(super) fn wrong_type(
+        &self,
+        field: &str,
+        expected: &str,
+        found: &toml::Value,
+    ) -> TrajectoryError {
+        TrajectoryError::WrongType {
+            origin: self.origin.to_string(),
+            field: field.to_string(),
+            expected: expected.to_string(),
+            found: describe(found),
+        }
+    }
+
+    pub(super) fn out_of_range(&self, field: &str, value: f64, accepted: &str) -> TrajectoryError {
+        TrajectoryError::OutOfRange {
+            origin: self.origin.to_string(),
+            field: field.to_string(),
+            value,
+            accepted: accepted.to_string(),
+        }
+    }
+
+    pub(super) fn choice(&self, field: &str, value: &str, accepted: &str) -> TrajectoryError {
+        TrajectoryError::UnknownChoice {
+            origin: self.origin.to_string(),
+            field: field.to_string(),
+            value: value.to_string(),
+            accepted: accepted.to_string(),
+        }
+    }
+
+    pub(super) fn conflict(&self, field: &str, message: &str) -> TrajectoryError {
+        TrajectoryError::Conflict {
+            origin: self.origin.to_string(),
+            field: field.to_string(),
+            message: message.to_string(),
+        }
+    }
+
+    pub(super) fn string<'v>(
+        &self,
+        value: &'v toml::Value,
+        field: &str,
+    ) -> Result<&'v str, TrajectoryError> {
+        value
+            .as_str()
+            .ok_or_else(|| self.wrong_type(field, "a string", value))
+    }
+
+    /// A finite number; TOML integers are accepted (`v_max = [3, 7, 3]`).
+    pub(super) fn number(&self, value: &toml::Value, field: &str) -> Result<f64, TrajectoryError> {
+        let number = match value {
+            toml::Value::Integer(int) => *int as f64,
+            toml::Value::Float(float) => *float,
+            other => return Err(self.wrong_type(field, "a number", other)),
+        };
+        if !number.is_finite() {
+            return Err(self.out_of_range(field, number, "a finite number"));
+        }
+        Ok(number)
+    }
+
+    /// Three numbers; with `broadcast`, one number stands for all three axes.
+    pub(super) fn vec3(
+        &self,
+        value: &toml::Value,
+        field: &str,
+        broadcast: bool,
+    ) -> Result<[f64; 3], TrajectoryError> {
+        match value {
+            toml::Value::Array(items) if items.len() == 3 => {
+                let mut out = [0.0; 3];
+                for (slot, (index, item)) in out.iter_mut().zip(items.iter().enumerate()) {
+                    *slot = self.number(item, &format!("{field}[{index}]"))?;
+                }
+                Ok(out)
+            }
+            toml::Value::Integer(_) | toml::Value::Float(_) if broadcast => {
+                Ok([self.number(value, field)?; 3])
+            }
+            other => Err(self.wrong_type(
+                field,
+                if broadcast {
+                    "an array of 3 numbers (one per axis) or one number for all axes"
+                } else {
+                    "an array of 3 numbers [x, y, z]"
+                },
+                other,
+            )),
+        }
+    }
+
+    /// Three limits, each finite and > 0.
+    pub(super) fn limits(
+        &self,
+        value: &toml::Value,
+        field: &str,
+        unit: &str,
+    ) -> Result<[f64; 3], TrajectoryError> {
+        let limits = self.vec3(value, field, true)?;
+        for (index, limit) in limits.iter().enumerate() {
+            if *limit <= 0.0 {
+                let name = match value {
+                    toml::Value::Array(_) => format!("{field}[{index}]"),
+                    _ => field.to_string(),
+                };
+                return Err(self.out_of_range(
+                    &name,
+                    *limit,
+                    &format!("a finite limit > 0 {unit}"),
+                ));
+            }
+        }
+        Ok(limits)
+    }
+
+    pub(super) fn points(&self, table: &toml::Table) -> Result<Vec<DVec3>, TrajectoryError> {
+        let value = table
+            .get("points")
+            .ok_or_else(|| TrajectoryError::MissingField {
+                origin: self.origin.to_string(),
+                field: "points".into(),
+                expected: "an array of at least 2 points [x, y, z] in mm".into(),
+            })?;
+        let toml::Value::Array(items) = value else {
+            return Err(self.wrong_type("points", "an array of points [x, y, z]", value));
+        };
+        if items.len() < 2 {
+            return Err(TrajectoryError::TooFewPoints {
+                origin: self.origin.to_string(),
+                count: items.len(),
+            });
+        }
+        items
+            .iter()
+            .enumerate()
+            .map(|(index, item)| {
+                Ok(DVec3::from_array(self.vec3(
+                    item,
+                    &format!("points[{index}]"),
+                    false,
+                )?))
+            })
+            .collect()
+    }
+
+    pub(super) fn segment_fields(
+        &self,
+        table: &toml::Table,
+        prefix: &str,
+    ) -> Result<SegmentFields, TrajectoryError> {
+        let field = |key: &str| format!("{prefix}{key}");
+        let mut fields = SegmentFields::default();
+        if let Some(value) = table.get("mode") {
+            let name = self.string(value, &field("mode"))?;
+            fields.mode =
+                Some(Mode::parse(name).ok_or_else(|| self.choice(&field("mode"), name, MODES))?);
+        }
+        if let Some(value) = table.get("v_max") {
+            fields.v_max = Some(self.limits(value, &field("v_max"), "mm/s")?);
+        }
+        if let Some(value) = table.get("a_max") {
+            fields.a_max = Some(self.limits(value, &field("a_max"), "mm/s²")?);
+        }
+        if let Some(value) = table.get("j_max") {
+            fields.j_max = Some(self.limits(value, &field("j_max"), "mm/s³")?);
+        }
+        if let Some(value) = table.get("dwell") {
+            let dwell = self.number(value, &field("dwell"))?;
+            if dwell < 0.0 {
+                return Err(self.out_of_range(&field("dwell"), dwell, "a time >= 0 s"));
+            }
+            fields.dwell = Some(dwell);
+        }
+        if let Some(value) = table.get("blend") {
+            fields.blend = Some(
+                value
+                    .as_bool()
+                    .ok_or_else(|| self.wrong_type(&field("blend"), "true or false", value))?,
+            );
+        }
+        Ok(fields)
+    }
+}
+
+/// A TOML value's kind and text, for "found …" in messages.
+fn describe(value: &toml::Value) -> String {
+    let kind = match value {
+        toml::Value::String(_) => "a string",
+        toml::Value::Integer(_) => "an integer",
+        toml::Value::Float(_) => "a float",
+        toml::Value::Boolean(_) => "a boolean",
+        toml::Value::Datetime(_) => "a datetime",
+        toml::Value::Array(items) => return format!("an array of {} item(s)", items.len()),
+        toml::Value::Table(_) => "a table",
+    };
+    format!("{kind} ({value})")
+}

@@ -1,0 +1,317 @@
+//! report.json (also what `--json` prints). Every number is finite; a quantity that does not
+//! exist (no reachable sample, no IK root) is `null`.
+
+use glam::DVec3;
+use serde::Serialize;
+
+use super::plan::Plan;
+use super::sample::{jacobian_fd_error, Reach, TrajSample};
+use super::spec::Waypoints;
+use super::validate::{DriveLimits, Validation, Violation};
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    pub robot: String,
+    pub waypoints: String,
+    /// The waypoint file's `name`, if it has one.
+    pub name: Option<String>,
+    pub planner: &'static str,
+    pub dt: f64,
+    pub min_lci: f64,
+    pub joint_v_max: Option<[f64; 3]>,
+    pub joint_a_max: Option<[f64; 3]>,
+    pub offset: [f64; 3],
+    pub units: Units,
+    pub segments: Vec<SegmentReport>,
+    pub totals: Totals,
+    pub violations: ViolationsReport,
+    /// Set by the command once the files are written.
+    pub files: Vec<String>,
+}
+
+/// What the bare numbers mean.
+#[derive(Debug, Clone, Serialize)]
+pub struct Units {
+    pub time: &'static str,
+    pub position: &'static str,
+    pub planned_axes: &'static str,
+    pub velocity: &'static str,
+    pub acceleration: &'static str,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct SegmentReport {
+    pub segment: usize,
+    pub mode: &'static str,
+    /// Targets with the offset applied, mm.
+    pub from: [f64; 3],
+    pub to: [f64; 3],
+    pub from_q: Option<[f64; 3]>,
+    pub to_q: Option<[f64; 3]>,
+    /// In the planned space (mm, or mm of carriage travel for joint moves).
+    pub displacement: [f64; 3],
+    pub v_max: [f64; 3],
+    pub a_max: [f64; 3],
+    pub j_max: Option<[f64; 3]>,
+    pub t_start: f64,
+    pub t_accel: f64,
+    pub t_jerk: f64,
+    pub t_total: f64,
+    /// The synchronised cruise velocity per planned axis (signed).
+    pub v_cruise: [f64; 3],
+    /// The synchronised ramp acceleration per planned axis (signed).
+    pub a_accel: [f64; 3],
+    /// Until the next segment starts: motion, holds and dwell (shorter when blending).
+    pub duration: f64,
+    pub dwell: f64,
+    pub blend_into_next: bool,
+    /// planner = "seed": each axis's own Ta(i), T(i) before synchronisation.
+    pub seed_axes: Option<[SeedAxisReport; 3]>,
+    pub max_joint_speed: Option<f64>,
+    pub max_joint_accel: Option<f64>,
+    pub max_tcp_speed: Option<f64>,
+    pub min_lci: Option<f64>,
+    pub path_length: f64,
+    /// Largest distance of the TCP from the straight line between the segment's targets:
+    /// ~0 for a linear move, the bulge of a joint move's curved path.
+    pub max_chord_deviation: f64,
+    pub violations: usize,
+}
+
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct SeedAxisReport {
+    pub t_accel: f64,
+    pub t_total: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Totals {
+    pub duration: f64,
+    pub samples: usize,
+    pub max_joint_speed: Option<f64>,
+    pub max_joint_accel: Option<f64>,
+    pub max_tcp_speed: Option<f64>,
+    pub min_lci: Option<f64>,
+    /// Largest |Jacobian joint rate − central difference of sampled q| on linear moves, mm/s.
+    pub jacobian_fd_max_error: Option<f64>,
+    pub violations: usize,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ViolationsReport {
+    pub count: usize,
+    pub first: Option<ViolationReport>,
+    /// One entry per check and leg/axis, by first occurrence.
+    pub by_check: Vec<ViolationGroupReport>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ViolationReport {
+    pub t: f64,
+    pub segment: usize,
+    pub check: &'static str,
+    pub leg: Option<usize>,
+    pub axis: Option<&'static str>,
+    pub value: f64,
+    pub limit: Option<f64>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ViolationGroupReport {
+    pub check: &'static str,
+    pub leg: Option<usize>,
+    pub axis: Option<&'static str>,
+    pub count: usize,
+    pub first_t: f64,
+    pub first_segment: usize,
+    pub worst: f64,
+    pub limit: Option<f64>,
+}
+
+impl From<&Violation> for ViolationReport {
+    fn from(v: &Violation) -> Self {
+        ViolationReport {
+            t: v.t,
+            segment: v.segment,
+            check: v.kind.name(),
+            leg: v.leg,
+            axis: v.axis,
+            value: v.value,
+            limit: v.limit,
+        }
+    }
+}
+
+/// Running maxima and minima over a set of samples.
+#[derive(Default)]
+struct Extremes {
+    joint_speed: Option<f64>,
+    joint_accel: Option<f64>,
+    tcp_speed: Option<f64>,
+    lci: Option<f64>,
+}
+
+impl Extremes {
+    fn add(&mut self, sample: &TrajSample) {
+        let max = |slot: &mut Option<f64>, value: f64| {
+            *slot = Some(slot.map_or(value, |s: f64| s.max(value)));
+        };
+        if let Some(qd) = sample.qd {
+            max(
+                &mut self.joint_speed,
+                qd.map(f64::abs).into_iter().fold(0.0, f64::max),
+            );
+        }
+        if let Some(qdd) = sample.qdd {
+            max(
+                &mut self.joint_accel,
+                qdd.map(f64::abs).into_iter().fold(0.0, f64::max),
+            );
+        }
+        if let Some(v) = sample.v {
+            max(&mut self.tcp_speed, v.length());
+        }
+        if let Reach::Reachable { lci } = sample.reach {
+            self.lci = Some(self.lci.map_or(lci, |s: f64| s.min(lci)));
+        }
+    }
+}
+
+/// Distance from `p` to the segment a–b.
+fn distance_to_chord(p: DVec3, a: DVec3, b: DVec3) -> f64 {
+    let chord = b - a;
+    let length_squared = chord.length_squared();
+    let u = if length_squared > 0.0 {
+        ((p - a).dot(chord) / length_squared).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p - (a + u * chord)).length()
+}
+
+/// Builds the report for a sampled, validated plan.
+pub fn build(
+    robot: &str,
+    waypoints: &Waypoints,
+    plan: &Plan,
+    samples: &[TrajSample],
+    validation: &Validation,
+    limits: &DriveLimits,
+    dt: f64,
+) -> Report {
+    let mut totals = Extremes::default();
+    let mut per_segment: Vec<Extremes> =
+        plan.segments.iter().map(|_| Extremes::default()).collect();
+    let mut lengths = vec![0.0; plan.segments.len()];
+    let mut deviations = vec![0.0_f64; plan.segments.len()];
+    let mut violation_counts = vec![0; plan.segments.len()];
+    let mut previous: Option<DVec3> = None;
+    for (index, sample) in samples.iter().enumerate() {
+        totals.add(sample);
+        per_segment[sample.segment].add(sample);
+        let segment = &plan.segments[sample.segment];
+        if let Some(p) = sample.p {
+            if let Some(before) = previous {
+                lengths[sample.segment] += (p - before).length();
+            }
+            deviations[sample.segment] =
+                deviations[sample.segment].max(distance_to_chord(p, segment.from, segment.to));
+        }
+        previous = sample.p;
+        if !validation.flags_of(index).is_empty() {
+            violation_counts[sample.segment] += 1;
+        }
+    }
+    let segments = plan
+        .segments
+        .iter()
+        .enumerate()
+        .map(|(index, segment)| SegmentReport {
+            segment: segment.number,
+            mode: segment.mode.name(),
+            from: segment.from.to_array(),
+            to: segment.to.to_array(),
+            from_q: segment.from_q,
+            to_q: segment.to_q,
+            displacement: segment.displacement,
+            v_max: segment.spec.v_max,
+            a_max: segment.spec.a_max,
+            j_max: segment.spec.j_max,
+            t_start: segment.t_start,
+            t_accel: segment.profile.t_accel,
+            t_jerk: segment.profile.t_jerk,
+            t_total: segment.profile.t_total,
+            v_cruise: segment
+                .seed
+                .map_or_else(|| segment.v_cruise(), |seed| seed.v_cruise),
+            a_accel: segment
+                .seed
+                .map_or_else(|| segment.a_accel(), |seed| seed.a_accel),
+            duration: segment.duration,
+            dwell: segment.spec.dwell,
+            blend_into_next: segment.blend_into_next,
+            seed_axes: segment.seed.map(|seed| {
+                seed.axes.map(|axis| SeedAxisReport {
+                    t_accel: axis.t_accel,
+                    t_total: axis.t_total,
+                })
+            }),
+            max_joint_speed: per_segment[index].joint_speed,
+            max_joint_accel: per_segment[index].joint_accel,
+            max_tcp_speed: per_segment[index].tcp_speed,
+            min_lci: per_segment[index].lci,
+            path_length: lengths[index],
+            max_chord_deviation: deviations[index],
+            violations: violation_counts[index],
+        })
+        .collect();
+    Report {
+        robot: robot.to_string(),
+        waypoints: waypoints.origin.clone(),
+        name: waypoints.name.clone(),
+        planner: plan.planner.name(),
+        dt,
+        min_lci: limits.min_lci,
+        joint_v_max: limits.joint_v_max,
+        joint_a_max: limits.joint_a_max,
+        offset: waypoints.offset.to_array(),
+        units: Units {
+            time: "s",
+            position: "mm (task space, z down from the base plane); q: mm of carriage travel",
+            planned_axes:
+                "linear moves: x, y, z in mm; joint moves: q1, q2, q3 in mm of carriage travel",
+            velocity: "mm/s",
+            acceleration: "mm/s²",
+        },
+        segments,
+        totals: Totals {
+            duration: plan.duration,
+            samples: samples.len(),
+            max_joint_speed: totals.joint_speed,
+            max_joint_accel: totals.joint_accel,
+            max_tcp_speed: totals.tcp_speed,
+            min_lci: totals.lci,
+            jacobian_fd_max_error: jacobian_fd_error(samples, dt),
+            violations: validation.count,
+        },
+        violations: ViolationsReport {
+            count: validation.count,
+            first: validation.first.as_ref().map(ViolationReport::from),
+            by_check: validation
+                .groups
+                .iter()
+                .map(|group| ViolationGroupReport {
+                    check: group.first.kind.name(),
+                    leg: group.first.leg,
+                    axis: group.first.axis,
+                    count: group.count,
+                    first_t: group.first.t,
+                    first_segment: group.first.segment,
+                    worst: group.worst,
+                    limit: group.first.limit,
+                })
+                .collect(),
+        },
+        files: Vec::new(),
+    }
+}

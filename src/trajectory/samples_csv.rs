@@ -1,0 +1,72 @@
+//! samples.csv: one row per sample, units in the column names, an empty cell where a value
+//! does not exist (no IK root, no FK point), never NaN.
+
+use super::sample::{Reach, TrajSample};
+use super::validate::Validation;
+
+/// samples.csv: one row per sample, units in the column names, empty where undefined.
+pub fn write(
+    writer: &mut dyn std::io::Write,
+    samples: &[TrajSample],
+    validation: &Validation,
+) -> std::io::Result<()> {
+    let mut csv = csv::Writer::from_writer(writer);
+    csv.write_record([
+        "t_s",
+        "segment",
+        "mode",
+        "x_mm",
+        "y_mm",
+        "z_mm",
+        "vx_mm_s",
+        "vy_mm_s",
+        "vz_mm_s",
+        "ax_mm_s2",
+        "ay_mm_s2",
+        "az_mm_s2",
+        "q1_mm",
+        "q2_mm",
+        "q3_mm",
+        "qd1_mm_s",
+        "qd2_mm_s",
+        "qd3_mm_s",
+        "qdd1_mm_s2",
+        "qdd2_mm_s2",
+        "qdd3_mm_s2",
+        "lci",
+        "reachable",
+        "violations",
+    ])?;
+    let cells = |values: Option<[f64; 3]>| -> [String; 3] {
+        match values {
+            Some(v) => v.map(|x| format!("{x:.9}")),
+            None => [String::new(), String::new(), String::new()],
+        }
+    };
+    for (index, sample) in samples.iter().enumerate() {
+        let mut row = vec![
+            format!("{:.6}", sample.t),
+            (sample.segment + 1).to_string(),
+            sample.mode.name().to_string(),
+        ];
+        for group in [
+            sample.p.map(|p| p.to_array()),
+            sample.v.map(|v| v.to_array()),
+            sample.a.map(|a| a.to_array()),
+            sample.q,
+            sample.qd,
+            sample.qdd,
+        ] {
+            row.extend(cells(group));
+        }
+        let (lci, reachable) = match sample.reach {
+            Reach::Reachable { lci } => (format!("{lci:.9}"), "1"),
+            Reach::Unreachable { .. } => (String::new(), "0"),
+        };
+        row.push(lci);
+        row.push(reachable.to_string());
+        row.push(validation.flags_of(index));
+        csv.write_record(&row)?;
+    }
+    csv.flush()
+}

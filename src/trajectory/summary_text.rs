@@ -1,0 +1,93 @@
+//! The human-readable summary `traj` prints without `--json`.
+
+use super::report::Report;
+use super::spec::Mode;
+
+fn optional(value: Option<f64>, digits: usize) -> String {
+    value.map_or_else(|| "n/a".to_string(), |v| format!("{v:.digits$}"))
+}
+
+fn triple(values: [f64; 3]) -> String {
+    format!("({:.9}, {:.9}, {:.9})", values[0], values[1], values[2])
+}
+
+/// The summary of `report`, one block per segment, then the violations.
+pub fn render(report: &Report) -> String {
+    let mut out = format!(
+        "{} · {} · planner {} · {} segment(s) · {:.6} s · {} samples at dt = {} s\n",
+        report.robot,
+        report.waypoints,
+        report.planner,
+        report.segments.len(),
+        report.totals.duration,
+        report.totals.samples,
+        report.dt
+    );
+    for segment in &report.segments {
+        let unit = if segment.mode == Mode::Joint.name() {
+            "mm/s of carriage travel"
+        } else {
+            "mm/s"
+        };
+        out += &format!(
+            "segment {} ({}) {} -> {} mm\n  t_accel = {:.9} s  t_total = {:.9} s  duration = {:.6} s\n  v_cruise = {} {unit}\n",
+            segment.segment,
+            segment.mode,
+            short(segment.from),
+            short(segment.to),
+            segment.t_accel,
+            segment.t_total,
+            segment.duration,
+            triple(segment.v_cruise),
+        );
+        if segment.t_jerk > 0.0 {
+            out += &format!("  t_jerk = {:.9} s\n", segment.t_jerk);
+        }
+        out += &format!(
+            "  max joint speed = {} mm/s  max joint accel = {} mm/s²  min lci = {}  path bulge = {:.3} mm{}\n",
+            optional(segment.max_joint_speed, 4),
+            optional(segment.max_joint_accel, 4),
+            optional(segment.min_lci, 4),
+            segment.max_chord_deviation,
+            if segment.blend_into_next { "  (blends into the next)" } else { "" },
+        );
+    }
+    match &report.violations.first {
+        None => out += "violations: none\n",
+        Some(first) => {
+            out += &format!(
+                "violations: {} broken check(s) over the samples; first at t = {:.6} s, segment {}{}: {} = {:.6}{}\n",
+                report.violations.count,
+                first.t,
+                first.segment,
+                first.leg.map_or_else(String::new, |leg| format!(", leg {leg}")),
+                first.check,
+                first.value,
+                first.limit.map_or_else(String::new, |limit| format!(" (limit {limit})")),
+            );
+            for group in &report.violations.by_check {
+                out += &format!(
+                    "  {}{}: {} sample(s), first at t = {:.6} s (segment {}), worst {:.6}{}\n",
+                    group.check,
+                    group
+                        .leg
+                        .map(|leg| format!(" leg {leg}"))
+                        .or(group.axis.map(|axis| format!(" axis {axis}")))
+                        .unwrap_or_default(),
+                    group.count,
+                    group.first_t,
+                    group.first_segment,
+                    group.worst,
+                    group
+                        .limit
+                        .map_or_else(String::new, |limit| format!(" (limit {limit})")),
+                );
+            }
+        }
+    }
+    out
+}
+
+fn short(values: [f64; 3]) -> String {
+    format!("({}, {}, {})", values[0], values[1], values[2])
+}

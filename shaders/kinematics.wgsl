@@ -193,3 +193,72 @@ fn evaluate(robot: Robot, p: vec3<f32>, full: bool) -> Sample {
     }
     return s;
 }
+
+// Forward kinematics status codes (src/kinematics.rs FkError; FK_BALL_JOINT: the pose exceeds
+// the ball-joint cone, which IK refuses).
+const FK_OK: u32 = 0u;
+const FK_NO_INTERSECTION: u32 = 1u;
+const FK_DEGENERATE: u32 = 2u;
+const FK_OTHER_BRANCH: u32 = 3u;
+const FK_BALL_JOINT: u32 = 4u;
+
+struct Forward {
+    p: vec3<f32>,
+    status: u32,
+    // |det[ρ̂₁ ρ̂₂ ρ̂₃]| of the pose (0 unless status is FK_OK).
+    t2: f32,
+}
+
+// The f32 twin of `fk` in src/kinematics.rs: the three rod spheres intersected by
+// trilateration for any azimuths, the root with the larger z, then IK's branch (ρᵢ·wᵢ ≥ 0)
+// and the ball-joint cone checked. The joint values are assumed inside the stroke.
+fn forward(robot: Robot, q: vec3<f32>) -> Forward {
+    var out: Forward;
+    out.p = vec3<f32>(0.0);
+    out.status = FK_OK;
+    out.t2 = 0.0;
+    let c0 = sphere_centre(robot, 0u, q.x);
+    let c1 = sphere_centre(robot, 1u, q.y);
+    let c2 = sphere_centre(robot, 2u, q.z);
+    // f32 resolves lengths to about 1e-7 of the scale; closer than 1e-6 is degenerate.
+    let scale = robot.rod_length + abs(robot.pivot_offset) + abs(q.x) + abs(q.y) + abs(q.z);
+    let e21 = c1 - c0;
+    let d = length(e21);
+    let e31 = c2 - c0;
+    let ex = e21 / d;
+    let i = dot(ex, e31);
+    let ey_raw = e31 - i * ex;
+    let j = length(ey_raw);
+    if (d <= 1e-6 * scale || j <= 1e-6 * scale) {
+        out.status = FK_DEGENERATE;
+        return out;
+    }
+    let ey = ey_raw / j;
+    let ez = cross(ex, ey);
+    let x = 0.5 * d;
+    let y = (i * i + j * j) / (2.0 * j) - (i / j) * x;
+    let height_squared = robot.rod_length * robot.rod_length - x * x - y * y;
+    if (height_squared < 0.0) {
+        out.status = FK_NO_INTERSECTION;
+        return out;
+    }
+    let up = select(-ez, ez, ez.z >= 0.0);
+    let p = c0 + x * ex + y * ey + sqrt(height_squared) * up;
+    out.p = p;
+    let inv_rod = 1.0 / robot.rod_length;
+    let u0 = (p - c0) * inv_rod;
+    let u1 = (p - c1) * inv_rod;
+    let u2 = (p - c2) * inv_rod;
+    if (dot(u0, robot.rail[0].xyz) < 0.0 || dot(u1, robot.rail[1].xyz) < 0.0
+        || dot(u2, robot.rail[2].xyz) < 0.0) {
+        out.status = FK_OTHER_BRANCH;
+        return out;
+    }
+    if (dot(u0, robot.home_dir[0].xyz) < robot.cone_cos || dot(u1, robot.home_dir[1].xyz) < robot.cone_cos
+        || dot(u2, robot.home_dir[2].xyz) < robot.cone_cos) {
+        out.status = FK_BALL_JOINT;
+        return out;
+    }
+    out.t2 = abs(dot(u0, cross(u1, u2)));
+    return out;
+}

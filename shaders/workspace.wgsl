@@ -8,6 +8,8 @@ const WORKGROUP: u32 = 256u;
 // Pipeline constant: 0 for summary-only maps, whose pipeline then never computes or stores what
 // only per-sample exports use.
 override WRITE_SAMPLES: bool = true;
+// Pipeline constant: also run FK on each reachable sample's joints and store |FK(IK(p)) − p|.
+override ROUNDTRIP: bool = false;
 // lci is accumulated in fixed point (2^20 per unit): integer sums are exact and
 // order-independent, so the GCI is deterministic; 256 samples · 2^20 fits in u32.
 const LCI_SCALE: f32 = 1048576.0;
@@ -26,7 +28,7 @@ struct Grid {
     _pad1: u32,
 }
 
-// 10 × 4 bytes; no vec3 (16-byte alignment in WGSL).
+// 11 × 4 bytes; no vec3 (16-byte alignment in WGSL).
 struct SampleRecord {
     q0: f32,
     q1: f32,
@@ -38,6 +40,7 @@ struct SampleRecord {
     t1: f32,
     t2: f32,
     ball_joint_deg: f32,
+    roundtrip_mm: f32,
 }
 
 struct LayerAccum {
@@ -126,6 +129,12 @@ fn main(
             record.t1 = s.t1;
             record.t2 = s.t2;
             record.ball_joint_deg = s.ball_joint_deg;
+            record.roundtrip_mm = 0.0;
+            if (ROUNDTRIP && s.reasons == 0u) {
+                let back = forward(robot, s.q);
+                record.roundtrip_mm = select(length(back.p - p), -1.0,
+                    back.status == FK_NO_INTERSECTION || back.status == FK_DEGENERATE);
+            }
             samples[layer * layer_len + index] = record;
         }
     }

@@ -30,6 +30,9 @@ pub enum Command {
     /// Map the workspace on a grid: reachability, singularities, dexterity, ball-joint angles.
     #[command(long_about = MAP_HELP)]
     Map(MapArgs),
+    /// FK over an N³ grid of joint triples, scattered into the IK map's voxels: the joint-space
+    /// route to the workspace, cross-checked against the IK map (coverage, fk_outside_ik).
+    Jointmap(crate::commands::jointmap::JointMapArgs),
     /// Compare the GPU (f32) and the CPU reference (f64) on the same grid; non-zero exit when out
     /// of tolerance.
     #[command(long_about = CHECK_HELP)]
@@ -134,8 +137,13 @@ pub struct MapArgs {
     #[command(flatten)]
     pub render: crate::commands::render::FigureArgs,
     /// Keep only per-layer reductions: no per-sample arrays, no .vti/.npy.
-    #[arg(long)]
+    #[arg(long, conflicts_with = "roundtrip")]
     pub summary_only: bool,
+    /// For every reachable sample run FK on its IK joints (on the map's backend: f32 on the
+    /// GPU) and record |FK(IK(p)) − p| as the array `roundtrip_mm` and the summary's
+    /// `roundtrip` (max, 99.9th percentile, split near singularities and far from the axis).
+    #[arg(long)]
+    pub roundtrip: bool,
     /// A reachable sample with t1 = min |ρ̂·w| below this counts as near a type-1 singularity.
     #[arg(long, default_value_t = 0.1)]
     pub near_type1: f64,
@@ -175,6 +183,16 @@ pub struct CheckArgs {
     /// Metrics are compared where t1 >= this.
     #[arg(long, default_value_t = 0.1)]
     pub near_type1: f64,
+    /// Also cross-check the FK route: a joint map over the same box and step (coverage,
+    /// fk_outside_ik, which must be 0) and GPU FK against the f64 reference per triple.
+    #[arg(long)]
+    pub fk: bool,
+    /// Joint values per rail for --fk (N³ triples).
+    #[arg(long, default_value_t = 128)]
+    pub fk_steps: u32,
+    /// Largest allowed |Δp| of GPU FK where t2 >= 0.1, mm (--fk).
+    #[arg(long, default_value_t = 2e-3)]
+    pub tol_fk: f64,
     #[arg(long)]
     pub json: bool,
 }

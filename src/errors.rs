@@ -123,6 +123,8 @@ pub enum MapError {
         needed_mib: u64,
         limit_mib: u64,
     },
+    #[error("{message}")]
+    BadJointGrid { message: String },
     #[error("--cylinder-diameter {value}: accepted a finite diameter > 0 mm")]
     BadDiameter { value: f64 },
     #[error("--{name} {value}: accepted {accepted}")]

@@ -8,6 +8,7 @@ pub mod export;
 pub mod geometry;
 pub mod gpu;
 pub mod grid;
+pub mod jointmap;
 pub mod kinematics;
 pub mod linalg;
 pub mod output;

@@ -134,6 +134,7 @@ fn sample_and_layer_records_match_wgsl() {
             ("t1", offset_of!(SampleRecord, t1)),
             ("t2", offset_of!(SampleRecord, t2)),
             ("ball_joint_deg", offset_of!(SampleRecord, ball_joint_deg)),
+            ("roundtrip_mm", offset_of!(SampleRecord, roundtrip_mm)),
         ],
     );
     assert_layout(

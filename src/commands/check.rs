@@ -38,6 +38,7 @@ pub fn check_grid(
             z_begin,
             layers,
             thresholds: Thresholds::default(),
+            roundtrip: false,
         };
         gpu.evaluate_slab(&slab, Some(&mut records))?;
         report = report.merge(compare_slab(reference, grid, z_begin, &records, tol));
@@ -68,11 +69,42 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, CommandError> {
     let mut gpu = GpuEvaluator::new(ctx).map_err(MapError::from)?;
     let adapter = gpu.adapter();
     let report = check_grid(&mut gpu, &model, &model, &grid, &tol)?;
-    let pass = report.passes(&tol);
+    let mut pass = report.passes(&tol);
+    let fk = if args.fk {
+        let routes = super::jointmap::run_routes(
+            gpu.context().clone(),
+            &model,
+            crate::jointmap::joint_grid(&model, args.fk_steps)?,
+            grid,
+            0.1,
+            u64::MAX,
+        )?;
+        let forward = crate::gpu::forward::ForwardEvaluator::new(gpu.context().clone())
+            .map_err(MapError::from)?;
+        let compared_joints = crate::jointmap::joint_grid(&model, args.fk_steps.min(128))?;
+        let mut points = Vec::new();
+        forward
+            .run(
+                &model,
+                &compared_joints,
+                &grid,
+                (0.1, 0.0),
+                Some(&mut points),
+            )
+            .map_err(MapError::from)?;
+        let comparison = crate::jointmap::compare_forward(&model, &compared_joints, &points, 0.1);
+        pass &= routes.summary.fk_outside_ik == 0
+            && comparison.class_mismatches == comparison.mismatches_at_boundary
+            && comparison.max_dp_mm <= args.tol_fk;
+        Some((routes.summary, comparison))
+    } else {
+        None
+    };
     if args.json {
         let value = json!({
             "robot": geometry.name, "adapter": adapter, "step_mm": step, "dims": grid.dims,
             "tolerances": tol, "report": report, "pass": pass,
+            "fk": fk.as_ref().map(|(summary, comparison)| json!({"jointmap": summary, "gpu_vs_cpu": comparison})),
         });
         println!(
             "{}",
@@ -103,6 +135,16 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, CommandError> {
             "{} samples nearer type 1 (t1 < {}), reported only: max |Δq| = {:.3e} mm",
             report.near_type1_skipped, tol.near_type1, report.max_dq_near_type1_mm
         );
+        if let Some((s, c)) = &fk {
+            println!(
+                "FK route ({}³ triples): coverage {:.5} of {} IK-reachable voxels; fk_outside_ik {} (must be 0)",
+                s.steps, s.coverage, s.ik_reachable_voxels, s.fk_outside_ik
+            );
+            println!(
+                "GPU FK vs f64 over {} triples: {} class mismatches ({} at a boundary), max |Δp| = {:.3e} mm where t2 >= 0.1 (tol {:.0e}), {:.3e} mm nearer type 2",
+                c.triples, c.class_mismatches, c.mismatches_at_boundary, c.max_dp_mm, args.tol_fk, c.max_dp_near_type2_mm
+            );
+        }
         println!(
             "{}",
             if pass {

@@ -11,7 +11,8 @@ use crate::grid::{default_box, BoxMm, GridSpec};
 use crate::kinematics::Model;
 use crate::output::write_atomic;
 use crate::workspace::{
-    compute_map, Backend, CpuEvaluator, Evaluator, MapOptions, Summary, Thresholds, WorkspaceMap,
+    compute_map_round_trip, Backend, CpuEvaluator, Evaluator, MapOptions, Summary, Thresholds,
+    WorkspaceMap,
 };
 
 /// The evaluator `--backend` asks for. `auto` falls back to the CPU and says so on stderr.
@@ -105,7 +106,7 @@ pub fn run(args: MapArgs) -> Result<ExitCode, CommandError> {
         memory_limit_bytes,
         progress: !args.json && std::io::stderr().is_terminal(),
     };
-    let map = compute_map(evaluator.as_mut(), &model, &grid, &options)?;
+    let map = compute_map_round_trip(evaluator.as_mut(), &model, &grid, &options, args.roundtrip)?;
     let summary = map.summary(&model, thresholds, diameter);
     write_outputs(&out, &map, &summary)?;
     write_atomic(&out.join("robot.toml"), |w| {
@@ -263,6 +264,20 @@ fn print_report(s: &Summary, out: &Path) {
         println!(
             "refused by the ball-joint cone: {} samples; in the other assembly mode: {} samples",
             s.ball_joint_limited, s.assembly_mode_excluded
+        );
+    }
+    if let Some(r) = &s.roundtrip {
+        println!(
+            "FK∘IK round trip over {} reachable samples: max {:.3e} mm, 99.9% {:.3e} mm; worst at {:?} mm (t1 {:.3}, t2 {:.3}); {} FK failures",
+            r.all.samples, r.all.max_mm, r.all.p999_mm, r.worst_at_mm.unwrap_or_default(), r.worst_t1, r.worst_t2, r.fk_failed
+        );
+        println!(
+            "  near a singularity: max {:.3e} / 99.9% {:.3e} mm ({} samples); elsewhere {:.3e} / {:.3e} mm",
+            r.near_singular.max_mm, r.near_singular.p999_mm, r.near_singular.samples, r.regular.max_mm, r.regular.p999_mm
+        );
+        println!(
+            "  outer quarter of the radius: max {:.3e} / 99.9% {:.3e} mm; inner: {:.3e} / {:.3e} mm",
+            r.outer.max_mm, r.outer.p999_mm, r.inner.max_mm, r.inner.p999_mm
         );
     }
     println!(

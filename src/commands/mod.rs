@@ -5,6 +5,7 @@ pub mod check;
 pub mod demo;
 mod ikfk;
 mod info;
+pub mod jointmap;
 pub mod map;
 pub mod render;
 mod robots;
@@ -28,6 +29,7 @@ pub fn run(cli: Cli) -> Result<ExitCode, CommandError> {
         Command::Fk(args) => ikfk::run_fk(args),
         Command::Info(args) => info::run(args),
         Command::Map(args) => map::run(args),
+        Command::Jointmap(args) => jointmap::run(args),
         Command::Check(args) => check::run(args),
         Command::Render(args) => render::run_render(args),
         Command::Pose(args) => render::run_pose(args),

@@ -59,7 +59,8 @@ pub fn list_adapters() -> Vec<AdapterSummary> {
         .collect()
 }
 
-/// A device and queue with the adapter they came from.
+/// A device and queue with the adapter they came from. Clones share the device.
+#[derive(Clone)]
 pub struct GpuContext {
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,

@@ -1,6 +1,7 @@
 //! GPU compute with wgpu: a headless context, the WGSL sources and the map evaluator.
 
 pub mod context;
+pub mod forward;
 pub mod params;
 pub mod shaders;
 pub mod workspace;

@@ -96,6 +96,9 @@ pub struct SampleRecord {
     pub t1: f32,
     pub t2: f32,
     pub ball_joint_deg: f32,
+    /// |FK(IK(p)) − p| of a reachable sample in a round-trip map, mm; −1 where FK found no
+    /// intersection; 0 otherwise.
+    pub roundtrip_mm: f32,
 }
 
 /// WGSL `LayerAccum`: the per-layer reductions of one dispatch.

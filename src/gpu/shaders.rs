@@ -3,6 +3,7 @@
 
 pub const KINEMATICS: &str = include_str!("../../shaders/kinematics.wgsl");
 pub const WORKSPACE: &str = include_str!("../../shaders/workspace.wgsl");
+pub const FORWARD: &str = include_str!("../../shaders/forward.wgsl");
 
 /// A kernel's full source: the shared kinematics followed by the kernel.
 pub fn compose(kernel: &str) -> String {
@@ -11,5 +12,8 @@ pub fn compose(kernel: &str) -> String {
 
 /// Every kernel the crate builds, by name, for validation.
 pub fn all_kernels() -> Vec<(&'static str, String)> {
-    vec![("workspace", compose(WORKSPACE))]
+    vec![
+        ("workspace", compose(WORKSPACE)),
+        ("forward", compose(FORWARD)),
+    ]
 }

@@ -29,7 +29,10 @@ struct Buffers {
 pub struct GpuEvaluator {
     ctx: GpuContext,
     layout: wgpu::BindGroupLayout,
-    full_pipeline: wgpu::ComputePipeline,
+    module: wgpu::ShaderModule,
+    pipeline_layout: wgpu::PipelineLayout,
+    /// Full-map pipelines without and with the round trip, compiled on first use.
+    full_pipelines: [Option<wgpu::ComputePipeline>; 2],
     summary_pipeline: wgpu::ComputePipeline,
     robot: wgpu::Buffer,
     grid: wgpu::Buffer,
@@ -62,6 +65,34 @@ fn uniform(device: &wgpu::Device, label: &str, size: u64) -> wgpu::Buffer {
         size,
         usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         mapped_at_creation: false,
+    })
+}
+
+fn make_pipeline(
+    device: &wgpu::Device,
+    module: &wgpu::ShaderModule,
+    layout: &wgpu::PipelineLayout,
+    write_samples: bool,
+    roundtrip: bool,
+) -> wgpu::ComputePipeline {
+    let constants = [
+        ("WRITE_SAMPLES", write_samples as u32 as f64),
+        ("ROUNDTRIP", roundtrip as u32 as f64),
+    ];
+    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(match (write_samples, roundtrip) {
+            (false, _) => "workspace summary",
+            (true, false) => "workspace full",
+            (true, true) => "workspace full + round trip",
+        }),
+        layout: Some(layout),
+        module,
+        entry_point: Some("main"),
+        compilation_options: wgpu::PipelineCompilationOptions {
+            constants: &constants,
+            ..Default::default()
+        },
+        cache: None,
     })
 }
 
@@ -106,34 +137,16 @@ impl GpuEvaluator {
                 bind_group_layouts: &[Some(&layout)],
                 immediate_size: 0,
             });
-        let pipeline = |write_samples: bool| {
-            let constants = [("WRITE_SAMPLES", write_samples as u32 as f64)];
-            ctx.device
-                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(if write_samples {
-                        "workspace full"
-                    } else {
-                        "workspace summary"
-                    }),
-                    layout: Some(&pipeline_layout),
-                    module: &module,
-                    entry_point: Some("main"),
-                    compilation_options: wgpu::PipelineCompilationOptions {
-                        constants: &constants,
-                        ..Default::default()
-                    },
-                    cache: None,
-                })
-        };
-        let full_pipeline = pipeline(true);
-        let summary_pipeline = pipeline(false);
+        let summary_pipeline = make_pipeline(&ctx.device, &module, &pipeline_layout, false, false);
         let robot = uniform(&ctx.device, "robot", size_of::<RobotParams>() as u64);
         let grid = uniform(&ctx.device, "grid", size_of::<GridParams>() as u64);
         ctx.check()?;
         Ok(GpuEvaluator {
             ctx,
             layout,
-            full_pipeline,
+            module,
+            pipeline_layout,
+            full_pipelines: [None, None],
             summary_pipeline,
             robot,
             grid,
@@ -219,6 +232,18 @@ impl Evaluator for GpuEvaluator {
         };
         let layer_bytes = slab.layers as u64 * size_of::<LayerAccum>() as u64;
         self.ensure_buffers(sample_bytes, layer_bytes);
+        if with_samples {
+            let slot = &mut self.full_pipelines[slab.roundtrip as usize];
+            if slot.is_none() {
+                *slot = Some(make_pipeline(
+                    &self.ctx.device,
+                    &self.module,
+                    &self.pipeline_layout,
+                    true,
+                    slab.roundtrip,
+                ));
+            }
+        }
         let buffers = self.buffers.as_ref().expect("ensured above");
         let queue = &self.ctx.queue;
         queue.write_buffer(
@@ -264,11 +289,14 @@ impl Evaluator for GpuEvaluator {
                 label: Some("workspace"),
                 timestamp_writes: None,
             });
-            pass.set_pipeline(if with_samples {
-                &self.full_pipeline
+            let pipeline = if with_samples {
+                self.full_pipelines[slab.roundtrip as usize]
+                    .as_ref()
+                    .expect("compiled above")
             } else {
                 &self.summary_pipeline
-            });
+            };
+            pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &bind_group, &[]);
             let (x, y, z) = self.dispatch_shape(layer_len, slab.layers);
             pass.dispatch_workgroups(x, y, z);

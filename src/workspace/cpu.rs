@@ -6,7 +6,9 @@ use super::evaluator::{Evaluator, LayerStats, Slab};
 use crate::errors::MapError;
 use crate::gpu::params::SampleRecord;
 use crate::grid::GridSpec;
-use crate::kinematics::{evaluate, reason_bit, Point, REASON_ASSEMBLY_MODE_BIT, REASON_BALL_JOINT};
+use crate::kinematics::{
+    evaluate, reason_bit, sphere_intersection, Point, REASON_ASSEMBLY_MODE_BIT, REASON_BALL_JOINT,
+};
 
 /// Most samples one CPU slab holds, to bound host memory.
 const MAX_SLAB_SAMPLES: u64 = 1 << 24;
@@ -63,7 +65,14 @@ impl Evaluator for CpuEvaluator {
                             (sample.reasons & REASON_ASSEMBLY_MODE_BIT != 0) as u64;
                     }
                     if let Some(out) = out.as_deref_mut() {
-                        out[(i + j * grid.nx()) as usize] = SampleRecord::from_sample(&sample);
+                        let mut record = SampleRecord::from_sample(&sample);
+                        if slab.roundtrip && sample.reachable {
+                            record.roundtrip_mm = match sphere_intersection(slab.model, sample.q) {
+                                Ok(back) => (back - Point::from_array(p)).length() as f32,
+                                Err(_) => -1.0,
+                            };
+                        }
+                        out[(i + j * grid.nx()) as usize] = record;
                     }
                 }
             }

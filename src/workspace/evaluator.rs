@@ -59,6 +59,8 @@ pub struct Slab<'a> {
     pub z_begin: u32,
     pub layers: u32,
     pub thresholds: Thresholds,
+    /// Per-sample records also carry |FK(IK(p)) − p| (full maps only).
+    pub roundtrip: bool,
 }
 
 pub trait Evaluator {
@@ -89,6 +91,7 @@ impl SampleRecord {
             t1: sample.t1 as f32,
             t2: sample.t2 as f32,
             ball_joint_deg: sample.ball_joint_deg as f32,
+            roundtrip_mm: 0.0,
         }
     }
 

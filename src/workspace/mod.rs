@@ -4,6 +4,7 @@
 pub mod compare;
 pub mod cpu;
 pub mod evaluator;
+pub mod roundtrip;
 pub mod summary;
 
 use std::time::Instant;
@@ -32,6 +33,8 @@ pub struct MapArrays {
     pub t1: Vec<f32>,
     pub t2: Vec<f32>,
     pub ball_joint_deg: Vec<f32>,
+    /// |FK(IK(p)) − p| in mm (−1 where FK failed); empty unless the map is a round trip.
+    pub roundtrip_mm: Vec<f32>,
 }
 
 impl MapArrays {
@@ -43,6 +46,7 @@ impl MapArrays {
             t1: Vec::with_capacity(samples),
             t2: Vec::with_capacity(samples),
             ball_joint_deg: Vec::with_capacity(samples),
+            roundtrip_mm: Vec::new(),
         }
     }
 
@@ -55,6 +59,11 @@ impl MapArrays {
             self.t2.push(record.t2);
             self.ball_joint_deg.push(record.ball_joint_deg);
         }
+    }
+
+    fn push_round_trip(&mut self, records: &[SampleRecord]) {
+        self.roundtrip_mm
+            .extend(records.iter().map(|r| r.roundtrip_mm));
     }
 
     /// 1 where reachable, else 0.
@@ -109,6 +118,19 @@ pub fn compute_map(
     grid: &GridSpec,
     options: &MapOptions,
 ) -> Result<WorkspaceMap, MapError> {
+    compute_map_round_trip(evaluator, model, grid, options, false)
+}
+
+/// [`compute_map`]; with `roundtrip` (full maps only) the arrays also hold
+/// |FK(IK(p)) − p| of every reachable sample, computed by the evaluator itself.
+pub fn compute_map_round_trip(
+    evaluator: &mut dyn Evaluator,
+    model: &Model,
+    grid: &GridSpec,
+    options: &MapOptions,
+    roundtrip: bool,
+) -> Result<WorkspaceMap, MapError> {
+    let roundtrip = roundtrip && options.full;
     check_memory(grid, options.full, options.memory_limit_bytes)?;
     let slab_layers = evaluator.max_slab_layers(grid, options.full);
     let progress = if options.progress {
@@ -140,11 +162,15 @@ pub fn compute_map(
             z_begin,
             layers: count,
             thresholds: options.thresholds,
+            roundtrip,
         };
         let stats = evaluator.evaluate_slab(&slab, arrays.is_some().then_some(&mut records))?;
         layers.extend(stats);
         if let Some(arrays) = arrays.as_mut() {
             arrays.push(&records);
+            if roundtrip {
+                arrays.push_round_trip(&records);
+            }
         }
         z_begin += count;
         progress.set_position(z_begin as u64);
@@ -194,6 +220,13 @@ impl WorkspaceMap {
                 0.0
             },
             peak_rss_mib: summary::peak_rss_mib(),
+            roundtrip: self.arrays.as_ref().and_then(|arrays| {
+                roundtrip::round_trip(
+                    &self.grid,
+                    arrays,
+                    (thresholds.near_type1, thresholds.near_type2),
+                )
+            }),
         }
     }
 }

@@ -57,6 +57,9 @@ pub struct Summary {
     pub samples_per_s: f64,
     /// Peak resident memory of this process so far, MiB (Linux; `None` elsewhere).
     pub peak_rss_mib: Option<f64>,
+    /// |FK(IK(p)) − p| statistics of a `--roundtrip` map.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub roundtrip: Option<super::roundtrip::RoundTrip>,
 }
 
 /// VmHWM of /proc/self/status: the process's peak resident set, MiB.

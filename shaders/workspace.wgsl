@@ -10,6 +10,25 @@ const WORKGROUP: u32 = 256u;
 override WRITE_SAMPLES: bool = true;
 // Pipeline constant: also run FK on each reachable sample's joints and store |FK(IK(p)) − p|.
 override ROUNDTRIP: bool = false;
+// Pipeline constant for `deltaspace bench`'s memory floor: the same dispatch, reductions,
+// writes and readback, with the kinematics replaced by a few operations on the position.
+override NULL_KINEMATICS: bool = false;
+
+// The floor's stand-in for `evaluate`: cheap, position-dependent (so nothing folds away),
+// with a mix of reachable and unreachable samples like a real map.
+fn floor_sample(p: vec3<f32>) -> Sample {
+    var s: Sample;
+    let h = fract(dot(p, vec3<f32>(0.0131, 0.0173, 0.0191)));
+    s.q = p;
+    s.reasons = select(0u, 1u, h > 0.2);
+    s.lci = h;
+    s.sigma_max = 1.0 + h;
+    s.sigma_min = h;
+    s.t1 = h;
+    s.t2 = 1.0 - h;
+    s.ball_joint_deg = 10.0 * h;
+    return s;
+}
 // lci is accumulated in fixed point (2^20 per unit): integer sums are exact and
 // order-independent, so the GCI is deterministic; 256 samples · 2^20 fits in u32.
 const LCI_SCALE: f32 = 1048576.0;
@@ -93,7 +112,12 @@ fn main(
         let iy = index / grid.nx;
         let iz = grid.z_begin + layer;
         let p = grid.origin.xyz + grid.step * vec3<f32>(f32(ix), f32(iy), f32(iz));
-        let s = evaluate(robot, p, WRITE_SAMPLES);
+        var s: Sample;
+        if (NULL_KINEMATICS) {
+            s = floor_sample(p);
+        } else {
+            s = evaluate(robot, p, WRITE_SAMPLES);
+        }
         if (s.reasons == 0u) {
             atomicAdd(&wg_reachable, 1u);
             atomicAdd(&wg_lci, u32(round(s.lci * LCI_SCALE)));

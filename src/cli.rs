@@ -25,6 +25,9 @@ pub enum Command {
     /// Forward kinematics: carriage travel Q1 Q2 Q3 (mm) → platform position x y z (mm).
     #[command(long_about = FRAME_HELP)]
     Fk(FkArgs),
+    /// Time every map path side by side (each GPU adapter, the CPU reference) against a memory
+    /// floor and a compute ceiling per adapter; see PERFORMANCE.md.
+    Bench(crate::commands::bench::BenchArgs),
     /// List GPU adapters (name, backend, type, key limits) and the one a map would use.
     Info(InfoArgs),
     /// Map the workspace on a grid: reachability, singularities, dexterity, ball-joint angles.

@@ -269,7 +269,13 @@ pub fn evaluate(model: &Model, p: Point) -> Sample {
     let (stroke_min, stroke_max) = model.stroke();
     let mut sample = Sample::default();
     let mut rods = [DVec3::ZERO; 3];
-    let mut ball_joint_deg: f64 = 0.0;
+    // The cone test compares cosines (|ρ| = L on a solved leg); only the widest leg's angle
+    // is turned into degrees, once, for reachable samples.
+    let cone_cos = model
+        .geometry
+        .ball_joint_cone_deg
+        .map(|limit| limit.to_radians().cos());
+    let mut widest = (f64::INFINITY, 0);
     for (leg, rod_slot) in rods.iter_mut().enumerate() {
         let Some(q) = leg_root(model, leg, p).q else {
             sample.reasons |= reason_bit(leg, REASON_NO_SOLUTION);
@@ -283,15 +289,13 @@ pub fn evaluate(model: &Model, p: Point) -> Sample {
             sample.reasons |= reason_bit(leg, REASON_ABOVE_STROKE);
         }
         let rod = rod_vector(model, leg, p, q);
-        let angle = ball_joint_angle_deg(model, leg, rod);
-        if model
-            .geometry
-            .ball_joint_cone_deg
-            .is_some_and(|limit| angle > limit)
-        {
+        let cos_home = rod.dot(model.home_rod_dir[leg]) / model.geometry.rod_length;
+        if cone_cos.is_some_and(|limit| cos_home < limit) {
             sample.reasons |= reason_bit(leg, REASON_BALL_JOINT);
         }
-        ball_joint_deg = ball_joint_deg.max(angle);
+        if cos_home < widest.0 {
+            widest = (cos_home, leg);
+        }
         *rod_slot = rod;
     }
     if sample.reasons != 0 {
@@ -317,7 +321,7 @@ pub fn evaluate(model: &Model, p: Point) -> Sample {
         .map(|leg| unit[leg].dot(model.rail[leg]).abs())
         .fold(f64::INFINITY, f64::min);
     sample.t2 = unit[0].dot(unit[1].cross(unit[2])).abs();
-    sample.ball_joint_deg = ball_joint_deg;
+    sample.ball_joint_deg = ball_joint_angle_deg(model, widest.1, rods[widest.1]);
     sample
 }
 

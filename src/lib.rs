@@ -1,6 +1,7 @@
 //! deltaspace: workspace maps of delta parallel robots, evaluated on the GPU (WGSL) and
 //! checked against an f64 CPU reference. See DESIGN.md for the model and the contract.
 
+pub mod bench;
 pub mod cli;
 pub mod commands;
 pub mod errors;

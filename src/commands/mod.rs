@@ -1,6 +1,7 @@
 //! The CLI commands. Each returns the process exit code or a [`CommandError`].
 
 mod batch;
+pub mod bench;
 pub mod check;
 pub mod demo;
 mod ikfk;
@@ -28,6 +29,7 @@ pub fn run(cli: Cli) -> Result<ExitCode, CommandError> {
         Command::Ik(args) => ikfk::run_ik(args),
         Command::Fk(args) => ikfk::run_fk(args),
         Command::Info(args) => info::run(args),
+        Command::Bench(args) => bench::run(args),
         Command::Map(args) => map::run(args),
         Command::Jointmap(args) => jointmap::run(args),
         Command::Check(args) => check::run(args),

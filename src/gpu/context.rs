@@ -117,7 +117,20 @@ impl GpuContext {
                 available: available(),
             })?,
         };
-        let summary = AdapterSummary::new(&adapter);
+        Self::open(&adapter)
+    }
+
+    /// Opens every adapter WGPU_BACKEND allows, one context each (`deltaspace bench`).
+    pub fn all() -> Vec<Result<Self, GpuError>> {
+        let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all());
+        pollster::block_on(instance().enumerate_adapters(backends))
+            .iter()
+            .map(Self::open)
+            .collect()
+    }
+
+    fn open(adapter: &wgpu::Adapter) -> Result<Self, GpuError> {
+        let summary = AdapterSummary::new(adapter);
         let limits = adapter.limits();
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("deltaspace"),

@@ -1,5 +1,6 @@
 //! GPU compute with wgpu: a headless context, the WGSL sources and the map evaluator.
 
+pub mod ceiling;
 pub mod context;
 pub mod forward;
 pub mod params;

@@ -4,6 +4,8 @@
 pub const KINEMATICS: &str = include_str!("../../shaders/kinematics.wgsl");
 pub const WORKSPACE: &str = include_str!("../../shaders/workspace.wgsl");
 pub const FORWARD: &str = include_str!("../../shaders/forward.wgsl");
+/// Self-contained (no kinematics): the compute ceiling of `deltaspace bench`.
+pub const CEILING: &str = include_str!("../../shaders/ceiling.wgsl");
 
 /// A kernel's full source: the shared kinematics followed by the kernel.
 pub fn compose(kernel: &str) -> String {
@@ -15,5 +17,6 @@ pub fn all_kernels() -> Vec<(&'static str, String)> {
     vec![
         ("workspace", compose(WORKSPACE)),
         ("forward", compose(FORWARD)),
+        ("ceiling", CEILING.to_string()),
     ]
 }

@@ -34,6 +34,7 @@ pub struct GpuEvaluator {
     /// Full-map pipelines without and with the round trip, compiled on first use.
     full_pipelines: [Option<wgpu::ComputePipeline>; 2],
     summary_pipeline: wgpu::ComputePipeline,
+    null_kinematics: bool,
     robot: wgpu::Buffer,
     grid: wgpu::Buffer,
     buffers: Option<Buffers>,
@@ -74,10 +75,12 @@ fn make_pipeline(
     layout: &wgpu::PipelineLayout,
     write_samples: bool,
     roundtrip: bool,
+    null_kinematics: bool,
 ) -> wgpu::ComputePipeline {
     let constants = [
         ("WRITE_SAMPLES", write_samples as u32 as f64),
         ("ROUNDTRIP", roundtrip as u32 as f64),
+        ("NULL_KINEMATICS", null_kinematics as u32 as f64),
     ];
     device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
         label: Some(match (write_samples, roundtrip) {
@@ -98,6 +101,16 @@ fn make_pipeline(
 
 impl GpuEvaluator {
     pub fn new(ctx: GpuContext) -> Result<Self, GpuError> {
+        Self::build(ctx, false)
+    }
+
+    /// The memory floor of `deltaspace bench`: this evaluator's dispatch, reductions, writes
+    /// and readback with no kinematics (its results are meaningless).
+    pub fn memory_floor(ctx: GpuContext) -> Result<Self, GpuError> {
+        Self::build(ctx, true)
+    }
+
+    fn build(ctx: GpuContext, null_kinematics: bool) -> Result<Self, GpuError> {
         let source = shaders::compose(shaders::WORKSPACE);
 
         let module = ctx
@@ -137,7 +150,14 @@ impl GpuEvaluator {
                 bind_group_layouts: &[Some(&layout)],
                 immediate_size: 0,
             });
-        let summary_pipeline = make_pipeline(&ctx.device, &module, &pipeline_layout, false, false);
+        let summary_pipeline = make_pipeline(
+            &ctx.device,
+            &module,
+            &pipeline_layout,
+            false,
+            false,
+            null_kinematics,
+        );
         let robot = uniform(&ctx.device, "robot", size_of::<RobotParams>() as u64);
         let grid = uniform(&ctx.device, "grid", size_of::<GridParams>() as u64);
         ctx.check()?;
@@ -148,6 +168,7 @@ impl GpuEvaluator {
             pipeline_layout,
             full_pipelines: [None, None],
             summary_pipeline,
+            null_kinematics,
             robot,
             grid,
             buffers: None,
@@ -241,6 +262,7 @@ impl Evaluator for GpuEvaluator {
                     &self.pipeline_layout,
                     true,
                     slab.roundtrip,
+                    self.null_kinematics,
                 ));
             }
         }

@@ -1,0 +1,83 @@
+//! `deltaspace bench`: see src/bench.rs.
+
+use std::process::ExitCode;
+
+use serde_json::json;
+
+use super::check::step_for_samples;
+use super::map::snapped_default_box;
+use crate::bench;
+use crate::errors::CommandError;
+use crate::geometry::Geometry;
+use crate::grid::GridSpec;
+use crate::kinematics::Model;
+
+#[derive(Debug, clap::Args)]
+pub struct BenchArgs {
+    /// About N³ samples over the igus preset's default box.
+    #[arg(long, default_value_t = 256)]
+    pub size: u32,
+    /// Timed repeats after one warm-up.
+    #[arg(long, default_value_t = 5)]
+    pub repeats: usize,
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(args: BenchArgs) -> Result<ExitCode, CommandError> {
+    if !(2..=2048).contains(&args.size) {
+        return Err(CommandError::input(
+            "--size",
+            format!("{} is out of range: accepted 2 ≤ N ≤ 2048", args.size),
+        ));
+    }
+    if !(1..=100).contains(&args.repeats) {
+        return Err(CommandError::input(
+            "--repeats",
+            format!("{} is out of range: accepted 1 ≤ R ≤ 100", args.repeats),
+        ));
+    }
+    let model = Model::new(&Geometry::igus_delta_360())?;
+    let coarse = snapped_default_box(&model, 1.0);
+    let step = step_for_samples(&coarse, (args.size as u64).pow(3));
+    let grid = GridSpec::from_box(snapped_default_box(&model, step), step)?;
+    let runs = bench::run(&model, &grid, args.repeats)?;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(
+                &json!({ "grid": { "dims": grid.dims, "step_mm": step }, "runs": runs })
+            )
+            .expect("plain JSON")
+        );
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!(
+        "igus-delta-360, {}×{}×{} = {} samples (step {step:.3} mm), warm-up + {} runs each; median [min–max]",
+        grid.dims[0], grid.dims[1], grid.dims[2], grid.len(), args.repeats
+    );
+    for run in &runs {
+        let rate = match run.kind {
+            "ceiling" => format!("{:.1} GFLOP/s", run.gflops.unwrap_or(0.0)),
+            _ => format!("{:.2} M samples/s", run.samples_per_s / 1e6),
+        };
+        let extra = match (run.roofline_fraction, run.vs_cpu) {
+            (Some(fraction), Some(vs_cpu)) => format!(
+                "  {:.2} of roofline ({:.1} M/s), {:.2}× the CPU",
+                fraction,
+                run.roofline_samples_per_s.unwrap_or(0.0) / 1e6,
+                vs_cpu
+            ),
+            _ => String::new(),
+        };
+        let kind = match run.shape {
+            Some(shape) => format!("floor({shape})"),
+            None => run.kind.to_string(),
+        };
+        println!(
+            "{kind:15} {:32} {:7} {:.4} s [{:.4}–{:.4}]  {rate}{extra}",
+            run.adapter, run.backend, run.median_s, run.min_s, run.max_s
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}

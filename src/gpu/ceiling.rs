@@ -1,0 +1,81 @@
+//! The compute-ceiling calibration kernel of `deltaspace bench` (shaders/ceiling.wgsl).
+
+use std::time::Instant;
+
+use super::context::GpuContext;
+use crate::errors::GpuError;
+
+/// ITERATIONS of ceiling.wgsl.
+pub const CEILING_ITERATIONS: u64 = 1024;
+/// Floating-point operations of one invocation: 4 chains × 4 lanes × 2 per FMA.
+pub const FLOPS_PER_INVOCATION: u64 = CEILING_ITERATIONS * 4 * 4 * 2;
+const WORKGROUP: u64 = 256;
+
+pub struct Ceiling {
+    ctx: GpuContext,
+    pipeline: wgpu::ComputePipeline,
+    sink: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    workgroups: u32,
+}
+
+impl Ceiling {
+    /// A ceiling kernel of `workgroups` × 256 invocations.
+    pub fn new(ctx: GpuContext, workgroups: u32) -> Result<Self, GpuError> {
+        let device = &ctx.device;
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("ceiling.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(super::shaders::CEILING.into()),
+        });
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("ceiling"),
+            layout: None,
+            module: &module,
+            entry_point: Some("main"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        let sink = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("ceiling sink"),
+            size: workgroups as u64 * WORKGROUP * 16,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("ceiling"),
+            layout: &pipeline.get_bind_group_layout(0),
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: sink.as_entire_binding(),
+            }],
+        });
+        ctx.check()?;
+        Ok(Ceiling {
+            ctx,
+            pipeline,
+            sink,
+            bind_group,
+            workgroups,
+        })
+    }
+
+    pub fn flops(&self) -> u64 {
+        self.workgroups as u64 * WORKGROUP * FLOPS_PER_INVOCATION
+    }
+
+    /// One timed dispatch, s.
+    pub fn run(&self) -> Result<f64, GpuError> {
+        let start = Instant::now();
+        let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = encoder.begin_compute_pass(&Default::default());
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            pass.dispatch_workgroups(self.workgroups, 1, 1);
+        }
+        self.ctx.queue.submit([encoder.finish()]);
+        self.ctx.wait()?;
+        let _ = &self.sink;
+        Ok(start.elapsed().as_secs_f64())
+    }
+}

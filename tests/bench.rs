@@ -1,0 +1,52 @@
+//! `deltaspace bench --size` smoke test: every field present and positive; no timing asserted.
+
+use std::process::Command;
+
+#[test]
+fn bench_smoke() {
+    let output = Command::new(env!("CARGO_BIN_EXE_deltaspace"))
+        .args(["bench", "--size", "16", "--repeats", "1", "--json"])
+        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    let runs = json["runs"].as_array().unwrap();
+    let kinds: Vec<&str> = runs.iter().map(|r| r["kind"].as_str().unwrap()).collect();
+    assert!(kinds.contains(&"cpu"), "{kinds:?}");
+    if std::env::var("DELTASPACE_REQUIRE_GPU").as_deref() == Ok("1") {
+        for kind in ["summary", "full", "floor", "ceiling"] {
+            assert!(kinds.contains(&kind), "no {kind} run: {kinds:?}");
+        }
+    }
+    for run in runs {
+        for field in ["adapter", "backend"] {
+            assert!(run[field].is_string(), "{field}: {run}");
+        }
+        for field in ["samples", "median_s", "min_s", "max_s", "samples_per_s"] {
+            assert!(
+                run[field].as_f64().is_some_and(|v| v > 0.0),
+                "{field}: {run}"
+            );
+        }
+        assert!(run["min_s"].as_f64() <= run["median_s"].as_f64());
+        assert!(run["median_s"].as_f64() <= run["max_s"].as_f64());
+        match run["kind"].as_str().unwrap() {
+            "summary" | "full" => {
+                for field in ["flops_per_sample", "roofline_samples_per_s"] {
+                    assert!(
+                        run[field].as_f64().is_some_and(|v| v > 0.0),
+                        "{field}: {run}"
+                    );
+                }
+            }
+            "ceiling" => assert!(run["gflops"].as_f64().is_some_and(|v| v > 0.0)),
+            "sweep" => assert!(run["designs_per_s"].as_f64().is_some_and(|v| v > 0.0)),
+            _ => {}
+        }
+    }
+}

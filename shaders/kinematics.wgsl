@@ -31,9 +31,10 @@ const REASON_ASSEMBLY_MODE_BIT: u32 = 4096u;
 // Every leg's ball-joint bit: 0x888.
 const BALL_JOINT_BITS: u32 = 2184u;
 
-// Jacobi sweeps for the 3×3 singular values; 5 reach f32 precision (the f64 reference
-// iterates to convergence, usually in 3–4).
-const SVD_SWEEPS: u32 = 5u;
+// Jacobi sweeps for the 3×3 singular values. Convergence is quadratic: 3 sweeps reach f32
+// resolution (|Δlci| ≤ 1.2e-6 against the f64 reference over the tests' random geometries),
+// 2 do not (3e-3); the f64 reference iterates to convergence, usually in 3–4.
+const SVD_SWEEPS: u32 = 3u;
 
 struct Sample {
     q: vec3<f32>,

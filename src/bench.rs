@@ -5,7 +5,7 @@
 //! path of a reachable sample, counting an FMA as 2 and sqrt, division and inverseSqrt as 1
 //! each (a SIMD machine pays the full path for a whole vector whenever one lane takes it):
 //! grid position 6; per leg 43 (root 23, rod and cone test 20), × 3 = 129; assembly mode 50;
-//! Jacobian rows 24; Jacobi SVD 5 sweeps × 3 rotations × 48 = 720; norms and lci 19;
+//! Jacobian rows 24; Jacobi SVD 3 sweeps × 3 rotations × 48 = 432; norms and lci 19;
 //! reduction 2. The full-map kernel adds the ball-joint angle (atan2 form, ≈ 36).
 
 use serde::Serialize;
@@ -17,8 +17,8 @@ use crate::grid::GridSpec;
 use crate::kinematics::Model;
 use crate::workspace::{compute_map, CpuEvaluator, Evaluator, MapOptions, Thresholds};
 
-pub const FLOPS_PER_SAMPLE_SUMMARY: f64 = 950.0;
-pub const FLOPS_PER_SAMPLE_FULL: f64 = 986.0;
+pub const FLOPS_PER_SAMPLE_SUMMARY: f64 = 662.0;
+pub const FLOPS_PER_SAMPLE_FULL: f64 = 698.0;
 
 /// One row of `bench --json`'s `runs`.
 #[derive(Debug, Clone, PartialEq, Serialize)]

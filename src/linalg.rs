@@ -4,7 +4,7 @@
 //! absolute error of about ε·σmax², so σmin is only good to √ε·σmax ≈ 1e-8·σmax and lci is
 //! wrong in the 9th digit near a singularity. Orthogonalising the rows directly keeps σmin to
 //! about ε·σmax, which is what the reference needs. `shaders/kinematics.wgsl` runs the same
-//! rotations with a fixed sweep count.
+//! rotations, branch-free, with a fixed count of three sweeps.
 
 use glam::DVec3;
 

@@ -24,6 +24,8 @@ struct Buffers {
     samples_staging: wgpu::Buffer,
     layers: wgpu::Buffer,
     layers_staging: wgpu::Buffer,
+    /// Made with the buffers, so that a slab creates nothing.
+    bind_group: wgpu::BindGroup,
 }
 
 pub struct GpuEvaluator {
@@ -193,13 +195,38 @@ impl GpuEvaluator {
         let samples_capacity = sample_bytes.max(old_samples).max(64);
         let layers_capacity = layer_bytes.max(old_layers).max(64);
         let device = &self.ctx.device;
+        let samples = storage(device, "samples", samples_capacity);
+        let layers = storage(device, "layers", layers_capacity);
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("workspace"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: self.robot.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: self.grid.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: samples.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: layers.as_entire_binding(),
+                },
+            ],
+        });
         self.buffers = Some(Buffers {
             samples_capacity,
             layers_capacity,
-            samples: storage(device, "samples", samples_capacity),
             samples_staging: staging(device, "samples staging", samples_capacity),
-            layers: storage(device, "layers", layers_capacity),
             layers_staging: staging(device, "layers staging", layers_capacity),
+            samples,
+            layers,
+            bind_group,
         });
     }
 
@@ -280,28 +307,6 @@ impl Evaluator for GpuEvaluator {
         );
         queue.write_buffer(&self.grid, 0, bytemuck::bytes_of(&params));
         let device = &self.ctx.device;
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("workspace"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: self.robot.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: self.grid.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: buffers.samples.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: buffers.layers.as_entire_binding(),
-                },
-            ],
-        });
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("workspace"),
         });
@@ -319,7 +324,7 @@ impl Evaluator for GpuEvaluator {
                 &self.summary_pipeline
             };
             pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, &bind_group, &[]);
+            pass.set_bind_group(0, &buffers.bind_group, &[]);
             let (x, y, z) = self.dispatch_shape(layer_len, slab.layers);
             pass.dispatch_workgroups(x, y, z);
         }

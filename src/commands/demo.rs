@@ -1,16 +1,105 @@
-//! `deltaspace demo --out outputs`: regenerates the committed gallery.
-// PLACEHOLDER (rendering helper owns this file).
+//! `deltaspace demo --out outputs`: regenerates the committed gallery from nothing — the
+//! igus-delta-360 map at `--step`, its slices and 3D view for three metrics, the robot alone
+//! at home, and the map's summary.json. No .npy or .vti: the gallery stays small.
+
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::time::Instant;
 
-use crate::errors::CommandError;
+use super::map::{make_evaluator, snapped_default_box};
+use super::render::open_renderer;
+use crate::cli::AdapterArg;
+use crate::errors::{CommandError, MapError};
+use crate::geometry::Geometry;
+use crate::grid::GridSpec;
+use crate::kinematics::Model;
+use crate::output::write_atomic;
+use crate::render::{FigureSettings, MapFacts, Metric, PoseRequest, ViewOptions};
+use crate::workspace::{compute_map, Backend, MapOptions, Thresholds};
+
+/// The metrics of the gallery: dexterity, speed amplification, and why space is unreachable.
+pub const GALLERY_METRICS: [Metric; 3] = [Metric::Lci, Metric::SigmaMax, Metric::Reasons];
 
 #[derive(Debug, clap::Args)]
 pub struct DemoArgs {
+    /// The gallery folder (created; files already there are replaced, others kept).
     #[arg(long, default_value = "outputs")]
     pub out: PathBuf,
+    /// Grid step of the map, mm.
+    #[arg(long, default_value_t = 2.0)]
+    pub step: f64,
+    #[command(flatten)]
+    pub adapter: AdapterArg,
 }
 
-pub fn run(_args: DemoArgs) -> Result<ExitCode, CommandError> {
-    Err(CommandError::input("demo", "not yet written"))
+pub fn run(args: DemoArgs) -> Result<ExitCode, CommandError> {
+    let start = Instant::now();
+    if !(args.step.is_finite() && args.step > 0.0) {
+        return Err(MapError::BadStep { step: args.step }.into());
+    }
+    let adapter = args.adapter.adapter.as_deref();
+    let renderer = open_renderer(adapter, "demo")?;
+    let geometry = Geometry::igus_delta_360();
+    let model = Model::new(&geometry)?;
+    let grid = GridSpec::from_box(snapped_default_box(&model, args.step), args.step)?;
+    let thresholds = Thresholds::default();
+    let options = MapOptions {
+        thresholds,
+        full: true,
+        memory_limit_bytes: 4096 << 20,
+        progress: false,
+    };
+    let mut evaluator = make_evaluator(Backend::Auto, adapter)?;
+    let map = compute_map(evaluator.as_mut(), &model, &grid, &options)?;
+    let summary = map.summary(&model, thresholds, Some(360.0));
+    let arrays = map
+        .arrays
+        .as_ref()
+        .ok_or_else(|| CommandError::input("demo", "the map kept no per-sample arrays"))?;
+    std::fs::create_dir_all(&args.out).map_err(|err| CommandError::io(args.out.display(), err))?;
+    let json = serde_json::to_string_pretty(&summary).expect("plain JSON");
+    write_atomic(&args.out.join("summary.json"), |w| writeln!(w, "{json}"))?;
+    println!(
+        "map: {} samples on {} in {:.2} s",
+        summary.samples, summary.adapter, summary.seconds
+    );
+    let facts = MapFacts::from(&summary);
+    let view = ViewOptions {
+        azimuth_deg: 30.0,
+        elevation_deg: 20.0,
+        size: (1200, 900),
+    };
+    for metric in GALLERY_METRICS {
+        let figures_start = Instant::now();
+        let settings = FigureSettings {
+            metric,
+            z: None,
+            pose: PoseRequest::Home,
+            view,
+        };
+        let out = args.out.join(metric.name());
+        let written = crate::render::write_map_figures(
+            &renderer, &out, &grid, arrays, &facts, &model, &settings,
+        )?;
+        for path in &written {
+            println!("wrote {}", path.display());
+        }
+        println!(
+            "  {} figures in {:.1} s",
+            metric.name(),
+            figures_start.elapsed().as_secs_f64()
+        );
+    }
+    let pose_path = args.out.join("pose_home.png");
+    crate::render::write_pose_figure(
+        &renderer,
+        &pose_path,
+        &model,
+        PoseRequest::Home,
+        "demo",
+        &view,
+    )?;
+    println!("wrote {}", pose_path.display());
+    println!("demo done in {:.1} s", start.elapsed().as_secs_f64());
+    Ok(ExitCode::SUCCESS)
 }

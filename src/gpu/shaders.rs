@@ -18,5 +18,7 @@ pub fn all_kernels() -> Vec<(&'static str, String)> {
         ("workspace", compose(WORKSPACE)),
         ("forward", compose(FORWARD)),
         ("ceiling", CEILING.to_string()),
+        ("render_slice", crate::render::shaders::slice_source()),
+        ("render_view3d", crate::render::shaders::view3d_source()),
     ]
 }

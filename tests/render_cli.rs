@@ -1,0 +1,216 @@
+//! The figure commands: `render` of a saved map against `map`'s own PNGs, `pose`, bad
+//! input (clear errors listing the valid choices), and a machine without a GPU adapter.
+//! GPU tests are skipped without an adapter, except under DELTASPACE_REQUIRE_GPU=1.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn xdg() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        let dir = std::env::temp_dir().join("deltaspace-xdg");
+        let _ = std::fs::create_dir_all(&dir);
+        // SAFETY: set once, before the first adapter is opened and before any child runs.
+        unsafe { std::env::set_var("XDG_RUNTIME_DIR", dir) };
+    }
+}
+
+/// Whether the GPU tests run here (an adapter exists), failing under DELTASPACE_REQUIRE_GPU=1.
+fn has_gpu() -> bool {
+    xdg();
+    match deltaspace::render::Renderer::new(None) {
+        Ok(_) => true,
+        Err(err) if std::env::var("DELTASPACE_REQUIRE_GPU").as_deref() == Ok("1") => {
+            panic!("DELTASPACE_REQUIRE_GPU=1 but no GPU: {err}")
+        }
+        Err(err) => {
+            eprintln!("skipping GPU test: {err}");
+            false
+        }
+    }
+}
+
+fn deltaspace(args: &[&str], env: &[(&str, &str)]) -> Output {
+    xdg();
+    let mut command = Command::new(env!("CARGO_BIN_EXE_deltaspace"));
+    command.args(args);
+    for (key, value) in env {
+        command.env(key, value);
+    }
+    command.output().expect("the binary runs")
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+fn map_dir(dir: &Path, extra: &[&str]) {
+    let out = dir.to_str().unwrap();
+    let mut args = vec!["map", "--step", "10", "--size", "600x450", "--out", out];
+    args.extend_from_slice(extra);
+    let output = deltaspace(&args, &[]);
+    assert!(output.status.success(), "{}", stderr(&output));
+}
+
+#[test]
+fn render_of_a_saved_map_equals_the_maps_own_pngs() {
+    if !has_gpu() {
+        return;
+    }
+    let temp = tempfile::tempdir().unwrap();
+    let (first, again, other) = (
+        temp.path().join("map"),
+        temp.path().join("again"),
+        temp.path().join("t2"),
+    );
+    map_dir(&first, &[]);
+    let render = |out: &Path, metric: &str| {
+        let args = [
+            "render",
+            first.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--size",
+            "600x450",
+            "--metric",
+            metric,
+        ];
+        let output = deltaspace(&args, &[]);
+        assert!(output.status.success(), "{}", stderr(&output));
+    };
+    render(&again, "lci");
+    render(&other, "t2");
+    for name in ["slice_xy.png", "slice_xz.png", "slice_yz.png", "view3d.png"] {
+        let original = std::fs::read(first.join(name)).unwrap();
+        assert_eq!(original, std::fs::read(again.join(name)).unwrap(), "{name}");
+        assert_ne!(
+            original,
+            std::fs::read(other.join(name)).unwrap(),
+            "{name} must differ for t2"
+        );
+    }
+}
+
+#[test]
+fn the_pose_command_draws_violating_rods_red() {
+    if !has_gpu() {
+        return;
+    }
+    let temp = tempfile::tempdir().unwrap();
+    let path = temp.path().join("pose.png");
+    let args = [
+        "pose",
+        "--p",
+        "100,50,470",
+        "--size",
+        "600x450",
+        "--out",
+        path.to_str().unwrap(),
+    ];
+    let output = deltaspace(&args, &[]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(
+        stderr(&output).contains("above stroke_max"),
+        "{}",
+        stderr(&output)
+    );
+    let image = image::open(&path).unwrap().to_rgb8();
+    assert_eq!(image.dimensions(), (600, 450));
+    let red = image
+        .pixels()
+        .filter(|p| p[0] > 150 && p[1] < 60 && p[2] < 60)
+        .count();
+    assert!(red > 50, "only {red} red pixels");
+}
+
+#[test]
+fn bad_figure_options_are_refused_with_the_valid_choices() {
+    let output = deltaspace(&["map", "--metric", "bogus"], &[]);
+    assert_eq!(output.status.code(), Some(2));
+    for choice in ["lci", "sigma_max", "t1", "t2", "ball_joint_deg", "reasons"] {
+        assert!(stderr(&output).contains(choice), "{}", stderr(&output));
+    }
+    let temp = tempfile::tempdir().unwrap();
+    let dir = temp.path().join("map");
+    map_dir(&dir, &["--no-render", "--backend", "cpu"]);
+    let dir = dir.to_str().unwrap();
+    let cases: [(&[&str], &[&str]); 5] = [
+        (
+            &["render", dir, "--z", "5000"],
+            &["--z", "outside the map's z range"],
+        ),
+        (
+            &["render", dir, "--pose", "0,200,0"],
+            &["q2 = 200", "[0, 146.8]"],
+        ),
+        (&["render", dir, "--size", "10x10"], &["--size", "480x360"]),
+        (&["pose", "--q", "-5,10,10"], &["q1 = -5", "[0, 146.8]"]),
+        (
+            &["render", "/nonexistent/deltaspace"],
+            &["summary.json", "deltaspace map --out"],
+        ),
+    ];
+    for (args, expected) in cases {
+        let output = deltaspace(args, &[]);
+        assert_eq!(
+            output.status.code(),
+            Some(1),
+            "{args:?}: {}",
+            stderr(&output)
+        );
+        for text in expected {
+            assert!(
+                stderr(&output).contains(text),
+                "{args:?}: {}",
+                stderr(&output)
+            );
+        }
+    }
+}
+
+#[test]
+fn without_an_adapter_map_skips_the_figures_and_render_says_why() {
+    // No adapter of a backend this build lacks: the same as a machine without a GPU.
+    let none = [("WGPU_BACKEND", "metal")];
+    let temp = tempfile::tempdir().unwrap();
+    let dir = temp.path().join("map");
+    let output = deltaspace(
+        &["map", "--step", "12", "--out", dir.to_str().unwrap()],
+        &none,
+    );
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(
+        stderr(&output).contains("figures skipped"),
+        "{}",
+        stderr(&output)
+    );
+    assert!(!dir.join("slice_xy.png").exists() && dir.join("summary.json").exists());
+    for args in [vec!["render", dir.to_str().unwrap()], vec!["pose"]] {
+        let output = deltaspace(&args, &none);
+        assert_eq!(output.status.code(), Some(1), "{}", stderr(&output));
+        assert!(
+            stderr(&output).contains("drawn on the GPU"),
+            "{}",
+            stderr(&output)
+        );
+    }
+}
+
+#[test]
+fn the_figure_options_do_not_clash_with_other_flags() {
+    // clap checks duplicate flags only in debug builds; this runs its checks in any build.
+    use clap::CommandFactory;
+    deltaspace::cli::Cli::command().debug_assert();
+    let help = deltaspace(&["map", "--help"], &[]);
+    let text = String::from_utf8_lossy(&help.stdout);
+    for flag in [
+        "--metric",
+        "--z",
+        "--pose",
+        "--size",
+        "--azimuth",
+        "--elevation",
+        "--no-render",
+    ] {
+        assert!(text.contains(flag), "map --help lacks {flag}");
+    }
+}

@@ -14,6 +14,7 @@ pub mod kinematics;
 pub mod linalg;
 pub mod output;
 pub mod render;
+pub mod sweep;
 pub mod trajectory;
 pub mod workspace;
 

@@ -99,6 +99,20 @@ pub fn run(args: MapArgs) -> Result<ExitCode, CommandError> {
         .cylinder_diameter
         .or((geometry.name == "igus-delta-360").then_some(360.0));
 
+    // Figure options fail before any work: a bad --metric/--size/--pose, or a --z off the grid.
+    if !args.no_render {
+        let settings = args.render.settings()?;
+        crate::render::robot::resolve_pose(&model, settings.pose, "--pose")?;
+        if let Some(z) = settings.z {
+            let (top, bottom) = (grid.layer_z(0), grid.layer_z(grid.nz() - 1));
+            if !(top - 0.5 * grid.step..=bottom + 0.5 * grid.step).contains(&z) {
+                return Err(CommandError::input(
+                    "--z",
+                    format!("{z} mm is outside the grid: accepted {top} … {bottom} mm"),
+                ));
+            }
+        }
+    }
     let mut evaluator = make_evaluator(args.backend, args.adapter.adapter.as_deref())?;
     let options = MapOptions {
         thresholds,

@@ -5,6 +5,7 @@ pub mod context;
 pub mod forward;
 pub mod params;
 pub mod shaders;
+pub mod sweep;
 pub mod workspace;
 
 pub use context::{list_adapters, AdapterSummary, GpuContext};

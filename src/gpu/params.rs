@@ -7,6 +7,7 @@ use bytemuck::{Pod, Zeroable};
 
 use crate::grid::GridSpec;
 use crate::kinematics::Model;
+use crate::workspace::LayerStats;
 
 /// WGSL `Robot`.
 #[repr(C)]
@@ -117,3 +118,21 @@ pub struct LayerAccum {
 
 /// Fixed-point scale of the kernel's lci sums (LCI_SCALE in workspace.wgsl).
 pub const LCI_SCALE: f64 = 1048576.0;
+
+impl LayerAccum {
+    /// The layer's reductions decoded: the 64-bit fixed-point lci sum, and the smallest
+    /// unreachable radius from the max of inverted r² bits (0 = none).
+    pub fn stats(&self) -> LayerStats {
+        let lci_fixed = ((self.lci_hi as u64) << 32) | self.lci_lo as u64;
+        LayerStats {
+            reachable: self.reachable as u64,
+            min_unreachable_radius: (self.min_unreachable_r2_inv != 0)
+                .then(|| (f32::from_bits(!self.min_unreachable_r2_inv) as f64).sqrt()),
+            lci_sum: lci_fixed as f64 / LCI_SCALE,
+            near_type1: self.near_type1 as u64,
+            near_type2: self.near_type2 as u64,
+            ball_joint_limited: self.ball_joint_limited as u64,
+            assembly_mode: self.assembly_mode as u64,
+        }
+    }
+}

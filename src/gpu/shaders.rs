@@ -16,6 +16,7 @@ pub fn compose(kernel: &str) -> String {
 pub fn all_kernels() -> Vec<(&'static str, String)> {
     vec![
         ("workspace", compose(WORKSPACE)),
+        ("sweep", compose(super::sweep::SOURCE)),
         ("forward", compose(FORWARD)),
         ("ceiling", CEILING.to_string()),
         ("render_slice", crate::render::shaders::slice_source()),

@@ -3,7 +3,7 @@
 //! larger slab arrives.
 
 use super::context::GpuContext;
-use super::params::{GridParams, LayerAccum, RobotParams, SampleRecord, LCI_SCALE};
+use super::params::{GridParams, LayerAccum, RobotParams, SampleRecord};
 use super::shaders;
 use crate::errors::{GpuError, MapError};
 use crate::grid::GridSpec;
@@ -348,20 +348,6 @@ impl Evaluator for GpuEvaluator {
                 |bytes| bytemuck::cast_slice_mut::<SampleRecord, u8>(out).copy_from_slice(bytes),
             )?;
         }
-        Ok(accums.iter().map(layer_stats).collect())
-    }
-}
-
-fn layer_stats(accum: &LayerAccum) -> LayerStats {
-    let lci_fixed = ((accum.lci_hi as u64) << 32) | accum.lci_lo as u64;
-    LayerStats {
-        reachable: accum.reachable as u64,
-        min_unreachable_radius: (accum.min_unreachable_r2_inv != 0)
-            .then(|| (f32::from_bits(!accum.min_unreachable_r2_inv) as f64).sqrt()),
-        lci_sum: lci_fixed as f64 / LCI_SCALE,
-        near_type1: accum.near_type1 as u64,
-        near_type2: accum.near_type2 as u64,
-        ball_joint_limited: accum.ball_joint_limited as u64,
-        assembly_mode: accum.assembly_mode as u64,
+        Ok(accums.iter().map(LayerAccum::stats).collect())
     }
 }

@@ -1,0 +1,386 @@
+//! The batched GPU evaluator of a design sweep: `shaders/sweep.wgsl` over many geometries per
+//! dispatch. Robots go in a storage buffer, the design index is the dispatch's z, and only the
+//! per-(design, layer) reductions come back — never the samples.
+
+use bytemuck::{Pod, Zeroable};
+
+use super::context::GpuContext;
+use super::params::{LayerAccum, RobotParams};
+use super::shaders;
+use crate::errors::GpuError;
+use crate::grid::GridSpec;
+use crate::kinematics::Model;
+use crate::workspace::{LayerStats, Thresholds};
+
+/// The kernel; compose it after the shared kinematics with [`shaders::compose`].
+pub const SOURCE: &str = include_str!("../../shaders/sweep.wgsl");
+
+/// The workgroup shape (the TILE_X, LANES_Y and ROWS_PER_LANE overrides of sweep.wgsl): `lanes_x` × `lanes_y` invocations, each taking `rows` rows, so a
+/// tile of `lanes_x` × (`lanes_y` · `rows`) samples of one layer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TileShape {
+    pub lanes_x: u32,
+    pub lanes_y: u32,
+    pub rows: u32,
+}
+
+impl TileShape {
+    /// On a CPU adapter (llvmpipe) a workgroup runs as one SIMD bundle looping over its
+    /// invocations, so one bundle of 8 lanes with many rows each amortises the barrier and the
+    /// atomics best (measured: 2.5× the samples/s of 16 × 4 × 4). A GPU wants 64 lanes.
+    pub fn for_adapter(device_type: &str) -> Self {
+        if device_type == "Cpu" {
+            TileShape {
+                lanes_x: 8,
+                lanes_y: 1,
+                rows: 32,
+            }
+        } else {
+            TileShape {
+                lanes_x: 16,
+                lanes_y: 4,
+                rows: 4,
+            }
+        }
+    }
+
+    pub fn samples(&self) -> u64 {
+        (self.lanes_x * self.lanes_y * self.rows) as u64
+    }
+
+    /// Tiles covering one layer of `grid`: (along x, in all).
+    pub fn tiles(&self, grid: &GridSpec) -> (u64, u64) {
+        let along_x = (grid.nx() as u64).div_ceil(self.lanes_x as u64);
+        let along_y = (grid.ny() as u64).div_ceil((self.lanes_y * self.rows) as u64);
+        (along_x, along_x * along_y)
+    }
+}
+/// Samples per dispatch, so that one dispatch stays well under a driver's watchdog.
+const MAX_DISPATCH_SAMPLES: u64 = 1 << 26;
+
+/// WGSL `SweepGrid`. Keep in sync with shaders/sweep.wgsl.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct SweepGridParams {
+    pub origin: [f32; 4],
+    pub step: f32,
+    pub nx: u32,
+    pub ny: u32,
+    pub nz: u32,
+    pub z_begin: u32,
+    pub tile_begin: u32,
+    pub design_begin: u32,
+    pub tiles_x: u32,
+    pub near_type1: f32,
+    pub near_type2: f32,
+    pub _pad: [u32; 2],
+}
+
+struct Buffers {
+    designs: u64,
+    layers_bytes: u64,
+    robots: wgpu::Buffer,
+    layers: wgpu::Buffer,
+    staging: wgpu::Buffer,
+}
+
+pub struct GpuSweeper {
+    ctx: GpuContext,
+    tile: TileShape,
+    pipeline: wgpu::ComputePipeline,
+    grid: wgpu::Buffer,
+    buffers: Option<Buffers>,
+}
+
+fn buffer(
+    device: &wgpu::Device,
+    label: &str,
+    size: u64,
+    usage: wgpu::BufferUsages,
+) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: size.max(64),
+        usage,
+        mapped_at_creation: false,
+    })
+}
+
+impl GpuSweeper {
+    pub fn new(ctx: GpuContext) -> Result<Self, GpuError> {
+        let tile = TileShape::for_adapter(&ctx.adapter.device_type);
+        Self::with_tile(ctx, tile)
+    }
+
+    /// With a chosen workgroup shape (the results do not depend on it).
+    pub fn with_tile(ctx: GpuContext, tile: TileShape) -> Result<Self, GpuError> {
+        let source = shaders::compose(SOURCE);
+        let module = ctx
+            .device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("sweep.wgsl"),
+                source: wgpu::ShaderSource::Wgsl(source.into()),
+            });
+        let pipeline = ctx
+            .device
+            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("sweep"),
+                layout: None,
+                module: &module,
+                entry_point: Some("main"),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: &[
+                        ("TILE_X", tile.lanes_x as f64),
+                        ("LANES_Y", tile.lanes_y as f64),
+                        ("ROWS_PER_LANE", tile.rows as f64),
+                    ],
+                    ..Default::default()
+                },
+                cache: None,
+            });
+        let grid = buffer(
+            &ctx.device,
+            "sweep grid",
+            size_of::<SweepGridParams>() as u64,
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        );
+        ctx.check()?;
+        Ok(GpuSweeper {
+            ctx,
+            tile,
+            pipeline,
+            grid,
+            buffers: None,
+        })
+    }
+
+    pub fn context(&self) -> &GpuContext {
+        &self.ctx
+    }
+
+    /// The most designs one readback holds: their robots and per-layer reductions must each
+    /// fit in one storage binding.
+    fn designs_per_readback(&self, grid: &GridSpec) -> u64 {
+        let limits = &self.ctx.limits;
+        let binding = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size);
+        let per_design = (grid.nz() as u64 * size_of::<LayerAccum>() as u64)
+            .max(size_of::<RobotParams>() as u64);
+        (binding / per_design).max(1)
+    }
+
+    fn ensure_buffers(&mut self, designs: u64, layers_bytes: u64) {
+        if self
+            .buffers
+            .as_ref()
+            .is_some_and(|b| b.designs >= designs && b.layers_bytes >= layers_bytes)
+        {
+            return;
+        }
+        let device = &self.ctx.device;
+        let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
+        self.buffers = Some(Buffers {
+            designs,
+            layers_bytes,
+            robots: buffer(
+                device,
+                "sweep robots",
+                designs * size_of::<RobotParams>() as u64,
+                storage,
+            ),
+            layers: buffer(
+                device,
+                "sweep layers",
+                layers_bytes,
+                storage | wgpu::BufferUsages::COPY_SRC,
+            ),
+            staging: buffer(
+                device,
+                "sweep layers staging",
+                layers_bytes,
+                wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            ),
+        });
+    }
+
+    /// The per-layer reductions of every model over `grid`, one `Vec` of `nz` layers each.
+    pub fn evaluate_batch(
+        &mut self,
+        models: &[&Model],
+        grid: &GridSpec,
+        thresholds: Thresholds,
+    ) -> Result<Vec<Vec<LayerStats>>, GpuError> {
+        let per_readback = self.designs_per_readback(grid) as usize;
+        let mut out = Vec::with_capacity(models.len());
+        for part in models.chunks(per_readback) {
+            out.extend(self.evaluate_part(part, grid, thresholds)?);
+        }
+        Ok(out)
+    }
+
+    fn evaluate_part(
+        &mut self,
+        models: &[&Model],
+        grid: &GridSpec,
+        thresholds: Thresholds,
+    ) -> Result<Vec<Vec<LayerStats>>, GpuError> {
+        let designs = models.len() as u64;
+        let nz = grid.nz() as u64;
+        let layers_bytes = designs * nz * size_of::<LayerAccum>() as u64;
+        self.ensure_buffers(designs, layers_bytes);
+        let buffers = self.buffers.as_ref().expect("ensured above");
+        let robots: Vec<RobotParams> = models.iter().map(|m| RobotParams::new(m)).collect();
+        let queue = &self.ctx.queue;
+        let device = &self.ctx.device;
+        queue.write_buffer(&buffers.robots, 0, bytemuck::cast_slice(&robots));
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("sweep"),
+            layout: &self.pipeline.get_bind_group_layout(0),
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: buffers.robots.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: self.grid.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: buffers.layers.as_entire_binding(),
+                },
+            ],
+        });
+        let (tiles_x, tiles) = self.tile.tiles(grid);
+        let mut params = SweepGridParams {
+            origin: [
+                grid.origin[0] as f32,
+                grid.origin[1] as f32,
+                grid.origin[2] as f32,
+                0.0,
+            ],
+            step: grid.step as f32,
+            nx: grid.nx(),
+            ny: grid.ny(),
+            nz: grid.nz(),
+            z_begin: 0,
+            tile_begin: 0,
+            design_begin: 0,
+            tiles_x: tiles_x as u32,
+            near_type1: thresholds.near_type1 as f32,
+            near_type2: thresholds.near_type2 as f32,
+            _pad: [0; 2],
+        };
+        let mut first = true;
+        for piece in pieces(
+            tiles,
+            self.tile.samples(),
+            nz,
+            designs,
+            self.ctx.limits.max_compute_workgroups_per_dimension as u64,
+        ) {
+            params.z_begin = piece.layer.0 as u32;
+            params.tile_begin = piece.chunk.0 as u32;
+            params.design_begin = piece.design.0 as u32;
+            queue.write_buffer(&self.grid, 0, bytemuck::bytes_of(&params));
+            let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("sweep"),
+            });
+            if first {
+                encoder.clear_buffer(&buffers.layers, 0, Some(layers_bytes));
+                first = false;
+            }
+            {
+                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("sweep"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&self.pipeline);
+                pass.set_bind_group(0, &bind_group, &[]);
+                pass.dispatch_workgroups(
+                    piece.chunk.1 as u32,
+                    piece.layer.1 as u32,
+                    piece.design.1 as u32,
+                );
+            }
+            queue.submit([encoder.finish()]);
+            self.ctx.check()?;
+        }
+        let accums: Vec<LayerAccum> = self.ctx.read_buffer(
+            &buffers.layers,
+            &buffers.staging,
+            layers_bytes,
+            bytemuck::pod_collect_to_vec,
+        )?;
+        Ok(accums
+            .chunks(nz as usize)
+            .map(|design| design.iter().map(LayerAccum::stats).collect())
+            .collect())
+    }
+}
+
+/// One dispatch: (first, count) of chunks, layers and designs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Piece {
+    chunk: (u64, u64),
+    layer: (u64, u64),
+    design: (u64, u64),
+}
+
+/// Dispatches covering every (design, layer, chunk), each within the per-dimension workgroup
+/// limit and (unless one chunk row alone exceeds it) [`MAX_DISPATCH_SAMPLES`].
+fn pieces(chunks: u64, chunk_samples: u64, layers: u64, designs: u64, max_dim: u64) -> Vec<Piece> {
+    let chunk_count = chunks.min(max_dim);
+    let row = chunk_count * chunk_samples;
+    let design_count = (MAX_DISPATCH_SAMPLES / row).clamp(1, designs.min(max_dim));
+    let layer_count = (MAX_DISPATCH_SAMPLES / (row * design_count)).clamp(1, layers.min(max_dim));
+    let ranges = |total: u64, count: u64| {
+        (0..total.div_ceil(count)).map(move |i| (i * count, count.min(total - i * count)))
+    };
+    let mut out = Vec::new();
+    for design in ranges(designs, design_count) {
+        for layer in ranges(layers, layer_count) {
+            for chunk in ranges(chunks, chunk_count) {
+                out.push(Piece {
+                    chunk,
+                    layer,
+                    design,
+                });
+            }
+        }
+    }
+    out
+}
+
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every (design, layer, tile) is covered exactly once, within the limits.
+    #[test]
+    fn pieces_cover_everything_once() {
+        for (chunks, chunk_samples, layers, designs, max_dim) in [
+            (72, 256, 64, 96, 65_535),
+            (1 << 14, 256, 5, 3, 65_535),
+            (10, 256, 70_000, 2, 65_535),
+            (5, 256, 10, 40, 3),
+        ] {
+            let mut seen = std::collections::HashMap::new();
+            for piece in pieces(chunks, chunk_samples, layers, designs, max_dim) {
+                assert!(piece.chunk.1 <= max_dim && piece.layer.1 <= max_dim);
+                assert!(piece.design.1 <= max_dim);
+                for d in piece.design.0..piece.design.0 + piece.design.1 {
+                    for l in piece.layer.0..piece.layer.0 + piece.layer.1 {
+                        for c in piece.chunk.0..piece.chunk.0 + piece.chunk.1 {
+                            *seen.entry((d, l, c)).or_insert(0) += 1;
+                        }
+                    }
+                }
+            }
+            assert_eq!(seen.len() as u64, chunks * layers * designs);
+            assert!(seen.values().all(|&n| n == 1));
+        }
+    }
+}

@@ -1,0 +1,150 @@
+//! `sweep-merge`: the shards of one sweep combined into the outputs a single run writes.
+//! Every shard must belong to the same spec and grid, all N must be there once each, and
+//! each must be complete, with exactly its own designs.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use super::error::SweepError;
+use super::finish::{finish, Finished};
+use super::results::{self, Row};
+use super::run::RESULTS;
+use super::state::{Shard, State};
+
+#[derive(Debug)]
+pub struct Merged {
+    pub state: State,
+    pub rows: Vec<Row>,
+    pub finished: Finished,
+}
+
+fn fail(message: String) -> SweepError {
+    SweepError::Merge { message }
+}
+
+fn same_folder(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
+}
+
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, SweepError> {
+    if dirs.is_empty() {
+        return Err(fail("give the shard folders to merge".into()));
+    }
+    let mut shards: Vec<(PathBuf, State)> = Vec::new();
+    for dir in dirs {
+        let state = State::read(dir)?.ok_or_else(|| {
+            fail(format!(
+                "{} has no {}: not a sweep output folder",
+                dir.display(),
+                State::FILE
+            ))
+        })?;
+        if same_folder(dir, out) {
+            return Err(fail(format!(
+                "--out {} is one of the shard folders; merge into another folder",
+                out.display()
+            )));
+        }
+        shards.push((dir.clone(), state));
+    }
+    let (first_dir, first) = &shards[0];
+    let mut by_index: BTreeMap<u64, &Path> = BTreeMap::new();
+    for (dir, state) in &shards {
+        let differs = |what: &str| {
+            fail(format!(
+                "{} and {} are not shards of one sweep: their {what} differ",
+                first_dir.display(),
+                dir.display()
+            ))
+        };
+        if state.table_hash != first.table_hash || state.spec_hash != first.spec_hash {
+            return Err(differs("specs"));
+        }
+        if state.box_mm != first.box_mm || state.dims != first.dims {
+            return Err(differs("grids"));
+        }
+        if state.backend != first.backend {
+            return Err(differs("backends (gpu and cpu rows are never mixed)"));
+        }
+        if state.shard.count != first.shard.count {
+            return Err(differs("shard counts"));
+        }
+        if let Some(other) = by_index.insert(state.shard.index, dir) {
+            return Err(fail(format!(
+                "{} and {} are both shard {}: duplicate shards",
+                other.display(),
+                dir.display(),
+                state.shard
+            )));
+        }
+    }
+    let count = first.shard.count;
+    let missing: Vec<String> = (1..=count)
+        .filter(|k| !by_index.contains_key(k))
+        .map(|k| format!("{k}/{count}"))
+        .collect();
+    if !missing.is_empty() {
+        return Err(fail(format!("missing shard(s) {}", missing.join(", "))));
+    }
+    let spec = &first.spec;
+    let mut rows = Vec::with_capacity(first.designs as usize);
+    for (dir, state) in &shards {
+        let path = dir.join(RESULTS);
+        let loaded = results::read(&path, spec)?;
+        let expected = state.shard.size(state.designs);
+        let incomplete = || {
+            fail(format!(
+                "shard {} in {} is incomplete: {} of its {expected} designs done; rerun it with the same --shard and --out to finish it",
+                state.shard,
+                dir.display(),
+                loaded.rows.len()
+            ))
+        };
+        if loaded.discarded_bytes > 0 {
+            return Err(incomplete());
+        }
+        let mut designs: Vec<u64> = loaded.rows.iter().map(|r| r.design).collect();
+        designs.sort_unstable();
+        if let Some(twice) = designs.windows(2).find(|w| w[0] == w[1]) {
+            return Err(fail(format!(
+                "{} holds design {} twice",
+                path.display(),
+                twice[0]
+            )));
+        }
+        if let Some(stray) = designs
+            .iter()
+            .find(|&&d| !state.shard.contains(d) || d >= state.designs)
+        {
+            return Err(fail(format!(
+                "{} holds design {stray}, which is not in shard {}",
+                path.display(),
+                state.shard
+            )));
+        }
+        if designs.len() as u64 != expected {
+            return Err(incomplete());
+        }
+        rows.extend(loaded.rows);
+    }
+    std::fs::create_dir_all(out).map_err(|err| SweepError::write(out, err))?;
+    let mut adapters: Vec<String> = shards.iter().map(|(_, s)| s.adapter.clone()).collect();
+    adapters.sort();
+    adapters.dedup();
+    let state = State {
+        shard: Shard::ALL,
+        adapter: adapters.join("; "),
+        ..first.clone()
+    };
+    state.write(out)?;
+    results::write_sorted(&out.join(RESULTS), spec, &mut rows)?;
+    let finished = finish(out, &state, &rows)?;
+    Ok(Merged {
+        state,
+        rows,
+        finished,
+    })
+}

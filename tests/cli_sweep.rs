@@ -1,0 +1,369 @@
+//! `deltaspace sweep` and `sweep-merge` from the command line: the outputs, best.toml
+//! reproducing its row through `map --summary-only` on both backends, bad input refused with
+//! a message and exit code 1, a changed spec refused without --restart, and merged shards.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+const SPEC: &str = r#"
+robot = "igus-delta-360"
+step = 12.0
+cylinder_diameter = 250.0
+[params]
+rod_length = [380, 420]
+base_radius = { start = 200, stop = 240, step = 20 }
+[objective]
+maximise = "cylinder_at_diameter.height_mm"
+then_maximise = "gci"
+[constraints]
+gci = ">= 0.15"
+"#;
+
+fn deltaspace(args: &[&str]) -> Output {
+    let xdg = std::env::temp_dir().join("deltaspace-xdg");
+    std::fs::create_dir_all(&xdg).unwrap();
+    Command::new(env!("CARGO_BIN_EXE_deltaspace"))
+        .args(args)
+        .env("XDG_RUNTIME_DIR", xdg)
+        .output()
+        .expect("the binary runs")
+}
+
+fn ok(output: &Output) -> String {
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "failed: {stderr}");
+    String::from_utf8(output.stdout.clone()).unwrap()
+}
+
+fn refused(output: &Output) -> String {
+    assert_eq!(output.status.code(), Some(1), "{output:?}");
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+fn write_spec(dir: &Path, text: &str) -> String {
+    let path = dir.join("spec.toml");
+    std::fs::write(&path, text).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+/// The row of `design` in results.csv, by column name.
+fn row(csv_path: &Path, design: u64) -> Vec<(String, String)> {
+    let mut reader = csv::Reader::from_path(csv_path).unwrap();
+    let header: Vec<String> = reader
+        .headers()
+        .unwrap()
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let record = reader
+        .records()
+        .map(Result::unwrap)
+        .find(|r| r[0].parse::<u64>().unwrap() == design)
+        .unwrap();
+    header
+        .into_iter()
+        .zip(record.iter().map(str::to_string))
+        .collect()
+}
+
+/// A summary field of `map --json` by its results.csv path (`a.b`, `z_range_mm[1]`).
+fn json_field(json: &serde_json::Value, path: &str) -> Option<f64> {
+    let value = match path.split_once('.') {
+        Some((a, b)) => &json[a][b],
+        None => match path.strip_suffix(']') {
+            Some(indexed) => {
+                let (name, index) = indexed.split_once('[').unwrap();
+                &json[name][index.parse::<usize>().unwrap()]
+            }
+            None => &json[path],
+        },
+    };
+    value.as_f64()
+}
+
+/// Runs the sweep on `backend`, then `map --summary-only` of best.toml with the command the
+/// sweep prints; every summary field of the map equals the best design's row.
+fn best_reproduces_its_row(backend: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = write_spec(dir.path(), SPEC);
+    let out = dir.path().join("out");
+    let stdout = ok(&deltaspace(&[
+        "sweep",
+        "--spec",
+        &spec,
+        "--out",
+        out.to_str().unwrap(),
+        "--backend",
+        backend,
+        "--json",
+    ]));
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let best = &json["best"];
+    assert_eq!(json["designs"], 6);
+    for name in [
+        "results.csv",
+        "best.toml",
+        "sweep.json",
+        "sweep_cylinder_at_diameter_height_mm.png",
+    ] {
+        assert!(out.join(name).exists(), "{name}");
+    }
+    let png = image::open(out.join("sweep_cylinder_at_diameter_height_mm.png")).unwrap();
+    assert_eq!((png.width(), png.height()), (1400, 1000));
+    let command = best["map_command"]
+        .as_str()
+        .unwrap()
+        .replace("best.toml", out.join("best.toml").to_str().unwrap());
+    let mut args: Vec<&str> = command.split_whitespace().skip(1).collect();
+    let map_out = dir.path().join("map");
+    args.extend(["--json", "--no-render", "--out", map_out.to_str().unwrap()]);
+    let map: serde_json::Value = serde_json::from_str(&ok(&deltaspace(&args))).unwrap();
+    assert_eq!(map["backend"], backend);
+    let design = best["design"].as_u64().unwrap();
+    let cells = row(&out.join("results.csv"), design);
+    let mut compared = 0;
+    // serde_json's default float parser may be one ulp off on 17-digit numbers (the rows are
+    // equal bit for bit in memory: tests/sweep.rs), so JSON values are compared to 1e-15.
+    let same = |a: Option<f64>, b: Option<f64>| match (a, b) {
+        (Some(a), Some(b)) => (a - b).abs() <= 1e-15 * a.abs().max(b.abs()),
+        (a, b) => a == b,
+    };
+    for (column, cell) in cells.iter().skip_while(|(c, _)| c != "error").skip(1) {
+        let expected: Option<f64> = (!cell.is_empty()).then(|| cell.parse().unwrap());
+        let map_value = json_field(&map, column);
+        assert!(
+            same(map_value, expected),
+            "{column} of design {design}: map {map_value:?}, row {expected:?}"
+        );
+        let printed = json_field(&best["summary"], column);
+        assert!(
+            same(printed, expected),
+            "--json {column}: {printed:?}, row {expected:?}"
+        );
+        compared += 1;
+    }
+    assert_eq!(compared, 19);
+    // The comparison can fail: another design's row differs from this map.
+    let other = row(&out.join("results.csv"), (design + 1) % 6);
+    assert!(other.iter().zip(&cells).skip(3).any(|(a, b)| a != b));
+}
+
+#[test]
+fn cpu_sweep_writes_its_outputs_and_best_toml_reproduces_the_row() {
+    best_reproduces_its_row("cpu");
+}
+
+#[test]
+fn gpu_sweep_writes_its_outputs_and_best_toml_reproduces_the_row() {
+    if common::gpu().is_none() {
+        return;
+    }
+    best_reproduces_its_row("gpu");
+}
+
+#[test]
+fn bad_input_is_refused_with_the_field_and_exit_code_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let out = out.to_str().unwrap();
+    let bad = |from: &str, to: &str| {
+        let spec = write_spec(dir.path(), &SPEC.replace(from, to));
+        refused(&deltaspace(&[
+            "sweep",
+            "--spec",
+            &spec,
+            "--out",
+            out,
+            "--backend",
+            "cpu",
+        ]))
+    };
+    assert!(bad("rod_length = [380", "rod_lenght = [380").contains("rod_lenght"));
+    assert!(bad("step = 20 }", "step = 0 }").contains("step = 0"));
+    assert!(bad("start = 200, stop = 240", "start = 240, stop = 200")
+        .contains("stop = 200 < start = 240"));
+    assert!(bad("\"gci\"", "\"dexterity\"").contains("dexterity"));
+    let spec = write_spec(dir.path(), SPEC);
+    let many = refused(&deltaspace(&[
+        "sweep",
+        "--spec",
+        &spec,
+        "--out",
+        out,
+        "--max-designs",
+        "5",
+    ]));
+    assert!(
+        many.contains("6 designs") && many.contains("--max-designs 5"),
+        "{many}"
+    );
+    let shard = refused(&deltaspace(&[
+        "sweep", "--spec", &spec, "--out", out, "--shard", "0/4",
+    ]));
+    assert!(shard.contains("--shard 0/4"), "{shard}");
+    // The same spec runs; then a changed one is refused until --restart.
+    ok(&deltaspace(&[
+        "sweep",
+        "--spec",
+        &spec,
+        "--out",
+        out,
+        "--backend",
+        "cpu",
+    ]));
+    let rerun = deltaspace(&["sweep", "--spec", &spec, "--out", out, "--backend", "cpu"]);
+    assert!(String::from_utf8_lossy(&rerun.stderr).contains("skipping 6 designs already done"));
+    let changed = write_spec(dir.path(), &SPEC.replace("[380, 420]", "[380, 400]"));
+    let message = refused(&deltaspace(&[
+        "sweep",
+        "--spec",
+        &changed,
+        "--out",
+        out,
+        "--backend",
+        "cpu",
+    ]));
+    assert!(
+        message.contains("params") && message.contains("--restart"),
+        "{message}"
+    );
+    ok(&deltaspace(&[
+        "sweep",
+        "--spec",
+        &changed,
+        "--out",
+        out,
+        "--backend",
+        "cpu",
+        "--restart",
+    ]));
+}
+
+#[test]
+fn sweep_merge_combines_shards_into_the_single_run_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = write_spec(dir.path(), SPEC);
+    let path = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    ok(&deltaspace(&[
+        "sweep",
+        "--spec",
+        &spec,
+        "--out",
+        &path("single"),
+        "--backend",
+        "cpu",
+    ]));
+    for k in 1..=3 {
+        let shard = format!("{k}/3");
+        let stdout = ok(&deltaspace(&[
+            "sweep",
+            "--spec",
+            &spec,
+            "--out",
+            &path(&format!("s{k}")),
+            "--backend",
+            "cpu",
+            "--shard",
+            &shard,
+        ]));
+        assert!(
+            stdout.contains(&format!("shard {shard} complete")),
+            "{stdout}"
+        );
+    }
+    let missing = refused(&deltaspace(&[
+        "sweep-merge",
+        &path("s1"),
+        &path("s2"),
+        "--out",
+        &path("merged"),
+    ]));
+    assert!(missing.contains("missing shard(s) 3/3"), "{missing}");
+    let stdout = ok(&deltaspace(&[
+        "sweep-merge",
+        &path("s1"),
+        &path("s2"),
+        &path("s3"),
+        "--out",
+        &path("merged"),
+    ]));
+    assert!(stdout.contains("best: design"), "{stdout}");
+    for name in [
+        "results.csv",
+        "best.toml",
+        "sweep_cylinder_at_diameter_height_mm.png",
+    ] {
+        let merged = std::fs::read(dir.path().join("merged").join(name)).unwrap();
+        let single = std::fs::read(dir.path().join("single").join(name)).unwrap();
+        assert_eq!(merged, single, "{name}");
+    }
+}
+
+/// A sweep killed (SIGKILL) in the middle, then rerun with the same --out, says how many
+/// designs it skips and ends with the results.csv of an uninterrupted run.
+#[test]
+fn a_killed_sweep_resumes_to_the_uninterrupted_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = SPEC
+        .replace("step = 12.0", "step = 8.0\nbatch = 1")
+        .replace("[380, 420]", "{ start = 370, stop = 430, step = 10 }");
+    let spec = write_spec(dir.path(), &text);
+    let path = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    ok(&deltaspace(&[
+        "sweep",
+        "--spec",
+        &spec,
+        "--out",
+        &path("whole"),
+        "--backend",
+        "cpu",
+    ]));
+    let expected = std::fs::read(dir.path().join("whole/results.csv")).unwrap();
+    let xdg = std::env::temp_dir().join("deltaspace-xdg");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_deltaspace"))
+        .args([
+            "sweep",
+            "--spec",
+            &spec,
+            "--out",
+            &path("killed"),
+            "--backend",
+            "cpu",
+        ])
+        .env("XDG_RUNTIME_DIR", xdg)
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let csv = dir.path().join("killed/results.csv");
+    let rows = || std::fs::read_to_string(&csv).map_or(0, |t| t.lines().count().saturating_sub(1));
+    let start = std::time::Instant::now();
+    while rows() < 2 && start.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let kept = std::fs::read_to_string(&csv).unwrap();
+    let complete_rows = kept.matches('\n').count() - 1;
+    assert!(
+        complete_rows < 21,
+        "the run finished before it was killed; nothing was tested"
+    );
+    let rerun = deltaspace(&[
+        "sweep",
+        "--spec",
+        &spec,
+        "--out",
+        &path("killed"),
+        "--backend",
+        "cpu",
+    ]);
+    ok(&rerun);
+    let note = String::from_utf8_lossy(&rerun.stderr);
+    assert!(
+        note.contains(&format!("skipping {complete_rows} designs already done")),
+        "{note}"
+    );
+    assert_eq!(std::fs::read(&csv).unwrap(), expected);
+}

@@ -353,7 +353,6 @@ fn pieces(chunks: u64, chunk_samples: u64, layers: u64, designs: u64, max_dim: u
     out
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -17,6 +17,9 @@ override TILE_Y: u32 = LANES_Y * ROWS_PER_LANE;
 // order-independent. ROWS_PER_LANE · 2^20 per lane, TILE_X · TILE_Y · 2^20 per workgroup:
 // both fit in u32 while a tile holds at most 4096 samples.
 const LCI_SCALE: f32 = 1048576.0;
+// Pipeline constant for `deltaspace bench`'s memory floor: the same dispatch and reductions
+// with the kinematics replaced by `floor_sample` (and no tile or leg shortcuts).
+override NULL_KINEMATICS: bool = false;
 
 struct SweepGrid {
     // xyz: position of sample (0, 0, 0) of the whole grid, mm.
@@ -33,8 +36,9 @@ struct SweepGrid {
     tiles_x: u32,
     near_type1: f32,
     near_type2: f32,
-    _pad0: u32,
-    _pad1: u32,
+    // The layers this readback holds: [layer_base, layer_base + layer_count).
+    layer_base: u32,
+    layer_count: u32,
 }
 
 // The same layout as LayerAccum in workspace.wgsl.
@@ -52,7 +56,7 @@ struct LayerAccum {
 
 @group(0) @binding(0) var<storage, read> robots: array<Robot>;
 @group(0) @binding(1) var<uniform> grid: SweepGrid;
-// layers[design · nz + k]
+// layers[design · layer_count + k − layer_base]
 @group(0) @binding(2) var<storage, read_write> layers: array<LayerAccum>;
 
 var<workgroup> wg_reachable: atomic<u32>;
@@ -146,7 +150,7 @@ fn main(
 
     let design = grid.design_begin + wg.z;
     let robot = robots[design];
-    let quick = robot.cone_limit_deg < 0.0;
+    let quick = robot.cone_limit_deg < 0.0 && !NULL_KINEMATICS;
     let iz = grid.z_begin + wg.y;
     let tile = grid.tile_begin + wg.x;
     let ix0 = (tile % grid.tiles_x) * TILE_X;
@@ -191,7 +195,12 @@ fn main(
                 r2_inv = max(r2_inv, ~bitcast<u32>(dot(p.xy, p.xy)));
                 continue;
             }
-            let s = evaluate(robot, p, false);
+            var s: Sample;
+            if (NULL_KINEMATICS) {
+                s = floor_sample(p);
+            } else {
+                s = evaluate(robot, p, false);
+            }
             if (s.reasons == 0u) {
                 reachable += 1u;
                 lci += u32(round(s.lci * LCI_SCALE));
@@ -218,7 +227,7 @@ fn main(
     workgroupBarrier();
 
     if (lindex == 0u) {
-        let acc = &layers[design * grid.nz + iz];
+        let acc = &layers[design * grid.layer_count + iz - grid.layer_base];
         let reachable = atomicLoad(&wg_reachable);
         if (reachable != 0u) {
             atomicAdd(&(*acc).reachable, reachable);

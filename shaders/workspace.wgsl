@@ -1,34 +1,18 @@
-// Workspace map kernel: one slab of z layers per dispatch. Composed after kinematics.wgsl.
+// Full workspace map kernel: one slab of z layers per dispatch, every sample's record
+// written for the exports (summary-only maps run sweep.wgsl for one design). Composed after
+// kinematics.wgsl.
 // Dispatch: workgroup_id.y = layer within the slab; workgroup_id.x + workgroup_id.z·num.x =
 // chunk of WORKGROUP samples within the layer, so no workgroup straddles two layers and the
 // per-layer reductions can be done in workgroup memory before one set of global atomics.
 // Keep in sync with GridParams, SampleRecord and LayerAccum in src/gpu/params.rs.
 
 const WORKGROUP: u32 = 256u;
-// Pipeline constant: 0 for summary-only maps, whose pipeline then never computes or stores what
-// only per-sample exports use.
-override WRITE_SAMPLES: bool = true;
 // Pipeline constant: also run FK on each reachable sample's joints and store |FK(IK(p)) − p|.
 override ROUNDTRIP: bool = false;
 // Pipeline constant for `deltaspace bench`'s memory floor: the same dispatch, reductions,
 // writes and readback, with the kinematics replaced by a few operations on the position.
 override NULL_KINEMATICS: bool = false;
 
-// The floor's stand-in for `evaluate`: cheap, position-dependent (so nothing folds away),
-// with a mix of reachable and unreachable samples like a real map.
-fn floor_sample(p: vec3<f32>) -> Sample {
-    var s: Sample;
-    let h = fract(dot(p, vec3<f32>(0.0131, 0.0173, 0.0191)));
-    s.q = p;
-    s.reasons = select(0u, 1u, h > 0.2);
-    s.lci = h;
-    s.sigma_max = 1.0 + h;
-    s.sigma_min = h;
-    s.t1 = h;
-    s.t2 = 1.0 - h;
-    s.ball_joint_deg = 10.0 * h;
-    return s;
-}
 // lci is accumulated in fixed point (2^20 per unit): integer sums are exact and
 // order-independent, so the GCI is deterministic; 256 samples · 2^20 fits in u32.
 const LCI_SCALE: f32 = 1048576.0;
@@ -116,7 +100,7 @@ fn main(
         if (NULL_KINEMATICS) {
             s = floor_sample(p);
         } else {
-            s = evaluate(robot, p, WRITE_SAMPLES);
+            s = evaluate(robot, p, true);
         }
         if (s.reasons == 0u) {
             atomicAdd(&wg_reachable, 1u);
@@ -141,7 +125,7 @@ fn main(
                 atomicAdd(&wg_mode, 1u);
             }
         }
-        if (WRITE_SAMPLES) {
+        {
             var record: SampleRecord;
             record.q0 = s.q.x;
             record.q1 = s.q.y;

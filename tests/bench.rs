@@ -19,7 +19,7 @@ fn bench_smoke() {
     let kinds: Vec<&str> = runs.iter().map(|r| r["kind"].as_str().unwrap()).collect();
     assert!(kinds.contains(&"cpu"), "{kinds:?}");
     if std::env::var("DELTASPACE_REQUIRE_GPU").as_deref() == Ok("1") {
-        for kind in ["summary", "full", "floor", "ceiling"] {
+        for kind in ["summary", "full", "floor", "ceiling", "sweep"] {
             assert!(kinds.contains(&kind), "no {kind} run: {kinds:?}");
         }
     }

@@ -59,6 +59,11 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CommandError> {
     for run in &runs {
         let rate = match run.kind {
             "ceiling" => format!("{:.1} GFLOP/s", run.gflops.unwrap_or(0.0)),
+            "sweep" => format!(
+                "{:.2} designs/s ({:.2} M samples/s)",
+                run.designs_per_s.unwrap_or(0.0),
+                run.samples_per_s / 1e6
+            ),
             _ => format!("{:.2} M samples/s", run.samples_per_s / 1e6),
         };
         let extra = match (run.roofline_fraction, run.vs_cpu) {

@@ -73,7 +73,8 @@ pub struct SweepGridParams {
     pub tiles_x: u32,
     pub near_type1: f32,
     pub near_type2: f32,
-    pub _pad: [u32; 2],
+    pub layer_base: u32,
+    pub layer_count: u32,
 }
 
 struct Buffers {
@@ -114,6 +115,17 @@ impl GpuSweeper {
 
     /// With a chosen workgroup shape (the results do not depend on it).
     pub fn with_tile(ctx: GpuContext, tile: TileShape) -> Result<Self, GpuError> {
+        Self::build(ctx, tile, false)
+    }
+
+    /// The memory floor of `deltaspace bench`: this kernel's dispatch and reductions with no
+    /// kinematics (its results are meaningless).
+    pub fn memory_floor(ctx: GpuContext) -> Result<Self, GpuError> {
+        let tile = TileShape::for_adapter(&ctx.adapter.device_type);
+        Self::build(ctx, tile, true)
+    }
+
+    fn build(ctx: GpuContext, tile: TileShape, null_kinematics: bool) -> Result<Self, GpuError> {
         let source = shaders::compose(SOURCE);
         let module = ctx
             .device
@@ -133,6 +145,7 @@ impl GpuSweeper {
                         ("TILE_X", tile.lanes_x as f64),
                         ("LANES_Y", tile.lanes_y as f64),
                         ("ROWS_PER_LANE", tile.rows as f64),
+                        ("NULL_KINEMATICS", null_kinematics as u32 as f64),
                     ],
                     ..Default::default()
                 },
@@ -214,19 +227,22 @@ impl GpuSweeper {
         let per_readback = self.designs_per_readback(grid) as usize;
         let mut out = Vec::with_capacity(models.len());
         for part in models.chunks(per_readback) {
-            out.extend(self.evaluate_part(part, grid, thresholds)?);
+            out.extend(self.evaluate_layers(part, grid, 0..grid.nz(), thresholds)?);
         }
         Ok(out)
     }
 
-    fn evaluate_part(
+    /// The reductions of layers `layers` of `grid` for every model (one `Vec` per model, one
+    /// entry per layer of the range): a summary-only map streams its slabs through this.
+    pub fn evaluate_layers(
         &mut self,
         models: &[&Model],
         grid: &GridSpec,
+        layers: std::ops::Range<u32>,
         thresholds: Thresholds,
     ) -> Result<Vec<Vec<LayerStats>>, GpuError> {
         let designs = models.len() as u64;
-        let nz = grid.nz() as u64;
+        let nz = (layers.end - layers.start) as u64;
         let layers_bytes = designs * nz * size_of::<LayerAccum>() as u64;
         self.ensure_buffers(designs, layers_bytes);
         let buffers = self.buffers.as_ref().expect("ensured above");
@@ -270,7 +286,8 @@ impl GpuSweeper {
             tiles_x: tiles_x as u32,
             near_type1: thresholds.near_type1 as f32,
             near_type2: thresholds.near_type2 as f32,
-            _pad: [0; 2],
+            layer_base: layers.start,
+            layer_count: nz as u32,
         };
         let mut first = true;
         for piece in pieces(
@@ -280,7 +297,7 @@ impl GpuSweeper {
             designs,
             self.ctx.limits.max_compute_workgroups_per_dimension as u64,
         ) {
-            params.z_begin = piece.layer.0 as u32;
+            params.z_begin = layers.start + piece.layer.0 as u32;
             params.tile_begin = piece.chunk.0 as u32;
             params.design_begin = piece.design.0 as u32;
             queue.write_buffer(&self.grid, 0, bytemuck::bytes_of(&params));

@@ -35,8 +35,10 @@ pub struct GpuEvaluator {
     pipeline_layout: wgpu::PipelineLayout,
     /// Full-map pipelines without and with the round trip, compiled on first use.
     full_pipelines: [Option<wgpu::ComputePipeline>; 2],
-    summary_pipeline: wgpu::ComputePipeline,
     null_kinematics: bool,
+    /// Summary-only slabs run the sweep kernel for one design: the same sample positions and
+    /// reductions (tests/sweep.rs checks them bit for bit), with its tile and leg shortcuts.
+    summary: super::sweep::GpuSweeper,
     robot: wgpu::Buffer,
     grid: wgpu::Buffer,
     buffers: Option<Buffers>,
@@ -75,20 +77,18 @@ fn make_pipeline(
     device: &wgpu::Device,
     module: &wgpu::ShaderModule,
     layout: &wgpu::PipelineLayout,
-    write_samples: bool,
     roundtrip: bool,
     null_kinematics: bool,
 ) -> wgpu::ComputePipeline {
     let constants = [
-        ("WRITE_SAMPLES", write_samples as u32 as f64),
         ("ROUNDTRIP", roundtrip as u32 as f64),
         ("NULL_KINEMATICS", null_kinematics as u32 as f64),
     ];
     device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some(match (write_samples, roundtrip) {
-            (false, _) => "workspace summary",
-            (true, false) => "workspace full",
-            (true, true) => "workspace full + round trip",
+        label: Some(if roundtrip {
+            "workspace + round trip"
+        } else {
+            "workspace"
         }),
         layout: Some(layout),
         module,
@@ -152,14 +152,11 @@ impl GpuEvaluator {
                 bind_group_layouts: &[Some(&layout)],
                 immediate_size: 0,
             });
-        let summary_pipeline = make_pipeline(
-            &ctx.device,
-            &module,
-            &pipeline_layout,
-            false,
-            false,
-            null_kinematics,
-        );
+        let summary = if null_kinematics {
+            super::sweep::GpuSweeper::memory_floor(ctx.clone())?
+        } else {
+            super::sweep::GpuSweeper::new(ctx.clone())?
+        };
         let robot = uniform(&ctx.device, "robot", size_of::<RobotParams>() as u64);
         let grid = uniform(&ctx.device, "grid", size_of::<GridParams>() as u64);
         ctx.check()?;
@@ -169,8 +166,8 @@ impl GpuEvaluator {
             module,
             pipeline_layout,
             full_pipelines: [None, None],
-            summary_pipeline,
             null_kinematics,
+            summary,
             robot,
             grid,
             buffers: None,
@@ -270,28 +267,30 @@ impl Evaluator for GpuEvaluator {
         slab: &Slab,
         samples: Option<&mut Vec<SampleRecord>>,
     ) -> Result<Vec<LayerStats>, MapError> {
+        let Some(samples) = samples else {
+            let models = [slab.model];
+            let mut stats = self.summary.evaluate_layers(
+                &models,
+                slab.grid,
+                slab.z_begin..slab.z_begin + slab.layers,
+                slab.thresholds,
+            )?;
+            return Ok(stats.swap_remove(0));
+        };
         let grid = slab.grid;
         let layer_len = grid.layer_len();
-        let with_samples = samples.is_some();
-        let sample_bytes = if with_samples {
-            layer_len * slab.layers as u64 * size_of::<SampleRecord>() as u64
-        } else {
-            0
-        };
+        let sample_bytes = layer_len * slab.layers as u64 * size_of::<SampleRecord>() as u64;
         let layer_bytes = slab.layers as u64 * size_of::<LayerAccum>() as u64;
         self.ensure_buffers(sample_bytes, layer_bytes);
-        if with_samples {
-            let slot = &mut self.full_pipelines[slab.roundtrip as usize];
-            if slot.is_none() {
-                *slot = Some(make_pipeline(
-                    &self.ctx.device,
-                    &self.module,
-                    &self.pipeline_layout,
-                    true,
-                    slab.roundtrip,
-                    self.null_kinematics,
-                ));
-            }
+        let slot = &mut self.full_pipelines[slab.roundtrip as usize];
+        if slot.is_none() {
+            *slot = Some(make_pipeline(
+                &self.ctx.device,
+                &self.module,
+                &self.pipeline_layout,
+                slab.roundtrip,
+                self.null_kinematics,
+            ));
         }
         let buffers = self.buffers.as_ref().expect("ensured above");
         let queue = &self.ctx.queue;
@@ -316,14 +315,8 @@ impl Evaluator for GpuEvaluator {
                 label: Some("workspace"),
                 timestamp_writes: None,
             });
-            let pipeline = if with_samples {
-                self.full_pipelines[slab.roundtrip as usize]
-                    .as_ref()
-                    .expect("compiled above")
-            } else {
-                &self.summary_pipeline
-            };
-            pass.set_pipeline(pipeline);
+            let pipeline = self.full_pipelines[slab.roundtrip as usize].as_ref();
+            pass.set_pipeline(pipeline.expect("compiled above"));
             pass.set_bind_group(0, &buffers.bind_group, &[]);
             let (x, y, z) = self.dispatch_shape(layer_len, slab.layers);
             pass.dispatch_workgroups(x, y, z);
@@ -335,19 +328,17 @@ impl Evaluator for GpuEvaluator {
             layer_bytes,
             bytemuck::pod_collect_to_vec,
         )?;
-        if let Some(out) = samples {
-            out.clear();
-            out.resize(
-                (layer_len * slab.layers as u64) as usize,
-                SampleRecord::default(),
-            );
-            self.ctx.read_buffer(
-                &buffers.samples,
-                &buffers.samples_staging,
-                sample_bytes,
-                |bytes| bytemuck::cast_slice_mut::<SampleRecord, u8>(out).copy_from_slice(bytes),
-            )?;
-        }
+        samples.clear();
+        samples.resize(
+            (layer_len * slab.layers as u64) as usize,
+            SampleRecord::default(),
+        );
+        self.ctx.read_buffer(
+            &buffers.samples,
+            &buffers.samples_staging,
+            sample_bytes,
+            |bytes| bytemuck::cast_slice_mut::<SampleRecord, u8>(samples).copy_from_slice(bytes),
+        )?;
         Ok(accums.iter().map(LayerAccum::stats).collect())
     }
 }

@@ -1,6 +1,8 @@
 //! `deltaspace demo --out outputs`: regenerates the committed gallery from nothing — the
 //! igus-delta-360 map at `--step`, its slices and 3D view for three metrics, the robot alone
-//! at home, and the map's summary.json. No .npy or .vti: the gallery stays small.
+//! at home, and the map's summary.json; the seed's trajectory (velocities.png, path.png,
+//! report.json) and the igus design sweep (heatmap, results.csv, best.toml). No .npy, .vti or
+//! per-sample CSV: the gallery stays small.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -100,6 +102,70 @@ pub fn run(args: DemoArgs) -> Result<ExitCode, CommandError> {
         &view,
     )?;
     println!("wrote {}", pose_path.display());
+    let example = |name: &str| {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("examples")
+            .join(name)
+    };
+    copy_run(
+        &["traj", "--robot", "igus-delta-360", "--waypoints"],
+        &example("seed-pick.toml"),
+        &args.out.join("traj"),
+        &["velocities.png", "path.png", "report.json"],
+    )?;
+    copy_run(
+        &["sweep", "--backend", "auto", "--spec"],
+        &example("sweep-igus.toml"),
+        &args.out.join("sweep"),
+        &["results.csv", "best.toml"],
+    )?;
     println!("demo done in {:.1} s", start.elapsed().as_secs_f64());
     Ok(ExitCode::SUCCESS)
+}
+
+/// Runs a deltaspace command on `input` into a temporary folder and copies `keep` (and every
+/// PNG it wrote) into `out`, so that the gallery holds the figures and not the bulk data.
+fn copy_run(
+    command: &[&str],
+    input: &std::path::Path,
+    out: &std::path::Path,
+    keep: &[&str],
+) -> Result<(), CommandError> {
+    use clap::Parser;
+    if !input.exists() {
+        return Err(CommandError::input(
+            input.display(),
+            "the example the gallery needs is missing (run demo from a source checkout)",
+        ));
+    }
+    let scratch = tempfile::tempdir().map_err(|err| CommandError::io("temporary folder", err))?;
+    let mut argv: Vec<String> = std::iter::once("deltaspace")
+        .chain(command.iter().copied())
+        .map(String::from)
+        .collect();
+    argv.push(input.display().to_string());
+    argv.extend(["--out".to_string(), scratch.path().display().to_string()]);
+    let cli =
+        crate::cli::Cli::try_parse_from(&argv).map_err(|err| CommandError::input("demo", err))?;
+    let code = super::run(cli)?;
+    if code != ExitCode::SUCCESS {
+        return Err(CommandError::input(
+            "demo",
+            format!("`{}` did not succeed", argv[1..].join(" ")),
+        ));
+    }
+    std::fs::create_dir_all(out).map_err(|err| CommandError::io(out.display(), err))?;
+    for entry in std::fs::read_dir(scratch.path())
+        .map_err(|err| CommandError::io(scratch.path().display(), err))?
+    {
+        let entry = entry.map_err(|err| CommandError::io(scratch.path().display(), err))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if name.ends_with(".png") || keep.contains(&name.as_str()) {
+            let bytes = std::fs::read(entry.path())
+                .map_err(|err| CommandError::io(entry.path().display(), err))?;
+            crate::output::write_bytes_atomic(&out.join(&name), &bytes)?;
+            println!("wrote {}", out.join(&name).display());
+        }
+    }
+    Ok(())
 }

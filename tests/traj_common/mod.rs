@@ -1,6 +1,7 @@
 //! Helpers shared by the trajectory test files.
 #![allow(
     dead_code,
+    unused_imports,
     reason = "each trajectory test file uses a different part of this module"
 )]
 

@@ -279,3 +279,37 @@ fn floor_sample(p: vec3<f32>) -> Sample {
     s.ball_joint_deg = 10.0 * h;
     return s;
 }
+
+// Per-layer reductions shared by the two map kernels (workspace.wgsl, sweep.wgsl). Keep in
+// sync with LayerAccum in src/gpu/params.rs.
+struct LayerAccum {
+    reachable: atomic<u32>,
+    // max of !bits(r²) over unreachable samples: 0 = none, else r² = bits⁻¹(!value).
+    min_unreachable_r2_inv: atomic<u32>,
+    lci_lo: atomic<u32>,
+    lci_hi: atomic<u32>,
+    near_type1: atomic<u32>,
+    near_type2: atomic<u32>,
+    ball_joint_limited: atomic<u32>,
+    assembly_mode: atomic<u32>,
+}
+
+// One workgroup's sums of the same quantities, flushed to a LayerAccum by its first invocation.
+var<workgroup> wg_reachable: atomic<u32>;
+var<workgroup> wg_r2_inv: atomic<u32>;
+var<workgroup> wg_lci: atomic<u32>;
+var<workgroup> wg_near1: atomic<u32>;
+var<workgroup> wg_near2: atomic<u32>;
+var<workgroup> wg_ball: atomic<u32>;
+var<workgroup> wg_mode: atomic<u32>;
+
+// Zeroes the workgroup sums; call from one invocation, then workgroupBarrier().
+fn reset_workgroup_sums() {
+    atomicStore(&wg_reachable, 0u);
+    atomicStore(&wg_r2_inv, 0u);
+    atomicStore(&wg_lci, 0u);
+    atomicStore(&wg_near1, 0u);
+    atomicStore(&wg_near2, 0u);
+    atomicStore(&wg_ball, 0u);
+    atomicStore(&wg_mode, 0u);
+}

@@ -41,31 +41,10 @@ struct SweepGrid {
     layer_count: u32,
 }
 
-// The same layout as LayerAccum in workspace.wgsl.
-struct LayerAccum {
-    reachable: atomic<u32>,
-    // max of !bits(r²) over unreachable samples: 0 = none, else r² = bits⁻¹(!value).
-    min_unreachable_r2_inv: atomic<u32>,
-    lci_lo: atomic<u32>,
-    lci_hi: atomic<u32>,
-    near_type1: atomic<u32>,
-    near_type2: atomic<u32>,
-    ball_joint_limited: atomic<u32>,
-    assembly_mode: atomic<u32>,
-}
-
 @group(0) @binding(0) var<storage, read> robots: array<Robot>;
 @group(0) @binding(1) var<uniform> grid: SweepGrid;
 // layers[design · layer_count + k − layer_base]
 @group(0) @binding(2) var<storage, read_write> layers: array<LayerAccum>;
-
-var<workgroup> wg_reachable: atomic<u32>;
-var<workgroup> wg_r2_inv: atomic<u32>;
-var<workgroup> wg_lci: atomic<u32>;
-var<workgroup> wg_near1: atomic<u32>;
-var<workgroup> wg_near2: atomic<u32>;
-var<workgroup> wg_ball: atomic<u32>;
-var<workgroup> wg_mode: atomic<u32>;
 
 // The position of sample (ix, iy, iz): the very expression of workspace.wgsl, so that a
 // design's samples are bit for bit those of its map.
@@ -138,13 +117,7 @@ fn main(
     @builtin(local_invocation_index) lindex: u32,
 ) {
     if (lindex == 0u) {
-        atomicStore(&wg_reachable, 0u);
-        atomicStore(&wg_r2_inv, 0u);
-        atomicStore(&wg_lci, 0u);
-        atomicStore(&wg_near1, 0u);
-        atomicStore(&wg_near2, 0u);
-        atomicStore(&wg_ball, 0u);
-        atomicStore(&wg_mode, 0u);
+        reset_workgroup_sums();
     }
     workgroupBarrier();
 

@@ -46,30 +46,10 @@ struct SampleRecord {
     roundtrip_mm: f32,
 }
 
-struct LayerAccum {
-    reachable: atomic<u32>,
-    // max of !bits(r²) over unreachable samples: 0 = none, else r² = bits⁻¹(!value).
-    min_unreachable_r2_inv: atomic<u32>,
-    lci_lo: atomic<u32>,
-    lci_hi: atomic<u32>,
-    near_type1: atomic<u32>,
-    near_type2: atomic<u32>,
-    ball_joint_limited: atomic<u32>,
-    assembly_mode: atomic<u32>,
-}
-
 @group(0) @binding(0) var<uniform> robot: Robot;
 @group(0) @binding(1) var<uniform> grid: Grid;
 @group(0) @binding(2) var<storage, read_write> samples: array<SampleRecord>;
 @group(0) @binding(3) var<storage, read_write> layers: array<LayerAccum>;
-
-var<workgroup> wg_reachable: atomic<u32>;
-var<workgroup> wg_r2_inv: atomic<u32>;
-var<workgroup> wg_lci: atomic<u32>;
-var<workgroup> wg_near1: atomic<u32>;
-var<workgroup> wg_near2: atomic<u32>;
-var<workgroup> wg_ball: atomic<u32>;
-var<workgroup> wg_mode: atomic<u32>;
 
 @compute @workgroup_size(256)
 fn main(
@@ -78,13 +58,7 @@ fn main(
     @builtin(local_invocation_index) lid: u32,
 ) {
     if (lid == 0u) {
-        atomicStore(&wg_reachable, 0u);
-        atomicStore(&wg_r2_inv, 0u);
-        atomicStore(&wg_lci, 0u);
-        atomicStore(&wg_near1, 0u);
-        atomicStore(&wg_near2, 0u);
-        atomicStore(&wg_ball, 0u);
-        atomicStore(&wg_mode, 0u);
+        reset_workgroup_sums();
     }
     workgroupBarrier();
 

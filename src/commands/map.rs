@@ -127,8 +127,14 @@ pub fn run(args: MapArgs) -> Result<ExitCode, CommandError> {
         w.write_all(geometry.to_toml().as_bytes())
     })?;
     if !args.no_render {
-        for figure in crate::render::render_map_figures(&out, &map, &summary, &model, &args.render)?
-        {
+        for figure in crate::render::render_map_figures(
+            &out,
+            &map,
+            &summary,
+            &model,
+            &args.render,
+            args.adapter.adapter.as_deref(),
+        )? {
             if !args.json {
                 println!("wrote {}", figure.display());
             }

@@ -52,13 +52,15 @@ pub struct FigureSettings {
 /// The figures `map` writes into `out` (slice_xy/xz/yz.png, view3d.png, and slice_xy_mid.png
 /// when the largest cylinder's mid-plane is another layer); returns their paths. Without
 /// per-sample arrays (`--summary-only`) or without a GPU adapter it writes none and says so
-/// on stderr; bad figure options are errors either way.
+/// on stderr; bad figure options are errors either way. The figures are drawn on the adapter
+/// whose name contains `adapter` (the map's `--adapter`), else the environment's choice.
 pub fn render_map_figures(
     out: &Path,
     map: &WorkspaceMap,
     summary: &Summary,
     model: &Model,
     args: &FigureArgs,
+    adapter: Option<&str>,
 ) -> Result<Vec<PathBuf>, CommandError> {
     let settings = args.settings()?;
     let facts = MapFacts::from(summary);
@@ -67,7 +69,7 @@ pub fn render_map_figures(
         eprintln!("note: figures skipped: a --summary-only map has no per-sample arrays to draw");
         return Ok(Vec::new());
     };
-    let renderer = match Renderer::new(None) {
+    let renderer = match Renderer::new(adapter) {
         Ok(renderer) => renderer,
         Err(err) => {
             eprintln!("note: figures skipped (they are drawn on the GPU): {err}");

@@ -1,46 +1,11 @@
 //! The built `deltaspace` binary, single points: ik/fk in text and --json, and unreachable
 //! points, which exit 1 naming the leg and the reason. Batch mode is in `cli_ikfk_batch.rs`.
 
-use deltaspace::kinematics::{evaluate, fk, ik, Model, Point};
+use deltaspace::kinematics::{evaluate, fk, ik, Point};
 use deltaspace::Geometry;
-use std::io::Write;
-use std::path::Path;
-use std::process::{Command, Stdio};
 
-struct Run {
-    code: Option<i32>,
-    stdout: String,
-    stderr: String,
-}
-
-/// Runs the binary with `args` in `dir` (also its XDG_RUNTIME_DIR), feeding `stdin`.
-fn deltaspace(dir: &Path, args: &[&str], stdin: &str) -> Run {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_deltaspace"))
-        .args(args)
-        .current_dir(dir)
-        .env("XDG_RUNTIME_DIR", dir)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the binary runs");
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(stdin.as_bytes())
-        .unwrap();
-    let output = child.wait_with_output().unwrap();
-    Run {
-        code: output.status.code(),
-        stdout: String::from_utf8(output.stdout).unwrap(),
-        stderr: String::from_utf8(output.stderr).unwrap(),
-    }
-}
-
-fn igus() -> Model {
-    Model::new(&Geometry::igus_delta_360()).unwrap()
-}
+mod common;
+use common::{igus, run_cli as deltaspace};
 
 /// The number after `name = ` in text output such as "q1 = 41.712393 mm".
 fn text_value(stdout: &str, name: &str) -> f64 {

@@ -2,46 +2,10 @@
 //! output row per input row, in order, with the input columns kept; a failing row fills the
 //! error column and the batch goes on. Exit codes: 0 all rows ok, 1 error, 3 some rows failed.
 
-use deltaspace::kinematics::{fk, ik, Model, Point};
-use deltaspace::Geometry;
-use std::io::Write;
-use std::path::Path;
-use std::process::{Command, Stdio};
+use deltaspace::kinematics::{fk, ik, Point};
 
-struct Run {
-    code: Option<i32>,
-    stdout: String,
-    stderr: String,
-}
-
-/// Runs the binary with `args` in `dir` (also its XDG_RUNTIME_DIR), feeding `stdin`.
-fn deltaspace(dir: &Path, args: &[&str], stdin: &str) -> Run {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_deltaspace"))
-        .args(args)
-        .current_dir(dir)
-        .env("XDG_RUNTIME_DIR", dir)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the binary runs");
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(stdin.as_bytes())
-        .unwrap();
-    let output = child.wait_with_output().unwrap();
-    Run {
-        code: output.status.code(),
-        stdout: String::from_utf8(output.stdout).unwrap(),
-        stderr: String::from_utf8(output.stderr).unwrap(),
-    }
-}
-
-fn igus() -> Model {
-    Model::new(&Geometry::igus_delta_360()).unwrap()
-}
+mod common;
+use common::{igus, run_cli as deltaspace};
 
 /// serde_json (without its float_roundtrip feature) may parse a float 1 ulp off what was printed.
 fn assert_json_close(found: &[f64], expected: &[f64]) {

@@ -4,8 +4,12 @@
     reason = "each test binary uses a different part of this module"
 )]
 
+use std::io::Write;
+use std::path::Path;
+use std::process::{Command, Stdio};
+
 use deltaspace::gpu::{GpuContext, GpuEvaluator};
-use deltaspace::Geometry;
+use deltaspace::{Geometry, Model};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -63,4 +67,40 @@ pub fn random_geometry(rng: &mut ChaCha8Rng, index: usize) -> Geometry {
 
 pub fn rng(seed: u64) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(seed)
+}
+
+pub fn igus() -> Model {
+    Model::new(&Geometry::igus_delta_360()).unwrap()
+}
+
+/// What the binary printed and its exit code.
+pub struct Run {
+    pub code: Option<i32>,
+    pub stdout: String,
+    pub stderr: String,
+}
+
+/// Runs the binary with `args` in `dir` (also its XDG_RUNTIME_DIR), feeding `stdin`.
+pub fn run_cli(dir: &Path, args: &[&str], stdin: &str) -> Run {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_deltaspace"))
+        .args(args)
+        .current_dir(dir)
+        .env("XDG_RUNTIME_DIR", dir)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(stdin.as_bytes())
+        .unwrap();
+    let output = child.wait_with_output().unwrap();
+    Run {
+        code: output.status.code(),
+        stdout: String::from_utf8(output.stdout).unwrap(),
+        stderr: String::from_utf8(output.stderr).unwrap(),
+    }
 }

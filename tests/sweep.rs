@@ -13,42 +13,12 @@ use deltaspace::gpu::shaders;
 use deltaspace::gpu::sweep::{GpuSweeper, SweepGridParams, TileShape, SOURCE};
 use deltaspace::gpu::GpuContext;
 use deltaspace::grid::GridSpec;
-use deltaspace::sweep::{fields, run, Row, RunOptions, Shard, SweepError, SweepSpec};
+use deltaspace::sweep::{fields, run, Row, SweepSpec};
 use deltaspace::workspace::summary::reduce;
 use deltaspace::workspace::{compute_map, Backend, CpuEvaluator, Evaluator, MapOptions};
 use deltaspace::{Geometry, Model};
 
-const SPEC: &str = r#"
-robot = "igus-delta-360"
-step = 12.0
-cylinder_diameter = 250.0
-batch = 2
-[params]
-rod_length = [380, 420]
-base_radius = { start = 200, stop = 240, step = 20 }
-[objective]
-maximise = "cylinder_at_diameter.height_mm"
-then_maximise = "gci"
-[constraints]
-gci = ">= 0.15"
-"#;
-
-fn spec(text: &str) -> Result<SweepSpec, SweepError> {
-    SweepSpec::from_toml_str(text, "test.toml", "test", Path::new("."), 100_000)
-}
-
-fn options(out: &Path, backend: Backend) -> RunOptions {
-    RunOptions {
-        out: out.to_path_buf(),
-        backend,
-        adapter: None,
-        restart: false,
-        rerank: false,
-        shard: Shard::ALL,
-        max_batches: None,
-        progress: false,
-    }
-}
+use common::{sweep_options as options, sweep_spec as spec, SWEEP_SPEC as SPEC};
 
 fn member_offset(module: &naga::Module, name: &str, member: &str) -> (u32, u32) {
     for (_, ty) in module.types.iter() {

@@ -1,42 +1,14 @@
 //! Design sweeps: a resumed run, sharded runs merged, and the state file give exactly the
 //! results of one uninterrupted run.
 
+mod common;
+
 use std::path::Path;
 
-use deltaspace::sweep::{merge, run, RunOptions, Shard, SweepError, SweepSpec};
+use deltaspace::sweep::{merge, run, RunOptions, Shard};
 use deltaspace::workspace::Backend;
 
-const SPEC: &str = r#"
-robot = "igus-delta-360"
-step = 12.0
-cylinder_diameter = 250.0
-batch = 2
-[params]
-rod_length = [380, 420]
-base_radius = { start = 200, stop = 240, step = 20 }
-[objective]
-maximise = "cylinder_at_diameter.height_mm"
-then_maximise = "gci"
-[constraints]
-gci = ">= 0.15"
-"#;
-
-fn spec(text: &str) -> Result<SweepSpec, SweepError> {
-    SweepSpec::from_toml_str(text, "test.toml", "test", Path::new("."), 100_000)
-}
-
-fn options(out: &Path, backend: Backend) -> RunOptions {
-    RunOptions {
-        out: out.to_path_buf(),
-        backend,
-        adapter: None,
-        restart: false,
-        rerank: false,
-        shard: Shard::ALL,
-        max_batches: None,
-        progress: false,
-    }
-}
+use common::{sweep_options as options, sweep_spec as spec, SWEEP_SPEC as SPEC};
 
 fn read(dir: &Path, name: &str) -> Vec<u8> {
     std::fs::read(dir.join(name)).unwrap_or_else(|err| panic!("{name}: {err}"))

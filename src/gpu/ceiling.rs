@@ -41,14 +41,12 @@ impl Ceiling {
             usage: wgpu::BufferUsages::STORAGE,
             mapped_at_creation: false,
         });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("ceiling"),
-            layout: &pipeline.get_bind_group_layout(0),
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: sink.as_entire_binding(),
-            }],
-        });
+        let bind_group = super::context::buffer_bind_group(
+            device,
+            "ceiling",
+            &pipeline.get_bind_group_layout(0),
+            &[&sink],
+        );
         ctx.check()?;
         Ok(Ceiling {
             ctx,

@@ -250,36 +250,19 @@ impl ForwardEvaluator {
         let hit_buffer = buffer(device, "hits", hit_bytes, storage);
         let interior_buffer = buffer(device, "interior hits", hit_bytes, storage);
         let hit_staging = buffer(device, "hits staging", hit_bytes, staging);
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("forward"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: self.robot.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: self.params.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: point_buffer.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: count_buffer.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 4,
-                    resource: hit_buffer.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 5,
-                    resource: interior_buffer.as_entire_binding(),
-                },
+        let bind_group = super::context::buffer_bind_group(
+            device,
+            "forward",
+            &self.layout,
+            &[
+                &self.robot,
+                &self.params,
+                &point_buffer,
+                &count_buffer,
+                &hit_buffer,
+                &interior_buffer,
             ],
-        });
+        );
         let mut counts = FkCounts::default();
         let mut hits = Vec::with_capacity(voxels.len() as usize);
         let mut interior_hits = Vec::with_capacity(voxels.len() as usize);

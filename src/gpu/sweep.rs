@@ -250,24 +250,12 @@ impl GpuSweeper {
         let queue = &self.ctx.queue;
         let device = &self.ctx.device;
         queue.write_buffer(&buffers.robots, 0, bytemuck::cast_slice(&robots));
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("sweep"),
-            layout: &self.pipeline.get_bind_group_layout(0),
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: buffers.robots.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: self.grid.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: buffers.layers.as_entire_binding(),
-                },
-            ],
-        });
+        let bind_group = super::context::buffer_bind_group(
+            device,
+            "sweep",
+            &self.pipeline.get_bind_group_layout(0),
+            &[&buffers.robots, &self.grid, &buffers.layers],
+        );
         let (tiles_x, tiles) = self.tile.tiles(grid);
         let mut params = SweepGridParams {
             origin: [

@@ -194,28 +194,12 @@ impl GpuEvaluator {
         let device = &self.ctx.device;
         let samples = storage(device, "samples", samples_capacity);
         let layers = storage(device, "layers", layers_capacity);
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("workspace"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: self.robot.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: self.grid.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: samples.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: layers.as_entire_binding(),
-                },
-            ],
-        });
+        let bind_group = super::context::buffer_bind_group(
+            device,
+            "workspace",
+            &self.layout,
+            &[&self.robot, &self.grid, &samples, &layers],
+        );
         self.buffers = Some(Buffers {
             samples_capacity,
             layers_capacity,

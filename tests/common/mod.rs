@@ -9,6 +9,8 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 
 use deltaspace::gpu::{GpuContext, GpuEvaluator};
+use deltaspace::sweep::{RunOptions, Shard, SweepError, SweepSpec};
+use deltaspace::workspace::Backend;
 use deltaspace::{Geometry, Model};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -102,5 +104,38 @@ pub fn run_cli(dir: &Path, args: &[&str], stdin: &str) -> Run {
         code: output.status.code(),
         stdout: String::from_utf8(output.stdout).unwrap(),
         stderr: String::from_utf8(output.stderr).unwrap(),
+    }
+}
+
+/// The small sweep the sweep tests share: 2 rod lengths × 3 base radii at 12 mm.
+pub const SWEEP_SPEC: &str = r#"
+robot = "igus-delta-360"
+step = 12.0
+cylinder_diameter = 250.0
+batch = 2
+[params]
+rod_length = [380, 420]
+base_radius = { start = 200, stop = 240, step = 20 }
+[objective]
+maximise = "cylinder_at_diameter.height_mm"
+then_maximise = "gci"
+[constraints]
+gci = ">= 0.15"
+"#;
+
+pub fn sweep_spec(text: &str) -> Result<SweepSpec, SweepError> {
+    SweepSpec::from_toml_str(text, "test.toml", "test", Path::new("."), 100_000)
+}
+
+pub fn sweep_options(out: &Path, backend: Backend) -> RunOptions {
+    RunOptions {
+        out: out.to_path_buf(),
+        backend,
+        adapter: None,
+        restart: false,
+        rerank: false,
+        shard: Shard::ALL,
+        max_batches: None,
+        progress: false,
     }
 }

@@ -23,10 +23,7 @@ impl Ceiling {
     /// A ceiling kernel of `workgroups` × 256 invocations.
     pub fn new(ctx: GpuContext, workgroups: u32) -> Result<Self, GpuError> {
         let device = &ctx.device;
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("ceiling.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(super::shaders::CEILING.into()),
-        });
+        let module = ctx.compute_module("ceiling.wgsl", super::shaders::CEILING.to_string());
         let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("ceiling"),
             layout: None,

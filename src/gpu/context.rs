@@ -166,6 +166,27 @@ impl GpuContext {
         })
     }
 
+    /// A compute-shader module from this crate's WGSL, with wgpu's runtime checks except
+    /// forced loop bounding. Naga bounds every loop with an extra counter on backends that need
+    /// it for safety against infinite loops (Vulkan among them); on lavapipe that counter alone
+    /// cost 40 % of the summary map's time (PERFORMANCE.md). Buffer bounds checks stay on.
+    pub fn compute_module(&self, label: &str, source: String) -> wgpu::ShaderModule {
+        let mut checks = wgpu::ShaderRuntimeChecks::checked();
+        checks.force_loop_bounding = false;
+        let desc = wgpu::ShaderModuleDescriptor {
+            label: Some(label),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        };
+        // SAFETY: `create_shader_module_trusted` requires that, with loop bounding off, no
+        // loop of the shader can run forever. Only the crate's own compute kernels come here
+        // (shaders/kinematics.wgsl composed with workspace, sweep or forward.wgsl, and
+        // ceiling.wgsl), and every loop in them has a constant trip count: the three legs,
+        // SVD_SWEEPS, ROWS_PER_LANE, at most three neighbours in `nearest_axis_index`, and
+        // the ceiling's ITERATIONS. The unit test in src/gpu/shaders.rs fails on any loop
+        // header that is not in its reviewed list.
+        unsafe { self.device.create_shader_module_trusted(desc, checks) }
+    }
+
     /// Fails if the device was lost or raised an uncaptured error since it was made.
     pub fn check(&self) -> Result<(), GpuError> {
         match self.lost.lock().ok().and_then(|slot| slot.clone()) {

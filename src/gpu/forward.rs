@@ -127,10 +127,7 @@ fn buffer(
 impl ForwardEvaluator {
     pub fn new(ctx: GpuContext) -> Result<Self, GpuError> {
         let device = &ctx.device;
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("forward.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(shaders::compose(shaders::FORWARD).into()),
-        });
+        let module = ctx.compute_module("forward.wgsl", shaders::compose(shaders::FORWARD));
         let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::COMPUTE,

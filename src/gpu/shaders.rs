@@ -14,12 +14,68 @@ pub fn compose(kernel: &str) -> String {
 
 /// Every kernel the crate builds, by name, for validation.
 pub fn all_kernels() -> Vec<(&'static str, String)> {
+    let mut kernels = compute_kernels();
+    kernels.push(("render_slice", crate::render::shaders::slice_source()));
+    kernels.push(("render_view3d", crate::render::shaders::view3d_source()));
+    kernels
+}
+
+/// The kernels that [`super::GpuContext::compute_module`] builds without forced loop bounding.
+pub fn compute_kernels() -> Vec<(&'static str, String)> {
     vec![
         ("workspace", compose(WORKSPACE)),
         ("sweep", compose(super::sweep::SOURCE)),
         ("forward", compose(FORWARD)),
         ("ceiling", CEILING.to_string()),
-        ("render_slice", crate::render::shaders::slice_source()),
-        ("render_view3d", crate::render::shaders::view3d_source()),
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    /// Every loop header of the compute kernels, each reviewed to have a constant trip count
+    /// (the safety condition of `GpuContext::compute_module`). A new loop fails this test until
+    /// it is reviewed and listed here.
+    const REVIEWED_LOOPS: &[&str] = &[
+        "for (var sweep = 0u; sweep < SVD_SWEEPS; sweep++) {",
+        "for (var leg = 0u; leg < 3u; leg++) {",
+        // At most three iterations: i runs from guess − 1 to guess + 1.
+        "for (var i = max(guess, first + 1u) - 1u; i <= min(guess + 1u, last); i++) {",
+        "for (var row = 0u; row < ROWS_PER_LANE; row++) {",
+        "for (var i = 0u; i < ITERATIONS; i++) {",
+    ];
+
+    /// Lines of `source` with a loop that is not a reviewed constant-count `for`.
+    fn unreviewed_loops(source: &str) -> Vec<String> {
+        source
+            .lines()
+            .map(|line| line.split("//").next().unwrap_or("").trim())
+            .filter(|code| {
+                let words: Vec<&str> = code
+                    .split(|c: char| !c.is_alphanumeric() && c != '_')
+                    .collect();
+                let is_loop = ["for", "loop", "while"].iter().any(|k| words.contains(k));
+                is_loop && !REVIEWED_LOOPS.contains(code)
+            })
+            .map(str::to_string)
+            .collect()
+    }
+
+    #[test]
+    fn compute_kernels_have_only_reviewed_constant_loops() {
+        for (name, source) in super::compute_kernels() {
+            assert_eq!(unreviewed_loops(&source), Vec::<String>::new(), "{name}");
+            assert!(
+                source.contains("for (var"),
+                "{name}: the scan saw no loop at all"
+            );
+        }
+    }
+
+    /// The scan catches an unlisted `for`, a `loop` and a `while`, and ignores comments.
+    #[test]
+    fn unreviewed_loops_are_found() {
+        let source = "for (var k = 0u; k < n; k++) {\n  loop {\n while (x) {\n// loop\n\
+                      for (var leg = 0u; leg < 3u; leg++) {";
+        assert_eq!(unreviewed_loops(source).len(), 3);
+    }
 }

@@ -127,12 +127,7 @@ impl GpuSweeper {
 
     fn build(ctx: GpuContext, tile: TileShape, null_kinematics: bool) -> Result<Self, GpuError> {
         let source = shaders::compose(SOURCE);
-        let module = ctx
-            .device
-            .create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("sweep.wgsl"),
-                source: wgpu::ShaderSource::Wgsl(source.into()),
-            });
+        let module = ctx.compute_module("sweep.wgsl", source);
         let pipeline = ctx
             .device
             .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {

@@ -115,12 +115,7 @@ impl GpuEvaluator {
     fn build(ctx: GpuContext, null_kinematics: bool) -> Result<Self, GpuError> {
         let source = shaders::compose(shaders::WORKSPACE);
 
-        let module = ctx
-            .device
-            .create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("workspace.wgsl"),
-                source: wgpu::ShaderSource::Wgsl(source.into()),
-            });
+        let module = ctx.compute_module("workspace.wgsl", source);
         let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::COMPUTE,

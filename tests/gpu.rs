@@ -164,3 +164,64 @@ fn gpu_and_cpu_summaries_agree() {
         }
     }
 }
+
+/// A full map's slabs are pipelined (slab N+1 dispatched before slab N is read back, through
+/// two staging buffers); each slab's records and reductions must be exactly those of the same
+/// slab evaluated alone. A swapped or stale staging slot would hand one slab another's data,
+/// which the per-slab comparison catches: neighbouring slabs differ.
+#[test]
+fn pipelined_slabs_equal_slabs_one_at_a_time() {
+    use deltaspace::workspace::{Evaluator, Slab};
+    let Some(mut gpu) = common::gpu() else { return };
+    let model = common::igus();
+    let bounds = default_box(&model);
+    let grid = GridSpec::from_box(
+        [bounds[0], bounds[1], bounds[2], bounds[3], 380.0, 414.0],
+        1.0,
+    )
+    .unwrap();
+    for with_samples in [true, false] {
+        let per_slab = if with_samples {
+            gpu.max_slab_layers(&grid, true)
+        } else {
+            // Summary slabs hold every layer here; split them as a taller grid would be.
+            7
+        };
+        let slabs: Vec<Slab> = (0..grid.nz())
+            .step_by(per_slab as usize)
+            .map(|z_begin| Slab {
+                model: &model,
+                grid: &grid,
+                z_begin,
+                layers: per_slab.min(grid.nz() - z_begin),
+                thresholds: Thresholds::default(),
+                roundtrip: false,
+            })
+            .collect();
+        assert!(slabs.len() >= 3, "{} slabs", slabs.len());
+        let mut pipelined = Vec::new();
+        gpu.evaluate_slabs(&slabs, with_samples, &mut |slab, stats, records| {
+            pipelined.push((slab.z_begin, stats, records.map(<[_]>::to_vec)));
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(pipelined.len(), slabs.len());
+        for (slab, (z_begin, stats, records)) in slabs.iter().zip(&pipelined) {
+            assert_eq!(*z_begin, slab.z_begin);
+            let mut alone = Vec::new();
+            let alone_stats = gpu
+                .evaluate_slab(slab, with_samples.then_some(&mut alone))
+                .unwrap();
+            assert_eq!(stats, &alone_stats, "slab at layer {z_begin}");
+            if with_samples {
+                assert!(
+                    records.as_ref().unwrap() == &alone,
+                    "records of slab {z_begin}"
+                );
+            }
+        }
+        for pair in pipelined.windows(2) {
+            assert_ne!(pair[0].1, pair[1].1, "neighbouring slabs must differ");
+        }
+    }
+}

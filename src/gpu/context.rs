@@ -219,17 +219,27 @@ impl GpuContext {
                 label: Some("readback"),
             });
         encoder.copy_buffer_to_buffer(source, 0, staging, 0, size);
-        self.queue.submit([encoder.finish()]);
-        let slice = staging.slice(0..size);
-        let status = Arc::new(Mutex::new(None));
-        let status_slot = Arc::clone(&status);
-        slice.map_async(wgpu::MapMode::Read, move |result| {
-            if let Ok(mut slot) = status_slot.lock() {
-                *slot = Some(result);
-            }
-        });
-        self.wait()?;
-        match status.lock().ok().and_then(|mut slot| slot.take()) {
+        let submission = self.queue.submit([encoder.finish()]);
+        let pending = PendingRead::new(staging, size, submission);
+        self.finish_read(pending, take)
+    }
+
+    /// Waits for `pending`'s submission, hands the mapped bytes to `take` and unmaps.
+    pub fn finish_read<R>(
+        &self,
+        pending: PendingRead,
+        take: impl FnOnce(&[u8]) -> R,
+    ) -> Result<R, GpuError> {
+        self.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: Some(pending.submission.clone()),
+                timeout: None,
+            })
+            .map_err(|err| GpuError::DeviceLost {
+                message: err.to_string(),
+            })?;
+        self.check()?;
+        match pending.status.lock().ok().and_then(|mut slot| slot.take()) {
             Some(Ok(())) => {}
             Some(Err(err)) => {
                 return Err(GpuError::Readback {
@@ -242,14 +252,46 @@ impl GpuContext {
                 })
             }
         }
+        let slice = pending.staging.slice(0..pending.size);
         let result = {
             let view = slice.get_mapped_range().map_err(|err| GpuError::Readback {
                 message: err.to_string(),
             })?;
             take(&view)
         };
-        staging.unmap();
+        pending.staging.unmap();
         Ok(result)
+    }
+}
+
+/// A staging buffer being mapped for reading once the submission that copies into it is done:
+/// the host can queue more work (the next slab) before it waits with
+/// [`GpuContext::finish_read`].
+pub struct PendingRead {
+    staging: wgpu::Buffer,
+    size: u64,
+    submission: wgpu::SubmissionIndex,
+    status: Arc<Mutex<Option<Result<(), wgpu::BufferAsyncError>>>>,
+}
+
+impl PendingRead {
+    /// Requests the map of `staging[..size]`; `submission` must hold the copy into it.
+    pub fn new(staging: &wgpu::Buffer, size: u64, submission: wgpu::SubmissionIndex) -> Self {
+        let status = Arc::new(Mutex::new(None));
+        let status_slot = Arc::clone(&status);
+        staging
+            .slice(0..size)
+            .map_async(wgpu::MapMode::Read, move |result| {
+                if let Ok(mut slot) = status_slot.lock() {
+                    *slot = Some(result);
+                }
+            });
+        PendingRead {
+            staging: staging.clone(),
+            size,
+            submission,
+            status,
+        }
     }
 }
 

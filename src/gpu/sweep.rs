@@ -4,7 +4,7 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use super::context::GpuContext;
+use super::context::{GpuContext, PendingRead};
 use super::params::{LayerAccum, RobotParams};
 use super::shaders;
 use crate::errors::GpuError;
@@ -82,7 +82,16 @@ struct Buffers {
     layers_bytes: u64,
     robots: wgpu::Buffer,
     layers: wgpu::Buffer,
-    staging: wgpu::Buffer,
+    /// Two, so that one readback can be pending while the next range runs.
+    staging: [wgpu::Buffer; 2],
+    bind_group: wgpu::BindGroup,
+}
+
+/// A range of layers dispatched by [`GpuSweeper::start_layers`], not yet read back.
+pub struct PendingLayers {
+    read: PendingRead,
+    layers: u64,
+    layers_bytes: u64,
 }
 
 pub struct GpuSweeper {
@@ -188,27 +197,39 @@ impl GpuSweeper {
         }
         let device = &self.ctx.device;
         let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
-        self.buffers = Some(Buffers {
-            designs,
+        let robots = buffer(
+            device,
+            "sweep robots",
+            designs * size_of::<RobotParams>() as u64,
+            storage,
+        );
+        let layers = buffer(
+            device,
+            "sweep layers",
             layers_bytes,
-            robots: buffer(
-                device,
-                "sweep robots",
-                designs * size_of::<RobotParams>() as u64,
-                storage,
-            ),
-            layers: buffer(
-                device,
-                "sweep layers",
-                layers_bytes,
-                storage | wgpu::BufferUsages::COPY_SRC,
-            ),
-            staging: buffer(
+            storage | wgpu::BufferUsages::COPY_SRC,
+        );
+        let staging = || {
+            buffer(
                 device,
                 "sweep layers staging",
                 layers_bytes,
                 wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            ),
+            )
+        };
+        let bind_group = super::context::buffer_bind_group(
+            device,
+            "sweep",
+            &self.pipeline.get_bind_group_layout(0),
+            &[&robots, &self.grid, &layers],
+        );
+        self.buffers = Some(Buffers {
+            designs,
+            layers_bytes,
+            robots,
+            layers,
+            staging: [staging(), staging()],
+            bind_group,
         });
     }
 
@@ -228,7 +249,7 @@ impl GpuSweeper {
     }
 
     /// The reductions of layers `layers` of `grid` for every model (one `Vec` per model, one
-    /// entry per layer of the range): a summary-only map streams its slabs through this.
+    /// entry per layer of the range).
     pub fn evaluate_layers(
         &mut self,
         models: &[&Model],
@@ -236,6 +257,22 @@ impl GpuSweeper {
         layers: std::ops::Range<u32>,
         thresholds: Thresholds,
     ) -> Result<Vec<Vec<LayerStats>>, GpuError> {
+        let pending = self.start_layers(models, grid, layers, thresholds, 0)?;
+        self.finish_layers(pending)
+    }
+
+    /// Queues the dispatches of [`Self::evaluate_layers`] and the copy of their reductions
+    /// into staging buffer `slot` (0 or 1) without waiting: a summary-only map starts its next
+    /// slab in the other slot before it reads this one back. The queue runs the two in order,
+    /// so they may share the robots, grid and layers buffers.
+    pub fn start_layers(
+        &mut self,
+        models: &[&Model],
+        grid: &GridSpec,
+        layers: std::ops::Range<u32>,
+        thresholds: Thresholds,
+        slot: usize,
+    ) -> Result<PendingLayers, GpuError> {
         let designs = models.len() as u64;
         let nz = (layers.end - layers.start) as u64;
         let layers_bytes = designs * nz * size_of::<LayerAccum>() as u64;
@@ -245,12 +282,6 @@ impl GpuSweeper {
         let queue = &self.ctx.queue;
         let device = &self.ctx.device;
         queue.write_buffer(&buffers.robots, 0, bytemuck::cast_slice(&robots));
-        let bind_group = super::context::buffer_bind_group(
-            device,
-            "sweep",
-            &self.pipeline.get_bind_group_layout(0),
-            &[&buffers.robots, &self.grid, &buffers.layers],
-        );
         let (tiles_x, tiles) = self.tile.tiles(grid);
         let mut params = SweepGridParams {
             origin: [
@@ -272,14 +303,16 @@ impl GpuSweeper {
             layer_base: layers.start,
             layer_count: nz as u32,
         };
-        let mut first = true;
-        for piece in pieces(
+        let pieces = pieces(
             tiles,
             self.tile.samples(),
             nz,
             designs,
             self.ctx.limits.max_compute_workgroups_per_dimension as u64,
-        ) {
+        );
+        let last = pieces.len() - 1;
+        let mut submission = None;
+        for (index, piece) in pieces.into_iter().enumerate() {
             params.z_begin = layers.start + piece.layer.0 as u32;
             params.tile_begin = piece.chunk.0 as u32;
             params.design_begin = piece.design.0 as u32;
@@ -287,9 +320,8 @@ impl GpuSweeper {
             let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("sweep"),
             });
-            if first {
+            if index == 0 {
                 encoder.clear_buffer(&buffers.layers, 0, Some(layers_bytes));
-                first = false;
             }
             {
                 let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
@@ -297,24 +329,45 @@ impl GpuSweeper {
                     timestamp_writes: None,
                 });
                 pass.set_pipeline(&self.pipeline);
-                pass.set_bind_group(0, &bind_group, &[]);
+                pass.set_bind_group(0, &buffers.bind_group, &[]);
                 pass.dispatch_workgroups(
                     piece.chunk.1 as u32,
                     piece.layer.1 as u32,
                     piece.design.1 as u32,
                 );
             }
-            queue.submit([encoder.finish()]);
+            if index == last {
+                encoder.copy_buffer_to_buffer(
+                    &buffers.layers,
+                    0,
+                    &buffers.staging[slot],
+                    0,
+                    layers_bytes,
+                );
+            }
+            submission = Some(queue.submit([encoder.finish()]));
             self.ctx.check()?;
         }
-        let accums: Vec<LayerAccum> = self.ctx.read_buffer(
-            &buffers.layers,
-            &buffers.staging,
+        let submission = submission.expect("at least one piece");
+        Ok(PendingLayers {
+            read: PendingRead::new(&buffers.staging[slot], layers_bytes, submission),
+            layers: nz,
             layers_bytes,
-            bytemuck::pod_collect_to_vec,
-        )?;
+        })
+    }
+
+    /// Waits for a [`Self::start_layers`] and decodes its reductions.
+    pub fn finish_layers(&self, pending: PendingLayers) -> Result<Vec<Vec<LayerStats>>, GpuError> {
+        let nz = pending.layers as usize;
+        let accums: Vec<LayerAccum> = self
+            .ctx
+            .finish_read(pending.read, bytemuck::pod_collect_to_vec)?;
+        debug_assert_eq!(
+            accums.len() * size_of::<LayerAccum>(),
+            pending.layers_bytes as usize
+        );
         Ok(accums
-            .chunks(nz as usize)
+            .chunks(nz)
             .map(|design| design.iter().map(LayerAccum::stats).collect())
             .collect())
     }

@@ -1,31 +1,42 @@
 //! The GPU evaluator: `shaders/workspace.wgsl` over one slab of z layers per dispatch.
 //! Pipelines and buffers are made once and reused across slabs; buffers grow only when a
-//! larger slab arrives.
+//! larger slab arrives. A map's slabs are pipelined: slab N+1 is dispatched before slab N is
+//! read back, into the other of two staging buffers.
 
-use super::context::GpuContext;
+use super::context::{GpuContext, PendingRead};
 use super::params::{GridParams, LayerAccum, RobotParams, SampleRecord};
 use super::shaders;
+use super::sweep::PendingLayers;
 use crate::errors::{GpuError, MapError};
 use crate::grid::GridSpec;
-use crate::workspace::evaluator::{Evaluator, LayerStats, Slab};
+use crate::workspace::evaluator::{Evaluator, LayerStats, Slab, SlabSink};
 
 /// Threads per workgroup (WORKGROUP in workspace.wgsl).
 pub const WORKGROUP: u64 = 256;
 
 /// Samples per dispatch, so that one dispatch stays well under a driver's watchdog.
 const MAX_DISPATCH_SAMPLES: u64 = 1 << 26;
-/// Bytes of per-sample records one slab may hold, to bound host and device memory.
-const MAX_SLAB_SAMPLE_BYTES: u64 = 256 << 20;
+/// Bytes of per-sample records one slab may hold, to bound host and device memory (the device
+/// buffer and two staging buffers: 384 MiB at most).
+const MAX_SLAB_SAMPLE_BYTES: u64 = 128 << 20;
 
 struct Buffers {
     samples_capacity: u64,
     layers_capacity: u64,
     samples: wgpu::Buffer,
-    samples_staging: wgpu::Buffer,
     layers: wgpu::Buffer,
-    layers_staging: wgpu::Buffer,
+    /// Two of each, so that one slab's readback can be pending while the next one runs.
+    samples_staging: [wgpu::Buffer; 2],
+    layers_staging: [wgpu::Buffer; 2],
     /// Made with the buffers, so that a slab creates nothing.
     bind_group: wgpu::BindGroup,
+}
+
+/// A full-map slab dispatched and copied to staging, not yet read back.
+struct PendingSlab {
+    samples: PendingRead,
+    layers: PendingRead,
+    sample_count: usize,
 }
 
 pub struct GpuEvaluator {
@@ -198,8 +209,8 @@ impl GpuEvaluator {
         self.buffers = Some(Buffers {
             samples_capacity,
             layers_capacity,
-            samples_staging: staging(device, "samples staging", samples_capacity),
-            layers_staging: staging(device, "layers staging", layers_capacity),
+            samples_staging: [0, 1].map(|_| staging(device, "samples staging", samples_capacity)),
+            layers_staging: [0, 1].map(|_| staging(device, "layers staging", layers_capacity)),
             samples,
             layers,
             bind_group,
@@ -247,23 +258,77 @@ impl Evaluator for GpuEvaluator {
         samples: Option<&mut Vec<SampleRecord>>,
     ) -> Result<Vec<LayerStats>, MapError> {
         let Some(samples) = samples else {
-            let models = [slab.model];
-            let mut stats = self.summary.evaluate_layers(
-                &models,
-                slab.grid,
-                slab.z_begin..slab.z_begin + slab.layers,
-                slab.thresholds,
-            )?;
-            return Ok(stats.swap_remove(0));
+            let pending = self.start_summary(slab, 0)?;
+            return Ok(self.finish_summary(pending)?);
         };
+        let pending = self.start_full(slab, 0)?;
+        Ok(self.finish_full(pending, samples)?)
+    }
+
+    fn evaluate_slabs(
+        &mut self,
+        slabs: &[Slab],
+        with_samples: bool,
+        sink: &mut SlabSink,
+    ) -> Result<(), MapError> {
+        // Slab i runs in staging slot i % 2; slab i + 1 is queued before slab i is waited for,
+        // so the device computes it while the host copies out and decodes slab i.
+        if with_samples {
+            let mut records = Vec::new();
+            let mut pending = None;
+            for (index, slab) in slabs.iter().enumerate() {
+                let next = self.start_full(slab, index % 2)?;
+                if let Some(previous) = pending.replace(next) {
+                    let stats = self.finish_full(previous, &mut records)?;
+                    sink(&slabs[index - 1], stats, Some(&records))?;
+                }
+            }
+            if let Some(last) = pending {
+                let stats = self.finish_full(last, &mut records)?;
+                sink(&slabs[slabs.len() - 1], stats, Some(&records))?;
+            }
+        } else {
+            let mut pending = None;
+            for (index, slab) in slabs.iter().enumerate() {
+                let next = self.start_summary(slab, index % 2)?;
+                if let Some(previous) = pending.replace(next) {
+                    sink(&slabs[index - 1], self.finish_summary(previous)?, None)?;
+                }
+            }
+            if let Some(last) = pending {
+                sink(&slabs[slabs.len() - 1], self.finish_summary(last)?, None)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl GpuEvaluator {
+    /// A summary-only slab: the sweep kernel for this one design.
+    fn start_summary(&mut self, slab: &Slab, slot: usize) -> Result<PendingLayers, GpuError> {
+        self.summary.start_layers(
+            &[slab.model],
+            slab.grid,
+            slab.z_begin..slab.z_begin + slab.layers,
+            slab.thresholds,
+            slot,
+        )
+    }
+
+    fn finish_summary(&self, pending: PendingLayers) -> Result<Vec<LayerStats>, GpuError> {
+        Ok(self.summary.finish_layers(pending)?.swap_remove(0))
+    }
+
+    /// Dispatches a full-map slab and its copies into staging slot `slot` (0 or 1).
+    fn start_full(&mut self, slab: &Slab, slot: usize) -> Result<PendingSlab, GpuError> {
         let grid = slab.grid;
         let layer_len = grid.layer_len();
         let sample_bytes = layer_len * slab.layers as u64 * size_of::<SampleRecord>() as u64;
         let layer_bytes = slab.layers as u64 * size_of::<LayerAccum>() as u64;
         self.ensure_buffers(sample_bytes, layer_bytes);
-        let slot = &mut self.full_pipelines[slab.roundtrip as usize];
-        if slot.is_none() {
-            *slot = Some(make_pipeline(
+        let pipeline_slot = &mut self.full_pipelines[slab.roundtrip as usize];
+        if pipeline_slot.is_none() {
+            *pipeline_slot = Some(make_pipeline(
                 &self.ctx.device,
                 &self.module,
                 &self.pipeline_layout,
@@ -300,24 +365,33 @@ impl Evaluator for GpuEvaluator {
             let (x, y, z) = self.dispatch_shape(layer_len, slab.layers);
             pass.dispatch_workgroups(x, y, z);
         }
-        queue.submit([encoder.finish()]);
-        let accums: Vec<LayerAccum> = self.ctx.read_buffer(
-            &buffers.layers,
-            &buffers.layers_staging,
-            layer_bytes,
-            bytemuck::pod_collect_to_vec,
-        )?;
+        let samples_staging = &buffers.samples_staging[slot];
+        let layers_staging = &buffers.layers_staging[slot];
+        encoder.copy_buffer_to_buffer(&buffers.samples, 0, samples_staging, 0, sample_bytes);
+        encoder.copy_buffer_to_buffer(&buffers.layers, 0, layers_staging, 0, layer_bytes);
+        let submission = queue.submit([encoder.finish()]);
+        self.ctx.check()?;
+        Ok(PendingSlab {
+            samples: PendingRead::new(samples_staging, sample_bytes, submission.clone()),
+            layers: PendingRead::new(layers_staging, layer_bytes, submission),
+            sample_count: (layer_len * slab.layers as u64) as usize,
+        })
+    }
+
+    /// Waits for a full-map slab; its records replace `samples`.
+    fn finish_full(
+        &self,
+        pending: PendingSlab,
+        samples: &mut Vec<SampleRecord>,
+    ) -> Result<Vec<LayerStats>, GpuError> {
+        let accums: Vec<LayerAccum> = self
+            .ctx
+            .finish_read(pending.layers, bytemuck::pod_collect_to_vec)?;
         samples.clear();
-        samples.resize(
-            (layer_len * slab.layers as u64) as usize,
-            SampleRecord::default(),
-        );
-        self.ctx.read_buffer(
-            &buffers.samples,
-            &buffers.samples_staging,
-            sample_bytes,
-            |bytes| bytemuck::cast_slice_mut::<SampleRecord, u8>(samples).copy_from_slice(bytes),
-        )?;
+        samples.resize(pending.sample_count, SampleRecord::default());
+        self.ctx.finish_read(pending.samples, |bytes| {
+            bytemuck::cast_slice_mut::<SampleRecord, u8>(samples).copy_from_slice(bytes)
+        })?;
         Ok(accums.iter().map(LayerAccum::stats).collect())
     }
 }

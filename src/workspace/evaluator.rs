@@ -77,7 +77,28 @@ pub trait Evaluator {
         slab: &Slab,
         samples: Option<&mut Vec<SampleRecord>>,
     ) -> Result<Vec<LayerStats>, MapError>;
+    /// Evaluates `slabs` in order and hands each one's results to `sink` (records only with
+    /// `with_samples`). An evaluator may start a slab before the previous one's results are
+    /// back (the GPU overlaps slab N+1's dispatch with slab N's readback); the default runs
+    /// them one at a time.
+    fn evaluate_slabs(
+        &mut self,
+        slabs: &[Slab],
+        with_samples: bool,
+        sink: &mut SlabSink,
+    ) -> Result<(), MapError> {
+        let mut records = Vec::new();
+        for slab in slabs {
+            let stats = self.evaluate_slab(slab, with_samples.then_some(&mut records))?;
+            sink(slab, stats, with_samples.then_some(records.as_slice()))?;
+        }
+        Ok(())
+    }
 }
+
+/// Receives one slab's layer reductions and, for full maps, its records.
+pub type SlabSink<'s> =
+    dyn FnMut(&Slab, Vec<LayerStats>, Option<&[SampleRecord]>) -> Result<(), MapError> + 's;
 
 impl SampleRecord {
     /// The f32 record of an f64 reference sample.

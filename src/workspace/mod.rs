@@ -150,31 +150,33 @@ pub fn compute_map_round_trip(
     let mut arrays = options
         .full
         .then(|| MapArrays::with_capacity(grid.len() as usize));
-    let mut records = Vec::new();
-    let mut layers = Vec::with_capacity(grid.nz() as usize);
-    let start = Instant::now();
+    let mut slabs = Vec::new();
     let mut z_begin = 0;
     while z_begin < grid.nz() {
         let count = slab_layers.min(grid.nz() - z_begin);
-        let slab = Slab {
+        slabs.push(Slab {
             model,
             grid,
             z_begin,
             layers: count,
             thresholds: options.thresholds,
             roundtrip,
-        };
-        let stats = evaluator.evaluate_slab(&slab, arrays.is_some().then_some(&mut records))?;
+        });
+        z_begin += count;
+    }
+    let mut layers = Vec::with_capacity(grid.nz() as usize);
+    let start = Instant::now();
+    evaluator.evaluate_slabs(&slabs, options.full, &mut |slab, stats, records| {
         layers.extend(stats);
-        if let Some(arrays) = arrays.as_mut() {
-            arrays.push(&records);
+        if let (Some(arrays), Some(records)) = (arrays.as_mut(), records) {
+            arrays.push(records);
             if roundtrip {
-                arrays.push_round_trip(&records);
+                arrays.push_round_trip(records);
             }
         }
-        z_begin += count;
-        progress.set_position(z_begin as u64);
-    }
+        progress.set_position((slab.z_begin + slab.layers) as u64);
+        Ok(())
+    })?;
     let seconds = start.elapsed().as_secs_f64();
     progress.finish_and_clear();
     Ok(WorkspaceMap {

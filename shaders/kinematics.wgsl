@@ -292,6 +292,9 @@ struct LayerAccum {
     near_type2: atomic<u32>,
     ball_joint_limited: atomic<u32>,
     assembly_mode: atomic<u32>,
+    // Samples that ran any kinematics (the summary kernel skips whole tiles; `deltaspace bench`
+    // counts flops from it). The map kernel evaluates every sample and leaves it 0.
+    evaluated: atomic<u32>,
 }
 
 // One workgroup's sums of the same quantities, flushed to a LayerAccum by its first invocation.

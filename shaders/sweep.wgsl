@@ -215,5 +215,8 @@ fn main(
         atomicMax(&(*acc).min_unreachable_r2_inv, atomicLoad(&wg_r2_inv));
         atomicAdd(&(*acc).ball_joint_limited, atomicLoad(&wg_ball));
         atomicAdd(&(*acc).assembly_mode, atomicLoad(&wg_mode));
+        if (!skip) {
+            atomicAdd(&(*acc).evaluated, (ix1 - ix0 + 1u) * (iy1 - iy0 + 1u));
+        }
     }
 }

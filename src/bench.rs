@@ -1,32 +1,96 @@
 //! `deltaspace bench`: every map path timed side by side in one process, against two
 //! calibration kernels per adapter that bound what the hardware can do on this grid.
 //!
-//! Flops per sample are counted from shaders/kinematics.wgsl (`evaluate`) along the full
-//! path of a reachable sample, counting an FMA as 2 and sqrt, division and inverseSqrt as 1
-//! each (a SIMD machine pays the full path for a whole vector whenever one lane takes it):
-//! grid position 6; per leg 43 (root 23, rod and cone test 20), × 3 = 129; assembly mode 50;
-//! Jacobian rows 24; Jacobi SVD 3 sweeps × 3 rotations × 48 = 432; norms and lci 19;
-//! reduction 2. The full-map kernel adds the ball-joint angle (atan2 form, ≈ 36).
-//! An unreachable sample stops earlier: the summary kernel (sweep.wgsl) rejects it with the
-//! three legs' roots alone (3 × 22 = 66) or skips its whole tile, and the full kernel
-//! returns after the legs (≈ 135). A run's flops per sample are the mix of the two over the
-//! grid (from the map's own reachable count), an upper bound where whole tiles are skipped.
+//! A map run's flops per sample are counted from its kernel path by path ([`flops`]) and
+//! weighted by how many samples took each path in that very run: the summary kernel reports
+//! how many samples it evaluated (the rest were in tiles its box test skipped), and the map's
+//! reductions give the reachable and assembly-mode counts.
 
 use serde::Serialize;
 
 use crate::errors::{CommandError, GeometryError, MapError};
 use crate::geometry::Geometry;
 use crate::gpu::ceiling::Ceiling;
-use crate::gpu::sweep::GpuSweeper;
+use crate::gpu::sweep::{GpuSweeper, TileShape};
 use crate::gpu::{GpuContext, GpuEvaluator};
 use crate::grid::GridSpec;
 use crate::kinematics::Model;
 use crate::workspace::{compute_map, CpuEvaluator, Evaluator, MapOptions, Thresholds};
 
-pub const FLOPS_PER_SAMPLE_SUMMARY: f64 = 662.0;
-pub const FLOPS_PER_SAMPLE_FULL: f64 = 698.0;
-pub const FLOPS_PER_UNREACHABLE_SUMMARY: f64 = 66.0;
-pub const FLOPS_PER_UNREACHABLE_FULL: f64 = 135.0;
+/// Flops of each part of the kernels, counted from shaders/kinematics.wgsl, sweep.wgsl and
+/// workspace.wgsl: an FMA counts 2; an add, multiply, division, sqrt, inverseSqrt or atan2
+/// counts 1; compares, selects, abs, min and max count 0. PERFORMANCE.md has the table.
+pub mod flops {
+    /// The sample's position from its grid indices (3 FMA).
+    pub const POSITION: f64 = 6.0;
+    /// One leg's root: d, b, c, D, √D and the cancellation-free q.
+    pub const LEG_ROOT: f64 = 23.0;
+    /// One solved leg's unit rod vector (15) and cone cosine (5).
+    pub const LEG_ROD: f64 = 20.0;
+    /// 1/L, once per evaluated sample.
+    pub const INV_ROD: f64 = 1.0;
+    /// Assembly mode: three sphere centres, n_z and det[ρ̂₁ρ̂₂ρ̂₃].
+    pub const ASSEMBLY: f64 = 50.0;
+    /// The Jacobian's rows ρ̂ᵢ/(ρ̂ᵢ·wᵢ) and t1.
+    pub const ROWS: f64 = 24.0;
+    /// One-sided Jacobi: SVD_SWEEPS (3) × 3 rotations × 48.
+    pub const SVD: f64 = 432.0;
+    /// Three column norms and lci.
+    pub const NORMS: f64 = 19.0;
+    /// The reachable sample's fixed-point lci.
+    pub const REDUCTION: f64 = 2.0;
+    /// The full map's ball-joint angle (cross, length, dot, atan2, degrees).
+    pub const BALL_JOINT_ANGLE: f64 = 36.0;
+    /// The summary kernel's per-tile box test (3 legs × 106, the tile's corners 12) and, for
+    /// a skipped tile, its nearest-sample search (≈ 20): an upper bound for every tile.
+    pub const TILE_TEST: f64 = 350.0;
+
+    /// `evaluate` after the legs' roots: every leg's rod, then the assembly test.
+    const LEGS_AND_MODE: f64 = INV_ROD + 3.0 * (LEG_ROOT + LEG_ROD) + ASSEMBLY;
+    const METRICS: f64 = ROWS + SVD + NORMS + REDUCTION;
+
+    /// Summary kernel: a sample that fails a leg stops after the prefilter's three roots.
+    pub const SUMMARY_LEG_REJECTED: f64 = POSITION + 3.0 * LEG_ROOT;
+    /// Summary kernel: the prefilter, then `evaluate` up to the assembly test.
+    pub const SUMMARY_ASSEMBLY_REJECTED: f64 = SUMMARY_LEG_REJECTED + LEGS_AND_MODE;
+    /// Summary kernel: the full path of a reachable sample.
+    pub const SUMMARY_REACHABLE: f64 = SUMMARY_ASSEMBLY_REJECTED + METRICS;
+    /// Map kernel: an unreachable sample returns after its legs.
+    pub const FULL_UNREACHABLE: f64 = POSITION + INV_ROD + 3.0 * (LEG_ROOT + LEG_ROD);
+    pub const FULL_ASSEMBLY_REJECTED: f64 = POSITION + LEGS_AND_MODE;
+    pub const FULL_REACHABLE: f64 = FULL_ASSEMBLY_REJECTED + METRICS + BALL_JOINT_ANGLE;
+}
+
+/// How many samples of one map took each path.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PathCounts {
+    pub samples: u64,
+    /// Samples that ran any kinematics (all of them for full maps).
+    pub evaluated: u64,
+    pub reachable: u64,
+    /// Unreachable only because of the assembly mode (they run the longest rejected path).
+    pub assembly: u64,
+}
+
+impl PathCounts {
+    /// Flops per sample of a summary-only map whose tiles hold `tile_samples` samples.
+    pub fn summary_flops(&self, tile_samples: u64) -> f64 {
+        let rejected = self.evaluated - self.reachable - self.assembly;
+        let total = self.reachable as f64 * flops::SUMMARY_REACHABLE
+            + self.assembly as f64 * flops::SUMMARY_ASSEMBLY_REJECTED
+            + rejected as f64 * flops::SUMMARY_LEG_REJECTED;
+        total / self.samples as f64 + flops::TILE_TEST / tile_samples as f64
+    }
+
+    /// Flops per sample of a full map.
+    pub fn full_flops(&self) -> f64 {
+        let unreachable = self.samples - self.reachable - self.assembly;
+        let total = self.reachable as f64 * flops::FULL_REACHABLE
+            + self.assembly as f64 * flops::FULL_ASSEMBLY_REJECTED
+            + unreachable as f64 * flops::FULL_UNREACHABLE;
+        total / self.samples as f64
+    }
+}
 
 /// One row of `bench --json`'s `runs`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -102,13 +166,13 @@ fn timed(
     })
 }
 
-/// (evaluation seconds, reachable samples) of one map.
+/// (evaluation seconds, path counts) of one map; `evaluated` is filled in by the caller.
 fn map_run(
     evaluator: &mut dyn Evaluator,
     model: &Model,
     grid: &GridSpec,
     full: bool,
-) -> Result<(f64, u64), MapError> {
+) -> Result<(f64, PathCounts), MapError> {
     let options = MapOptions {
         thresholds: Thresholds::default(),
         full,
@@ -116,10 +180,13 @@ fn map_run(
         progress: false,
     };
     let map = compute_map(evaluator, model, grid, &options)?;
-    Ok((
-        map.seconds,
-        map.layers.iter().map(|layer| layer.reachable).sum(),
-    ))
+    let counts = PathCounts {
+        samples: grid.len(),
+        evaluated: grid.len(),
+        reachable: map.layers.iter().map(|layer| layer.reachable).sum(),
+        assembly: map.layers.iter().map(|layer| layer.assembly_mode).sum(),
+    };
+    Ok((map.seconds, counts))
 }
 
 /// Designs of the sweep row: the igus family with rod lengths 380 … 420 mm.
@@ -155,41 +222,35 @@ pub fn run(model: &Model, grid: &GridSpec, repeats: usize) -> Result<Vec<BenchRu
             "ceiling",
             &label,
             &backend,
-            ceiling.flops() / FLOPS_PER_SAMPLE_SUMMARY as u64,
+            ceiling.flops() / flops::SUMMARY_REACHABLE as u64,
             repeats,
             || Ok(ceiling.run()?),
         )?;
         let gflops = flops / ceiling_run.median_s / 1e9;
         ceiling_run.gflops = Some(gflops);
-        for (kind, full, reachable_flops, unreachable_flops) in [
-            (
-                "summary",
-                false,
-                FLOPS_PER_SAMPLE_SUMMARY,
-                FLOPS_PER_UNREACHABLE_SUMMARY,
-            ),
-            (
-                "full",
-                true,
-                FLOPS_PER_SAMPLE_FULL,
-                FLOPS_PER_UNREACHABLE_FULL,
-            ),
-        ] {
+        let tile_samples = TileShape::for_adapter(&ctx.adapter.device_type).samples();
+        for (kind, full) in [("summary", false), ("full", true)] {
             let mut floor_eval = GpuEvaluator::memory_floor(ctx.clone()).map_err(MapError::from)?;
             let mut floor = timed("floor", &label, &backend, samples, repeats, || {
                 Ok(map_run(&mut floor_eval, model, grid, full)?.0)
             })?;
             floor.shape = Some(kind);
             let mut gpu = GpuEvaluator::new(ctx.clone()).map_err(MapError::from)?;
-            let mut reachable = 0;
+            let mut counts = PathCounts::default();
             let mut run = timed(kind, &label, &backend, samples, repeats, || {
-                let (seconds, count) = map_run(&mut gpu, model, grid, full)?;
-                reachable = count;
+                gpu.take_summary_samples_evaluated();
+                let (seconds, mut run_counts) = map_run(&mut gpu, model, grid, full)?;
+                if !full {
+                    run_counts.evaluated = gpu.take_summary_samples_evaluated();
+                }
+                counts = run_counts;
                 Ok(seconds)
             })?;
-            let fraction = reachable as f64 / samples as f64;
-            let flops_per_sample =
-                fraction * reachable_flops + (1.0 - fraction) * unreachable_flops;
+            let flops_per_sample = if full {
+                counts.full_flops()
+            } else {
+                counts.summary_flops(tile_samples)
+            };
             let roofline = floor.samples_per_s.min(gflops * 1e9 / flops_per_sample);
             run.flops_per_sample = Some(flops_per_sample);
             run.roofline_samples_per_s = Some(roofline);
@@ -219,4 +280,30 @@ pub fn run(model: &Model, grid: &GridSpec, repeats: usize) -> Result<Vec<BenchRu
     }
     runs.push(cpu);
     Ok(runs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn path_counts_weight_each_kernel_path() {
+        let counts = PathCounts {
+            samples: 1000,
+            evaluated: 300,
+            reachable: 180,
+            assembly: 20,
+        };
+        // 180 reachable, 20 assembly-rejected, 100 leg-rejected, 700 in skipped tiles.
+        let summary = (180.0 * 732.0 + 20.0 * 255.0 + 100.0 * 75.0) / 1000.0 + 350.0 / 256.0;
+        assert!((counts.summary_flops(256) - summary).abs() < 1e-9);
+        let full = (180.0 * 699.0 + 20.0 * 186.0 + 800.0 * 136.0) / 1000.0;
+        assert!((counts.full_flops() - full).abs() < 1e-9);
+        // Skipping tiles lowers the summary count; a full map evaluates everything.
+        let unskipped = PathCounts {
+            evaluated: 1000,
+            ..counts
+        };
+        assert!(unskipped.summary_flops(256) > counts.summary_flops(256));
+    }
 }

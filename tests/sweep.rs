@@ -48,6 +48,8 @@ fn sweep_structs_match_wgsl() {
         ("tiles_x", offset_of!(SweepGridParams, tiles_x)),
         ("near_type1", offset_of!(SweepGridParams, near_type1)),
         ("near_type2", offset_of!(SweepGridParams, near_type2)),
+        ("layer_base", offset_of!(SweepGridParams, layer_base)),
+        ("layer_count", offset_of!(SweepGridParams, layer_count)),
     ];
     for (member, offset) in grid {
         let (span, wgsl) = member_offset(&module, "SweepGrid", member);
@@ -73,6 +75,7 @@ fn sweep_structs_match_wgsl() {
             offset_of!(LayerAccum, ball_joint_limited),
         ),
         ("assembly_mode", offset_of!(LayerAccum, assembly_mode)),
+        ("evaluated", offset_of!(LayerAccum, evaluated)),
     ];
     for (member, offset) in accum {
         let (span, wgsl) = member_offset(&module, "LayerAccum", member);
@@ -253,9 +256,10 @@ fn gpu_sweep_layers_equal_the_map_kernel_on_random_robots() {
     let refs: Vec<&Model> = models.iter().collect();
     let grid = GridSpec::from_box([-420.0, 420.0, -420.0, 420.0, -150.0, 700.0], 14.0).unwrap();
     let thresholds = Default::default();
+    // A full map runs the map kernel (workspace.wgsl); summary-only maps would run this one.
     let options = MapOptions {
         thresholds,
-        full: false,
+        full: true,
         memory_limit_bytes: u64::MAX,
         progress: false,
     };
@@ -283,6 +287,39 @@ fn gpu_sweep_layers_equal_the_map_kernel_on_random_robots() {
         // The comparison can fail: one robot's layers are not another's.
         assert_ne!(got[0], expected[1]);
     }
+}
+
+/// The kernel counts the samples it evaluated (`deltaspace bench` counts flops from it): on
+/// igus whole tiles are skipped, yet every reachable sample was evaluated; with a ball-joint
+/// cone the shortcuts are off and every sample is.
+#[test]
+fn evaluated_samples_are_counted() {
+    let Some(gpu) = common::gpu() else { return };
+    let mut sweeper = GpuSweeper::new(gpu.context().clone()).unwrap();
+    let igus = common::igus();
+    let grid = GridSpec::from_box(deltaspace::grid::default_box(&igus), 4.0).unwrap();
+    let layers = sweeper
+        .evaluate_batch(&[&igus], &grid, Default::default())
+        .unwrap()
+        .remove(0);
+    let evaluated = sweeper.take_samples_evaluated();
+    let reachable: u64 = layers.iter().map(|l| l.reachable).sum();
+    eprintln!(
+        "{evaluated} of {} evaluated, {reachable} reachable",
+        grid.len()
+    );
+    assert!(reachable > 0 && evaluated >= reachable);
+    assert!(evaluated < grid.len() / 2, "tiles must be skipped");
+    assert_eq!(sweeper.take_samples_evaluated(), 0, "taken");
+    let coned = Model::new(&deltaspace::Geometry {
+        ball_joint_cone_deg: Some(60.0),
+        ..deltaspace::Geometry::igus_delta_360()
+    })
+    .unwrap();
+    sweeper
+        .evaluate_batch(&[&coned], &grid, Default::default())
+        .unwrap();
+    assert_eq!(sweeper.take_samples_evaluated(), grid.len());
 }
 
 #[test]

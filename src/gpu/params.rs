@@ -114,6 +114,9 @@ pub struct LayerAccum {
     pub near_type2: u32,
     pub ball_joint_limited: u32,
     pub assembly_mode: u32,
+    /// Samples of the layer that ran any kinematics: the summary kernel's tiles that no leg
+    /// can reach are skipped. Left 0 by the map kernel, which evaluates every sample.
+    pub evaluated: u32,
 }
 
 /// Fixed-point scale of the kernel's lci sums (LCI_SCALE in workspace.wgsl).

@@ -100,6 +100,9 @@ pub struct GpuSweeper {
     pipeline: wgpu::ComputePipeline,
     grid: wgpu::Buffer,
     buffers: Option<Buffers>,
+    /// Samples that ran kinematics (not in a skipped tile) since the last
+    /// [`GpuSweeper::take_samples_evaluated`].
+    evaluated: u64,
 }
 
 fn buffer(
@@ -168,11 +171,18 @@ impl GpuSweeper {
             pipeline,
             grid,
             buffers: None,
+            evaluated: 0,
         })
     }
 
     pub fn context(&self) -> &GpuContext {
         &self.ctx
+    }
+
+    /// Samples that ran kinematics since the last call: the rest were in tiles that the
+    /// kernel's box test skipped. `deltaspace bench` counts the map's flops from it.
+    pub fn take_samples_evaluated(&mut self) -> u64 {
+        std::mem::take(&mut self.evaluated)
     }
 
     /// The most designs one readback holds: their robots and per-layer reductions must each
@@ -357,7 +367,10 @@ impl GpuSweeper {
     }
 
     /// Waits for a [`Self::start_layers`] and decodes its reductions.
-    pub fn finish_layers(&self, pending: PendingLayers) -> Result<Vec<Vec<LayerStats>>, GpuError> {
+    pub fn finish_layers(
+        &mut self,
+        pending: PendingLayers,
+    ) -> Result<Vec<Vec<LayerStats>>, GpuError> {
         let nz = pending.layers as usize;
         let accums: Vec<LayerAccum> = self
             .ctx
@@ -366,6 +379,7 @@ impl GpuSweeper {
             accums.len() * size_of::<LayerAccum>(),
             pending.layers_bytes as usize
         );
+        self.evaluated += accums.iter().map(|a| a.evaluated as u64).sum::<u64>();
         Ok(accums
             .chunks(nz)
             .map(|design| design.iter().map(LayerAccum::stats).collect())

@@ -184,6 +184,12 @@ impl GpuEvaluator {
         &self.ctx
     }
 
+    /// Samples of summary-only maps that ran kinematics since the last call (the summary
+    /// kernel skips tiles that no leg can reach; full maps evaluate every sample).
+    pub fn take_summary_samples_evaluated(&mut self) -> u64 {
+        self.summary.take_samples_evaluated()
+    }
+
     fn ensure_buffers(&mut self, sample_bytes: u64, layer_bytes: u64) {
         let fits = self.buffers.as_ref().is_some_and(|b| {
             b.samples_capacity >= sample_bytes && b.layers_capacity >= layer_bytes
@@ -315,7 +321,7 @@ impl GpuEvaluator {
         )
     }
 
-    fn finish_summary(&self, pending: PendingLayers) -> Result<Vec<LayerStats>, GpuError> {
+    fn finish_summary(&mut self, pending: PendingLayers) -> Result<Vec<LayerStats>, GpuError> {
         Ok(self.summary.finish_layers(pending)?.swap_remove(0))
     }
 

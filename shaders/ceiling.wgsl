@@ -1,10 +1,26 @@
-// Compute ceiling of `deltaspace bench`: four independent FMA chains on vec4 per
-// invocation, ITERATIONS deep. Flops per invocation = ITERATIONS · 4 chains · 4 lanes · 2.
+// Compute ceiling of `deltaspace bench`: four independent chains on vec4 per invocation,
+// ITERATIONS deep. OP picks the chain's operation: 0 = FMA (the roofline's ceiling; flops per
+// invocation = ITERATIONS · 4 chains · 4 lanes · 2), 1 = division, 2 = sqrt, 3 = inverseSqrt
+// (one flop each, as the map kernels count them): what each costs against an FMA.
 // Keep ITERATIONS in sync with CEILING_ITERATIONS in src/gpu/ceiling.rs.
 
 const ITERATIONS: u32 = 1024u;
+override OP: u32 = 0u;
 
 @group(0) @binding(0) var<storage, read_write> sink: array<vec4<f32>>;
+
+fn step(x: vec4<f32>, m: vec4<f32>, k: vec4<f32>) -> vec4<f32> {
+    if (OP == 1u) {
+        return k / (x + m);
+    }
+    if (OP == 2u) {
+        return sqrt(x + m);
+    }
+    if (OP == 3u) {
+        return inverseSqrt(x + m);
+    }
+    return fma(x, m, k);
+}
 
 @compute @workgroup_size(256)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
@@ -16,10 +32,10 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     let m = vec4<f32>(0.9999);
     let k = vec4<f32>(1e-4);
     for (var i = 0u; i < ITERATIONS; i++) {
-        a = fma(a, m, k);
-        b = fma(b, m, k);
-        c = fma(c, m, k);
-        d = fma(d, m, k);
+        a = step(a, m, k);
+        b = step(b, m, k);
+        c = step(c, m, k);
+        d = step(d, m, k);
     }
     // Stored so that nothing is optimised away.
     sink[gid.x] = a + b + c + d;

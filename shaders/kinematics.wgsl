@@ -117,9 +117,19 @@ fn sigma_extremes(r0: vec3<f32>, r1: vec3<f32>, r2: vec3<f32>) -> vec2<f32> {
     return vec2<f32>(max(la, max(lb, lc)), min(la, min(lb, lc)));
 }
 
+// Every leg's (q, D) at p.
+fn leg_roots(robot: Robot, p: vec3<f32>) -> array<vec2<f32>, 3> {
+    return array<vec2<f32>, 3>(leg_root(robot, 0u, p), leg_root(robot, 1u, p), leg_root(robot, 2u, p));
+}
+
 // `full` = false skips what only per-sample exports need (the ball-joint angle itself; the
 // cone test uses cosines either way). Callers pass a constant, so the dead branch compiles out.
 fn evaluate(robot: Robot, p: vec3<f32>, full: bool) -> Sample {
+    return evaluate_roots(robot, p, leg_roots(robot, p), full);
+}
+
+// `evaluate` from the legs' roots, for a kernel that has already computed them.
+fn evaluate_roots(robot: Robot, p: vec3<f32>, roots: array<vec2<f32>, 3>, full: bool) -> Sample {
     var s: Sample;
     s.q = vec3<f32>(0.0);
     s.reasons = 0u;
@@ -135,7 +145,7 @@ fn evaluate(robot: Robot, p: vec3<f32>, full: bool) -> Sample {
     var min_cos = 2.0;
     var worst_leg = 0u;
     for (var leg = 0u; leg < 3u; leg++) {
-        let root = leg_root(robot, leg, p);
+        let root = roots[leg];
         if (root.y < 0.0) {
             s.reasons |= reason_bit(leg, REASON_NO_SOLUTION);
             units[leg] = vec3<f32>(0.0, 0.0, 1.0);

@@ -52,18 +52,17 @@ fn position(ix: u32, iy: u32, iz: u32) -> vec3<f32> {
     return grid.origin.xyz + grid.step * vec3<f32>(f32(ix), f32(iy), f32(iz));
 }
 
-// True when evaluate(robot, p) flags a leg with no real root or a root outside the stroke:
-// the same leg_root and the same comparisons. For a robot without a ball-joint cone such a
-// sample carries no ball-joint bit and never reaches the assembly-mode test, so the
-// reductions need nothing more from it.
-fn fails_a_leg(robot: Robot, p: vec3<f32>) -> bool {
+// True when evaluate_roots(robot, p, roots) flags a leg with no real root or a root outside
+// the stroke: the same comparisons. For a robot without a ball-joint cone such a sample
+// carries no ball-joint bit and never reaches the assembly-mode test, so the reductions need
+// nothing more from it.
+fn fails_a_leg(robot: Robot, roots: array<vec2<f32>, 3>) -> bool {
+    var fails = false;
     for (var leg = 0u; leg < 3u; leg++) {
-        let root = leg_root(robot, leg, p);
-        if (root.y < 0.0 || root.x < robot.stroke_min || root.x > robot.stroke_max) {
-            return true;
-        }
+        let root = roots[leg];
+        fails = fails || root.y < 0.0 || root.x < robot.stroke_min || root.x > robot.stroke_max;
     }
-    return false;
+    return fails;
 }
 
 fn segment_distance(p: vec3<f32>, a: vec3<f32>, b: vec3<f32>) -> f32 {
@@ -164,15 +163,17 @@ fn main(
                 break;
             }
             let p = grid.origin.xyz + grid.step * vec3<f32>(f32(ix), f32(iy), f32(iz));
-            if (quick && fails_a_leg(robot, p)) {
-                r2_inv = max(r2_inv, ~bitcast<u32>(dot(p.xy, p.xy)));
-                continue;
-            }
             var s: Sample;
             if (NULL_KINEMATICS) {
                 s = floor_sample(p);
             } else {
-                s = evaluate(robot, p, false);
+                // The roots once: the leg test below and then evaluate_roots use them.
+                let roots = leg_roots(robot, p);
+                if (quick && fails_a_leg(robot, roots)) {
+                    r2_inv = max(r2_inv, ~bitcast<u32>(dot(p.xy, p.xy)));
+                    continue;
+                }
+                s = evaluate_roots(robot, p, roots, false);
             }
             if (s.reasons == 0u) {
                 reachable += 1u;

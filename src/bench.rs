@@ -10,7 +10,7 @@ use serde::Serialize;
 
 use crate::errors::{CommandError, GeometryError, MapError};
 use crate::geometry::Geometry;
-use crate::gpu::ceiling::Ceiling;
+use crate::gpu::ceiling::{Ceiling, CeilingOp};
 use crate::gpu::sweep::{GpuSweeper, TileShape};
 use crate::gpu::{GpuContext, GpuEvaluator};
 use crate::grid::GridSpec;
@@ -45,20 +45,22 @@ pub mod flops {
     /// a skipped tile, its nearest-sample search (≈ 20): an upper bound for every tile.
     pub const TILE_TEST: f64 = 350.0;
 
-    /// `evaluate` after the legs' roots: every leg's rod, then the assembly test.
-    const LEGS_AND_MODE: f64 = INV_ROD + 3.0 * (LEG_ROOT + LEG_ROD) + ASSEMBLY;
+    /// Position and the three legs' roots (both kernels compute them once).
+    const ROOTS: f64 = POSITION + 3.0 * LEG_ROOT;
+    /// Every solved leg's rod and cone cosine.
+    const RODS: f64 = INV_ROD + 3.0 * LEG_ROD;
     const METRICS: f64 = ROWS + SVD + NORMS + REDUCTION;
 
-    /// Summary kernel: a sample that fails a leg stops after the prefilter's three roots.
-    pub const SUMMARY_LEG_REJECTED: f64 = POSITION + 3.0 * LEG_ROOT;
-    /// Summary kernel: the prefilter, then `evaluate` up to the assembly test.
-    pub const SUMMARY_ASSEMBLY_REJECTED: f64 = SUMMARY_LEG_REJECTED + LEGS_AND_MODE;
+    /// Summary kernel: a sample that fails a leg stops after the roots.
+    pub const SUMMARY_LEG_REJECTED: f64 = ROOTS;
+    /// Either kernel: the roots, the rods, then the assembly test fails.
+    pub const ASSEMBLY_REJECTED: f64 = ROOTS + RODS + ASSEMBLY;
     /// Summary kernel: the full path of a reachable sample.
-    pub const SUMMARY_REACHABLE: f64 = SUMMARY_ASSEMBLY_REJECTED + METRICS;
-    /// Map kernel: an unreachable sample returns after its legs.
-    pub const FULL_UNREACHABLE: f64 = POSITION + INV_ROD + 3.0 * (LEG_ROOT + LEG_ROD);
-    pub const FULL_ASSEMBLY_REJECTED: f64 = POSITION + LEGS_AND_MODE;
-    pub const FULL_REACHABLE: f64 = FULL_ASSEMBLY_REJECTED + METRICS + BALL_JOINT_ANGLE;
+    pub const SUMMARY_REACHABLE: f64 = ASSEMBLY_REJECTED + METRICS;
+    /// Map kernel: an unreachable sample returns after its legs (an upper bound: a leg
+    /// without a root skips its rod).
+    pub const FULL_UNREACHABLE: f64 = ROOTS + RODS;
+    pub const FULL_REACHABLE: f64 = SUMMARY_REACHABLE + BALL_JOINT_ANGLE;
 }
 
 /// How many samples of one map took each path.
@@ -77,7 +79,7 @@ impl PathCounts {
     pub fn summary_flops(&self, tile_samples: u64) -> f64 {
         let rejected = self.evaluated - self.reachable - self.assembly;
         let total = self.reachable as f64 * flops::SUMMARY_REACHABLE
-            + self.assembly as f64 * flops::SUMMARY_ASSEMBLY_REJECTED
+            + self.assembly as f64 * flops::ASSEMBLY_REJECTED
             + rejected as f64 * flops::SUMMARY_LEG_REJECTED;
         total / self.samples as f64 + flops::TILE_TEST / tile_samples as f64
     }
@@ -86,7 +88,7 @@ impl PathCounts {
     pub fn full_flops(&self) -> f64 {
         let unreachable = self.samples - self.reachable - self.assembly;
         let total = self.reachable as f64 * flops::FULL_REACHABLE
-            + self.assembly as f64 * flops::FULL_ASSEMBLY_REJECTED
+            + self.assembly as f64 * flops::ASSEMBLY_REJECTED
             + unreachable as f64 * flops::FULL_UNREACHABLE;
         total / self.samples as f64
     }
@@ -102,6 +104,10 @@ pub struct BenchRun {
     /// For floor runs: the map whose dispatch shape and bytes they reproduce.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub shape: Option<&'static str>,
+    /// For ceiling runs: the chained operation ("fma" is the roofline's ceiling; "div", "sqrt"
+    /// and "inverse_sqrt" show what each costs, counted as one flop).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub op: Option<&'static str>,
     pub samples: u64,
     pub median_s: f64,
     pub min_s: f64,
@@ -152,6 +158,7 @@ fn timed(
         adapter: adapter.to_string(),
         backend: backend.to_string(),
         shape: None,
+        op: None,
         samples,
         median_s,
         min_s,
@@ -228,6 +235,17 @@ pub fn run(model: &Model, grid: &GridSpec, repeats: usize) -> Result<Vec<BenchRu
         )?;
         let gflops = flops / ceiling_run.median_s / 1e9;
         ceiling_run.gflops = Some(gflops);
+        ceiling_run.op = Some(CeilingOp::Fma.name());
+        let mut op_runs = Vec::new();
+        for op in &CeilingOp::ALL[1..] {
+            let kernel = Ceiling::with_op(ctx.clone(), 256, *op).map_err(MapError::from)?;
+            let mut op_run = timed("ceiling", &label, &backend, kernel.flops(), repeats, || {
+                Ok(kernel.run()?)
+            })?;
+            op_run.gflops = Some(kernel.flops() as f64 / op_run.median_s / 1e9);
+            op_run.op = Some(op.name());
+            op_runs.push(op_run);
+        }
         let tile_samples = TileShape::for_adapter(&ctx.adapter.device_type).samples();
         for (kind, full) in [("summary", false), ("full", true)] {
             let mut floor_eval = GpuEvaluator::memory_floor(ctx.clone()).map_err(MapError::from)?;
@@ -260,6 +278,7 @@ pub fn run(model: &Model, grid: &GridSpec, repeats: usize) -> Result<Vec<BenchRu
             runs.push(run);
         }
         runs.push(ceiling_run);
+        runs.extend(op_runs);
         let family = sweep_family(model)?;
         let designs: Vec<&Model> = family.iter().collect();
         let mut sweeper = GpuSweeper::new(ctx.clone()).map_err(MapError::from)?;
@@ -295,7 +314,7 @@ mod tests {
             assembly: 20,
         };
         // 180 reachable, 20 assembly-rejected, 100 leg-rejected, 700 in skipped tiles.
-        let summary = (180.0 * 732.0 + 20.0 * 255.0 + 100.0 * 75.0) / 1000.0 + 350.0 / 256.0;
+        let summary = (180.0 * 663.0 + 20.0 * 186.0 + 100.0 * 75.0) / 1000.0 + 350.0 / 256.0;
         assert!((counts.summary_flops(256) - summary).abs() < 1e-9);
         let full = (180.0 * 699.0 + 20.0 * 186.0 + 800.0 * 136.0) / 1000.0;
         assert!((counts.full_flops() - full).abs() < 1e-9);

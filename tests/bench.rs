@@ -44,7 +44,10 @@ fn bench_smoke() {
                     );
                 }
             }
-            "ceiling" => assert!(run["gflops"].as_f64().is_some_and(|v| v > 0.0)),
+            "ceiling" => {
+                assert!(run["gflops"].as_f64().is_some_and(|v| v > 0.0));
+                assert!(run["op"].is_string(), "{run}");
+            }
             "sweep" => assert!(run["designs_per_s"].as_f64().is_some_and(|v| v > 0.0)),
             _ => {}
         }

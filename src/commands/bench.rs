@@ -75,12 +75,13 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CommandError> {
             ),
             _ => String::new(),
         };
-        let kind = match run.shape {
-            Some(shape) => format!("floor({shape})"),
-            None => run.kind.to_string(),
+        let kind = match (run.shape, run.op) {
+            (Some(shape), _) => format!("floor({shape})"),
+            (None, Some(op)) => format!("ceiling({op})"),
+            (None, None) => run.kind.to_string(),
         };
         println!(
-            "{kind:15} {:32} {:7} {:.4} s [{:.4}–{:.4}]  {rate}{extra}",
+            "{kind:21} {:32} {:7} {:.4} s [{:.4}–{:.4}]  {rate}{extra}",
             run.adapter, run.backend, run.median_s, run.min_s, run.max_s
         );
     }

@@ -7,9 +7,41 @@ use crate::errors::GpuError;
 
 /// ITERATIONS of ceiling.wgsl.
 pub const CEILING_ITERATIONS: u64 = 1024;
-/// Floating-point operations of one invocation: 4 chains × 4 lanes × 2 per FMA.
-pub const FLOPS_PER_INVOCATION: u64 = CEILING_ITERATIONS * 4 * 4 * 2;
+/// Operations of one invocation: 4 chains × 4 lanes.
+pub const OPS_PER_INVOCATION: u64 = CEILING_ITERATIONS * 4 * 4;
 const WORKGROUP: u64 = 256;
+
+/// The operation a ceiling kernel chains (its OP override).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CeilingOp {
+    /// The roofline's compute ceiling: an FMA counts 2 flops.
+    Fma = 0,
+    /// These count 1 flop each, as in the map kernels' counts.
+    Div = 1,
+    Sqrt = 2,
+    InverseSqrt = 3,
+}
+
+impl CeilingOp {
+    pub const ALL: [CeilingOp; 4] = [Self::Fma, Self::Div, Self::Sqrt, Self::InverseSqrt];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Fma => "fma",
+            Self::Div => "div",
+            Self::Sqrt => "sqrt",
+            Self::InverseSqrt => "inverse_sqrt",
+        }
+    }
+
+    fn flops_per_op(self) -> u64 {
+        if self == Self::Fma {
+            2
+        } else {
+            1
+        }
+    }
+}
 
 pub struct Ceiling {
     ctx: GpuContext,
@@ -17,11 +49,17 @@ pub struct Ceiling {
     sink: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     workgroups: u32,
+    op: CeilingOp,
 }
 
 impl Ceiling {
-    /// A ceiling kernel of `workgroups` × 256 invocations.
+    /// The FMA ceiling kernel of `workgroups` × 256 invocations.
     pub fn new(ctx: GpuContext, workgroups: u32) -> Result<Self, GpuError> {
+        Self::with_op(ctx, workgroups, CeilingOp::Fma)
+    }
+
+    /// A ceiling kernel chaining `op`.
+    pub fn with_op(ctx: GpuContext, workgroups: u32, op: CeilingOp) -> Result<Self, GpuError> {
         let device = &ctx.device;
         let module = ctx.compute_module("ceiling.wgsl", super::shaders::CEILING.to_string());
         let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -29,7 +67,10 @@ impl Ceiling {
             layout: None,
             module: &module,
             entry_point: Some("main"),
-            compilation_options: Default::default(),
+            compilation_options: wgpu::PipelineCompilationOptions {
+                constants: &[("OP", op as u32 as f64)],
+                ..Default::default()
+            },
             cache: None,
         });
         let sink = device.create_buffer(&wgpu::BufferDescriptor {
@@ -51,11 +92,12 @@ impl Ceiling {
             sink,
             bind_group,
             workgroups,
+            op,
         })
     }
 
     pub fn flops(&self) -> u64 {
-        self.workgroups as u64 * WORKGROUP * FLOPS_PER_INVOCATION
+        self.workgroups as u64 * WORKGROUP * OPS_PER_INVOCATION * self.op.flops_per_op()
     }
 
     /// One timed dispatch, s.

@@ -4,7 +4,9 @@
 //! A map run's flops per sample are counted from its kernel path by path ([`flops`]) and
 //! weighted by how many samples took each path in that very run: the summary kernel reports
 //! how many samples it evaluated (the rest were in tiles its box test skipped), and the map's
-//! reductions give the reachable and assembly-mode counts.
+//! reductions give the reachable and assembly-mode counts. The roofline bound of a map run is
+//! the smaller of its floor's samples/s and the FMA ceiling ÷ flops per sample, both from the
+//! calibration kernels' fastest run; the map's own rate is its median.
 
 use serde::Serialize;
 
@@ -125,6 +127,12 @@ pub struct BenchRun {
     pub designs_per_s: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub vs_cpu: Option<f64>,
+    /// Map runs: the fractions of the grid that ran kinematics (the summary kernel skips
+    /// tiles no leg can reach) and that are reachable, from which flops_per_sample comes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub evaluated_fraction: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reachable_fraction: Option<f64>,
 }
 
 /// Median, min and max of `times` (s).
@@ -170,6 +178,8 @@ fn timed(
         gflops: None,
         designs_per_s: None,
         vs_cpu: None,
+        evaluated_fraction: None,
+        reachable_fraction: None,
     })
 }
 
@@ -235,6 +245,9 @@ pub fn run(model: &Model, grid: &GridSpec, repeats: usize) -> Result<Vec<BenchRu
         )?;
         let gflops = flops / ceiling_run.median_s / 1e9;
         ceiling_run.gflops = Some(gflops);
+        // The bound uses the calibration kernels' fastest run: they measure what the hardware
+        // can do, and a slower run only means it was busy.
+        let best_gflops = flops / ceiling_run.min_s / 1e9;
         ceiling_run.op = Some(CeilingOp::Fma.name());
         let mut op_runs = Vec::new();
         for op in &CeilingOp::ALL[1..] {
@@ -269,11 +282,14 @@ pub fn run(model: &Model, grid: &GridSpec, repeats: usize) -> Result<Vec<BenchRu
             } else {
                 counts.summary_flops(tile_samples)
             };
-            let roofline = floor.samples_per_s.min(gflops * 1e9 / flops_per_sample);
+            let floor_best = samples as f64 / floor.min_s;
+            let roofline = floor_best.min(best_gflops * 1e9 / flops_per_sample);
             run.flops_per_sample = Some(flops_per_sample);
             run.roofline_samples_per_s = Some(roofline);
             run.roofline_fraction = Some(run.samples_per_s / roofline);
             run.vs_cpu = Some(run.samples_per_s / cpu_rate);
+            run.evaluated_fraction = Some(counts.evaluated as f64 / counts.samples as f64);
+            run.reachable_fraction = Some(counts.reachable as f64 / counts.samples as f64);
             runs.push(floor);
             runs.push(run);
         }

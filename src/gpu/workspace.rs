@@ -263,12 +263,9 @@ impl Evaluator for GpuEvaluator {
         slab: &Slab,
         samples: Option<&mut Vec<SampleRecord>>,
     ) -> Result<Vec<LayerStats>, MapError> {
-        let Some(samples) = samples else {
-            let pending = self.start_summary(slab, 0)?;
-            return Ok(self.finish_summary(pending)?);
-        };
-        let pending = self.start_full(slab, 0)?;
-        Ok(self.finish_full(pending, samples)?)
+        let pending = self.start(slab, samples.is_some(), 0)?;
+        let mut unused = Vec::new();
+        Ok(self.finish(pending, samples.unwrap_or(&mut unused))?)
     }
 
     fn evaluate_slabs(
@@ -279,33 +276,48 @@ impl Evaluator for GpuEvaluator {
     ) -> Result<(), MapError> {
         // Slab i runs in staging slot i % 2; slab i + 1 is queued before slab i is waited for,
         // so the device computes it while the host copies out and decodes slab i.
-        if with_samples {
-            let mut records = Vec::new();
-            let mut pending = None;
-            for (index, slab) in slabs.iter().enumerate() {
-                let next = self.start_full(slab, index % 2)?;
-                if let Some(previous) = pending.replace(next) {
-                    let stats = self.finish_full(previous, &mut records)?;
-                    sink(&slabs[index - 1], stats, Some(&records))?;
-                }
-            }
-            if let Some(last) = pending {
-                let stats = self.finish_full(last, &mut records)?;
-                sink(&slabs[slabs.len() - 1], stats, Some(&records))?;
-            }
-        } else {
-            let mut pending = None;
-            for (index, slab) in slabs.iter().enumerate() {
-                let next = self.start_summary(slab, index % 2)?;
-                if let Some(previous) = pending.replace(next) {
-                    sink(&slabs[index - 1], self.finish_summary(previous)?, None)?;
-                }
-            }
-            if let Some(last) = pending {
-                sink(&slabs[slabs.len() - 1], self.finish_summary(last)?, None)?;
+        let mut records = Vec::new();
+        let mut pending: Option<(&Slab, Pending)> = None;
+        for (index, slab) in slabs.iter().enumerate() {
+            let next = self.start(slab, with_samples, index % 2)?;
+            if let Some((previous, work)) = pending.replace((slab, next)) {
+                let stats = self.finish(work, &mut records)?;
+                sink(previous, stats, with_samples.then_some(records.as_slice()))?;
             }
         }
+        if let Some((last, work)) = pending {
+            let stats = self.finish(work, &mut records)?;
+            sink(last, stats, with_samples.then_some(records.as_slice()))?;
+        }
         Ok(())
+    }
+}
+
+/// One slab in flight: a summary-only one (reductions only) or a full one (with records).
+enum Pending {
+    Summary(PendingLayers),
+    Full(PendingSlab),
+}
+
+impl GpuEvaluator {
+    fn start(&mut self, slab: &Slab, with_samples: bool, slot: usize) -> Result<Pending, GpuError> {
+        Ok(if with_samples {
+            Pending::Full(self.start_full(slab, slot)?)
+        } else {
+            Pending::Summary(self.start_summary(slab, slot)?)
+        })
+    }
+
+    /// Waits for a slab; a full one's records replace `records`.
+    fn finish(
+        &mut self,
+        pending: Pending,
+        records: &mut Vec<SampleRecord>,
+    ) -> Result<Vec<LayerStats>, GpuError> {
+        match pending {
+            Pending::Summary(layers) => self.finish_summary(layers),
+            Pending::Full(slab) => self.finish_full(slab, records),
+        }
     }
 }
 

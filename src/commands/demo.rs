@@ -155,17 +155,90 @@ fn copy_run(
         ));
     }
     std::fs::create_dir_all(out).map_err(|err| CommandError::io(out.display(), err))?;
+    let mut kept = Vec::new();
     for entry in std::fs::read_dir(scratch.path())
         .map_err(|err| CommandError::io(scratch.path().display(), err))?
     {
         let entry = entry.map_err(|err| CommandError::io(scratch.path().display(), err))?;
         let name = entry.file_name().to_string_lossy().into_owned();
         if name.ends_with(".png") || keep.contains(&name.as_str()) {
-            let bytes = std::fs::read(entry.path())
-                .map_err(|err| CommandError::io(entry.path().display(), err))?;
-            crate::output::write_bytes_atomic(&out.join(&name), &bytes)?;
-            println!("wrote {}", out.join(&name).display());
+            kept.push((name, entry.path()));
         }
     }
+    let names: Vec<&str> = kept.iter().map(|(name, _)| name.as_str()).collect();
+    for (name, path) in &kept {
+        let mut bytes = std::fs::read(path).map_err(|err| CommandError::io(path.display(), err))?;
+        if name.ends_with(".json") {
+            bytes = gallery_json(&bytes, &names, out);
+        }
+        crate::output::write_bytes_atomic(&out.join(name), &bytes)?;
+        println!("wrote {}", out.join(name).display());
+    }
     Ok(())
+}
+
+/// A report as the gallery holds it: its `files` list names only the files kept, under `out`
+/// (not the temporary folder the command wrote into), and paths inside the working folder are
+/// relative to it, so that the committed gallery names no machine's folders.
+fn gallery_json(bytes: &[u8], kept: &[&str], out: &std::path::Path) -> Vec<u8> {
+    let Ok(serde_json::Value::Object(mut report)) = serde_json::from_slice(bytes) else {
+        return bytes.to_vec();
+    };
+    let here = std::env::current_dir().ok();
+    for (key, value) in report.iter_mut() {
+        if let (Some(here), Some(path)) = (&here, value.as_str()) {
+            if let Ok(relative) = std::path::Path::new(path).strip_prefix(here) {
+                *value = relative.display().to_string().into();
+            }
+        }
+        if key == "files" {
+            if let Some(files) = value.as_array_mut() {
+                files.retain_mut(|file| {
+                    let name = file
+                        .as_str()
+                        .and_then(|f| std::path::Path::new(f).file_name())
+                        .and_then(|n| n.to_str())
+                        .map(str::to_string);
+                    match name {
+                        Some(name) if kept.contains(&name.as_str()) => {
+                            *file = out.join(name).display().to_string().into();
+                            true
+                        }
+                        _ => false,
+                    }
+                });
+            }
+        }
+    }
+    let mut text = serde_json::to_vec_pretty(&report).expect("plain JSON");
+    text.push(b'\n');
+    text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::gallery_json;
+
+    #[test]
+    fn gallery_reports_name_the_kept_files_under_out() {
+        let here = std::env::current_dir().unwrap();
+        let report = serde_json::json!({
+            "waypoints": here.join("examples/w.toml").display().to_string(),
+            "dt": 0.001,
+            "files": ["/tmp/.tmpX/samples.csv", "/tmp/.tmpX/report.json", "/tmp/.tmpX/path.png"],
+        });
+        let bytes = serde_json::to_vec(&report).unwrap();
+        let out = std::path::Path::new("outputs/traj");
+        let got: serde_json::Value =
+            serde_json::from_slice(&gallery_json(&bytes, &["report.json", "path.png"], out))
+                .unwrap();
+        assert_eq!(got["waypoints"], "examples/w.toml");
+        assert_eq!(got["dt"], 0.001);
+        assert_eq!(
+            got["files"],
+            serde_json::json!(["outputs/traj/report.json", "outputs/traj/path.png"])
+        );
+        // Not a report: copied as it is.
+        assert_eq!(gallery_json(b"[1, 2]", &[], out), b"[1, 2]");
+    }
 }

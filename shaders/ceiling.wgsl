@@ -9,22 +9,24 @@ override OP: u32 = 0u;
 
 @group(0) @binding(0) var<storage, read_write> sink: array<vec4<f32>>;
 
+// One operation per step and lane, nothing else in the chain. The division chain alternates
+// between x and k/x, the root chains converge to 1: no denormals, no infinities.
 fn step(x: vec4<f32>, m: vec4<f32>, k: vec4<f32>) -> vec4<f32> {
     if (OP == 1u) {
-        return k / (x + m);
+        return k / x;
     }
     if (OP == 2u) {
-        return sqrt(x + m);
+        return sqrt(x);
     }
     if (OP == 3u) {
-        return inverseSqrt(x + m);
+        return inverseSqrt(x);
     }
     return fma(x, m, k);
 }
 
 @compute @workgroup_size(256)
 fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let seed = f32(gid.x) * 1e-6;
+    let seed = f32(gid.x) * 1e-6 + 0.5;
     var a = vec4<f32>(seed, seed + 1.0, seed + 2.0, seed + 3.0);
     var b = a + vec4<f32>(0.5);
     var c = a + vec4<f32>(0.25);

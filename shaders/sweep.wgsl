@@ -99,7 +99,13 @@ fn nearest_axis_index(axis: u32, first: u32, last: u32, iz: u32) -> u32 {
     let guess = u32(clamp(round(-grid.origin[axis] / grid.step), f32(first), f32(last)));
     var best = guess;
     var best_abs = abs(position(guess, guess, iz)[axis]);
-    for (var i = max(guess, first + 1u) - 1u; i <= min(guess + 1u, last); i++) {
+    let start = max(guess, first + 1u) - 1u;
+    let end = min(guess + 1u, last);
+    for (var k = 0u; k < 3u; k++) {
+        let i = start + k;
+        if (i > end) {
+            break;
+        }
         let value = abs(position(i, i, iz)[axis]);
         if (value < best_abs) {
             best = i;

@@ -41,10 +41,13 @@ pub mod flops {
     pub const NORMS: f64 = 19.0;
     /// The reachable sample's fixed-point lci.
     pub const REDUCTION: f64 = 2.0;
-    /// The full map's ball-joint angle (cross, length, dot, atan2, degrees).
-    pub const BALL_JOINT_ANGLE: f64 = 36.0;
-    /// The summary kernel's per-tile box test (3 legs × 106, the tile's corners 12) and, for
-    /// a skipped tile, its nearest-sample search (≈ 20): an upper bound for every tile.
+    /// The full map's ball-joint angle: cross 9, length 6, dot 5, atan2 1, degrees 1.
+    pub const BALL_JOINT_ANGLE: f64 = 22.0;
+    /// r² of an unreachable sample, for the smallest unreachable radius.
+    pub const R2: f64 = 3.0;
+    /// The summary kernel's box test of its tile (3 legs × 106, the tile's corners 12) and,
+    /// for a skipped tile, the nearest-sample search (≈ 20): an upper bound. Every invocation
+    /// of the workgroup runs it.
     pub const TILE_TEST: f64 = 350.0;
 
     /// Position and the three legs' roots (both kernels compute them once).
@@ -54,14 +57,14 @@ pub mod flops {
     const METRICS: f64 = ROWS + SVD + NORMS + REDUCTION;
 
     /// Summary kernel: a sample that fails a leg stops after the roots.
-    pub const SUMMARY_LEG_REJECTED: f64 = ROOTS;
+    pub const SUMMARY_LEG_REJECTED: f64 = ROOTS + R2;
     /// Either kernel: the roots, the rods, then the assembly test fails.
-    pub const ASSEMBLY_REJECTED: f64 = ROOTS + RODS + ASSEMBLY;
+    pub const ASSEMBLY_REJECTED: f64 = ROOTS + RODS + ASSEMBLY + R2;
     /// Summary kernel: the full path of a reachable sample.
-    pub const SUMMARY_REACHABLE: f64 = ASSEMBLY_REJECTED + METRICS;
+    pub const SUMMARY_REACHABLE: f64 = ROOTS + RODS + ASSEMBLY + METRICS;
     /// Map kernel: an unreachable sample returns after its legs (an upper bound: a leg
     /// without a root skips its rod).
-    pub const FULL_UNREACHABLE: f64 = ROOTS + RODS;
+    pub const FULL_UNREACHABLE: f64 = ROOTS + RODS + R2;
     pub const FULL_REACHABLE: f64 = SUMMARY_REACHABLE + BALL_JOINT_ANGLE;
 }
 
@@ -77,13 +80,16 @@ pub struct PathCounts {
 }
 
 impl PathCounts {
-    /// Flops per sample of a summary-only map whose tiles hold `tile_samples` samples.
-    pub fn summary_flops(&self, tile_samples: u64) -> f64 {
+    /// Flops per sample of a summary-only map run with workgroup shape `tile`, for a robot
+    /// without a ball-joint cone (the bench's igus preset): with a cone the kernel takes no
+    /// shortcut and every sample is evaluated like the map kernel's.
+    pub fn summary_flops(&self, tile: TileShape) -> f64 {
         let rejected = self.evaluated - self.reachable - self.assembly;
         let total = self.reachable as f64 * flops::SUMMARY_REACHABLE
             + self.assembly as f64 * flops::ASSEMBLY_REJECTED
             + rejected as f64 * flops::SUMMARY_LEG_REJECTED;
-        total / self.samples as f64 + flops::TILE_TEST / tile_samples as f64
+        let invocations = (tile.lanes_x * tile.lanes_y) as f64;
+        total / self.samples as f64 + flops::TILE_TEST * invocations / tile.samples() as f64
     }
 
     /// Flops per sample of a full map.
@@ -106,6 +112,7 @@ pub struct BenchRun {
     /// For floor runs: the map whose dispatch shape and bytes they reproduce.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub shape: Option<&'static str>,
+    /// For ceiling runs `samples` counts the chained operations (FMAs for "fma").
     /// For ceiling runs: the chained operation ("fma" is the roofline's ceiling; "div", "sqrt"
     /// and "inverse_sqrt" show what each costs, counted as one flop).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -235,14 +242,9 @@ pub fn run(model: &Model, grid: &GridSpec, repeats: usize) -> Result<Vec<BenchRu
         let backend = ctx.adapter.backend.clone();
         let ceiling = Ceiling::new(ctx.clone(), 1024).map_err(MapError::from)?;
         let flops = ceiling.flops() as f64;
-        let mut ceiling_run = timed(
-            "ceiling",
-            &label,
-            &backend,
-            ceiling.flops() / flops::SUMMARY_REACHABLE as u64,
-            repeats,
-            || Ok(ceiling.run()?),
-        )?;
+        let mut ceiling_run = timed("ceiling", &label, &backend, ceiling.ops(), repeats, || {
+            Ok(ceiling.run()?)
+        })?;
         let gflops = flops / ceiling_run.median_s / 1e9;
         ceiling_run.gflops = Some(gflops);
         // The bound uses the calibration kernels' fastest run: they measure what the hardware
@@ -252,14 +254,14 @@ pub fn run(model: &Model, grid: &GridSpec, repeats: usize) -> Result<Vec<BenchRu
         let mut op_runs = Vec::new();
         for op in &CeilingOp::ALL[1..] {
             let kernel = Ceiling::with_op(ctx.clone(), 256, *op).map_err(MapError::from)?;
-            let mut op_run = timed("ceiling", &label, &backend, kernel.flops(), repeats, || {
+            let mut op_run = timed("ceiling", &label, &backend, kernel.ops(), repeats, || {
                 Ok(kernel.run()?)
             })?;
             op_run.gflops = Some(kernel.flops() as f64 / op_run.median_s / 1e9);
             op_run.op = Some(op.name());
             op_runs.push(op_run);
         }
-        let tile_samples = TileShape::for_adapter(&ctx.adapter.device_type).samples();
+        let tile = TileShape::for_adapter(&ctx.adapter.device_type);
         for (kind, full) in [("summary", false), ("full", true)] {
             let mut floor_eval = GpuEvaluator::memory_floor(ctx.clone()).map_err(MapError::from)?;
             let mut floor = timed("floor", &label, &backend, samples, repeats, || {
@@ -280,7 +282,7 @@ pub fn run(model: &Model, grid: &GridSpec, repeats: usize) -> Result<Vec<BenchRu
             let flops_per_sample = if full {
                 counts.full_flops()
             } else {
-                counts.summary_flops(tile_samples)
+                counts.summary_flops(tile)
             };
             let floor_best = samples as f64 / floor.min_s;
             let roofline = floor_best.min(best_gflops * 1e9 / flops_per_sample);
@@ -330,15 +332,17 @@ mod tests {
             assembly: 20,
         };
         // 180 reachable, 20 assembly-rejected, 100 leg-rejected, 700 in skipped tiles.
-        let summary = (180.0 * 663.0 + 20.0 * 186.0 + 100.0 * 75.0) / 1000.0 + 350.0 / 256.0;
-        assert!((counts.summary_flops(256) - summary).abs() < 1e-9);
-        let full = (180.0 * 699.0 + 20.0 * 186.0 + 800.0 * 136.0) / 1000.0;
+        // CPU tile: 8 invocations of 32 rows, each running the tile's box test.
+        let tile = TileShape::for_adapter("Cpu");
+        let summary = (180.0 * 663.0 + 20.0 * 189.0 + 100.0 * 78.0) / 1000.0 + 350.0 * 8.0 / 256.0;
+        assert!((counts.summary_flops(tile) - summary).abs() < 1e-9);
+        let full = (180.0 * 685.0 + 20.0 * 189.0 + 800.0 * 139.0) / 1000.0;
         assert!((counts.full_flops() - full).abs() < 1e-9);
         // Skipping tiles lowers the summary count; a full map evaluates everything.
         let unskipped = PathCounts {
             evaluated: 1000,
             ..counts
         };
-        assert!(unskipped.summary_flops(256) > counts.summary_flops(256));
+        assert!(unskipped.summary_flops(tile) > counts.summary_flops(tile));
     }
 }

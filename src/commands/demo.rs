@@ -178,16 +178,16 @@ fn copy_run(
 }
 
 /// A report as the gallery holds it: its `files` list names only the files kept, under `out`
-/// (not the temporary folder the command wrote into), and paths inside the working folder are
-/// relative to it, so that the committed gallery names no machine's folders.
+/// (not the temporary folder the command wrote into), and paths inside the source checkout
+/// (the examples) are relative to it, so that the committed gallery names no machine's folders.
 fn gallery_json(bytes: &[u8], kept: &[&str], out: &std::path::Path) -> Vec<u8> {
     let Ok(serde_json::Value::Object(mut report)) = serde_json::from_slice(bytes) else {
         return bytes.to_vec();
     };
-    let here = std::env::current_dir().ok();
+    let checkout = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     for (key, value) in report.iter_mut() {
-        if let (Some(here), Some(path)) = (&here, value.as_str()) {
-            if let Ok(relative) = std::path::Path::new(path).strip_prefix(here) {
+        if let Some(path) = value.as_str() {
+            if let Ok(relative) = std::path::Path::new(path).strip_prefix(checkout) {
                 *value = relative.display().to_string().into();
             }
         }
@@ -221,9 +221,9 @@ mod tests {
 
     #[test]
     fn gallery_reports_name_the_kept_files_under_out() {
-        let here = std::env::current_dir().unwrap();
+        let checkout = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
         let report = serde_json::json!({
-            "waypoints": here.join("examples/w.toml").display().to_string(),
+            "waypoints": checkout.join("examples/w.toml").display().to_string(),
             "dt": 0.001,
             "files": ["/tmp/.tmpX/samples.csv", "/tmp/.tmpX/report.json", "/tmp/.tmpX/path.png"],
         });

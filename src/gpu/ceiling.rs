@@ -61,7 +61,7 @@ impl Ceiling {
     /// A ceiling kernel chaining `op`.
     pub fn with_op(ctx: GpuContext, workgroups: u32, op: CeilingOp) -> Result<Self, GpuError> {
         let device = &ctx.device;
-        let module = ctx.compute_module("ceiling.wgsl", super::shaders::CEILING.to_string());
+        let module = ctx.compute_module(super::shaders::ComputeKernel::Ceiling);
         let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("ceiling"),
             layout: None,
@@ -96,8 +96,13 @@ impl Ceiling {
         })
     }
 
+    /// Operations chained by one dispatch (FMAs for the FMA ceiling).
+    pub fn ops(&self) -> u64 {
+        self.workgroups as u64 * WORKGROUP * OPS_PER_INVOCATION
+    }
+
     pub fn flops(&self) -> u64 {
-        self.workgroups as u64 * WORKGROUP * OPS_PER_INVOCATION * self.op.flops_per_op()
+        self.ops() * self.op.flops_per_op()
     }
 
     /// One timed dispatch, s.

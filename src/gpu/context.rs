@@ -4,6 +4,7 @@
 
 use std::sync::{Arc, Mutex};
 
+use super::shaders::ComputeKernel;
 use crate::errors::GpuError;
 
 /// One adapter as `deltaspace info` lists it.
@@ -166,24 +167,25 @@ impl GpuContext {
         })
     }
 
-    /// A compute-shader module from this crate's WGSL, with wgpu's runtime checks except
-    /// forced loop bounding. Naga bounds every loop with an extra counter on backends that need
-    /// it for safety against infinite loops (Vulkan among them); on lavapipe that counter alone
-    /// cost 40 % of the summary map's time (PERFORMANCE.md). Buffer bounds checks stay on.
-    pub fn compute_module(&self, label: &str, source: String) -> wgpu::ShaderModule {
+    /// One of the crate's compute kernels as a shader module, with wgpu's runtime checks
+    /// except forced loop bounding. Naga bounds every loop with an extra counter on backends
+    /// that need it for safety against infinite loops (Vulkan among them); on lavapipe that
+    /// counter alone cost 40 % of the summary map's time (PERFORMANCE.md). Buffer bounds
+    /// checks stay on. Only the sources of [`ComputeKernel`] can come here.
+    pub(crate) fn compute_module(&self, kernel: ComputeKernel) -> wgpu::ShaderModule {
         let mut checks = wgpu::ShaderRuntimeChecks::checked();
         checks.force_loop_bounding = false;
         let desc = wgpu::ShaderModuleDescriptor {
-            label: Some(label),
-            source: wgpu::ShaderSource::Wgsl(source.into()),
+            label: Some(kernel.name()),
+            source: wgpu::ShaderSource::Wgsl(kernel.source().into()),
         };
         // SAFETY: `create_shader_module_trusted` requires that, with loop bounding off, no
-        // loop of the shader can run forever. Only the crate's own compute kernels come here
-        // (shaders/kinematics.wgsl composed with workspace, sweep or forward.wgsl, and
-        // ceiling.wgsl), and every loop in them has a constant trip count: the three legs,
-        // SVD_SWEEPS, ROWS_PER_LANE, at most three neighbours in `nearest_axis_index`, and
-        // the ceiling's ITERATIONS. The unit test in src/gpu/shaders.rs fails on any loop
-        // header that is not in its reviewed list.
+        // loop of the shader can run forever. The source is one of the crate's compute
+        // kernels (shaders/kinematics.wgsl composed with workspace, sweep or forward.wgsl, and
+        // ceiling.wgsl), and every loop in them runs a constant number of times: the three
+        // legs, SVD_SWEEPS, ROWS_PER_LANE, the three neighbours of `nearest_axis_index`, and the
+        // ceiling's ITERATIONS. The unit test in src/gpu/shaders.rs fails on any loop header
+        // that is not in its reviewed list.
         unsafe { self.device.create_shader_module_trusted(desc, checks) }
     }
 
@@ -227,9 +229,11 @@ impl GpuContext {
     /// Waits for `pending`'s submission, hands the mapped bytes to `take` and unmaps.
     pub fn finish_read<R>(
         &self,
-        pending: PendingRead,
+        mut pending: PendingRead,
         take: impl FnOnce(&[u8]) -> R,
     ) -> Result<R, GpuError> {
+        // From here this function unmaps on every path that mapped; Drop stays out of it.
+        pending.finished = true;
         self.device
             .poll(wgpu::PollType::Wait {
                 submission_index: Some(pending.submission.clone()),
@@ -247,20 +251,22 @@ impl GpuContext {
                 })
             }
             None => {
+                // Still pending: unmap aborts the request.
+                pending.staging.unmap();
                 return Err(GpuError::Readback {
                     message: "the map callback never ran".into(),
-                })
+                });
             }
         }
         let slice = pending.staging.slice(0..pending.size);
-        let result = {
-            let view = slice.get_mapped_range().map_err(|err| GpuError::Readback {
+        let result = match slice.get_mapped_range() {
+            Ok(view) => Ok(take(&view)),
+            Err(err) => Err(GpuError::Readback {
                 message: err.to_string(),
-            })?;
-            take(&view)
+            }),
         };
         pending.staging.unmap();
-        Ok(result)
+        result
     }
 }
 
@@ -272,6 +278,22 @@ pub struct PendingRead {
     size: u64,
     submission: wgpu::SubmissionIndex,
     status: Arc<Mutex<Option<Result<(), wgpu::BufferAsyncError>>>>,
+    /// Handed to `finish_read`, which unmaps; otherwise Drop unmaps (an error elsewhere
+    /// abandoned this read), so that the staging buffer can be used again.
+    finished: bool,
+}
+
+impl Drop for PendingRead {
+    fn drop(&mut self) {
+        let failed = self
+            .status
+            .lock()
+            .map_or(true, |slot| matches!(*slot, Some(Err(_))));
+        if !self.finished && !failed {
+            // Pending: unmap aborts the request; mapped: it releases the mapping.
+            self.staging.unmap();
+        }
+    }
 }
 
 impl PendingRead {
@@ -291,6 +313,7 @@ impl PendingRead {
             size,
             submission,
             status,
+            finished: false,
         }
     }
 }

@@ -127,7 +127,7 @@ fn buffer(
 impl ForwardEvaluator {
     pub fn new(ctx: GpuContext) -> Result<Self, GpuError> {
         let device = &ctx.device;
-        let module = ctx.compute_module("forward.wgsl", shaders::compose(shaders::FORWARD));
+        let module = ctx.compute_module(shaders::ComputeKernel::Forward);
         let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::COMPUTE,

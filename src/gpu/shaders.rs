@@ -20,14 +20,45 @@ pub fn all_kernels() -> Vec<(&'static str, String)> {
     kernels
 }
 
-/// The kernels that [`super::GpuContext::compute_module`] builds without forced loop bounding.
+/// The compute kernels, which [`super::GpuContext::compute_module`] builds without forced
+/// loop bounding: only these sources can reach it, and the test below reviews their loops.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ComputeKernel {
+    Workspace,
+    Sweep,
+    Forward,
+    Ceiling,
+}
+
+impl ComputeKernel {
+    pub const ALL: [ComputeKernel; 4] =
+        [Self::Workspace, Self::Sweep, Self::Forward, Self::Ceiling];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Workspace => "workspace",
+            Self::Sweep => "sweep",
+            Self::Forward => "forward",
+            Self::Ceiling => "ceiling",
+        }
+    }
+
+    pub fn source(self) -> String {
+        match self {
+            Self::Workspace => compose(WORKSPACE),
+            Self::Sweep => compose(super::sweep::SOURCE),
+            Self::Forward => compose(FORWARD),
+            Self::Ceiling => CEILING.to_string(),
+        }
+    }
+}
+
+/// Every compute kernel by name.
 pub fn compute_kernels() -> Vec<(&'static str, String)> {
-    vec![
-        ("workspace", compose(WORKSPACE)),
-        ("sweep", compose(super::sweep::SOURCE)),
-        ("forward", compose(FORWARD)),
-        ("ceiling", CEILING.to_string()),
-    ]
+    ComputeKernel::ALL
+        .iter()
+        .map(|kernel| (kernel.name(), kernel.source()))
+        .collect()
 }
 
 #[cfg(test)]
@@ -38,8 +69,7 @@ mod tests {
     const REVIEWED_LOOPS: &[&str] = &[
         "for (var sweep = 0u; sweep < SVD_SWEEPS; sweep++) {",
         "for (var leg = 0u; leg < 3u; leg++) {",
-        // At most three iterations: i runs from guess − 1 to guess + 1.
-        "for (var i = max(guess, first + 1u) - 1u; i <= min(guess + 1u, last); i++) {",
+        "for (var k = 0u; k < 3u; k++) {",
         "for (var row = 0u; row < ROWS_PER_LANE; row++) {",
         "for (var i = 0u; i < ITERATIONS; i++) {",
     ];

@@ -138,8 +138,7 @@ impl GpuSweeper {
     }
 
     fn build(ctx: GpuContext, tile: TileShape, null_kinematics: bool) -> Result<Self, GpuError> {
-        let source = shaders::compose(SOURCE);
-        let module = ctx.compute_module("sweep.wgsl", source);
+        let module = ctx.compute_module(shaders::ComputeKernel::Sweep);
         let pipeline = ctx
             .device
             .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {

@@ -124,9 +124,7 @@ impl GpuEvaluator {
     }
 
     fn build(ctx: GpuContext, null_kinematics: bool) -> Result<Self, GpuError> {
-        let source = shaders::compose(shaders::WORKSPACE);
-
-        let module = ctx.compute_module("workspace.wgsl", source);
+        let module = ctx.compute_module(shaders::ComputeKernel::Workspace);
         let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::COMPUTE,

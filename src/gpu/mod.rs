@@ -2,6 +2,7 @@
 
 pub mod ceiling;
 pub mod context;
+mod dispatch;
 pub mod forward;
 pub mod params;
 pub mod shaders;

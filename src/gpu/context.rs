@@ -232,8 +232,6 @@ impl GpuContext {
         mut pending: PendingRead,
         take: impl FnOnce(&[u8]) -> R,
     ) -> Result<R, GpuError> {
-        // From here this function unmaps on every path that mapped; Drop stays out of it.
-        pending.finished = true;
         self.device
             .poll(wgpu::PollType::Wait {
                 submission_index: Some(pending.submission.clone()),
@@ -243,6 +241,8 @@ impl GpuContext {
                 message: err.to_string(),
             })?;
         self.check()?;
+        // From here this function unmaps on every path that mapped; Drop stays out of it.
+        pending.finished = true;
         match pending.status.lock().ok().and_then(|mut slot| slot.take()) {
             Some(Ok(())) => {}
             Some(Err(err)) => {

@@ -279,12 +279,7 @@ impl ForwardEvaluator {
             while k_begin < joints.n {
                 let layers = (slab_layers as u32).min(joints.n - k_begin);
                 let params = JointGridParams {
-                    origin: [
-                        voxels.origin[0] as f32,
-                        voxels.origin[1] as f32,
-                        voxels.origin[2] as f32,
-                        0.0,
-                    ],
+                    origin: super::params::origin_vec4(voxels),
                     step: voxels.step as f32,
                     nx: voxels.nx(),
                     ny: voxels.ny(),

@@ -65,15 +65,16 @@ pub struct GridParams {
     pub _pad: [u32; 2],
 }
 
+/// A grid's first sample as the kernels' `origin: vec4<f32>` (w unused: no vec3 in buffers).
+pub fn origin_vec4(grid: &GridSpec) -> [f32; 4] {
+    let [x, y, z] = grid.origin;
+    [x as f32, y as f32, z as f32, 0.0]
+}
+
 impl GridParams {
     pub fn new(grid: &GridSpec, z_begin: u32, near: (f64, f64)) -> Self {
         GridParams {
-            origin: [
-                grid.origin[0] as f32,
-                grid.origin[1] as f32,
-                grid.origin[2] as f32,
-                0.0,
-            ],
+            origin: origin_vec4(grid),
             step: grid.step as f32,
             nx: grid.nx(),
             ny: grid.ny(),

@@ -292,12 +292,7 @@ impl GpuSweeper {
         queue.write_buffer(&buffers.robots, 0, bytemuck::cast_slice(&robots));
         let (tiles_x, tiles) = self.tile.tiles(grid);
         let mut params = SweepGridParams {
-            origin: [
-                grid.origin[0] as f32,
-                grid.origin[1] as f32,
-                grid.origin[2] as f32,
-                0.0,
-            ],
+            origin: super::params::origin_vec4(grid),
             step: grid.step as f32,
             nx: grid.nx(),
             ny: grid.ny(),

@@ -81,22 +81,29 @@ fn angle_deg(a: vec3<f32>, b: vec3<f32>) -> f32 {
 }
 
 // One one-sided Jacobi rotation making a and b orthogonal (src/linalg.rs), branch-free so
-// that SIMD lanes never diverge: an already orthogonal pair gets t = 0, the identity.
+// that SIMD lanes never diverge: an already orthogonal pair gets the identity. The rotation is
+// linalg.rs's, written without its divisions: with d = β − α and g = 2γ, linalg.rs's
+// t = sign(ζ)/(|ζ| + √(1 + ζ²)) for ζ = d/g is sign(d)·g/h with h = |d| + √(d² + g²), so
+// c = 1/√(1 + t²) = h/√(h² + g²) and s = c·t = sign(d)·g/√(h² + g²). Two square roots and one
+// inverse square root in the chain instead of two divisions, two square roots and an inverse
+// square root: 15 % more samples/s (PERFORMANCE.md, item 21). sign(0) is +1 as in Rust's
+// signum (WGSL's sign(0) is 0, which would skip the 45° rotation that equal norms need,
+// e.g. mirror-symmetric legs at x = 0).
 fn jacobi_pair(a: ptr<function, vec3<f32>>, b: ptr<function, vec3<f32>>) {
     let va = *a;
     let vb = *b;
     let alpha = dot(va, va);
     let beta = dot(vb, vb);
     let gamma = dot(va, vb);
-    let zeta = (beta - alpha) / (2.0 * gamma);
-    // Not sign(): WGSL's sign(0) is 0, which would skip the 45° rotation that equal norms
-    // (α = β, e.g. mirror-symmetric legs at x = 0) need; Rust's signum(0) is 1. For huge |ζ|
-    // the rotation is below f32 resolution, as is the case γ ≈ 0.
-    let t_raw = select(-1.0, 1.0, zeta >= 0.0) / (abs(zeta) + sqrt(1.0 + zeta * zeta));
-    let skip = abs(gamma) <= 1.1920929e-7 * sqrt(alpha * beta) || abs(zeta) > 1e18;
-    let t = select(t_raw, 0.0, skip);
-    let c = inverseSqrt(1.0 + t * t);
-    let s = c * t;
+    let d = beta - alpha;
+    let g = 2.0 * gamma;
+    let h = abs(d) + sqrt(d * d + g * g);
+    let w = inverseSqrt(h * h + g * g);
+    // Orthogonal to f32 resolution (|γ| ≤ ε·√(αβ), compared in squares), or columns so long
+    // that d² would overflow (rows of J near a type-1 singularity, |ρ̂·w| < 1e-9): no rotation.
+    let skip = gamma * gamma <= 1.4210855e-14 * (alpha * beta) || !(h <= 1e18);
+    let c = select(h * w, 1.0, skip);
+    let s = select(select(-g, g, d >= 0.0) * w, 0.0, skip);
     *a = c * va - s * vb;
     *b = s * va + c * vb;
 }
@@ -311,6 +318,8 @@ struct LayerAccum {
 var<workgroup> wg_reachable: atomic<u32>;
 var<workgroup> wg_r2_inv: atomic<u32>;
 var<workgroup> wg_lci: atomic<u32>;
+// Carries out of wg_lci, for a kernel whose workgroup sum may pass 2^32 (sweep.wgsl).
+var<workgroup> wg_lci_hi: atomic<u32>;
 var<workgroup> wg_near1: atomic<u32>;
 var<workgroup> wg_near2: atomic<u32>;
 var<workgroup> wg_ball: atomic<u32>;
@@ -321,6 +330,7 @@ fn reset_workgroup_sums() {
     atomicStore(&wg_reachable, 0u);
     atomicStore(&wg_r2_inv, 0u);
     atomicStore(&wg_lci, 0u);
+    atomicStore(&wg_lci_hi, 0u);
     atomicStore(&wg_near1, 0u);
     atomicStore(&wg_near2, 0u);
     atomicStore(&wg_ball, 0u);

@@ -1,8 +1,8 @@
 // Design-sweep kernel: many geometries in one dispatch. Composed after kinematics.wgsl.
 // Dispatch: workgroup_id.z = design (+ grid.design_begin, an index into `robots`),
-// workgroup_id.y = layer (+ grid.z_begin), workgroup_id.x = tile (+ grid.tile_begin) of
-// TILE_X × TILE_Y samples within the layer, tiles x-fastest. A workgroup never straddles two
-// layers or two designs, so the per-(design, layer) reductions are done in registers and
+// workgroup_id.y = layer (+ grid.z_begin), workgroup_id.x = group (+ grid.group_begin) of
+// TILES_PER_GROUP tiles along x, each of TILE_X × TILE_Y samples within the layer, groups
+// x-fastest. A workgroup never straddles two layers or two designs, so the per-(design, layer) reductions are done in registers and
 // workgroup memory before one set of global atomics, into the LayerAccum layout of
 // workspace.wgsl; the host converts them exactly as it converts the map's.
 // Keep in sync with SweepGridParams in src/gpu/sweep.rs, RobotParams and LayerAccum in
@@ -13,9 +13,11 @@ override TILE_X: u32 = 16u;
 override LANES_Y: u32 = 4u;
 override ROWS_PER_LANE: u32 = 4u;
 override TILE_Y: u32 = LANES_Y * ROWS_PER_LANE;
+// Tiles along x that one workgroup takes in turn, at most 32 (a bit each).
+override TILES_PER_GROUP: u32 = 1u;
 // lci in fixed point (2^20 per unit), as in workspace.wgsl: integer sums are exact and
-// order-independent. ROWS_PER_LANE · 2^20 per lane, TILE_X · TILE_Y · 2^20 per workgroup:
-// both fit in u32 while a tile holds at most 4096 samples.
+// order-independent. A lane's sum, at most TILES_PER_GROUP · ROWS_PER_LANE · 2^20, fits in u32
+// (src/gpu/sweep.rs asserts it); the workgroup's carries into wg_lci_hi.
 const LCI_SCALE: f32 = 1048576.0;
 // Pipeline constant for `deltaspace bench`'s memory floor: the same dispatch and reductions
 // with the kinematics replaced by `floor_sample` (and no tile or leg shortcuts).
@@ -28,9 +30,9 @@ struct SweepGrid {
     nx: u32,
     ny: u32,
     nz: u32,
-    // First layer (absolute k), tile and design of this dispatch.
+    // First layer (absolute k), group and design of this dispatch.
     z_begin: u32,
-    tile_begin: u32,
+    group_begin: u32,
     design_begin: u32,
     // Tiles along x: ceil(nx / TILE_X).
     tiles_x: u32,
@@ -115,6 +117,40 @@ fn nearest_axis_index(axis: u32, first: u32, last: u32, iz: u32) -> u32 {
     return best;
 }
 
+// The sample bounds of tile (tx, ty) of a layer: (ix0, iy0, ix1, iy1), inclusive.
+fn tile_bounds(tx: u32, ty: u32) -> vec4<u32> {
+    let ix0 = tx * TILE_X;
+    let iy0 = ty * TILE_Y;
+    return vec4<u32>(ix0, iy0, min(ix0 + TILE_X, grid.nx) - 1u, min(iy0 + TILE_Y, grid.ny) - 1u);
+}
+
+// True when the box test proves that every sample of the tile fails a leg.
+fn tile_fails(robot: Robot, bounds: vec4<u32>, iz: u32) -> bool {
+    let lo = position(bounds.x, bounds.y, iz);
+    let hi = position(bounds.z, bounds.w, iz);
+    var fails = false;
+    for (var leg = 0u; leg < 3u; leg++) {
+        fails = fails || box_fails_leg(robot, leg, lo, hi);
+    }
+    return fails;
+}
+
+// !bits(r²) of the tile's sample with the smallest |x| and the smallest |y| (r² is monotone
+// in both): all that a tile whose samples all fail a leg adds to the reductions.
+fn tile_r2_inv(bounds: vec4<u32>, iz: u32) -> u32 {
+    let near = position(
+        nearest_axis_index(0u, bounds.x, bounds.z, iz),
+        nearest_axis_index(1u, bounds.y, bounds.w, iz),
+        iz,
+    );
+    return ~bitcast<u32>(dot(near.xy, near.xy));
+}
+
+// llvmpipe runs a workgroup's lanes as one SIMD vector and executes every branch, taken by a
+// lane or not; only a loop stops early, once no lane goes on. So this kernel keeps the costly
+// work inside loops that run only as often as some lane has work: the tiles that the box test
+// cannot rule out (a bit each in `live`), and in each of them the rows whose samples pass
+// every leg (a bit each in `todo`).
 @compute @workgroup_size(TILE_X, LANES_Y)
 fn main(
     @builtin(workgroup_id) wg: vec3<u32>,
@@ -130,56 +166,67 @@ fn main(
     let robot = robots[design];
     let quick = robot.cone_limit_deg < 0.0 && !NULL_KINEMATICS;
     let iz = grid.z_begin + wg.y;
-    let tile = grid.tile_begin + wg.x;
-    let ix0 = (tile % grid.tiles_x) * TILE_X;
-    let iy0 = (tile / grid.tiles_x) * TILE_Y;
-    let ix1 = min(ix0 + TILE_X, grid.nx) - 1u;
-    let iy1 = min(iy0 + TILE_Y, grid.ny) - 1u;
-    let lo = position(ix0, iy0, iz);
-    let hi = position(ix1, iy1, iz);
-    var skip = false;
-    if (quick) {
-        for (var leg = 0u; leg < 3u; leg++) {
-            skip = skip || box_fails_leg(robot, leg, lo, hi);
+    // Workgroup wg.x takes the TILES_PER_GROUP tiles from (first_tx, ty) along x.
+    let groups_x = (grid.tiles_x + TILES_PER_GROUP - 1u) / TILES_PER_GROUP;
+    let group = grid.group_begin + wg.x;
+    let ty = group / groups_x;
+    let first_tx = (group % groups_x) * TILES_PER_GROUP;
+
+    var live = 0u;
+    var evaluated = 0u;
+    var r2_inv = 0u;
+    for (var k = 0u; k < TILES_PER_GROUP; k++) {
+        if (first_tx + k >= grid.tiles_x) {
+            break;
+        }
+        let bounds = tile_bounds(first_tx + k, ty);
+        if (quick && tile_fails(robot, bounds, iz)) {
+            r2_inv = max(r2_inv, tile_r2_inv(bounds, iz));
+        } else {
+            live |= 1u << k;
+            evaluated += (bounds.z - bounds.x + 1u) * (bounds.w - bounds.y + 1u);
         }
     }
-    if (skip) {
-        // Every sample fails a leg: the tile adds only its smallest r², at the sample with
-        // the smallest |x| and the smallest |y| (r² is monotone in both).
-        if (lindex == 0u) {
-            let near = position(
-                nearest_axis_index(0u, ix0, ix1, iz),
-                nearest_axis_index(1u, iy0, iy1, iz),
-                iz,
-            );
-            atomicStore(&wg_r2_inv, ~bitcast<u32>(dot(near.xy, near.xy)));
+
+    var reachable = 0u;
+    var lci = 0u;
+    var near1 = 0u;
+    var near2 = 0u;
+    var ball = 0u;
+    var mode = 0u;
+    for (var k = 0u; k < TILES_PER_GROUP; k++) {
+        if (live == 0u) {
+            break;
         }
-    } else {
-        var reachable = 0u;
-        var r2_inv = 0u;
-        var lci = 0u;
-        var near1 = 0u;
-        var near2 = 0u;
-        var ball = 0u;
-        var mode = 0u;
-        let ix = ix0 + lid.x;
+        let bounds = tile_bounds(first_tx + firstTrailingBit(live), ty);
+        live &= live - 1u;
+        let ix = bounds.x + lid.x;
+        // The leg test first, keeping a bit per row whose sample passes every leg.
+        var todo = 0u;
         for (var row = 0u; row < ROWS_PER_LANE; row++) {
-            let iy = iy0 + lid.y + row * LANES_Y;
-            if (ix > ix1 || iy > iy1) {
+            let iy = bounds.y + lid.y + row * LANES_Y;
+            if (ix > bounds.z || iy > bounds.w) {
                 break;
             }
-            let p = grid.origin.xyz + grid.step * vec3<f32>(f32(ix), f32(iy), f32(iz));
+            let p = position(ix, iy, iz);
+            if (quick && fails_a_leg(robot, leg_roots(robot, p))) {
+                r2_inv = max(r2_inv, ~bitcast<u32>(dot(p.xy, p.xy)));
+            } else {
+                todo |= 1u << row;
+            }
+        }
+        // Then the whole evaluation of those rows only.
+        for (var row = 0u; row < ROWS_PER_LANE; row++) {
+            if (todo == 0u) {
+                break;
+            }
+            let p = position(ix, bounds.y + lid.y + firstTrailingBit(todo) * LANES_Y, iz);
+            todo &= todo - 1u;
             var s: Sample;
             if (NULL_KINEMATICS) {
                 s = floor_sample(p);
             } else {
-                // The roots once: the leg test below and then evaluate_roots use them.
-                let roots = leg_roots(robot, p);
-                if (quick && fails_a_leg(robot, roots)) {
-                    r2_inv = max(r2_inv, ~bitcast<u32>(dot(p.xy, p.xy)));
-                    continue;
-                }
-                s = evaluate_roots(robot, p, roots, false);
+                s = evaluate(robot, p, false);
             }
             if (s.reasons == 0u) {
                 reachable += 1u;
@@ -192,20 +239,25 @@ fn main(
                 mode += select(0u, 1u, (s.reasons & REASON_ASSEMBLY_MODE_BIT) != 0u);
             }
         }
-        if (reachable != 0u) {
-            atomicAdd(&wg_reachable, reachable);
-            atomicAdd(&wg_lci, lci);
-            atomicAdd(&wg_near1, near1);
-            atomicAdd(&wg_near2, near2);
+    }
+    if (reachable != 0u) {
+        atomicAdd(&wg_reachable, reachable);
+        // A lane's sum is below 2^32 (see LCI_SCALE), the workgroup's may not be.
+        let old = atomicAdd(&wg_lci, lci);
+        if (old + lci < old) {
+            atomicAdd(&wg_lci_hi, 1u);
         }
-        if (r2_inv != 0u) {
-            atomicMax(&wg_r2_inv, r2_inv);
-            atomicAdd(&wg_ball, ball);
-            atomicAdd(&wg_mode, mode);
-        }
+        atomicAdd(&wg_near1, near1);
+        atomicAdd(&wg_near2, near2);
+    }
+    if (r2_inv != 0u) {
+        atomicMax(&wg_r2_inv, r2_inv);
+        atomicAdd(&wg_ball, ball);
+        atomicAdd(&wg_mode, mode);
     }
     workgroupBarrier();
 
+    // One set of global atomics per workgroup, each skipped when it would change nothing.
     if (lindex == 0u) {
         let acc = &layers[design * grid.layer_count + iz - grid.layer_base];
         let reachable = atomicLoad(&wg_reachable);
@@ -213,17 +265,24 @@ fn main(
             atomicAdd(&(*acc).reachable, reachable);
             let sum = atomicLoad(&wg_lci);
             let old = atomicAdd(&(*acc).lci_lo, sum);
-            if (old + sum < old) {
-                atomicAdd(&(*acc).lci_hi, 1u);
-            }
+            atomicAdd(&(*acc).lci_hi, atomicLoad(&wg_lci_hi) + select(0u, 1u, old + sum < old));
             atomicAdd(&(*acc).near_type1, atomicLoad(&wg_near1));
             atomicAdd(&(*acc).near_type2, atomicLoad(&wg_near2));
         }
-        atomicMax(&(*acc).min_unreachable_r2_inv, atomicLoad(&wg_r2_inv));
-        atomicAdd(&(*acc).ball_joint_limited, atomicLoad(&wg_ball));
-        atomicAdd(&(*acc).assembly_mode, atomicLoad(&wg_mode));
-        if (!skip) {
-            atomicAdd(&(*acc).evaluated, (ix1 - ix0 + 1u) * (iy1 - iy0 + 1u));
+        let r2_inv = atomicLoad(&wg_r2_inv);
+        if (r2_inv > atomicLoad(&(*acc).min_unreachable_r2_inv)) {
+            atomicMax(&(*acc).min_unreachable_r2_inv, r2_inv);
+        }
+        let ball = atomicLoad(&wg_ball);
+        if (ball != 0u) {
+            atomicAdd(&(*acc).ball_joint_limited, ball);
+        }
+        let mode = atomicLoad(&wg_mode);
+        if (mode != 0u) {
+            atomicAdd(&(*acc).assembly_mode, mode);
+        }
+        if (evaluated != 0u) {
+            atomicAdd(&(*acc).evaluated, evaluated);
         }
     }
 }

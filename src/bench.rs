@@ -35,8 +35,9 @@ pub mod flops {
     pub const ASSEMBLY: f64 = 50.0;
     /// The Jacobian's rows ρ̂ᵢ/(ρ̂ᵢ·wᵢ) and t1.
     pub const ROWS: f64 = 24.0;
-    /// One-sided Jacobi: SVD_SWEEPS (3) × 3 rotations × 48.
-    pub const SVD: f64 = 432.0;
+    /// One-sided Jacobi: SVD_SWEEPS (3) × 3 rotations × 49 (three dot products 15, the
+    /// rotation 16, the two column updates 18).
+    pub const SVD: f64 = 441.0;
     /// Three column norms and lci.
     pub const NORMS: f64 = 19.0;
     /// The reachable sample's fixed-point lci.
@@ -50,7 +51,10 @@ pub mod flops {
     /// of the workgroup runs it.
     pub const TILE_TEST: f64 = 350.0;
 
-    /// Position and the three legs' roots (both kernels compute them once).
+    /// Position and the three legs' roots. Counted once per sample, as the algorithm needs
+    /// them: the summary kernel computes them again for the samples that pass its leg test
+    /// (its first pass keeps a bit per row, not the roots), and those 75 flops are not
+    /// counted, so its fraction of the roofline is not raised by its own redundancy.
     const ROOTS: f64 = POSITION + 3.0 * LEG_ROOT;
     /// Every solved leg's rod and cone cosine.
     const RODS: f64 = INV_ROD + 3.0 * LEG_ROD;
@@ -334,9 +338,9 @@ mod tests {
         // 180 reachable, 20 assembly-rejected, 100 leg-rejected, 700 in skipped tiles.
         // CPU tile: 8 invocations of 32 rows, each running the tile's box test.
         let tile = TileShape::for_adapter("Cpu");
-        let summary = (180.0 * 663.0 + 20.0 * 189.0 + 100.0 * 78.0) / 1000.0 + 350.0 * 8.0 / 256.0;
+        let summary = (180.0 * 672.0 + 20.0 * 189.0 + 100.0 * 78.0) / 1000.0 + 350.0 * 8.0 / 256.0;
         assert!((counts.summary_flops(tile) - summary).abs() < 1e-9);
-        let full = (180.0 * 685.0 + 20.0 * 189.0 + 800.0 * 139.0) / 1000.0;
+        let full = (180.0 * 694.0 + 20.0 * 189.0 + 800.0 * 139.0) / 1000.0;
         assert!((counts.full_flops() - full).abs() < 1e-9);
         // Skipping tiles lowers the summary count; a full map evaluates everything.
         let unskipped = PathCounts {

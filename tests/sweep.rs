@@ -43,7 +43,7 @@ fn sweep_structs_match_wgsl() {
         ("ny", offset_of!(SweepGridParams, ny)),
         ("nz", offset_of!(SweepGridParams, nz)),
         ("z_begin", offset_of!(SweepGridParams, z_begin)),
-        ("tile_begin", offset_of!(SweepGridParams, tile_begin)),
+        ("group_begin", offset_of!(SweepGridParams, group_begin)),
         ("design_begin", offset_of!(SweepGridParams, design_begin)),
         ("tiles_x", offset_of!(SweepGridParams, tiles_x)),
         ("near_type1", offset_of!(SweepGridParams, near_type1)),
@@ -409,4 +409,53 @@ fn the_common_box_holds_every_workspace() {
             model.geometry.name
         );
     }
+}
+
+/// A CPU-shape workgroup sums the lci of 32 tiles (8192 samples) before its global atomics.
+/// Near an isotropic pose (rods at 54.7° from vertical rails, lci ≈ 1) that sum passes 2^32
+/// in fixed point, and its carry must reach the layer sums exactly as the map kernel's
+/// per-sample sums do.
+#[test]
+fn workgroup_lci_sums_carry_past_32_bits() {
+    let Some(mut map) = common::gpu() else { return };
+    let tile = TileShape::for_adapter("Cpu");
+    let isotropic = Model::new(&Geometry {
+        rod_length: 130.0,
+        ..Geometry::kossel_mini()
+    })
+    .unwrap();
+    let z = deltaspace::grid::default_box(&isotropic)[4..]
+        .iter()
+        .sum::<f64>()
+        / 2.0;
+    let z = z.round();
+    // One workgroup's 256 × 32 samples per layer.
+    let grid = GridSpec::from_box([-12.8, 12.7, -1.6, 1.5, z, z + 0.2], 0.1).unwrap();
+    assert_eq!(
+        (grid.nx(), grid.ny()),
+        (
+            tile.lanes_x * tile.tiles_per_group,
+            tile.lanes_y * tile.rows
+        )
+    );
+    let options = MapOptions {
+        thresholds: Default::default(),
+        full: true,
+        memory_limit_bytes: u64::MAX,
+        progress: false,
+    };
+    let expected = compute_map(&mut map, &isotropic, &grid, &options)
+        .unwrap()
+        .layers;
+    let per_layer = (grid.nx() * grid.ny()) as u64;
+    for layer in &expected {
+        assert_eq!(layer.reachable, per_layer);
+        assert!(layer.lci_sum * 1048576.0 > 2f64.powi(32), "{layer:?}");
+    }
+    let mut sweeper = GpuSweeper::with_tile(GpuContext::new(None).unwrap(), tile).unwrap();
+    let got = sweeper
+        .evaluate_batch(&[&isotropic], &grid, Default::default())
+        .unwrap()
+        .remove(0);
+    assert_eq!(got, expected);
 }

@@ -71,6 +71,7 @@ mod tests {
         "for (var leg = 0u; leg < 3u; leg++) {",
         "for (var k = 0u; k < 3u; k++) {",
         "for (var row = 0u; row < ROWS_PER_LANE; row++) {",
+        "for (var k = 0u; k < TILES_PER_GROUP; k++) {",
         "for (var i = 0u; i < ITERATIONS; i++) {",
     ];
 

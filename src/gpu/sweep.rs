@@ -16,35 +16,53 @@ use crate::workspace::{LayerStats, Thresholds};
 /// The kernel; compose it after the shared kinematics with [`shaders::compose`].
 pub const SOURCE: &str = include_str!("../../shaders/sweep.wgsl");
 
-/// The workgroup shape (the TILE_X, LANES_Y and ROWS_PER_LANE overrides of sweep.wgsl): `lanes_x` × `lanes_y` invocations, each taking `rows` rows, so a
-/// tile of `lanes_x` × (`lanes_y` · `rows`) samples of one layer.
+/// The workgroup shape (the TILE_X, LANES_Y, ROWS_PER_LANE and TILES_PER_GROUP overrides of
+/// sweep.wgsl): `lanes_x` × `lanes_y` invocations, each taking `rows` rows, so a tile of
+/// `lanes_x` × (`lanes_y` · `rows`) samples of one layer; a workgroup takes `tiles_per_group`
+/// tiles along x in turn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct TileShape {
     pub lanes_x: u32,
     pub lanes_y: u32,
     pub rows: u32,
+    pub tiles_per_group: u32,
 }
 
 impl TileShape {
     /// On a CPU adapter (llvmpipe) a workgroup runs as one SIMD bundle looping over its
     /// invocations, so one bundle of 8 lanes with many rows each amortises the barrier and the
-    /// atomics best (measured: 2.5× the samples/s of 16 × 4 × 4). A GPU wants 64 lanes.
+    /// atomics best (measured: 2.5× the samples/s of 16 × 4 × 4), and 32 tiles per workgroup
+    /// make a tile that the box test rules out cost only that test (PERFORMANCE.md, item 20).
+    /// A GPU wants 64 lanes and a workgroup per tile.
     pub fn for_adapter(device_type: &str) -> Self {
         if device_type == "Cpu" {
             TileShape {
                 lanes_x: 8,
                 lanes_y: 1,
                 rows: 32,
+                tiles_per_group: 32,
             }
         } else {
             TileShape {
                 lanes_x: 16,
                 lanes_y: 4,
                 rows: 4,
+                tiles_per_group: 1,
             }
         }
     }
 
+    /// Whether the kernel can run this shape: a bit per row and per tile (at most 32 each), a
+    /// lane's lci sum below 2^32 (at most 4096 samples of 2^20), and no empty dimension.
+    pub fn is_valid(&self) -> bool {
+        self.lanes_x > 0
+            && self.lanes_y > 0
+            && (1..=32).contains(&self.rows)
+            && (1..=32).contains(&self.tiles_per_group)
+            && self.rows * self.tiles_per_group <= 4096
+    }
+
+    /// Samples of one tile.
     pub fn samples(&self) -> u64 {
         (self.lanes_x * self.lanes_y * self.rows) as u64
     }
@@ -54,6 +72,12 @@ impl TileShape {
         let along_x = (grid.nx() as u64).div_ceil(self.lanes_x as u64);
         let along_y = (grid.ny() as u64).div_ceil((self.lanes_y * self.rows) as u64);
         (along_x, along_x * along_y)
+    }
+
+    /// Workgroups covering one layer of `grid`.
+    pub fn groups(&self, grid: &GridSpec) -> u64 {
+        let (along_x, tiles) = self.tiles(grid);
+        along_x.div_ceil(self.tiles_per_group as u64) * (tiles / along_x)
     }
 }
 
@@ -67,7 +91,7 @@ pub struct SweepGridParams {
     pub ny: u32,
     pub nz: u32,
     pub z_begin: u32,
-    pub tile_begin: u32,
+    pub group_begin: u32,
     pub design_begin: u32,
     pub tiles_x: u32,
     pub near_type1: f32,
@@ -125,7 +149,14 @@ impl GpuSweeper {
     }
 
     /// With a chosen workgroup shape (the results do not depend on it).
+    ///
+    /// # Panics
+    /// If the shape is not [`TileShape::is_valid`].
     pub fn with_tile(ctx: GpuContext, tile: TileShape) -> Result<Self, GpuError> {
+        assert!(
+            tile.is_valid(),
+            "sweep.wgsl cannot run the workgroup shape {tile:?}"
+        );
         Self::build(ctx, tile, false)
     }
 
@@ -150,6 +181,7 @@ impl GpuSweeper {
                         ("TILE_X", tile.lanes_x as f64),
                         ("LANES_Y", tile.lanes_y as f64),
                         ("ROWS_PER_LANE", tile.rows as f64),
+                        ("TILES_PER_GROUP", tile.tiles_per_group as f64),
                         ("NULL_KINEMATICS", null_kinematics as u32 as f64),
                     ],
                     ..Default::default()
@@ -290,7 +322,7 @@ impl GpuSweeper {
         let queue = &self.ctx.queue;
         let device = &self.ctx.device;
         queue.write_buffer(&buffers.robots, 0, bytemuck::cast_slice(&robots));
-        let (tiles_x, tiles) = self.tile.tiles(grid);
+        let (tiles_x, _) = self.tile.tiles(grid);
         let mut params = SweepGridParams {
             origin: super::params::origin_vec4(grid),
             step: grid.step as f32,
@@ -298,7 +330,7 @@ impl GpuSweeper {
             ny: grid.ny(),
             nz: grid.nz(),
             z_begin: 0,
-            tile_begin: 0,
+            group_begin: 0,
             design_begin: 0,
             tiles_x: tiles_x as u32,
             near_type1: thresholds.near_type1 as f32,
@@ -307,8 +339,8 @@ impl GpuSweeper {
             layer_count: nz as u32,
         };
         let pieces = pieces(
-            tiles,
-            self.tile.samples(),
+            self.tile.groups(grid),
+            self.tile.samples() * self.tile.tiles_per_group as u64,
             nz,
             designs,
             self.ctx.limits.max_compute_workgroups_per_dimension as u64,
@@ -317,7 +349,7 @@ impl GpuSweeper {
         let mut submission = None;
         for (index, piece) in pieces.into_iter().enumerate() {
             params.z_begin = layers.start + piece.layer.0 as u32;
-            params.tile_begin = piece.chunk.0 as u32;
+            params.group_begin = piece.chunk.0 as u32;
             params.design_begin = piece.design.0 as u32;
             queue.write_buffer(&self.grid, 0, bytemuck::bytes_of(&params));
             let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {

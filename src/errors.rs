@@ -150,6 +150,10 @@ pub enum GpuError {
     RequestDevice { adapter: String, message: String },
     #[error("the GPU device was lost or failed: {message}")]
     DeviceLost { message: String },
+    /// wgpu refused a command (a validation or out-of-memory error): a bug, or a grid or
+    /// buffer beyond what the adapter allows.
+    #[error("the GPU refused a command: {message}")]
+    Rejected { message: String },
     #[error("reading GPU results back failed: {message}")]
     Readback { message: String },
 }

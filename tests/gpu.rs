@@ -225,3 +225,26 @@ fn pipelined_slabs_equal_slabs_one_at_a_time() {
         }
     }
 }
+
+/// A command wgpu refuses is reported as refused, not as a lost device, and the context
+/// goes on failing with that first fault.
+#[test]
+fn a_refused_command_is_not_a_lost_device() {
+    let Some(gpu) = common::gpu() else { return };
+    let ctx = gpu.context().clone();
+    assert_eq!(ctx.check(), Ok(()));
+    // MAP_READ with STORAGE needs a feature nobody asked for: a validation error.
+    let _refused = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("refused"),
+        size: 256,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::STORAGE,
+        mapped_at_creation: false,
+    });
+    let err = ctx.wait().unwrap_err();
+    assert!(
+        matches!(err, deltaspace::GpuError::Rejected { .. }),
+        "{err:?}"
+    );
+    assert!(err.to_string().contains("refused a command"), "{err}");
+    assert_eq!(ctx.check(), Err(err));
+}

@@ -67,7 +67,9 @@ pub struct GpuContext {
     pub queue: wgpu::Queue,
     pub adapter: AdapterSummary,
     pub limits: wgpu::Limits,
-    lost: Arc<Mutex<Option<String>>>,
+    /// The first fault the device reported: lost, or an uncaptured (validation or
+    /// out-of-memory) error.
+    fault: Arc<Mutex<Option<GpuError>>>,
 }
 
 impl GpuContext {
@@ -145,17 +147,21 @@ impl GpuContext {
             adapter: summary.label(),
             message: err.to_string(),
         })?;
-        let lost = Arc::new(Mutex::new(None));
-        let lost_slot = Arc::clone(&lost);
+        let fault = Arc::new(Mutex::new(None));
+        let lost_slot = Arc::clone(&fault);
         device.set_device_lost_callback(move |reason, message| {
             if let Ok(mut slot) = lost_slot.lock() {
-                *slot = Some(format!("{reason:?}: {message}"));
+                slot.get_or_insert(GpuError::DeviceLost {
+                    message: format!("{reason:?}: {message}"),
+                });
             }
         });
-        let error_slot = Arc::clone(&lost);
+        let error_slot = Arc::clone(&fault);
         device.on_uncaptured_error(Arc::new(move |error: wgpu::Error| {
             if let Ok(mut slot) = error_slot.lock() {
-                slot.get_or_insert_with(|| error.to_string());
+                slot.get_or_insert_with(|| GpuError::Rejected {
+                    message: error.to_string(),
+                });
             }
         }));
         Ok(GpuContext {
@@ -163,7 +169,7 @@ impl GpuContext {
             queue,
             adapter: summary,
             limits,
-            lost,
+            fault,
         })
     }
 
@@ -191,8 +197,8 @@ impl GpuContext {
 
     /// Fails if the device was lost or raised an uncaptured error since it was made.
     pub fn check(&self) -> Result<(), GpuError> {
-        match self.lost.lock().ok().and_then(|slot| slot.clone()) {
-            Some(message) => Err(GpuError::DeviceLost { message }),
+        match self.fault.lock().ok().and_then(|slot| slot.clone()) {
+            Some(fault) => Err(fault),
             None => Ok(()),
         }
     }

@@ -124,6 +124,34 @@ fn sigma_extremes(r0: vec3<f32>, r1: vec3<f32>, r2: vec3<f32>) -> vec2<f32> {
     return vec2<f32>(max(la, max(lb, lc)), min(la, min(lb, lc)));
 }
 
+// sigma_extremes of two matrices at once, rotation by rotation: each matrix gets exactly the
+// arithmetic of sigma_extremes, and the two independent chains let a CPU's out-of-order core
+// overlap them (PERFORMANCE.md, item 22). (σmax, σmin) of m0 in xy, of m1 in zw.
+fn sigma_extremes_pair(m0: array<vec3<f32>, 3>, m1: array<vec3<f32>, 3>) -> vec4<f32> {
+    var a0 = m0[0];
+    var b0 = m0[1];
+    var c0 = m0[2];
+    var a1 = m1[0];
+    var b1 = m1[1];
+    var c1 = m1[2];
+    for (var sweep = 0u; sweep < SVD_SWEEPS; sweep++) {
+        jacobi_pair(&a0, &b0);
+        jacobi_pair(&a1, &b1);
+        jacobi_pair(&a0, &c0);
+        jacobi_pair(&a1, &c1);
+        jacobi_pair(&b0, &c0);
+        jacobi_pair(&b1, &c1);
+    }
+    let l0 = vec3<f32>(length(a0), length(b0), length(c0));
+    let l1 = vec3<f32>(length(a1), length(b1), length(c1));
+    return vec4<f32>(
+        max(l0.x, max(l0.y, l0.z)),
+        min(l0.x, min(l0.y, l0.z)),
+        max(l1.x, max(l1.y, l1.z)),
+        min(l1.x, min(l1.y, l1.z)),
+    );
+}
+
 // Every leg's (q, D) at p.
 fn leg_roots(robot: Robot, p: vec3<f32>) -> array<vec2<f32>, 3> {
     return array<vec2<f32>, 3>(leg_root(robot, 0u, p), leg_root(robot, 1u, p), leg_root(robot, 2u, p));
@@ -137,6 +165,50 @@ fn evaluate(robot: Robot, p: vec3<f32>, full: bool) -> Sample {
 
 // `evaluate` from the legs' roots, for a kernel that has already computed them.
 fn evaluate_roots(robot: Robot, p: vec3<f32>, roots: array<vec2<f32>, 3>, full: bool) -> Sample {
+    let prepared = prepare_roots(robot, p, roots, full);
+    if (prepared.sample.reasons != 0u) {
+        return prepared.sample;
+    }
+    let r = prepared.rows;
+    return with_singular_values(prepared.sample, sigma_extremes(r[0], r[1], r[2]));
+}
+
+// `evaluate` of two positions, their singular values computed side by side
+// (sigma_extremes_pair): each result is bit for bit evaluate's.
+fn evaluate_pair(robot: Robot, p0: vec3<f32>, p1: vec3<f32>, full: bool) -> array<Sample, 2> {
+    let e0 = prepare_roots(robot, p0, leg_roots(robot, p0), full);
+    let e1 = prepare_roots(robot, p1, leg_roots(robot, p1), full);
+    let sigma = sigma_extremes_pair(e0.rows, e1.rows);
+    var out = array<Sample, 2>(e0.sample, e1.sample);
+    if (e0.sample.reasons == 0u) {
+        out[0] = with_singular_values(e0.sample, sigma.xy);
+    }
+    if (e1.sample.reasons == 0u) {
+        out[1] = with_singular_values(e1.sample, sigma.zw);
+    }
+    return out;
+}
+
+// A sample up to its singular values, and the rows of its Jacobian (the identity when the
+// sample is unreachable, so that an SVD run on them anyway stays finite).
+struct Prepared {
+    sample: Sample,
+    rows: array<vec3<f32>, 3>,
+}
+
+fn with_singular_values(sample: Sample, sigma: vec2<f32>) -> Sample {
+    var s = sample;
+    s.sigma_max = sigma.x;
+    s.sigma_min = sigma.y;
+    s.lci = select(0.0, sigma.y / sigma.x, sigma.x > 0.0);
+    return s;
+}
+
+// Everything of `evaluate` but the singular values: q, the reasons, t1, t2 and (when
+// `full`) the ball-joint angle, with the rows of J for a reachable sample.
+fn prepare_roots(robot: Robot, p: vec3<f32>, roots: array<vec2<f32>, 3>, full: bool) -> Prepared {
+    var out: Prepared;
+    out.rows = array<vec3<f32>, 3>(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), vec3<f32>(0.0, 0.0, 1.0));
     var s: Sample;
     s.q = vec3<f32>(0.0);
     s.reasons = 0u;
@@ -178,7 +250,8 @@ fn evaluate_roots(robot: Robot, p: vec3<f32>, roots: array<vec2<f32>, 3>, full: 
         units[leg] = unit;
     }
     if (s.reasons != 0u) {
-        return s;
+        out.sample = s;
+        return out;
     }
     // FK takes the root on the side of n = (c₂−c₁)×(c₃−c₁) with positive z, and
     // det[ρ₁ρ₂ρ₃] = (P − c₁)·n says which side this configuration is on.
@@ -190,26 +263,23 @@ fn evaluate_roots(robot: Robot, p: vec3<f32>, roots: array<vec2<f32>, 3>, full: 
     let same_mode = select(det <= 0.0, det >= 0.0, normal_z >= 0.0);
     if (!same_mode) {
         s.reasons |= REASON_ASSEMBLY_MODE_BIT;
-        return s;
+        out.sample = s;
+        return out;
     }
     // Rows of J: ρᵢ/(ρᵢ·wᵢ) = ρ̂ᵢ/(ρ̂ᵢ·wᵢ).
     var t1 = 1e30;
-    var rows: array<vec3<f32>, 3>;
     for (var leg = 0u; leg < 3u; leg++) {
         let along = dot(units[leg], robot.rail[leg].xyz);
-        rows[leg] = units[leg] / along;
+        out.rows[leg] = units[leg] / along;
         t1 = min(t1, abs(along));
     }
-    let sigma = sigma_extremes(rows[0], rows[1], rows[2]);
-    s.sigma_max = sigma.x;
-    s.sigma_min = sigma.y;
-    s.lci = select(0.0, sigma.y / sigma.x, sigma.x > 0.0);
     s.t1 = t1;
     s.t2 = abs(det);
     if (full) {
         s.ball_joint_deg = angle_deg(units[worst_leg], robot.home_dir[worst_leg].xyz);
     }
-    return s;
+    out.sample = s;
+    return out;
 }
 
 // Forward kinematics status codes (src/kinematics.rs FkError; FK_BALL_JOINT: the pose exceeds

@@ -146,6 +146,30 @@ fn tile_r2_inv(bounds: vec4<u32>, iz: u32) -> u32 {
     return ~bitcast<u32>(dot(near.xy, near.xy));
 }
 
+// One lane's sums over its samples, as in LayerAccum (r2_inv: max of !bits(r²)).
+struct Sums {
+    reachable: u32,
+    lci: u32,
+    near1: u32,
+    near2: u32,
+    r2_inv: u32,
+    ball: u32,
+    mode: u32,
+}
+
+fn add_sample(sums: ptr<function, Sums>, s: Sample, p: vec3<f32>) {
+    if (s.reasons == 0u) {
+        (*sums).reachable += 1u;
+        (*sums).lci += u32(round(s.lci * LCI_SCALE));
+        (*sums).near1 += select(0u, 1u, s.t1 < grid.near_type1);
+        (*sums).near2 += select(0u, 1u, s.t2 < grid.near_type2);
+    } else {
+        (*sums).r2_inv = max((*sums).r2_inv, ~bitcast<u32>(dot(p.xy, p.xy)));
+        (*sums).ball += select(0u, 1u, (s.reasons & BALL_JOINT_BITS) != 0u);
+        (*sums).mode += select(0u, 1u, (s.reasons & REASON_ASSEMBLY_MODE_BIT) != 0u);
+    }
+}
+
 // llvmpipe runs a workgroup's lanes as one SIMD vector and executes every branch, taken by a
 // lane or not; only a loop stops early, once no lane goes on. So this kernel keeps the costly
 // work inside loops that run only as often as some lane has work: the tiles that the box test
@@ -174,26 +198,21 @@ fn main(
 
     var live = 0u;
     var evaluated = 0u;
-    var r2_inv = 0u;
+    var r2_inv_skipped = 0u;
     for (var k = 0u; k < TILES_PER_GROUP; k++) {
         if (first_tx + k >= grid.tiles_x) {
             break;
         }
         let bounds = tile_bounds(first_tx + k, ty);
         if (quick && tile_fails(robot, bounds, iz)) {
-            r2_inv = max(r2_inv, tile_r2_inv(bounds, iz));
+            r2_inv_skipped = max(r2_inv_skipped, tile_r2_inv(bounds, iz));
         } else {
             live |= 1u << k;
             evaluated += (bounds.z - bounds.x + 1u) * (bounds.w - bounds.y + 1u);
         }
     }
 
-    var reachable = 0u;
-    var lci = 0u;
-    var near1 = 0u;
-    var near2 = 0u;
-    var ball = 0u;
-    var mode = 0u;
+    var sums = Sums(0u, 0u, 0u, 0u, 0u, 0u, 0u);
     for (var k = 0u; k < TILES_PER_GROUP; k++) {
         if (live == 0u) {
             break;
@@ -210,50 +229,51 @@ fn main(
             }
             let p = position(ix, iy, iz);
             if (quick && fails_a_leg(robot, leg_roots(robot, p))) {
-                r2_inv = max(r2_inv, ~bitcast<u32>(dot(p.xy, p.xy)));
+                sums.r2_inv = max(sums.r2_inv, ~bitcast<u32>(dot(p.xy, p.xy)));
             } else {
                 todo |= 1u << row;
             }
         }
-        // Then the whole evaluation of those rows only.
+        // Then the whole evaluation of those rows only, two at a time (evaluate_pair; a
+        // lane with one row left evaluates it twice and counts it once).
         for (var row = 0u; row < ROWS_PER_LANE; row++) {
             if (todo == 0u) {
                 break;
             }
-            let p = position(ix, bounds.y + lid.y + firstTrailingBit(todo) * LANES_Y, iz);
+            let first = firstTrailingBit(todo);
             todo &= todo - 1u;
-            var s: Sample;
+            let has_second = todo != 0u;
+            let second = select(first, firstTrailingBit(todo), has_second);
+            todo &= todo - 1u;
+            let p0 = position(ix, bounds.y + lid.y + first * LANES_Y, iz);
+            let p1 = position(ix, bounds.y + lid.y + second * LANES_Y, iz);
+            var pair: array<Sample, 2>;
             if (NULL_KINEMATICS) {
-                s = floor_sample(p);
+                pair = array<Sample, 2>(floor_sample(p0), floor_sample(p1));
             } else {
-                s = evaluate(robot, p, false);
+                pair = evaluate_pair(robot, p0, p1, false);
             }
-            if (s.reasons == 0u) {
-                reachable += 1u;
-                lci += u32(round(s.lci * LCI_SCALE));
-                near1 += select(0u, 1u, s.t1 < grid.near_type1);
-                near2 += select(0u, 1u, s.t2 < grid.near_type2);
-            } else {
-                r2_inv = max(r2_inv, ~bitcast<u32>(dot(p.xy, p.xy)));
-                ball += select(0u, 1u, (s.reasons & BALL_JOINT_BITS) != 0u);
-                mode += select(0u, 1u, (s.reasons & REASON_ASSEMBLY_MODE_BIT) != 0u);
+            add_sample(&sums, pair[0], p0);
+            if (has_second) {
+                add_sample(&sums, pair[1], p1);
             }
         }
     }
-    if (reachable != 0u) {
-        atomicAdd(&wg_reachable, reachable);
+    sums.r2_inv = max(sums.r2_inv, r2_inv_skipped);
+    if (sums.reachable != 0u) {
+        atomicAdd(&wg_reachable, sums.reachable);
         // A lane's sum is below 2^32 (see LCI_SCALE), the workgroup's may not be.
-        let old = atomicAdd(&wg_lci, lci);
-        if (old + lci < old) {
+        let old = atomicAdd(&wg_lci, sums.lci);
+        if (old + sums.lci < old) {
             atomicAdd(&wg_lci_hi, 1u);
         }
-        atomicAdd(&wg_near1, near1);
-        atomicAdd(&wg_near2, near2);
+        atomicAdd(&wg_near1, sums.near1);
+        atomicAdd(&wg_near2, sums.near2);
     }
-    if (r2_inv != 0u) {
-        atomicMax(&wg_r2_inv, r2_inv);
-        atomicAdd(&wg_ball, ball);
-        atomicAdd(&wg_mode, mode);
+    if (sums.r2_inv != 0u) {
+        atomicMax(&wg_r2_inv, sums.r2_inv);
+        atomicAdd(&wg_ball, sums.ball);
+        atomicAdd(&wg_mode, sums.mode);
     }
     workgroupBarrier();
 

@@ -189,8 +189,9 @@ impl GpuContext {
         // loop of the shader can run forever. The source is one of the crate's compute
         // kernels (shaders/kinematics.wgsl composed with workspace, sweep or forward.wgsl, and
         // ceiling.wgsl), and every loop in them runs a constant number of times: the three
-        // legs, SVD_SWEEPS, ROWS_PER_LANE, the three neighbours of `nearest_axis_index`, and the
-        // ceiling's ITERATIONS. The unit test in src/gpu/shaders.rs fails on any loop header
+        // legs, SVD_SWEEPS, ROWS_PER_LANE, TILES_PER_GROUP, the three neighbours of
+        // `nearest_axis_index`, and the ceiling's ITERATIONS (the summary kernel's loops over
+        // set bits break early, within those counts). The unit test in src/gpu/shaders.rs fails on any loop header
         // that is not in its reviewed list.
         unsafe { self.device.create_shader_module_trusted(desc, checks) }
     }

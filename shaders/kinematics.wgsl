@@ -406,3 +406,51 @@ fn reset_workgroup_sums() {
     atomicStore(&wg_ball, 0u);
     atomicStore(&wg_mode, 0u);
 }
+
+// One lane's sums over its samples, as in LayerAccum (r2_inv: max of !bits(r²)); a lane's lci
+// sum must stay below 2^32 (at most 4096 samples).
+struct Sums {
+    reachable: u32,
+    lci: u32,
+    near1: u32,
+    near2: u32,
+    r2_inv: u32,
+    ball: u32,
+    mode: u32,
+}
+
+// lci in fixed point (2^20 per unit): integer sums are exact and order-independent, so the
+// GCI is deterministic.
+const LCI_SCALE: f32 = 1048576.0;
+
+fn add_sample(sums: ptr<function, Sums>, s: Sample, p: vec3<f32>, near_type1: f32, near_type2: f32) {
+    if (s.reasons == 0u) {
+        (*sums).reachable += 1u;
+        (*sums).lci += u32(round(s.lci * LCI_SCALE));
+        (*sums).near1 += select(0u, 1u, s.t1 < near_type1);
+        (*sums).near2 += select(0u, 1u, s.t2 < near_type2);
+    } else {
+        (*sums).r2_inv = max((*sums).r2_inv, ~bitcast<u32>(dot(p.xy, p.xy)));
+        (*sums).ball += select(0u, 1u, (s.reasons & BALL_JOINT_BITS) != 0u);
+        (*sums).mode += select(0u, 1u, (s.reasons & REASON_ASSEMBLY_MODE_BIT) != 0u);
+    }
+}
+
+// Adds a lane's sums to the workgroup's (the lci sum carrying into wg_lci_hi); the caller
+// then runs workgroupBarrier() before one invocation flushes them to the layer.
+fn add_to_workgroup(sums: Sums) {
+    if (sums.reachable != 0u) {
+        atomicAdd(&wg_reachable, sums.reachable);
+        let old = atomicAdd(&wg_lci, sums.lci);
+        if (old + sums.lci < old) {
+            atomicAdd(&wg_lci_hi, 1u);
+        }
+        atomicAdd(&wg_near1, sums.near1);
+        atomicAdd(&wg_near2, sums.near2);
+    }
+    if (sums.r2_inv != 0u) {
+        atomicMax(&wg_r2_inv, sums.r2_inv);
+        atomicAdd(&wg_ball, sums.ball);
+        atomicAdd(&wg_mode, sums.mode);
+    }
+}

@@ -15,10 +15,8 @@ override ROWS_PER_LANE: u32 = 4u;
 override TILE_Y: u32 = LANES_Y * ROWS_PER_LANE;
 // Tiles along x that one workgroup takes in turn, at most 32 (a bit each).
 override TILES_PER_GROUP: u32 = 1u;
-// lci in fixed point (2^20 per unit), as in workspace.wgsl: integer sums are exact and
-// order-independent. A lane's sum, at most TILES_PER_GROUP · ROWS_PER_LANE · 2^20, fits in u32
-// (src/gpu/sweep.rs asserts it); the workgroup's carries into wg_lci_hi.
-const LCI_SCALE: f32 = 1048576.0;
+// A lane's lci sum (LCI_SCALE of kinematics.wgsl), at most TILES_PER_GROUP · ROWS_PER_LANE ·
+// 2^20, fits in u32 (src/gpu/sweep.rs asserts it); the workgroup's carries into wg_lci_hi.
 // Pipeline constant for `deltaspace bench`'s memory floor: the same dispatch and reductions
 // with the kinematics replaced by `floor_sample` (and no tile or leg shortcuts).
 override NULL_KINEMATICS: bool = false;
@@ -146,30 +144,6 @@ fn tile_r2_inv(bounds: vec4<u32>, iz: u32) -> u32 {
     return ~bitcast<u32>(dot(near.xy, near.xy));
 }
 
-// One lane's sums over its samples, as in LayerAccum (r2_inv: max of !bits(r²)).
-struct Sums {
-    reachable: u32,
-    lci: u32,
-    near1: u32,
-    near2: u32,
-    r2_inv: u32,
-    ball: u32,
-    mode: u32,
-}
-
-fn add_sample(sums: ptr<function, Sums>, s: Sample, p: vec3<f32>) {
-    if (s.reasons == 0u) {
-        (*sums).reachable += 1u;
-        (*sums).lci += u32(round(s.lci * LCI_SCALE));
-        (*sums).near1 += select(0u, 1u, s.t1 < grid.near_type1);
-        (*sums).near2 += select(0u, 1u, s.t2 < grid.near_type2);
-    } else {
-        (*sums).r2_inv = max((*sums).r2_inv, ~bitcast<u32>(dot(p.xy, p.xy)));
-        (*sums).ball += select(0u, 1u, (s.reasons & BALL_JOINT_BITS) != 0u);
-        (*sums).mode += select(0u, 1u, (s.reasons & REASON_ASSEMBLY_MODE_BIT) != 0u);
-    }
-}
-
 // llvmpipe runs a workgroup's lanes as one SIMD vector and executes every branch, taken by a
 // lane or not; only a loop stops early, once no lane goes on. So this kernel keeps the costly
 // work inside loops that run only as often as some lane has work: the tiles that the box test
@@ -253,28 +227,14 @@ fn main(
             } else {
                 pair = evaluate_pair(robot, p0, p1, false);
             }
-            add_sample(&sums, pair[0], p0);
+            add_sample(&sums, pair[0], p0, grid.near_type1, grid.near_type2);
             if (has_second) {
-                add_sample(&sums, pair[1], p1);
+                add_sample(&sums, pair[1], p1, grid.near_type1, grid.near_type2);
             }
         }
     }
     sums.r2_inv = max(sums.r2_inv, r2_inv_skipped);
-    if (sums.reachable != 0u) {
-        atomicAdd(&wg_reachable, sums.reachable);
-        // A lane's sum is below 2^32 (see LCI_SCALE), the workgroup's may not be.
-        let old = atomicAdd(&wg_lci, sums.lci);
-        if (old + sums.lci < old) {
-            atomicAdd(&wg_lci_hi, 1u);
-        }
-        atomicAdd(&wg_near1, sums.near1);
-        atomicAdd(&wg_near2, sums.near2);
-    }
-    if (sums.r2_inv != 0u) {
-        atomicMax(&wg_r2_inv, sums.r2_inv);
-        atomicAdd(&wg_ball, sums.ball);
-        atomicAdd(&wg_mode, sums.mode);
-    }
+    add_to_workgroup(sums);
     workgroupBarrier();
 
     // One set of global atomics per workgroup, each skipped when it would change nothing.

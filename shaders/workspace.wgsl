@@ -13,9 +13,13 @@ override ROUNDTRIP: bool = false;
 // writes and readback, with the kinematics replaced by a few operations on the position.
 override NULL_KINEMATICS: bool = false;
 
-// lci is accumulated in fixed point (2^20 per unit): integer sums are exact and
-// order-independent, so the GCI is deterministic; 256 samples · 2^20 fits in u32.
-const LCI_SCALE: f32 = 1048576.0;
+// Lanes per workgroup and the samples each takes (LANES · ROWS = WORKGROUP, ROWS ≤ 32): one
+// sample per invocation on a GPU; 8 lanes of 32 samples on llvmpipe, which executes every
+// branch of its 8-lane vectors and stops only loops early (DESIGN §7, "The kernels'
+// loops"), so that only the samples that pass every leg and the assembly test pay for the
+// singular values. A lane's lci sum (LCI_SCALE in kinematics.wgsl) stays below 2^32.
+override LANES: u32 = 256u;
+override ROWS: u32 = 1u;
 
 struct Grid {
     // xyz: position of sample (0, 0, 0) of the whole grid, mm.
@@ -51,7 +55,36 @@ struct SampleRecord {
 @group(0) @binding(2) var<storage, read_write> samples: array<SampleRecord>;
 @group(0) @binding(3) var<storage, read_write> layers: array<LayerAccum>;
 
-@compute @workgroup_size(256)
+fn position_of(index: u32, iz: u32) -> vec3<f32> {
+    let ix = index % grid.nx;
+    let iy = index / grid.nx;
+    return grid.origin.xyz + grid.step * vec3<f32>(f32(ix), f32(iy), f32(iz));
+}
+
+// Writes sample `index` of `layer`. `reachable_path` is a constant at each call, so that the
+// round trip compiles out of the call for samples already known to be unreachable.
+fn write_record(layer: u32, index: u32, s: Sample, p: vec3<f32>, reachable_path: bool) {
+    var record: SampleRecord;
+    record.q0 = s.q.x;
+    record.q1 = s.q.y;
+    record.q2 = s.q.z;
+    record.reasons = s.reasons;
+    record.lci = s.lci;
+    record.sigma_max = s.sigma_max;
+    record.sigma_min = s.sigma_min;
+    record.t1 = s.t1;
+    record.t2 = s.t2;
+    record.ball_joint_deg = s.ball_joint_deg;
+    record.roundtrip_mm = 0.0;
+    if (ROUNDTRIP && reachable_path && s.reasons == 0u) {
+        let back = forward(robot, s.q);
+        record.roundtrip_mm = select(length(back.p - p), -1.0,
+            back.status == FK_NO_INTERSECTION || back.status == FK_DEGENERATE);
+    }
+    samples[layer * grid.nx * grid.ny + index] = record;
+}
+
+@compute @workgroup_size(LANES)
 fn main(
     @builtin(workgroup_id) wg: vec3<u32>,
     @builtin(num_workgroups) num_wg: vec3<u32>,
@@ -64,62 +97,56 @@ fn main(
 
     let layer = wg.y;
     let layer_len = grid.nx * grid.ny;
-    let index = (wg.x + wg.z * num_wg.x) * WORKGROUP + lid;
-    if (index < layer_len) {
-        let ix = index % grid.nx;
-        let iy = index / grid.nx;
-        let iz = grid.z_begin + layer;
-        let p = grid.origin.xyz + grid.step * vec3<f32>(f32(ix), f32(iy), f32(iz));
-        var s: Sample;
+    let iz = grid.z_begin + layer;
+    let base = (wg.x + wg.z * num_wg.x) * WORKGROUP + lid;
+    var sums = Sums(0u, 0u, 0u, 0u, 0u, 0u, 0u);
+    // First every sample up to its singular values: an unreachable one is written at once, a
+    // reachable one gets a bit in `todo`.
+    var todo = 0u;
+    for (var row = 0u; row < ROWS; row++) {
+        let index = base + row * LANES;
+        if (index >= layer_len) {
+            break;
+        }
+        let p = position_of(index, iz);
         if (NULL_KINEMATICS) {
-            s = floor_sample(p);
-        } else {
-            s = evaluate(robot, p, true);
+            let s = floor_sample(p);
+            add_sample(&sums, s, p, grid.near_type1, grid.near_type2);
+            write_record(layer, index, s, p, false);
+            continue;
         }
-        if (s.reasons == 0u) {
-            atomicAdd(&wg_reachable, 1u);
-            atomicAdd(&wg_lci, u32(round(s.lci * LCI_SCALE)));
-            if (s.t1 < grid.near_type1) {
-                atomicAdd(&wg_near1, 1u);
-            }
-            if (s.t2 < grid.near_type2) {
-                atomicAdd(&wg_near2, 1u);
-            }
+        let prepared = prepare_roots(robot, p, leg_roots(robot, p), true);
+        if (prepared.sample.reasons == 0u) {
+            todo |= 1u << row;
         } else {
-            // A plain load first: max is monotone, so a stale value only costs an extra atomic,
-            // and most unreachable samples then skip the read-modify-write.
-            let r2_inv = ~bitcast<u32>(dot(p.xy, p.xy));
-            if (r2_inv > atomicLoad(&wg_r2_inv)) {
-                atomicMax(&wg_r2_inv, r2_inv);
-            }
-            if ((s.reasons & BALL_JOINT_BITS) != 0u) {
-                atomicAdd(&wg_ball, 1u);
-            }
-            if ((s.reasons & REASON_ASSEMBLY_MODE_BIT) != 0u) {
-                atomicAdd(&wg_mode, 1u);
-            }
-        }
-        {
-            var record: SampleRecord;
-            record.q0 = s.q.x;
-            record.q1 = s.q.y;
-            record.q2 = s.q.z;
-            record.reasons = s.reasons;
-            record.lci = s.lci;
-            record.sigma_max = s.sigma_max;
-            record.sigma_min = s.sigma_min;
-            record.t1 = s.t1;
-            record.t2 = s.t2;
-            record.ball_joint_deg = s.ball_joint_deg;
-            record.roundtrip_mm = 0.0;
-            if (ROUNDTRIP && s.reasons == 0u) {
-                let back = forward(robot, s.q);
-                record.roundtrip_mm = select(length(back.p - p), -1.0,
-                    back.status == FK_NO_INTERSECTION || back.status == FK_DEGENERATE);
-            }
-            samples[layer * layer_len + index] = record;
+            add_sample(&sums, prepared.sample, p, grid.near_type1, grid.near_type2);
+            write_record(layer, index, prepared.sample, p, false);
         }
     }
+    // Then the reachable ones, two at a time (evaluate_pair; a lane with one left evaluates
+    // it twice and writes it once).
+    for (var row = 0u; row < ROWS; row++) {
+        if (todo == 0u) {
+            break;
+        }
+        let first = firstTrailingBit(todo);
+        todo &= todo - 1u;
+        let has_second = todo != 0u;
+        let second = select(first, firstTrailingBit(todo), has_second);
+        todo &= todo - 1u;
+        let i0 = base + first * LANES;
+        let i1 = base + second * LANES;
+        let p0 = position_of(i0, iz);
+        let p1 = position_of(i1, iz);
+        let pair = evaluate_pair(robot, p0, p1, true);
+        add_sample(&sums, pair[0], p0, grid.near_type1, grid.near_type2);
+        write_record(layer, i0, pair[0], p0, true);
+        if (has_second) {
+            add_sample(&sums, pair[1], p1, grid.near_type1, grid.near_type2);
+            write_record(layer, i1, pair[1], p1, true);
+        }
+    }
+    add_to_workgroup(sums);
     workgroupBarrier();
 
     if (lid == 0u) {
@@ -128,9 +155,7 @@ fn main(
         atomicMax(&(*acc).min_unreachable_r2_inv, atomicLoad(&wg_r2_inv));
         let lci = atomicLoad(&wg_lci);
         let old = atomicAdd(&(*acc).lci_lo, lci);
-        if (old + lci < old) {
-            atomicAdd(&(*acc).lci_hi, 1u);
-        }
+        atomicAdd(&(*acc).lci_hi, atomicLoad(&wg_lci_hi) + select(0u, 1u, old + lci < old));
         atomicAdd(&(*acc).near_type1, atomicLoad(&wg_near1));
         atomicAdd(&(*acc).near_type2, atomicLoad(&wg_near2));
         atomicAdd(&(*acc).ball_joint_limited, atomicLoad(&wg_ball));

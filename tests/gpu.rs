@@ -248,3 +248,58 @@ fn a_refused_command_is_not_a_lost_device() {
     assert!(err.to_string().contains("refused a command"), "{err}");
     assert_eq!(ctx.check(), Err(err));
 }
+
+/// The map kernel's two shapes (8 lanes of 32 samples for llvmpipe, one sample per
+/// invocation for GPUs) write the same records and reductions bit for bit, round trip
+/// included, over random robots (some with a ball-joint cone) on a grid whose layers end in
+/// a partial chunk. CI's adapters are CPUs, so this is where the GPU shape runs at all.
+#[test]
+fn map_kernel_shapes_agree_bit_for_bit() {
+    use deltaspace::gpu::workspace::lanes_for_adapter;
+    use deltaspace::gpu::GpuEvaluator;
+    use deltaspace::workspace::{Evaluator, Slab};
+    let Some(gpu) = common::gpu() else { return };
+    let mut rng = common::rng(11);
+    let models: Vec<Model> = (0..6)
+        .map(|i| common::random_geometry(&mut rng, i))
+        .filter_map(|g| Model::new(&g).ok())
+        .chain([common::igus()])
+        .collect();
+    let grid = GridSpec::from_box([-420.0, 420.0, -420.0, 420.0, -150.0, 700.0], 13.0).unwrap();
+    assert_ne!(grid.layer_len() % 256, 0, "a partial chunk per layer");
+    let shapes = [lanes_for_adapter("Cpu"), lanes_for_adapter("DiscreteGpu")];
+    assert_ne!(shapes[0], shapes[1]);
+    let mut results = Vec::new();
+    for lanes in shapes {
+        let mut evaluator = GpuEvaluator::with_lanes(gpu.context().clone(), lanes).unwrap();
+        let per_shape: Vec<_> = models
+            .iter()
+            .map(|model| {
+                let slab = Slab {
+                    model,
+                    grid: &grid,
+                    z_begin: 0,
+                    layers: grid.nz(),
+                    thresholds: Thresholds::default(),
+                    roundtrip: true,
+                };
+                let mut records = Vec::new();
+                let stats = evaluator.evaluate_slab(&slab, Some(&mut records)).unwrap();
+                (stats, records)
+            })
+            .collect();
+        results.push(per_shape);
+    }
+    let reachable: u64 = results[0]
+        .iter()
+        .flat_map(|(s, _)| s)
+        .map(|l| l.reachable)
+        .sum();
+    assert!(reachable > 0);
+    for (i, (a, b)) in results[0].iter().zip(&results[1]).enumerate() {
+        assert_eq!(a.0, b.0, "robot {i}: layer stats");
+        assert!(a.1 == b.1, "robot {i}: records");
+    }
+    // The comparison can fail: one robot's records are not another's.
+    assert!(results[0][0].1 != results[1][1].1);
+}

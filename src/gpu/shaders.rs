@@ -72,6 +72,7 @@ mod tests {
         "for (var k = 0u; k < 3u; k++) {",
         "for (var row = 0u; row < ROWS_PER_LANE; row++) {",
         "for (var k = 0u; k < TILES_PER_GROUP; k++) {",
+        "for (var row = 0u; row < ROWS; row++) {",
         "for (var i = 0u; i < ITERATIONS; i++) {",
     ];
 

@@ -11,8 +11,20 @@ use crate::errors::{GpuError, MapError};
 use crate::grid::GridSpec;
 use crate::workspace::evaluator::{Evaluator, LayerStats, Slab, SlabSink};
 
-/// Threads per workgroup (WORKGROUP in workspace.wgsl).
+/// Samples per workgroup (WORKGROUP in workspace.wgsl).
 pub const WORKGROUP: u64 = 256;
+
+/// The map kernel's (LANES, ROWS): invocations per workgroup and the samples each takes,
+/// LANES · ROWS = [`WORKGROUP`]. On a CPU adapter (llvmpipe) 8 lanes, one SIMD vector, each
+/// taking 32 samples, so that the unreachable ones skip the singular values (DESIGN §7); on a
+/// GPU an invocation per sample.
+pub fn lanes_for_adapter(device_type: &str) -> (u32, u32) {
+    if device_type == "Cpu" {
+        (8, 32)
+    } else {
+        (WORKGROUP as u32, 1)
+    }
+}
 
 /// Samples per dispatch, so that one dispatch stays well under a driver's watchdog.
 const MAX_DISPATCH_SAMPLES: u64 = 1 << 26;
@@ -47,6 +59,8 @@ pub struct GpuEvaluator {
     /// Full-map pipelines without and with the round trip, compiled on first use.
     full_pipelines: [Option<wgpu::ComputePipeline>; 2],
     null_kinematics: bool,
+    /// The map kernel's (LANES, ROWS).
+    lanes: (u32, u32),
     /// Summary-only slabs run the sweep kernel for one design: the same sample positions and
     /// reductions (tests/sweep.rs checks them bit for bit), with its tile and leg shortcuts.
     summary: super::sweep::GpuSweeper,
@@ -90,10 +104,13 @@ fn make_pipeline(
     layout: &wgpu::PipelineLayout,
     roundtrip: bool,
     null_kinematics: bool,
+    (lanes, rows): (u32, u32),
 ) -> wgpu::ComputePipeline {
     let constants = [
         ("ROUNDTRIP", roundtrip as u32 as f64),
         ("NULL_KINEMATICS", null_kinematics as u32 as f64),
+        ("LANES", lanes as f64),
+        ("ROWS", rows as f64),
     ];
     device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
         label: Some(if roundtrip {
@@ -114,16 +131,30 @@ fn make_pipeline(
 
 impl GpuEvaluator {
     pub fn new(ctx: GpuContext) -> Result<Self, GpuError> {
-        Self::build(ctx, false)
+        let lanes = lanes_for_adapter(&ctx.adapter.device_type);
+        Self::build(ctx, false, lanes)
+    }
+
+    /// With a chosen map-kernel shape (LANES, ROWS) (the results do not depend on it).
+    ///
+    /// # Panics
+    /// Unless LANES · ROWS = [`WORKGROUP`] and 1 ≤ ROWS ≤ 32.
+    pub fn with_lanes(ctx: GpuContext, lanes: (u32, u32)) -> Result<Self, GpuError> {
+        assert!(
+            lanes.0 as u64 * lanes.1 as u64 == WORKGROUP && (1..=32).contains(&lanes.1),
+            "workspace.wgsl cannot run LANES, ROWS = {lanes:?}"
+        );
+        Self::build(ctx, false, lanes)
     }
 
     /// The memory floor of `deltaspace bench`: this evaluator's dispatch, reductions, writes
     /// and readback with no kinematics (its results are meaningless).
     pub fn memory_floor(ctx: GpuContext) -> Result<Self, GpuError> {
-        Self::build(ctx, true)
+        let lanes = lanes_for_adapter(&ctx.adapter.device_type);
+        Self::build(ctx, true, lanes)
     }
 
-    fn build(ctx: GpuContext, null_kinematics: bool) -> Result<Self, GpuError> {
+    fn build(ctx: GpuContext, null_kinematics: bool, lanes: (u32, u32)) -> Result<Self, GpuError> {
         let module = ctx.compute_module(shaders::ComputeKernel::Workspace);
         let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
             binding,
@@ -171,6 +202,7 @@ impl GpuEvaluator {
             pipeline_layout,
             full_pipelines: [None, None],
             null_kinematics,
+            lanes,
             summary,
             robot,
             grid,
@@ -350,6 +382,7 @@ impl GpuEvaluator {
                 &self.pipeline_layout,
                 slab.roundtrip,
                 self.null_kinematics,
+                self.lanes,
             ));
         }
         let buffers = self.buffers.as_ref().expect("ensured above");

@@ -84,8 +84,8 @@ fn angle_deg(a: vec3<f32>, b: vec3<f32>) -> f32 {
 // that SIMD lanes never diverge: an already orthogonal pair gets the identity. The rotation is
 // linalg.rs's, written without its divisions: with d = β − α and g = 2γ, linalg.rs's
 // t = sign(ζ)/(|ζ| + √(1 + ζ²)) for ζ = d/g is sign(d)·g/h with h = |d| + √(d² + g²), so
-// c = 1/√(1 + t²) = h/√(h² + g²) and s = c·t = sign(d)·g/√(h² + g²). Two square roots and one
-// inverse square root in the chain instead of two divisions, two square roots and an inverse
+// c = 1/√(1 + t²) = h/√(h² + g²) and s = c·t = sign(d)·g/√(h² + g²). One square root and one
+// inverse square root in the chain instead of two divisions, a square root and an inverse
 // square root: 15 % more samples/s (PERFORMANCE.md, item 21). sign(0) is +1 as in Rust's
 // signum (WGSL's sign(0) is 0, which would skip the 45° rotation that equal norms need,
 // e.g. mirror-symmetric legs at x = 0).
@@ -408,7 +408,7 @@ fn reset_workgroup_sums() {
 }
 
 // One lane's sums over its samples, as in LayerAccum (r2_inv: max of !bits(r²)); a lane's lci
-// sum must stay below 2^32 (at most 4096 samples).
+// sum must stay below 2^32 (fewer than 4096 samples of 2^20).
 struct Sums {
     reachable: u32,
     lci: u32,

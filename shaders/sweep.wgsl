@@ -2,9 +2,10 @@
 // Dispatch: workgroup_id.z = design (+ grid.design_begin, an index into `robots`),
 // workgroup_id.y = layer (+ grid.z_begin), workgroup_id.x = group (+ grid.group_begin) of
 // TILES_PER_GROUP tiles along x, each of TILE_X × TILE_Y samples within the layer, groups
-// x-fastest. A workgroup never straddles two layers or two designs, so the per-(design, layer) reductions are done in registers and
-// workgroup memory before one set of global atomics, into the LayerAccum layout of
-// workspace.wgsl; the host converts them exactly as it converts the map's.
+// x-fastest. A workgroup never straddles two layers or two designs, so the per-(design,
+// layer) reductions are done in registers and workgroup memory before one set of global
+// atomics, into the LayerAccum layout of workspace.wgsl; the host converts them exactly as it
+// converts the map's.
 // Keep in sync with SweepGridParams in src/gpu/sweep.rs, RobotParams and LayerAccum in
 // src/gpu/params.rs.
 
@@ -15,8 +16,10 @@ override ROWS_PER_LANE: u32 = 4u;
 override TILE_Y: u32 = LANES_Y * ROWS_PER_LANE;
 // Tiles along x that one workgroup takes in turn, at most 32 (a bit each).
 override TILES_PER_GROUP: u32 = 1u;
-// A lane's lci sum (LCI_SCALE of kinematics.wgsl), at most TILES_PER_GROUP · ROWS_PER_LANE ·
-// 2^20, fits in u32 (src/gpu/sweep.rs asserts it); the workgroup's carries into wg_lci_hi.
+// Evaluate a lane's rows two at a time (evaluate_pair), for CPU adapters.
+override PAIRED: bool = false;
+// A lane's lci sum (LCI_SCALE of kinematics.wgsl), at most 1024 samples' (32 tiles of 32
+// rows, TileShape::is_valid), stays below 2^32; the workgroup's carries into wg_lci_hi.
 // Pipeline constant for `deltaspace bench`'s memory floor: the same dispatch and reductions
 // with the kinematics replaced by `floor_sample` (and no tile or leg shortcuts).
 override NULL_KINEMATICS: bool = false;
@@ -52,8 +55,8 @@ fn position(ix: u32, iy: u32, iz: u32) -> vec3<f32> {
     return grid.origin.xyz + grid.step * vec3<f32>(f32(ix), f32(iy), f32(iz));
 }
 
-// True when evaluate_roots(robot, p, roots) flags a leg with no real root or a root outside
-// the stroke: the same comparisons. For a robot without a ball-joint cone such a sample
+// True when prepare_roots(robot, p, roots, ·) (and so evaluate) flags a leg with no real root
+// or a root outside the stroke: the same comparisons. For a robot without a ball-joint cone such a sample
 // carries no ball-joint bit and never reaches the assembly-mode test, so the reductions need
 // nothing more from it.
 fn fails_a_leg(robot: Robot, roots: array<vec2<f32>, 3>) -> bool {
@@ -208,18 +211,28 @@ fn main(
                 todo |= 1u << row;
             }
         }
-        // Then the whole evaluation of those rows only, two at a time (evaluate_pair; a
-        // lane with one row left evaluates it twice and counts it once).
+        // Then the whole evaluation of those rows only: on CPU adapters two at a time
+        // (evaluate_pair; a lane with one row left evaluates it twice and counts it once).
         for (var row = 0u; row < ROWS_PER_LANE; row++) {
             if (todo == 0u) {
                 break;
             }
             let first = firstTrailingBit(todo);
             todo &= todo - 1u;
+            let p0 = position(ix, bounds.y + lid.y + first * LANES_Y, iz);
+            if (!PAIRED) {
+                var s: Sample;
+                if (NULL_KINEMATICS) {
+                    s = floor_sample(p0);
+                } else {
+                    s = evaluate(robot, p0, false);
+                }
+                add_sample(&sums, s, p0, grid.near_type1, grid.near_type2);
+                continue;
+            }
             let has_second = todo != 0u;
             let second = select(first, firstTrailingBit(todo), has_second);
             todo &= todo - 1u;
-            let p0 = position(ix, bounds.y + lid.y + first * LANES_Y, iz);
             let p1 = position(ix, bounds.y + lid.y + second * LANES_Y, iz);
             var pair: array<Sample, 2>;
             if (NULL_KINEMATICS) {

@@ -20,6 +20,9 @@ override NULL_KINEMATICS: bool = false;
 // singular values. A lane's lci sum (LCI_SCALE in kinematics.wgsl) stays below 2^32.
 override LANES: u32 = 256u;
 override ROWS: u32 = 1u;
+// With one sample per invocation (a GPU) each sample is evaluated at once (`evaluate`, whose
+// branches skip the singular values of an unreachable sample there).
+override SPLIT: bool = ROWS > 1u;
 
 struct Grid {
     // xyz: position of sample (0, 0, 0) of the whole grid, mm.
@@ -113,6 +116,12 @@ fn main(
             let s = floor_sample(p);
             add_sample(&sums, s, p, grid.near_type1, grid.near_type2);
             write_record(layer, index, s, p, false);
+            continue;
+        }
+        if (!SPLIT) {
+            let s = evaluate(robot, p, true);
+            add_sample(&sums, s, p, grid.near_type1, grid.near_type2);
+            write_record(layer, index, s, p, true);
             continue;
         }
         let prepared = prepare_roots(robot, p, leg_roots(robot, p), true);

@@ -46,15 +46,17 @@ pub mod flops {
     pub const BALL_JOINT_ANGLE: f64 = 22.0;
     /// r² of an unreachable sample, for the smallest unreachable radius.
     pub const R2: f64 = 3.0;
-    /// The summary kernel's box test of its tile (3 legs × 106, the tile's corners 12) and,
-    /// for a skipped tile, the nearest-sample search (≈ 20): an upper bound. Every invocation
-    /// of the workgroup runs it.
+    /// The summary kernel's box test of each of its workgroup's tiles (3 legs × 106, the
+    /// tile's corners 12) and, for a skipped tile, the nearest-sample search (≈ 20): an upper
+    /// bound. Every invocation of the workgroup runs it.
     pub const TILE_TEST: f64 = 350.0;
 
     /// Position and the three legs' roots. Counted once per sample, as the algorithm needs
-    /// them: the summary kernel computes them again for the samples that pass its leg test
-    /// (its first pass keeps a bit per row, not the roots), and those 75 flops are not
-    /// counted, so its fraction of the roofline is not raised by its own redundancy.
+    /// them. On CPU adapters both kernels evaluate again what their first pass computed for
+    /// the samples it passed (the summary kernel the roots, 75 flops; the map kernel the
+    /// roots, rods, assembly test and rows, ≈ 210), and a lane with an odd number of such
+    /// rows evaluates its last one twice. None of that is counted, so the fraction of the
+    /// roofline is not raised by the kernels' own redundancy.
     const ROOTS: f64 = POSITION + 3.0 * LEG_ROOT;
     /// Every solved leg's rod and cone cosine.
     const RODS: f64 = INV_ROD + 3.0 * LEG_ROD;

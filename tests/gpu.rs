@@ -249,10 +249,11 @@ fn a_refused_command_is_not_a_lost_device() {
     assert_eq!(ctx.check(), Err(err));
 }
 
-/// The map kernel's two shapes (8 lanes of 32 samples for llvmpipe, one sample per
-/// invocation for GPUs) write the same records and reductions bit for bit, round trip
-/// included, over random robots (some with a ball-joint cone) on a grid whose layers end in
-/// a partial chunk. CI's adapters are CPUs, so this is where the GPU shape runs at all.
+/// The map kernel's two shapes (8 lanes of 32 samples in two passes, reachable samples in
+/// pairs, for llvmpipe; one sample per invocation through `evaluate` for GPUs) write the same
+/// records and reductions bit for bit, round trip included, over random robots (some with a ball-joint cone) on a grid whose layers end in
+/// a partial chunk. CI's adapters are CPUs, so this is where the GPU shape runs at all. (A planted swap of a
+/// pair's two records fails it.)
 #[test]
 fn map_kernel_shapes_agree_bit_for_bit() {
     use deltaspace::gpu::workspace::lanes_for_adapter;
@@ -296,10 +297,11 @@ fn map_kernel_shapes_agree_bit_for_bit() {
         .map(|l| l.reachable)
         .sum();
     assert!(reachable > 0);
+    let bits = |records: &[deltaspace::gpu::params::SampleRecord]| -> Vec<u8> {
+        bytemuck::cast_slice(records).to_vec()
+    };
     for (i, (a, b)) in results[0].iter().zip(&results[1]).enumerate() {
         assert_eq!(a.0, b.0, "robot {i}: layer stats");
-        assert!(a.1 == b.1, "robot {i}: records");
+        assert!(bits(&a.1) == bits(&b.1), "robot {i}: records");
     }
-    // The comparison can fail: one robot's records are not another's.
-    assert!(results[0][0].1 != results[1][1].1);
 }

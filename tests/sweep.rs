@@ -287,6 +287,23 @@ fn gpu_sweep_layers_equal_the_map_kernel_on_random_robots() {
         // The comparison can fail: one robot's layers are not another's.
         assert_ne!(got[0], expected[1]);
     }
+    // A layer wider than 32 tiles of the CPU shape: two groups of tiles per row of tiles, the
+    // second partial.
+    let igus = common::igus();
+    let b = deltaspace::grid::default_box(&igus);
+    let wide = GridSpec::from_box([b[0], b[1], -40.0, 40.0, 380.0, 392.0], 1.5).unwrap();
+    let tiles_x = wide.nx().div_ceil(shapes[0].lanes_x);
+    let per_group = shapes[0].tiles_per_group;
+    assert!(tiles_x > per_group && !tiles_x.is_multiple_of(per_group));
+    let expected = compute_map(&mut map, &igus, &wide, &options)
+        .unwrap()
+        .layers;
+    assert!(expected.iter().all(|l| l.reachable > 0));
+    for tile in shapes {
+        let mut sweeper = GpuSweeper::with_tile(GpuContext::new(None).unwrap(), tile).unwrap();
+        let got = sweeper.evaluate_batch(&[&igus], &wide, thresholds).unwrap();
+        assert_eq!(got[0], expected, "wide grid, tile {tile:?}");
+    }
 }
 
 /// The kernel counts the samples it evaluated (`deltaspace bench` counts flops from it): on

@@ -188,11 +188,12 @@ impl GpuContext {
         // SAFETY: `create_shader_module_trusted` requires that, with loop bounding off, no
         // loop of the shader can run forever. The source is one of the crate's compute
         // kernels (shaders/kinematics.wgsl composed with workspace, sweep or forward.wgsl, and
-        // ceiling.wgsl), and every loop in them runs a constant number of times: the three
-        // legs, SVD_SWEEPS, ROWS_PER_LANE, TILES_PER_GROUP, the three neighbours of
-        // `nearest_axis_index`, and the ceiling's ITERATIONS (the summary kernel's loops over
-        // set bits break early, within those counts). The unit test in src/gpu/shaders.rs fails on any loop header
-        // that is not in its reviewed list.
+        // ceiling.wgsl), and every loop in them runs at most a constant number of times: the
+        // three legs, SVD_SWEEPS, ROWS_PER_LANE and ROWS (at most 32, asserted by the hosts),
+        // TILES_PER_GROUP (at most 32), the three neighbours of `nearest_axis_index`, and the
+        // ceiling's ITERATIONS; the loops over set bits of a mask break early within those
+        // counts. The unit test in src/gpu/shaders.rs fails on any loop header that is not in
+        // its reviewed list.
         unsafe { self.device.create_shader_module_trusted(desc, checks) }
     }
 

@@ -19,21 +19,24 @@ pub const SOURCE: &str = include_str!("../../shaders/sweep.wgsl");
 /// The workgroup shape (the TILE_X, LANES_Y, ROWS_PER_LANE and TILES_PER_GROUP overrides of
 /// sweep.wgsl): `lanes_x` × `lanes_y` invocations, each taking `rows` rows, so a tile of
 /// `lanes_x` × (`lanes_y` · `rows`) samples of one layer; a workgroup takes `tiles_per_group`
-/// tiles along x in turn.
+/// tiles along x in turn, and with `paired` evaluates a lane's rows two at a time.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct TileShape {
     pub lanes_x: u32,
     pub lanes_y: u32,
     pub rows: u32,
     pub tiles_per_group: u32,
+    pub paired: bool,
 }
 
 impl TileShape {
     /// On a CPU adapter (llvmpipe) a workgroup runs as one SIMD bundle looping over its
     /// invocations, so one bundle of 8 lanes with many rows each amortises the barrier and the
     /// atomics best (measured: 2.5× the samples/s of 16 × 4 × 4), and 32 tiles per workgroup
-    /// make a tile that the box test rules out cost only that test (PERFORMANCE.md, item 20).
-    /// A GPU wants 64 lanes and a workgroup per tile.
+    /// make a tile that the box test rules out cost only that test (PERFORMANCE.md, item 20);
+    /// rows go two at a time, so that the out-of-order core overlaps their singular values
+    /// (item 22). A GPU wants 64 lanes, a workgroup per tile and one row at a time (a pair
+    /// would make a lane with an odd row count evaluate its last row twice).
     pub fn for_adapter(device_type: &str) -> Self {
         if device_type == "Cpu" {
             TileShape {
@@ -41,6 +44,7 @@ impl TileShape {
                 lanes_y: 1,
                 rows: 32,
                 tiles_per_group: 32,
+                paired: true,
             }
         } else {
             TileShape {
@@ -48,18 +52,19 @@ impl TileShape {
                 lanes_y: 4,
                 rows: 4,
                 tiles_per_group: 1,
+                paired: false,
             }
         }
     }
 
-    /// Whether the kernel can run this shape: a bit per row and per tile (at most 32 each), a
-    /// lane's lci sum below 2^32 (at most 4096 samples of 2^20), and no empty dimension.
+    /// Whether the kernel can run this shape: a bit per row and per tile (at most 32 each, so
+    /// a lane sums at most 1024 samples' lci, below 2^32 in 2^-20 fixed point) and no empty
+    /// dimension.
     pub fn is_valid(&self) -> bool {
         self.lanes_x > 0
             && self.lanes_y > 0
             && (1..=32).contains(&self.rows)
             && (1..=32).contains(&self.tiles_per_group)
-            && self.rows * self.tiles_per_group <= 4096
     }
 
     /// Samples of one tile.
@@ -182,6 +187,7 @@ impl GpuSweeper {
                         ("LANES_Y", tile.lanes_y as f64),
                         ("ROWS_PER_LANE", tile.rows as f64),
                         ("TILES_PER_GROUP", tile.tiles_per_group as f64),
+                        ("PAIRED", tile.paired as u32 as f64),
                         ("NULL_KINEMATICS", null_kinematics as u32 as f64),
                     ],
                     ..Default::default()

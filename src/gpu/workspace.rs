@@ -62,7 +62,8 @@ pub struct GpuEvaluator {
     /// The map kernel's (LANES, ROWS).
     lanes: (u32, u32),
     /// Summary-only slabs run the sweep kernel for one design: the same sample positions and
-    /// reductions (tests/sweep.rs checks them bit for bit), with its tile and leg shortcuts.
+    /// reductions (tests/sweep_kernel.rs checks them bit for bit), with its tile and leg
+    /// shortcuts.
     summary: super::sweep::GpuSweeper,
     robot: wgpu::Buffer,
     grid: wgpu::Buffer,

@@ -3,6 +3,7 @@
 
 use deltaspace::gpu::params::{GridParams, LayerAccum, RobotParams, SampleRecord};
 use deltaspace::gpu::shaders;
+use deltaspace::gpu::sweep::{self, SweepGridParams};
 use std::mem::{offset_of, size_of};
 
 fn parse(name: &str, source: &str) -> naga::Module {
@@ -116,6 +117,34 @@ fn grid_params_layout_matches_wgsl() {
     assert_eq!(size_of::<GridParams>(), 48);
 }
 
+/// The sweep kernel's grid, and its `robots` array, whose stride is the Rust struct's size.
+#[test]
+fn sweep_grid_params_layout_matches_wgsl() {
+    let module = parse("sweep", &shaders::compose(sweep::SOURCE));
+    assert_layout(
+        &module,
+        "SweepGrid",
+        size_of::<SweepGridParams>(),
+        &[
+            ("origin", offset_of!(SweepGridParams, origin)),
+            ("step", offset_of!(SweepGridParams, step)),
+            ("nx", offset_of!(SweepGridParams, nx)),
+            ("ny", offset_of!(SweepGridParams, ny)),
+            ("nz", offset_of!(SweepGridParams, nz)),
+            ("z_begin", offset_of!(SweepGridParams, z_begin)),
+            ("group_begin", offset_of!(SweepGridParams, group_begin)),
+            ("design_begin", offset_of!(SweepGridParams, design_begin)),
+            ("tiles_x", offset_of!(SweepGridParams, tiles_x)),
+            ("near_type1", offset_of!(SweepGridParams, near_type1)),
+            ("near_type2", offset_of!(SweepGridParams, near_type2)),
+            ("layer_base", offset_of!(SweepGridParams, layer_base)),
+            ("layer_count", offset_of!(SweepGridParams, layer_count)),
+        ],
+    );
+    let (robot_span, _) = layout(&module, "Robot");
+    assert_eq!(robot_span as usize, size_of::<RobotParams>());
+}
+
 #[test]
 fn sample_and_layer_records_match_wgsl() {
     let module = parse("workspace", &shaders::compose(shaders::WORKSPACE));
@@ -137,27 +166,32 @@ fn sample_and_layer_records_match_wgsl() {
             ("roundtrip_mm", offset_of!(SampleRecord, roundtrip_mm)),
         ],
     );
-    assert_layout(
-        &module,
-        "LayerAccum",
-        size_of::<LayerAccum>(),
-        &[
-            ("reachable", offset_of!(LayerAccum, reachable)),
-            (
-                "min_unreachable_r2_inv",
-                offset_of!(LayerAccum, min_unreachable_r2_inv),
-            ),
-            ("lci_lo", offset_of!(LayerAccum, lci_lo)),
-            ("lci_hi", offset_of!(LayerAccum, lci_hi)),
-            ("near_type1", offset_of!(LayerAccum, near_type1)),
-            ("near_type2", offset_of!(LayerAccum, near_type2)),
-            (
-                "ball_joint_limited",
-                offset_of!(LayerAccum, ball_joint_limited),
-            ),
-            ("assembly_mode", offset_of!(LayerAccum, assembly_mode)),
-        ],
-    );
+    // LayerAccum is kinematics.wgsl's: the same layout in both map kernels' modules.
+    let sweep = parse("sweep", &shaders::compose(sweep::SOURCE));
+    for module in [&module, &sweep] {
+        assert_layout(
+            module,
+            "LayerAccum",
+            size_of::<LayerAccum>(),
+            &[
+                ("reachable", offset_of!(LayerAccum, reachable)),
+                (
+                    "min_unreachable_r2_inv",
+                    offset_of!(LayerAccum, min_unreachable_r2_inv),
+                ),
+                ("lci_lo", offset_of!(LayerAccum, lci_lo)),
+                ("lci_hi", offset_of!(LayerAccum, lci_hi)),
+                ("near_type1", offset_of!(LayerAccum, near_type1)),
+                ("near_type2", offset_of!(LayerAccum, near_type2)),
+                (
+                    "ball_joint_limited",
+                    offset_of!(LayerAccum, ball_joint_limited),
+                ),
+                ("assembly_mode", offset_of!(LayerAccum, assembly_mode)),
+                ("evaluated", offset_of!(LayerAccum, evaluated)),
+            ],
+        );
+    }
 }
 
 /// The reason bits the kernel uses are the reference's.

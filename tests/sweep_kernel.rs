@@ -1,85 +1,15 @@
-//! The sweep kernel (shaders/sweep.wgsl), which also runs every summary-only map: its structs
-//! match WGSL, its per-layer reductions equal the map kernel's bit for bit on both workgroup
-//! shapes, it counts the samples it evaluates, and its workgroup lci sums carry past 32 bits.
+//! The sweep kernel (shaders/sweep.wgsl), which also runs every summary-only map: its per-layer
+//! reductions equal the map kernel's bit for bit on both workgroup shapes, it counts the
+//! samples it evaluates, and its workgroup lci sums carry past 32 bits (its structs' layouts:
+//! tests/shaders.rs).
 
 mod common;
 
-use std::mem::{offset_of, size_of};
-
-use deltaspace::gpu::params::{LayerAccum, RobotParams};
-use deltaspace::gpu::shaders;
-use deltaspace::gpu::sweep::{GpuSweeper, SweepGridParams, TileShape, SOURCE};
+use deltaspace::gpu::sweep::{GpuSweeper, TileShape};
 use deltaspace::gpu::GpuContext;
 use deltaspace::grid::GridSpec;
 use deltaspace::workspace::{compute_map, MapOptions};
 use deltaspace::{Geometry, Model};
-
-fn member_offset(module: &naga::Module, name: &str, member: &str) -> (u32, u32) {
-    for (_, ty) in module.types.iter() {
-        if ty.name.as_deref() == Some(name) {
-            if let naga::TypeInner::Struct { members, span } = &ty.inner {
-                let m = members.iter().find(|m| m.name.as_deref() == Some(member));
-                return (*span, m.unwrap_or_else(|| panic!("{name}.{member}")).offset);
-            }
-        }
-    }
-    panic!("no struct {name}");
-}
-
-#[test]
-fn sweep_structs_match_wgsl() {
-    let source = shaders::compose(SOURCE);
-    let module = naga::front::wgsl::parse_str(&source).expect("sweep.wgsl parses");
-    let grid = [
-        ("origin", offset_of!(SweepGridParams, origin)),
-        ("step", offset_of!(SweepGridParams, step)),
-        ("nx", offset_of!(SweepGridParams, nx)),
-        ("ny", offset_of!(SweepGridParams, ny)),
-        ("nz", offset_of!(SweepGridParams, nz)),
-        ("z_begin", offset_of!(SweepGridParams, z_begin)),
-        ("group_begin", offset_of!(SweepGridParams, group_begin)),
-        ("design_begin", offset_of!(SweepGridParams, design_begin)),
-        ("tiles_x", offset_of!(SweepGridParams, tiles_x)),
-        ("near_type1", offset_of!(SweepGridParams, near_type1)),
-        ("near_type2", offset_of!(SweepGridParams, near_type2)),
-        ("layer_base", offset_of!(SweepGridParams, layer_base)),
-        ("layer_count", offset_of!(SweepGridParams, layer_count)),
-    ];
-    for (member, offset) in grid {
-        let (span, wgsl) = member_offset(&module, "SweepGrid", member);
-        assert_eq!(
-            span as usize,
-            size_of::<SweepGridParams>(),
-            "SweepGrid size"
-        );
-        assert_eq!(wgsl as usize, offset, "SweepGrid.{member}");
-    }
-    let accum = [
-        ("reachable", offset_of!(LayerAccum, reachable)),
-        (
-            "min_unreachable_r2_inv",
-            offset_of!(LayerAccum, min_unreachable_r2_inv),
-        ),
-        ("lci_lo", offset_of!(LayerAccum, lci_lo)),
-        ("lci_hi", offset_of!(LayerAccum, lci_hi)),
-        ("near_type1", offset_of!(LayerAccum, near_type1)),
-        ("near_type2", offset_of!(LayerAccum, near_type2)),
-        (
-            "ball_joint_limited",
-            offset_of!(LayerAccum, ball_joint_limited),
-        ),
-        ("assembly_mode", offset_of!(LayerAccum, assembly_mode)),
-        ("evaluated", offset_of!(LayerAccum, evaluated)),
-    ];
-    for (member, offset) in accum {
-        let (span, wgsl) = member_offset(&module, "LayerAccum", member);
-        assert_eq!(span as usize, size_of::<LayerAccum>(), "LayerAccum size");
-        assert_eq!(wgsl as usize, offset, "LayerAccum.{member}");
-    }
-    // `robots` is an array<Robot>: its stride is the Rust struct's size.
-    let (robot_span, _) = member_offset(&module, "Robot", "radial");
-    assert_eq!(robot_span as usize, size_of::<RobotParams>());
-}
 
 /// The kernel skips tiles no leg can reach and samples that fail a leg; over random robots
 /// (a third with a ball-joint cone, which turns the skipping off) and both workgroup shapes

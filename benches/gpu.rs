@@ -1,12 +1,12 @@
 //! The GPU summary-only map dispatch at three grid sizes, and the CPU reference beside it.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use deltaspace::commands::map::snapped_default_box;
-use deltaspace::commands::step_for_samples;
-use deltaspace::gpu::{GpuContext, GpuEvaluator};
-use deltaspace::grid::GridSpec;
-use deltaspace::workspace::{compute_map, CpuEvaluator, MapOptions, Thresholds};
-use deltaspace::{Geometry, Model};
+use deltaspace_gpu::{GpuContext, GpuEvaluator};
+use deltaspace_map::{compute_map, CpuEvaluator, MapOptions, NoProgress, Thresholds};
+use deltaspace_model::snapped_default_box;
+use deltaspace_model::step_for_samples;
+use deltaspace_model::GridSpec;
+use deltaspace_model::{Geometry, Model};
 
 fn maps(c: &mut Criterion) {
     let model = Model::new(&Geometry::igus_delta_360()).unwrap();
@@ -14,7 +14,7 @@ fn maps(c: &mut Criterion) {
         thresholds: Thresholds::default(),
         full: false,
         memory_limit_bytes: u64::MAX,
-        progress: false,
+        roundtrip: false,
     };
     let mut group = c.benchmark_group("summary_map");
     group.sample_size(10);
@@ -26,11 +26,11 @@ fn maps(c: &mut Criterion) {
         group.throughput(Throughput::Elements(grid.len()));
         if let Some(gpu) = gpu.as_mut() {
             group.bench_with_input(BenchmarkId::new("gpu", samples), &grid, |b, grid| {
-                b.iter(|| compute_map(gpu, &model, grid, &options).unwrap())
+                b.iter(|| compute_map(gpu, &model, grid, &options, &NoProgress).unwrap())
             });
         }
         group.bench_with_input(BenchmarkId::new("cpu", samples), &grid, |b, grid| {
-            b.iter(|| compute_map(&mut CpuEvaluator, &model, grid, &options).unwrap())
+            b.iter(|| compute_map(&mut CpuEvaluator, &model, grid, &options, &NoProgress).unwrap())
         });
     }
     group.finish();

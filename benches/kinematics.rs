@@ -1,7 +1,7 @@
 //! Per-sample cost of the f64 reference: ik, fk and the full evaluate.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use deltaspace::{evaluate, fk, ik, Geometry, Model, Point};
+use deltaspace_model::{evaluate, fk, ik, Geometry, Model, Point};
 
 fn reference(c: &mut Criterion) {
     let model = Model::new(&Geometry::igus_delta_360()).unwrap();

@@ -1,3 +1,12 @@
+//! The `deltaspace` command line (DESIGN §4, layer 4): clap arguments, one library call per
+//! command, printing. Only this layer knows flag names and exit codes.
+
+mod args;
+mod cli;
+mod commands;
+mod errors;
+mod progress;
+
 use std::process::ExitCode;
 
 use clap::Parser;
@@ -10,8 +19,8 @@ fn main() -> ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    let cli = deltaspace::cli::Cli::parse();
-    match deltaspace::commands::run(cli) {
+    let cli = cli::Cli::parse();
+    match cli.command.run() {
         Ok(code) => code,
         Err(err) => {
             eprintln!("error: {err}");

@@ -1,8 +1,8 @@
 //! The built `deltaspace` binary, single points: ik/fk in text and --json, and unreachable
 //! points, which exit 1 naming the leg and the reason. Batch mode is in `cli_ikfk_batch.rs`.
 
-use deltaspace::kinematics::{evaluate, fk, ik, Point};
-use deltaspace::Geometry;
+use deltaspace_model::Geometry;
+use deltaspace_model::{evaluate, fk, ik, Point};
 
 mod common;
 use common::{igus, run_cli as deltaspace};

@@ -2,7 +2,7 @@
 //! output row per input row, in order, with the input columns kept; a failing row fills the
 //! error column and the batch goes on. Exit codes: 0 all rows ok, 1 error, 3 some rows failed.
 
-use deltaspace::kinematics::{fk, ik, Point};
+use deltaspace_model::{fk, ik, Point};
 
 mod common;
 use common::{igus, run_cli as deltaspace};

@@ -3,7 +3,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use deltaspace::export::{
+use deltaspace_map::export::{
     read_npy, read_vti, write_npy, write_vti, ArrayData, GridFrame, NamedArray, OwnedArray,
 };
 

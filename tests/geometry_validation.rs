@@ -2,9 +2,9 @@
 //! field, the value and the accepted range; every preset round-trips through TOML and through
 //! `deltaspace robots NAME` → `--robot FILE`.
 
-use deltaspace::geometry::PRESET_NAMES;
-use deltaspace::kinematics::Model;
-use deltaspace::{Geometry, GeometryError};
+use deltaspace_model::Model;
+use deltaspace_model::PRESET_NAMES;
+use deltaspace_model::{Geometry, GeometryError};
 use std::process::Command;
 
 fn with(edit: impl FnOnce(&mut Geometry)) -> Geometry {
@@ -301,7 +301,7 @@ fn robots_name_output_is_accepted_by_robot() {
         std::fs::write(&path, &output.stdout).unwrap();
         let path_text = path.to_str().unwrap();
         assert_eq!(
-            Geometry::resolve(path_text).unwrap(),
+            deltaspace_map::resolve_robot(path_text).unwrap(),
             Geometry::preset(name).unwrap()
         );
         // The binary takes the file, and answers as it does for the preset.

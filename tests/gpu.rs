@@ -3,24 +3,24 @@
 
 mod common;
 
-use deltaspace::grid::{default_box, GridSpec};
-use deltaspace::workspace::compare::{CheckReport, Tolerances};
-use deltaspace::workspace::{compute_map, CpuEvaluator, MapOptions, Thresholds};
-use deltaspace::{Geometry, Model};
+use deltaspace_map::{compute_map, CpuEvaluator, MapOptions, NoProgress, Thresholds};
+use deltaspace_map::{CheckReport, Tolerances};
+use deltaspace_model::{default_box, GridSpec};
+use deltaspace_model::{Geometry, Model};
 
 fn check(
-    gpu: &mut deltaspace::gpu::GpuEvaluator,
+    gpu: &mut deltaspace_gpu::GpuEvaluator,
     gpu_model: &Model,
     reference: &Model,
     grid: &GridSpec,
 ) -> CheckReport {
-    deltaspace::commands::check_grid(gpu, gpu_model, reference, grid, &Tolerances::default())
+    deltaspace_map::check_grid(gpu, gpu_model, reference, grid, &Tolerances::default())
         .expect("GPU runs")
 }
 
 fn grid_with_samples(model: &Model, samples: u64) -> GridSpec {
     let bounds = default_box(model);
-    let step = deltaspace::commands::step_for_samples(&bounds, samples);
+    let step = deltaspace_model::step_for_samples(&bounds, samples);
     GridSpec::from_box(bounds, step).expect("valid grid")
 }
 
@@ -128,10 +128,10 @@ fn gpu_and_cpu_summaries_agree() {
             thresholds: Thresholds::default(),
             full: false,
             memory_limit_bytes: u64::MAX,
-            progress: false,
+            roundtrip: false,
         };
-        let on_gpu = compute_map(&mut gpu, &model, &grid, &options).unwrap();
-        let on_cpu = compute_map(&mut CpuEvaluator, &model, &grid, &options).unwrap();
+        let on_gpu = compute_map(&mut gpu, &model, &grid, &options, &NoProgress).unwrap();
+        let on_cpu = compute_map(&mut CpuEvaluator, &model, &grid, &options, &NoProgress).unwrap();
         let a = on_gpu.summary(&model, options.thresholds, Some(200.0));
         let b = on_cpu.summary(&model, options.thresholds, Some(200.0));
         eprintln!("gpu {a:?}\ncpu {b:?}");
@@ -171,7 +171,7 @@ fn gpu_and_cpu_summaries_agree() {
 /// which the per-slab comparison catches: neighbouring slabs differ.
 #[test]
 fn pipelined_slabs_equal_slabs_one_at_a_time() {
-    use deltaspace::workspace::{Evaluator, Slab};
+    use deltaspace_map::{Evaluator, Slab};
     let Some(mut gpu) = common::gpu() else { return };
     let model = common::igus();
     let bounds = default_box(&model);
@@ -242,7 +242,7 @@ fn a_refused_command_is_not_a_lost_device() {
     });
     let err = ctx.wait().unwrap_err();
     assert!(
-        matches!(err, deltaspace::GpuError::Rejected { .. }),
+        matches!(err, deltaspace_map::GpuError::Rejected { .. }),
         "{err:?}"
     );
     assert!(err.to_string().contains("refused a command"), "{err}");
@@ -256,9 +256,9 @@ fn a_refused_command_is_not_a_lost_device() {
 /// pair's two records fails it.)
 #[test]
 fn map_kernel_shapes_agree_bit_for_bit() {
-    use deltaspace::gpu::workspace::lanes_for_adapter;
-    use deltaspace::gpu::GpuEvaluator;
-    use deltaspace::workspace::{Evaluator, Slab};
+    use deltaspace_gpu::lanes_for_adapter;
+    use deltaspace_gpu::GpuEvaluator;
+    use deltaspace_map::{Evaluator, Slab};
     let Some(gpu) = common::gpu() else { return };
     let mut rng = common::rng(11);
     let models: Vec<Model> = (0..6)
@@ -297,7 +297,7 @@ fn map_kernel_shapes_agree_bit_for_bit() {
         .map(|l| l.reachable)
         .sum();
     assert!(reachable > 0);
-    let bits = |records: &[deltaspace::gpu::params::SampleRecord]| -> Vec<u8> {
+    let bits = |records: &[deltaspace_map::SampleRecord]| -> Vec<u8> {
         bytemuck::cast_slice(records).to_vec()
     };
     for (i, (a, b)) in results[0].iter().zip(&results[1]).enumerate() {

@@ -4,9 +4,9 @@
 
 mod common;
 
-use deltaspace::grid::{capsule_box, default_box, GridSpec};
-use deltaspace::workspace::{compute_map, CpuEvaluator, MapOptions, Thresholds};
-use deltaspace::{Geometry, Model};
+use deltaspace_map::{compute_map, CpuEvaluator, MapOptions, NoProgress, Thresholds};
+use deltaspace_model::{capsule_box, default_box, GridSpec};
+use deltaspace_model::{Geometry, Model};
 
 fn reachable_on_faces(model: &Model, bounds: [f64; 6], step: f64) -> (u64, u64) {
     let grid = GridSpec::from_box(bounds, step).unwrap();
@@ -14,9 +14,9 @@ fn reachable_on_faces(model: &Model, bounds: [f64; 6], step: f64) -> (u64, u64) 
         thresholds: Thresholds::default(),
         full: true,
         memory_limit_bytes: u64::MAX,
-        progress: false,
+        roundtrip: false,
     };
-    let map = compute_map(&mut CpuEvaluator, model, &grid, &options).unwrap();
+    let map = compute_map(&mut CpuEvaluator, model, &grid, &options, &NoProgress).unwrap();
     let arrays = map.arrays.unwrap();
     let [nx, ny, nz] = grid.dims;
     let mut on_faces = 0;

@@ -5,13 +5,11 @@ mod common;
 
 use std::process::Command;
 
-use deltaspace::commands::jointmap::run_routes;
-use deltaspace::commands::map::snapped_default_box;
-use deltaspace::gpu::forward::ForwardEvaluator;
-use deltaspace::gpu::GpuContext;
-use deltaspace::grid::GridSpec;
-use deltaspace::jointmap::{compare_forward, joint_grid, FkComparison};
-use deltaspace::{Geometry, Model};
+use deltaspace_gpu::{GpuContext, GpuEvaluator, GpuForward};
+use deltaspace_map::jointmap::{
+    compare_forward, joint_grid, run_routes, FkComparison, ForwardEvaluator,
+};
+use deltaspace_model::{snapped_default_box, Geometry, GridSpec, Model};
 
 /// |Δp| bound where t2 ≥ 0.1: the f32 trilateration loses ε·L² ≈ 0.01 mm² in height² and
 /// height = L·t2-ish, so |Δh| ≲ 0.01/(2·0.1·L) ≈ 1e-4 mm at L = 400, plus ~1e-4 mm from the
@@ -23,7 +21,7 @@ fn compare(gpu_model: &Model, reference: &Model, n: u32) -> FkComparison {
     let Some(ctx) = ctx else {
         return FkComparison::default();
     };
-    let forward = ForwardEvaluator::new(ctx).unwrap();
+    let forward = GpuForward::new(ctx).unwrap();
     let joints = joint_grid(reference, n).unwrap();
     let voxels = GridSpec::from_box(snapped_default_box(reference, 8.0), 8.0).unwrap();
     let mut points = Vec::new();
@@ -81,11 +79,14 @@ fn negative_control_fails() {
     );
 }
 
-fn routes(model: &Model, n: u32, step: f64) -> deltaspace::jointmap::JointMapSummary {
+fn routes(model: &Model, n: u32, step: f64) -> deltaspace_map::jointmap::JointMapSummary {
     let ctx = GpuContext::new(None).unwrap();
     let grid = GridSpec::from_box(snapped_default_box(model, step), step).unwrap();
+    let mut ik = GpuEvaluator::new(ctx.clone()).unwrap();
+    let forward = GpuForward::new(ctx).unwrap();
     run_routes(
-        ctx,
+        &mut ik,
+        &forward,
         model,
         joint_grid(model, n).unwrap(),
         grid,
@@ -172,16 +173,16 @@ fn bad_joint_grids_are_refused() {
 /// `map --roundtrip`: |FK(IK(p)) − p| per reachable sample, f32 on the GPU, f64 on the CPU.
 #[test]
 fn round_trip_maps_bound_the_f32_error() {
-    use deltaspace::workspace::{compute_map_round_trip, CpuEvaluator, MapOptions, Thresholds};
+    use deltaspace_map::{compute_map, CpuEvaluator, MapOptions, NoProgress, Thresholds};
     let model = Model::new(&Geometry::igus_delta_360()).unwrap();
     let grid = GridSpec::from_box(snapped_default_box(&model, 4.0), 4.0).unwrap();
     let options = MapOptions {
         thresholds: Thresholds::default(),
         full: true,
         memory_limit_bytes: u64::MAX,
-        progress: false,
+        roundtrip: true,
     };
-    let cpu = compute_map_round_trip(&mut CpuEvaluator, &model, &grid, &options, true).unwrap();
+    let cpu = compute_map(&mut CpuEvaluator, &model, &grid, &options, &NoProgress).unwrap();
     let cpu_trip = cpu
         .summary(&model, options.thresholds, None)
         .roundtrip
@@ -189,7 +190,7 @@ fn round_trip_maps_bound_the_f32_error() {
     assert!(cpu_trip.all.samples > 100_000);
     assert!(cpu_trip.all.max_mm < 1e-9, "f64 round trip {cpu_trip:?}");
     let Some(mut gpu) = common::gpu() else { return };
-    let map = compute_map_round_trip(&mut gpu, &model, &grid, &options, true).unwrap();
+    let map = compute_map(&mut gpu, &model, &grid, &options, &NoProgress).unwrap();
     let trip = map
         .summary(&model, options.thresholds, None)
         .roundtrip
@@ -201,7 +202,11 @@ fn round_trip_maps_bound_the_f32_error() {
     assert!(trip.all.max_mm < 1e-3 && trip.all.max_mm > 1e-6, "{trip:?}");
     assert!(trip.all.p999_mm <= trip.all.max_mm);
     // Without --roundtrip there is no array and no summary field.
-    let plain = deltaspace::workspace::compute_map(&mut gpu, &model, &grid, &options).unwrap();
+    let plain = MapOptions {
+        roundtrip: false,
+        ..options
+    };
+    let plain = compute_map(&mut gpu, &model, &grid, &plain, &NoProgress).unwrap();
     assert!(plain.arrays.as_ref().unwrap().roundtrip_mm.is_empty());
     assert!(plain
         .summary(&model, options.thresholds, None)

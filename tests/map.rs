@@ -4,11 +4,11 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-use deltaspace::commands::map::write_outputs;
-use deltaspace::export::{read_npy, read_vti, OwnedArray};
-use deltaspace::grid::{default_box, GridSpec};
-use deltaspace::workspace::{compute_map, CpuEvaluator, MapOptions, Thresholds};
-use deltaspace::{Geometry, Model};
+use deltaspace_map::export::{read_npy, read_vti, OwnedArray};
+use deltaspace_map::write_map_folder;
+use deltaspace_map::{compute_map, CpuEvaluator, MapOptions, NoProgress, Thresholds};
+use deltaspace_model::{default_box, GridSpec};
+use deltaspace_model::{Geometry, Model};
 
 fn deltaspace(args: &[&str]) -> Output {
     let xdg = std::env::temp_dir().join("deltaspace-xdg");
@@ -39,12 +39,12 @@ fn exports_round_trip_the_in_memory_map() {
         thresholds: Thresholds::default(),
         full: true,
         memory_limit_bytes: u64::MAX,
-        progress: false,
+        roundtrip: false,
     };
-    let map = compute_map(&mut CpuEvaluator, &model, &grid, &options).unwrap();
+    let map = compute_map(&mut CpuEvaluator, &model, &grid, &options, &NoProgress).unwrap();
     let summary = map.summary(&model, options.thresholds, None);
     let dir = tempfile::tempdir().unwrap();
-    write_outputs(dir.path(), &map, &summary).unwrap();
+    write_map_folder(dir.path(), &map, &summary, &model.geometry).unwrap();
     no_partial_files(dir.path());
     let arrays = map.arrays.as_ref().unwrap();
     let nzyx = vec![grid.nz() as usize, grid.ny() as usize, grid.nx() as usize];

@@ -3,8 +3,8 @@
 //! Singular values near singularities are in `reference_svd.rs`; hand-derived values and the
 //! error cases in `reference_cases.rs`.
 
-use deltaspace::kinematics::{evaluate, fk, ik, jacobian, Joints, Model, Point};
-use deltaspace::Geometry;
+use deltaspace_model::Geometry;
+use deltaspace_model::{evaluate, fk, ik, jacobian, Joints, Model, Point};
 use glam::DVec3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -1,11 +1,11 @@
 //! The f64 reference against values derived by hand, and every IK and FK failure: each names
 //! the right (1-based) leg and carries the numbers that explain it.
 
-use deltaspace::kinematics::{
+use deltaspace_model::{
     evaluate, fk, ik, reason_bit, sphere_intersection, Model, Point, REASON_ABOVE_STROKE,
     REASON_BALL_JOINT, REASON_BELOW_STROKE, REASON_NO_SOLUTION,
 };
-use deltaspace::{FkError, Geometry, IkFailure};
+use deltaspace_model::{FkError, Geometry, IkFailure};
 use std::f64::consts::FRAC_1_SQRT_2;
 
 fn model(geometry: &Geometry) -> Model {
@@ -102,7 +102,6 @@ fn failure_value(failure: IkFailure) -> (&'static str, f64) {
         IkFailure::BelowStroke { q, .. } => ("below stroke", q),
         IkFailure::AboveStroke { q, .. } => ("above stroke", q),
         IkFailure::BallJointCone { angle_deg, .. } => ("ball joint", angle_deg),
-        other => panic!("unexpected failure {other:?}"),
     }
 }
 

@@ -3,7 +3,7 @@
 //! true σ are known. A closed-form eigen-solver on JᵀJ, written here for the purpose, misses
 //! the bound on the same matrices: the test tells the two approaches apart, so it can fail.
 
-use deltaspace::linalg::singular_values3;
+use deltaspace_model::singular_values3;
 use glam::{DMat3, DQuat, DVec3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -17,7 +17,7 @@ fn xdg() {
 /// Whether the GPU tests run here (an adapter exists), failing under DELTASPACE_REQUIRE_GPU=1.
 fn has_gpu() -> bool {
     xdg();
-    match deltaspace::render::Renderer::new(None) {
+    match deltaspace_gpu::render::Renderer::new(None) {
         Ok(_) => true,
         Err(err) if std::env::var("DELTASPACE_REQUIRE_GPU").as_deref() == Ok("1") => {
             panic!("DELTASPACE_REQUIRE_GPU=1 but no GPU: {err}")
@@ -197,9 +197,8 @@ fn without_an_adapter_map_skips_the_figures_and_render_says_why() {
 
 #[test]
 fn the_figure_options_do_not_clash_with_other_flags() {
-    // clap checks duplicate flags only in debug builds; this runs its checks in any build.
-    use clap::CommandFactory;
-    deltaspace::cli::Cli::command().debug_assert();
+    // clap's own checks (duplicate flags among them) run in the binary's unit test
+    // `the_command_line_is_consistent`; this checks the help a user sees.
     let help = deltaspace(&["map", "--help"], &[]);
     let text = String::from_utf8_lossy(&help.stdout);
     for flag in [

@@ -8,8 +8,8 @@
 //! runs on points `evaluate` calls reachable, where both pick the same roots (IK's smaller
 //! root, FK's larger z). On those points they agree to rounding (see the printed maxima).
 
-use deltaspace::kinematics::{evaluate, fk, ik, sphere_intersection, Joints, Model, Point};
-use deltaspace::Geometry;
+use deltaspace_model::Geometry;
+use deltaspace_model::{evaluate, fk, ik, sphere_intersection, Joints, Model, Point};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

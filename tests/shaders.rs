@@ -1,9 +1,9 @@
 //! Every WGSL kernel parses and validates with naga (no GPU needed), and every struct shared
 //! with WGSL has the same size and member offsets on both sides, read from naga's own layout.
 
-use deltaspace::gpu::params::{GridParams, LayerAccum, RobotParams, SampleRecord};
-use deltaspace::gpu::shaders;
-use deltaspace::gpu::sweep::{self, SweepGridParams};
+use deltaspace_gpu::shaders;
+use deltaspace_gpu::{GridParams, LayerAccum, RobotParams, SweepGridParams};
+use deltaspace_map::SampleRecord;
 use std::mem::{offset_of, size_of};
 
 fn parse(name: &str, source: &str) -> naga::Module {
@@ -120,7 +120,7 @@ fn grid_params_layout_matches_wgsl() {
 /// The sweep kernel's grid, and its `robots` array, whose stride is the Rust struct's size.
 #[test]
 fn sweep_grid_params_layout_matches_wgsl() {
-    let module = parse("sweep", &shaders::compose(sweep::SOURCE));
+    let module = parse("sweep", &shaders::compose(deltaspace_gpu::SUMMARY_SOURCE));
     assert_layout(
         &module,
         "SweepGrid",
@@ -167,7 +167,7 @@ fn sample_and_layer_records_match_wgsl() {
         ],
     );
     // LayerAccum is kinematics.wgsl's: the same layout in both map kernels' modules.
-    let sweep = parse("sweep", &shaders::compose(sweep::SOURCE));
+    let sweep = parse("sweep", &shaders::compose(deltaspace_gpu::SUMMARY_SOURCE));
     for module in [&module, &sweep] {
         assert_layout(
             module,
@@ -197,7 +197,7 @@ fn sample_and_layer_records_match_wgsl() {
 /// The reason bits the kernel uses are the reference's.
 #[test]
 fn reason_constants_match_the_reference() {
-    use deltaspace::kinematics::*;
+    use deltaspace_model::*;
     let source = shaders::KINEMATICS;
     let constant = |name: &str| -> u32 {
         let line = source

@@ -7,13 +7,13 @@ mod common;
 
 use std::path::Path;
 
-use deltaspace::grid::GridSpec;
-use deltaspace::sweep::{fields, run, Row, SweepSpec};
-use deltaspace::workspace::summary::reduce;
-use deltaspace::workspace::{compute_map, Backend, CpuEvaluator, Evaluator, MapOptions};
-use deltaspace::{Geometry, Model};
+use deltaspace_map::reduce;
+use deltaspace_map::sweep::{fields, Row, SweepSpec};
+use deltaspace_map::{compute_map, Backend, CpuEvaluator, Evaluator, MapOptions, NoProgress};
+use deltaspace_model::GridSpec;
+use deltaspace_model::{Geometry, Model};
 
-use common::{sweep_options as options, sweep_spec as spec, SWEEP_SPEC as SPEC};
+use common::{run, sweep_options as options, sweep_spec as spec, SWEEP_SPEC as SPEC};
 
 #[test]
 fn bad_specs_are_refused_up_front_with_the_field() {
@@ -89,9 +89,9 @@ fn map_fields(
         thresholds: spec.thresholds(),
         full: false,
         memory_limit_bytes: u64::MAX,
-        progress: false,
+        roundtrip: false,
     };
-    let map = compute_map(evaluator, &model, grid, &options).unwrap();
+    let map = compute_map(evaluator, &model, grid, &options, &NoProgress).unwrap();
     fields::values(&reduce(&map.layers, grid, spec.cylinder_diameter_mm))
 }
 
@@ -220,7 +220,7 @@ fn the_common_box_holds_every_workspace() {
         .collect();
     let step = 6.0;
     for model in &models {
-        let Some(bounds) = deltaspace::sweep::bounds::common_box(&[model], step) else {
+        let Some(bounds) = deltaspace_map::sweep::bounds::common_box(&[model], step) else {
             continue;
         };
         let grid = GridSpec::from_box(bounds, step).unwrap();
@@ -228,9 +228,9 @@ fn the_common_box_holds_every_workspace() {
             thresholds: Default::default(),
             full: true,
             memory_limit_bytes: u64::MAX,
-            progress: false,
+            roundtrip: false,
         };
-        let map = compute_map(&mut CpuEvaluator, model, &grid, &options).unwrap();
+        let map = compute_map(&mut CpuEvaluator, model, &grid, &options, &NoProgress).unwrap();
         let reasons = &map.arrays.unwrap().reasons;
         let [nx, ny, nz] = grid.dims;
         let mut inside = 0;

@@ -5,11 +5,11 @@
 
 mod common;
 
-use deltaspace::gpu::sweep::{GpuSweeper, TileShape};
-use deltaspace::gpu::GpuContext;
-use deltaspace::grid::GridSpec;
-use deltaspace::workspace::{compute_map, MapOptions};
-use deltaspace::{Geometry, Model};
+use deltaspace_gpu::GpuContext;
+use deltaspace_gpu::{SummaryKernel, TileShape};
+use deltaspace_map::{compute_map, MapOptions, NoProgress};
+use deltaspace_model::GridSpec;
+use deltaspace_model::{Geometry, Model};
 
 /// The kernel skips tiles no leg can reach and samples that fail a leg; over random robots
 /// (a third with a ball-joint cone, which turns the skipping off) and both workgroup shapes
@@ -30,11 +30,15 @@ fn gpu_sweep_layers_equal_the_map_kernel_on_random_robots() {
         thresholds,
         full: true,
         memory_limit_bytes: u64::MAX,
-        progress: false,
+        roundtrip: false,
     };
     let expected: Vec<_> = models
         .iter()
-        .map(|m| compute_map(&mut map, m, &grid, &options).unwrap().layers)
+        .map(|m| {
+            compute_map(&mut map, m, &grid, &options, &NoProgress)
+                .unwrap()
+                .layers
+        })
         .collect();
     assert!(
         expected
@@ -48,7 +52,7 @@ fn gpu_sweep_layers_equal_the_map_kernel_on_random_robots() {
         TileShape::for_adapter("DiscreteGpu"),
     ];
     for tile in shapes {
-        let mut sweeper = GpuSweeper::with_tile(GpuContext::new(None).unwrap(), tile).unwrap();
+        let mut sweeper = SummaryKernel::with_tile(GpuContext::new(None).unwrap(), tile).unwrap();
         let got = sweeper.evaluate_batch(&refs, &grid, thresholds).unwrap();
         for (i, (got, expected)) in got.iter().zip(&expected).enumerate() {
             assert_eq!(got, expected, "robot {i}, tile {tile:?}");
@@ -59,17 +63,17 @@ fn gpu_sweep_layers_equal_the_map_kernel_on_random_robots() {
     // A layer wider than 32 tiles of the CPU shape: two groups of tiles per row of tiles, the
     // second partial.
     let igus = common::igus();
-    let b = deltaspace::grid::default_box(&igus);
+    let b = deltaspace_model::default_box(&igus);
     let wide = GridSpec::from_box([b[0], b[1], -40.0, 40.0, 380.0, 392.0], 1.5).unwrap();
     let tiles_x = wide.nx().div_ceil(shapes[0].lanes_x);
     let per_group = shapes[0].tiles_per_group;
     assert!(tiles_x > per_group && !tiles_x.is_multiple_of(per_group));
-    let expected = compute_map(&mut map, &igus, &wide, &options)
+    let expected = compute_map(&mut map, &igus, &wide, &options, &NoProgress)
         .unwrap()
         .layers;
     assert!(expected.iter().all(|l| l.reachable > 0));
     for tile in shapes {
-        let mut sweeper = GpuSweeper::with_tile(GpuContext::new(None).unwrap(), tile).unwrap();
+        let mut sweeper = SummaryKernel::with_tile(GpuContext::new(None).unwrap(), tile).unwrap();
         let got = sweeper.evaluate_batch(&[&igus], &wide, thresholds).unwrap();
         assert_eq!(got[0], expected, "wide grid, tile {tile:?}");
     }
@@ -81,9 +85,9 @@ fn gpu_sweep_layers_equal_the_map_kernel_on_random_robots() {
 #[test]
 fn evaluated_samples_are_counted() {
     let Some(gpu) = common::gpu() else { return };
-    let mut sweeper = GpuSweeper::new(gpu.context().clone()).unwrap();
+    let mut sweeper = SummaryKernel::new(gpu.context().clone()).unwrap();
     let igus = common::igus();
-    let grid = GridSpec::from_box(deltaspace::grid::default_box(&igus), 4.0).unwrap();
+    let grid = GridSpec::from_box(deltaspace_model::default_box(&igus), 4.0).unwrap();
     let layers = sweeper
         .evaluate_batch(&[&igus], &grid, Default::default())
         .unwrap()
@@ -97,9 +101,9 @@ fn evaluated_samples_are_counted() {
     assert!(reachable > 0 && evaluated >= reachable);
     assert!(evaluated < grid.len() / 2, "tiles must be skipped");
     assert_eq!(sweeper.take_samples_evaluated(), 0, "taken");
-    let coned = Model::new(&deltaspace::Geometry {
+    let coned = Model::new(&deltaspace_model::Geometry {
         ball_joint_cone_deg: Some(60.0),
-        ..deltaspace::Geometry::igus_delta_360()
+        ..deltaspace_model::Geometry::igus_delta_360()
     })
     .unwrap();
     sweeper
@@ -121,7 +125,7 @@ fn workgroup_lci_sums_carry_past_32_bits() {
         ..Geometry::kossel_mini()
     })
     .unwrap();
-    let z = deltaspace::grid::default_box(&isotropic)[4..]
+    let z = deltaspace_model::default_box(&isotropic)[4..]
         .iter()
         .sum::<f64>()
         / 2.0;
@@ -139,9 +143,9 @@ fn workgroup_lci_sums_carry_past_32_bits() {
         thresholds: Default::default(),
         full: true,
         memory_limit_bytes: u64::MAX,
-        progress: false,
+        roundtrip: false,
     };
-    let expected = compute_map(&mut map, &isotropic, &grid, &options)
+    let expected = compute_map(&mut map, &isotropic, &grid, &options, &NoProgress)
         .unwrap()
         .layers;
     let per_layer = (grid.nx() * grid.ny()) as u64;
@@ -149,7 +153,7 @@ fn workgroup_lci_sums_carry_past_32_bits() {
         assert_eq!(layer.reachable, per_layer);
         assert!(layer.lci_sum * 1048576.0 > 2f64.powi(32), "{layer:?}");
     }
-    let mut sweeper = GpuSweeper::with_tile(GpuContext::new(None).unwrap(), tile).unwrap();
+    let mut sweeper = SummaryKernel::with_tile(GpuContext::new(None).unwrap(), tile).unwrap();
     let got = sweeper
         .evaluate_batch(&[&isotropic], &grid, Default::default())
         .unwrap()

@@ -5,10 +5,10 @@ mod common;
 
 use std::path::Path;
 
-use deltaspace::sweep::{merge, run, RunOptions, Shard};
-use deltaspace::workspace::Backend;
+use deltaspace_map::sweep::{merge, Shard};
+use deltaspace_map::Backend;
 
-use common::{sweep_options as options, sweep_spec as spec, SWEEP_SPEC as SPEC};
+use common::{run, sweep_options as options, sweep_spec as spec, RunOptions, SWEEP_SPEC as SPEC};
 
 fn read(dir: &Path, name: &str) -> Vec<u8> {
     std::fs::read(dir.join(name)).unwrap_or_else(|err| panic!("{name}: {err}"))
@@ -86,7 +86,7 @@ fn merged_shards_equal_the_unsharded_run() {
     let spec = spec(SPEC).unwrap();
     let whole = tempfile::tempdir().unwrap();
     let single = run(&spec, &options(whole.path(), Backend::Cpu)).unwrap();
-    deltaspace::sweep::finish(whole.path(), &single.state, &single.rows).unwrap();
+    deltaspace_map::sweep::finish(whole.path(), &single.state, &single.rows).unwrap();
     let root = tempfile::tempdir().unwrap();
     let dirs: Vec<_> = (1..=4)
         .map(|k| root.path().join(format!("shard-{k}")))
@@ -138,8 +138,8 @@ fn merged_shards_equal_the_unsharded_run() {
 fn the_state_file_keeps_every_number_exactly() {
     let mut spec = spec(SPEC).unwrap();
     spec.params[0].values = vec![380.00000000000006, 0.1 + 0.2, 1.0 / 3.0];
-    let state = deltaspace::sweep::State {
-        format: deltaspace::sweep::state::FORMAT,
+    let state = deltaspace_map::sweep::State {
+        format: deltaspace_map::sweep::state::FORMAT,
         table_hash: spec.table_hash(),
         spec_hash: spec.spec_hash(),
         designs: spec.design_count(),
@@ -161,7 +161,9 @@ fn the_state_file_keeps_every_number_exactly() {
     };
     let dir = tempfile::tempdir().unwrap();
     state.write(dir.path()).unwrap();
-    let back = deltaspace::sweep::State::read(dir.path()).unwrap().unwrap();
+    let back = deltaspace_map::sweep::State::read(dir.path())
+        .unwrap()
+        .unwrap();
     assert_eq!(back.spec, spec);
     assert_eq!(back.box_mm, state.box_mm);
     assert_eq!(back.spec.table_hash(), state.table_hash);

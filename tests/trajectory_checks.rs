@@ -231,7 +231,7 @@ fn joint_move_whose_curved_path_leaves_the_workspace_is_caught() {
     // Where rod 1 turns perpendicular along the joint-space line, found independently.
     let along_rail = |u: f64| {
         let q: [f64; 3] = std::array::from_fn(|i| qa[i] + u * (qb[i] - qa[i]));
-        let p = deltaspace::kinematics::sphere_intersection(&model, q).unwrap();
+        let p = deltaspace_model::sphere_intersection(&model, q).unwrap();
         rod_vector(&model, 0, p, q[0]).dot(model.rail[0])
     };
     // Rod 1 is back on the IK side further on (u ≈ 0.85), so bracket the first crossing only.

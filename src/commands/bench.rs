@@ -1,16 +1,12 @@
-//! `deltaspace bench`: see src/bench.rs.
+//! `deltaspace bench`: see crates/gpu/src/bench.rs.
 
 use std::process::ExitCode;
 
 use serde_json::json;
 
-use super::check::step_for_samples;
-use super::map::snapped_default_box;
-use crate::bench;
+use deltaspace_gpu::bench;
+
 use crate::errors::CommandError;
-use crate::geometry::Geometry;
-use crate::grid::GridSpec;
-use crate::kinematics::Model;
 
 #[derive(Debug, clap::Args)]
 pub struct BenchArgs {
@@ -26,22 +22,13 @@ pub struct BenchArgs {
 
 pub fn run(args: BenchArgs) -> Result<ExitCode, CommandError> {
     if !(2..=2048).contains(&args.size) {
-        return Err(CommandError::input(
-            "--size",
-            format!("{} is out of range: accepted 2 ≤ N ≤ 2048", args.size),
-        ));
+        return Err(CommandError::flag("--size", args.size, "2 ≤ N ≤ 2048"));
     }
     if !(1..=100).contains(&args.repeats) {
-        return Err(CommandError::input(
-            "--repeats",
-            format!("{} is out of range: accepted 1 ≤ R ≤ 100", args.repeats),
-        ));
+        return Err(CommandError::flag("--repeats", args.repeats, "1 ≤ R ≤ 100"));
     }
-    let model = Model::new(&Geometry::igus_delta_360())?;
-    let coarse = snapped_default_box(&model, 1.0);
-    let step = step_for_samples(&coarse, (args.size as u64).pow(3));
-    let grid = GridSpec::from_box(snapped_default_box(&model, step), step)?;
-    let runs = bench::run(&model, &grid, args.repeats)?;
+    let (grid, runs) = bench::run_igus(args.size, args.repeats)?;
+    let step = grid.step;
     if args.json {
         println!(
             "{}",

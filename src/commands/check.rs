@@ -1,55 +1,66 @@
+//! `deltaspace check`.
+
 use std::process::ExitCode;
 
 use serde_json::json;
 
-use super::map::snapped_default_box;
-use crate::cli::CheckArgs;
-use crate::errors::{CommandError, MapError};
-use crate::geometry::Geometry;
-use crate::gpu::{GpuContext, GpuEvaluator};
-use crate::grid::GridSpec;
-use crate::kinematics::Model;
-use crate::workspace::compare::{compare_slab, CheckReport, Tolerances};
-use crate::workspace::{Evaluator, Slab, Thresholds};
+use deltaspace_map::jobs::{run_check, CheckRequest};
+use deltaspace_map::Tolerances;
 
-/// A step giving about `samples` samples over `bounds`.
-pub fn step_for_samples(bounds: &[f64; 6], samples: u64) -> f64 {
-    let volume = (bounds[1] - bounds[0]) * (bounds[3] - bounds[2]) * (bounds[5] - bounds[4]);
-    (volume / samples.max(1) as f64).cbrt()
-}
+use crate::args::{AdapterArg, RobotArg};
+use crate::errors::CommandError;
 
-/// Runs the GPU over `grid` slab by slab and compares every sample with the f64 reference.
-pub fn check_grid(
-    gpu: &mut GpuEvaluator,
-    gpu_model: &Model,
-    reference: &Model,
-    grid: &GridSpec,
-    tol: &Tolerances,
-) -> Result<CheckReport, MapError> {
-    let slab_layers = gpu.max_slab_layers(grid, true);
-    let mut report = CheckReport::default();
-    let mut records = Vec::new();
-    let mut z_begin = 0;
-    while z_begin < grid.nz() {
-        let layers = slab_layers.min(grid.nz() - z_begin);
-        let slab = Slab {
-            model: gpu_model,
-            grid,
-            z_begin,
-            layers,
-            thresholds: Thresholds::default(),
-            roundtrip: false,
-        };
-        gpu.evaluate_slab(&slab, Some(&mut records))?;
-        report = report.merge(compare_slab(reference, grid, z_begin, &records, tol));
-        z_begin += layers;
-    }
-    Ok(report)
+pub const CHECK_HELP: &str = "Evaluate the same grid on the GPU (f32) and with the f64 reference, \
+sample by sample. A class (reachable/unreachable) mismatch is allowed only inside the boundary \
+band: where moving the point by --band-mm along any axis changes its f64 class. Where both are \
+reachable: |Δq| <= --tol-q mm (default 1e-3), |Δlci| <= --tol-lci (default 1e-3), \
+|Δσ|/σmax <= --tol-sigma (default 1e-3), compared only where t1 >= --near-type1 (the Jacobian \
+rows scale as 1/t1, so f32 error grows without bound toward a type-1 singularity; those samples \
+are counted and reported separately). Exit code 1 when out of tolerance.";
+
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct CheckArgs {
+    #[command(flatten)]
+    pub robot: RobotArg,
+    /// About this many grid samples over the default box (sets the step).
+    #[arg(long, default_value_t = 1_000_000)]
+    pub samples: u64,
+    /// Grid step in mm; overrides --samples.
+    #[arg(long)]
+    pub step: Option<f64>,
+    #[command(flatten)]
+    pub adapter: AdapterArg,
+    /// Boundary band half-width, mm.
+    #[arg(long, default_value_t = 0.01)]
+    pub band_mm: f64,
+    /// Largest allowed |Δq|, mm.
+    #[arg(long, default_value_t = 1e-3)]
+    pub tol_q: f64,
+    /// Largest allowed |Δlci|.
+    #[arg(long, default_value_t = 1e-3)]
+    pub tol_lci: f64,
+    /// Largest allowed |Δσ| / σmax (σmax and σmin).
+    #[arg(long, default_value_t = 1e-3)]
+    pub tol_sigma: f64,
+    /// Metrics are compared where t1 >= this.
+    #[arg(long, default_value_t = 0.1)]
+    pub near_type1: f64,
+    /// Also cross-check the FK route: a joint map over the same box and step (coverage,
+    /// fk_outside_ik, which must be 0) and GPU FK against the f64 reference per triple.
+    #[arg(long)]
+    pub fk: bool,
+    /// Joint values per rail for --fk (N³ triples).
+    #[arg(long, default_value_t = 128)]
+    pub fk_steps: u32,
+    /// Largest allowed |Δp| of GPU FK where t2 >= 0.1, mm (--fk).
+    #[arg(long, default_value_t = 2e-3)]
+    pub tol_fk: f64,
+    #[arg(long)]
+    pub json: bool,
 }
 
 pub fn run(args: CheckArgs) -> Result<ExitCode, CommandError> {
-    let geometry = Geometry::resolve(&args.robot.robot)?;
-    let model = Model::new(&geometry)?;
     let tol = Tolerances {
         band_mm: args.band_mm,
         q_mm: args.tol_q,
@@ -57,54 +68,23 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, CommandError> {
         sigma_rel: args.tol_sigma,
         near_type1: args.near_type1,
     };
-    let coarse = crate::grid::default_box(&model);
-    let step = args
-        .step
-        .unwrap_or_else(|| step_for_samples(&coarse, args.samples));
-    if !(step.is_finite() && step > 0.0) {
-        return Err(MapError::BadStep { step }.into());
-    }
-    let grid = GridSpec::from_box(snapped_default_box(&model, step), step)?;
-    let ctx = GpuContext::new(args.adapter.adapter.as_deref()).map_err(MapError::from)?;
-    let mut gpu = GpuEvaluator::new(ctx).map_err(MapError::from)?;
-    let adapter = gpu.adapter();
-    let report = check_grid(&mut gpu, &model, &model, &grid, &tol)?;
-    let mut pass = report.passes(&tol);
-    let fk = if args.fk {
-        let routes = super::jointmap::run_routes(
-            gpu.context().clone(),
-            &model,
-            crate::jointmap::joint_grid(&model, args.fk_steps)?,
-            grid,
-            0.1,
-            u64::MAX,
-        )?;
-        let forward = crate::gpu::forward::ForwardEvaluator::new(gpu.context().clone())
-            .map_err(MapError::from)?;
-        let compared_joints = crate::jointmap::joint_grid(&model, args.fk_steps.min(128))?;
-        let mut points = Vec::new();
-        forward
-            .run(
-                &model,
-                &compared_joints,
-                &grid,
-                (0.1, 0.0),
-                Some(&mut points),
-            )
-            .map_err(MapError::from)?;
-        let comparison = crate::jointmap::compare_forward(&model, &compared_joints, &points, 0.1);
-        pass &= routes.summary.fk_outside_ik == 0
-            && comparison.class_mismatches == comparison.mismatches_at_boundary
-            && comparison.max_dp_mm <= args.tol_fk;
-        Some((routes.summary, comparison))
-    } else {
-        None
+    let request = CheckRequest {
+        robot: args.robot.robot.clone(),
+        samples: args.samples,
+        step: args.step,
+        adapter: args.adapter.adapter.clone(),
+        tolerances: tol,
+        fk: args.fk.then_some((args.fk_steps, args.tol_fk)),
     };
+    let outcome = run_check(&request, &deltaspace_gpu::Wgpu)?;
+    let (adapter, step, pass) = (&outcome.adapter, outcome.step, outcome.pass);
+    let report = &outcome.report;
+    let fk = outcome.fk.as_ref().map(|fk| (&fk.jointmap, &fk.comparison));
     if args.json {
         let value = json!({
-            "robot": geometry.name, "adapter": adapter, "step_mm": step, "dims": grid.dims,
+            "robot": outcome.robot, "adapter": adapter, "step_mm": step, "dims": outcome.grid.dims,
             "tolerances": tol, "report": report, "pass": pass,
-            "fk": fk.as_ref().map(|(summary, comparison)| json!({"jointmap": summary, "gpu_vs_cpu": comparison})),
+            "fk": fk.map(|(summary, comparison)| json!({"jointmap": summary, "gpu_vs_cpu": comparison})),
         });
         println!(
             "{}",
@@ -113,7 +93,7 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, CommandError> {
     } else {
         println!(
             "{} on {adapter}: {} samples (step {step:.4} mm), GPU f32 vs CPU f64",
-            geometry.name, report.samples
+            outcome.robot, report.samples
         );
         println!(
             "reachable: cpu {}, gpu {}",
@@ -135,7 +115,7 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, CommandError> {
             "{} samples nearer type 1 (t1 < {}), reported only: max |Δq| = {:.3e} mm",
             report.near_type1_skipped, tol.near_type1, report.max_dq_near_type1_mm
         );
-        if let Some((s, c)) = &fk {
+        if let Some((s, c)) = fk {
             println!(
                 "FK route ({}³ triples): coverage {:.5} of {} IK-reachable voxels; fk_outside_ik {} (must be 0)",
                 s.steps, s.coverage, s.ik_reachable_voxels, s.fk_outside_ik

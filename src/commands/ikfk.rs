@@ -1,15 +1,71 @@
+//! `deltaspace ik` and `deltaspace fk`, for one point or a CSV batch.
+
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use serde_json::json;
 
-use super::batch::{self, BatchSpec};
-use crate::cli::{FkArgs, IkArgs};
-use crate::errors::{CommandError, IkFailure};
-use crate::geometry::Geometry;
-use crate::kinematics::{evaluate, fk, ik, Model, Point};
+use deltaspace_map::jobs::{run_batch, BatchCounts, BatchSpec};
+use deltaspace_map::resolve_robot;
+use deltaspace_model::{evaluate, fk, ik, IkFailure, Model, Point};
+
+use crate::args::RobotArg;
+use crate::errors::CommandError;
+
+/// Exit code of a batch in which some rows failed (the others are still written).
+pub const EXIT_PARTIAL_BATCH: u8 = 3;
+
+#[derive(Debug, clap::Args)]
+pub struct BatchArgs {
+    /// Batch mode: a CSV file with a header ('-' = stdin). One output row per input row.
+    #[arg(long)]
+    pub input: Option<PathBuf>,
+    /// Where batch results go ('-' = stdout, the default). Written atomically.
+    #[arg(long, requires = "input")]
+    pub output: Option<PathBuf>,
+    /// Print machine-readable JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct IkArgs {
+    #[command(flatten)]
+    pub robot: RobotArg,
+    /// Platform position x y z in mm (z down from the base plane). Batch input columns: x,y,z.
+    #[arg(num_args = 3, value_names = ["X", "Y", "Z"], required_unless_present = "input", conflicts_with = "input")]
+    pub point: Vec<f64>,
+    #[command(flatten)]
+    pub batch: BatchArgs,
+}
+
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct FkArgs {
+    #[command(flatten)]
+    pub robot: RobotArg,
+    /// Carriage travel q1 q2 q3 in mm along each rail. Batch input columns: q1,q2,q3.
+    #[arg(num_args = 3, value_names = ["Q1", "Q2", "Q3"], required_unless_present = "input", conflicts_with = "input")]
+    pub joints: Vec<f64>,
+    #[command(flatten)]
+    pub batch: BatchArgs,
+}
 
 fn model_for(robot: &str) -> Result<Model, CommandError> {
-    Ok(Model::new(&Geometry::resolve(robot)?)?)
+    Ok(Model::new(&resolve_robot(robot)?)?)
+}
+
+fn batch_exit(counts: BatchCounts) -> ExitCode {
+    if counts.failed > 0 {
+        eprintln!(
+            "{} of {} rows failed; see the error column",
+            counts.failed, counts.rows
+        );
+        ExitCode::from(EXIT_PARTIAL_BATCH)
+    } else {
+        ExitCode::SUCCESS
+    }
 }
 
 pub fn run_ik(args: IkArgs) -> Result<ExitCode, CommandError> {
@@ -21,7 +77,8 @@ pub fn run_ik(args: IkArgs) -> Result<ExitCode, CommandError> {
             output_columns: ["q1", "q2", "q3"],
             convert: &convert,
         };
-        return batch::run(&spec, input, args.batch.output.as_deref(), args.batch.json);
+        let counts = run_batch(&spec, input, args.batch.output.as_deref(), args.batch.json)?;
+        return Ok(batch_exit(counts));
     }
     let p = Point::new(args.point[0], args.point[1], args.point[2]);
     match ik(&model, p) {
@@ -87,7 +144,8 @@ pub fn run_fk(args: FkArgs) -> Result<ExitCode, CommandError> {
             output_columns: ["x", "y", "z"],
             convert: &convert,
         };
-        return batch::run(&spec, input, args.batch.output.as_deref(), args.batch.json);
+        let counts = run_batch(&spec, input, args.batch.output.as_deref(), args.batch.json)?;
+        return Ok(batch_exit(counts));
     }
     let q = [args.joints[0], args.joints[1], args.joints[2]];
     match fk(&model, q) {

@@ -1,10 +1,21 @@
+//! `deltaspace info`.
+
 use std::process::ExitCode;
 
 use serde_json::json;
 
-use crate::cli::InfoArgs;
+use deltaspace_gpu::{list_adapters, GpuContext};
+
+use crate::args::AdapterArg;
 use crate::errors::CommandError;
-use crate::gpu::{list_adapters, GpuContext};
+
+#[derive(Debug, clap::Args)]
+pub struct InfoArgs {
+    #[command(flatten)]
+    pub adapter: AdapterArg,
+    #[arg(long)]
+    pub json: bool,
+}
 
 pub fn run(args: InfoArgs) -> Result<ExitCode, CommandError> {
     let adapters = list_adapters();

@@ -1,232 +1,111 @@
-use std::io::IsTerminal;
+//! `deltaspace map`.
+
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use crate::cli::MapArgs;
-use crate::errors::{CommandError, MapError};
-use crate::export::{write_npy, write_vti, ArrayData, GridFrame, NamedArray};
-use crate::geometry::Geometry;
-use crate::gpu::{GpuContext, GpuEvaluator};
-use crate::grid::{default_box, BoxMm, GridSpec};
-use crate::kinematics::Model;
-use crate::output::write_atomic;
-use crate::workspace::{
-    compute_map_round_trip, Backend, CpuEvaluator, Evaluator, MapOptions, Summary, Thresholds,
-    WorkspaceMap,
-};
+use deltaspace_map::jobs::{run_map, MapRequest};
+use deltaspace_map::{Backend, Summary, Thresholds};
 
-/// The evaluator `--backend` asks for. `auto` falls back to the CPU and says so on stderr.
-pub fn make_evaluator(
-    backend: Backend,
-    adapter: Option<&str>,
-) -> Result<Box<dyn Evaluator>, CommandError> {
-    match backend {
-        Backend::Cpu => Ok(Box::new(CpuEvaluator)),
-        Backend::Gpu => {
-            let ctx = GpuContext::new(adapter).map_err(MapError::from)?;
-            Ok(Box::new(GpuEvaluator::new(ctx).map_err(MapError::from)?))
-        }
-        Backend::Auto => match GpuContext::new(adapter).and_then(GpuEvaluator::new) {
-            Ok(gpu) => Ok(Box::new(gpu)),
-            Err(err) => {
-                eprintln!("note: {err}\nnote: using the CPU backend (f64 reference)");
-                Ok(Box::new(CpuEvaluator))
-            }
-        },
-    }
-}
+use crate::args::{parse_backend, parse_box, AdapterArg, FigureArgs, RobotArg};
+use crate::errors::CommandError;
+use crate::progress::Bar;
 
-/// The default box snapped outward to multiples of `step`, so that the z axis is a grid node.
-pub fn snapped_default_box(model: &Model, step: f64) -> BoxMm {
-    let mut bounds = default_box(model);
-    for (index, value) in bounds.iter_mut().enumerate() {
-        let cells = *value / step;
-        *value = step
-            * if index % 2 == 0 {
-                cells.floor()
-            } else {
-                cells.ceil()
-            };
-    }
-    bounds
-}
+pub const MAP_HELP: &str = "Map the workspace on a regular grid (x fastest, then y, then z). \
+Frame: origin at the centre of the base plane, z points DOWN, mm. Writes summary.json, layers.csv, \
+workspace.vti (ParaView) and one .npy per array (NumPy, shape (nz, ny, nx)) into --out. \
+A sample is reachable when every leg has a real IK root inside [stroke_min, stroke_max], the \
+ball-joint cone holds (when set) and the platform is in the home assembly mode.";
 
-fn validate_args(args: &MapArgs) -> Result<Thresholds, MapError> {
-    if let Some(value) = args.cylinder_diameter {
-        if !(value.is_finite() && value > 0.0) {
-            return Err(MapError::BadDiameter { value });
-        }
-    }
-    for (name, value) in [
-        ("near-type1", args.near_type1),
-        ("near-type2", args.near_type2),
-    ] {
-        if !(value.is_finite() && (0.0..=1.0).contains(&value)) {
-            return Err(MapError::BadThreshold {
-                name,
-                value,
-                accepted: "[0, 1]",
-            });
-        }
-    }
-    Ok(Thresholds {
-        near_type1: args.near_type1,
-        near_type2: args.near_type2,
-    })
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct MapArgs {
+    #[command(flatten)]
+    pub robot: RobotArg,
+    /// Grid step in mm (the same on x, y and z).
+    #[arg(long, default_value_t = 2.0)]
+    pub step: f64,
+    /// Grid box x0,x1,y0,y1,z0,z1 in mm; default: derived from the geometry (it contains every
+    /// reachable point), centred on the z axis and snapped to the step.
+    #[arg(long = "box", value_parser = parse_box, allow_hyphen_values = true)]
+    pub bounds: Option<[f64; 6]>,
+    /// Where the map is computed: auto (the GPU if an adapter opens, else the CPU), gpu, cpu.
+    #[arg(long, default_value = "auto", value_parser = parse_backend)]
+    pub backend: Backend,
+    #[command(flatten)]
+    pub adapter: AdapterArg,
+    /// Also report the tallest centred cylinder of this diameter (mm). igus-delta-360 defaults
+    /// to 360, its advertised working diameter.
+    #[arg(long)]
+    pub cylinder_diameter: Option<f64>,
+    /// Output folder; default deltaspace-out/<robot>.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Print the summary as JSON (also quiets the progress bar).
+    #[arg(long)]
+    pub json: bool,
+    /// Skip the PNG figures (slice_xy, slice_xz, slice_yz, view3d).
+    #[arg(long)]
+    pub no_render: bool,
+    #[command(flatten)]
+    pub render: FigureArgs,
+    /// Keep only per-layer reductions: no per-sample arrays, no .vti/.npy.
+    #[arg(long, conflicts_with = "roundtrip")]
+    pub summary_only: bool,
+    /// For every reachable sample run FK on its IK joints (on the map's backend: f32 on the
+    /// GPU) and record |FK(IK(p)) − p| as the array `roundtrip_mm` and the summary's
+    /// `roundtrip` (max, 99.9th percentile, split near singularities and far from the axis).
+    #[arg(long)]
+    pub roundtrip: bool,
+    /// A reachable sample with t1 = min |ρ̂·w| below this counts as near a type-1 singularity.
+    #[arg(long, default_value_t = 0.1)]
+    pub near_type1: f64,
+    /// A reachable sample with t2 = |det[ρ̂₁ ρ̂₂ ρ̂₃]| below this counts as near type 2.
+    #[arg(long, default_value_t = 0.1)]
+    pub near_type2: f64,
+    /// Refuse a full map whose arrays need more host memory than this (MiB).
+    #[arg(long, default_value_t = 4096)]
+    pub max_memory_mib: u64,
 }
 
 pub fn run(args: MapArgs) -> Result<ExitCode, CommandError> {
-    let geometry = Geometry::resolve(&args.robot.robot)?;
-    let model = Model::new(&geometry)?;
-    let thresholds = validate_args(&args)?;
-    if !(args.step.is_finite() && args.step > 0.0) {
-        return Err(MapError::BadStep { step: args.step }.into());
-    }
-    let bounds = args
-        .bounds
-        .unwrap_or_else(|| snapped_default_box(&model, args.step));
-    let grid = GridSpec::from_box(bounds, args.step)?;
-    let full = !args.summary_only;
-    let memory_limit_bytes = args.max_memory_mib.saturating_mul(1 << 20);
-    crate::workspace::check_memory(&grid, full, memory_limit_bytes)?;
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("deltaspace-out").join(&geometry.name));
-    std::fs::create_dir_all(&out).map_err(|err| CommandError::io(out.display(), err))?;
-    crate::output::remove_stale_partials(&out);
-    let diameter = args
-        .cylinder_diameter
-        .or((geometry.name == "igus-delta-360").then_some(360.0));
-
-    // Figure options fail before any work: a bad --metric/--size/--pose, or a --z off the grid.
-    if !args.no_render {
-        let settings = args.render.settings()?;
-        crate::render::robot::resolve_pose(&model, settings.pose, "--pose")?;
-        if let Some(z) = settings.z {
-            let (top, bottom) = (grid.layer_z(0), grid.layer_z(grid.nz() - 1));
-            if !(top - 0.5 * grid.step..=bottom + 0.5 * grid.step).contains(&z) {
-                return Err(CommandError::input(
-                    "--z",
-                    format!("{z} mm is outside the grid: accepted {top} … {bottom} mm"),
-                ));
-            }
-        }
-    }
-    let mut evaluator = make_evaluator(args.backend, args.adapter.adapter.as_deref())?;
-    let options = MapOptions {
-        thresholds,
-        full,
-        memory_limit_bytes,
-        progress: !args.json && std::io::stderr().is_terminal(),
+    let figures = if args.no_render {
+        None
+    } else {
+        Some(args.render.settings()?)
     };
-    let map = compute_map_round_trip(evaluator.as_mut(), &model, &grid, &options, args.roundtrip)?;
-    let summary = map.summary(&model, thresholds, diameter);
-    write_outputs(&out, &map, &summary)?;
-    write_atomic(&out.join("robot.toml"), |w| {
-        w.write_all(geometry.to_toml().as_bytes())
-    })?;
-    if !args.no_render {
-        for figure in crate::render::render_map_figures(
-            &out,
-            &map,
-            &summary,
-            &model,
-            &args.render,
-            args.adapter.adapter.as_deref(),
-        )? {
-            if !args.json {
-                println!("wrote {}", figure.display());
-            }
-        }
+    let request = MapRequest {
+        robot: args.robot.robot.clone(),
+        step: args.step,
+        bounds: args.bounds,
+        backend: args.backend,
+        adapter: args.adapter.adapter.clone(),
+        cylinder_diameter: args.cylinder_diameter,
+        out: args.out.clone(),
+        summary_only: args.summary_only,
+        roundtrip: args.roundtrip,
+        thresholds: Thresholds {
+            near_type1: args.near_type1,
+            near_type2: args.near_type2,
+        },
+        max_memory_mib: args.max_memory_mib,
+        figures,
+    };
+    let outcome = run_map(&request, &deltaspace_gpu::Wgpu, &Bar::new(!args.json))?;
+    for note in &outcome.notes {
+        eprintln!("note: {note}");
     }
     if args.json {
         println!(
             "{}",
-            serde_json::to_string_pretty(&summary).expect("plain JSON")
+            serde_json::to_string_pretty(&outcome.summary).expect("plain JSON")
         );
     } else {
-        print_report(&summary, &out);
+        for figure in &outcome.figures {
+            println!("wrote {}", figure.display());
+        }
+        print_report(&outcome.summary, &outcome.out);
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// summary.json, layers.csv and, for a full map, workspace.vti and one .npy per array.
-pub fn write_outputs(
-    out: &Path,
-    map: &WorkspaceMap,
-    summary: &Summary,
-) -> Result<(), CommandError> {
-    let json = serde_json::to_string_pretty(summary).expect("plain JSON");
-    write_atomic(&out.join("summary.json"), |w| writeln!(w, "{json}"))?;
-    let grid = &map.grid;
-    write_atomic(&out.join("layers.csv"), |w| {
-        writeln!(
-            w,
-            "k,z_mm,reachable,disc_diameter_mm,gci,near_type1,near_type2"
-        )?;
-        for (k, stats) in map.layers.iter().enumerate() {
-            let disc = 2.0 * crate::workspace::summary::disc_radius(stats, grid);
-            let gci = if stats.reachable > 0 {
-                stats.lci_sum / stats.reachable as f64
-            } else {
-                0.0
-            };
-            writeln!(
-                w,
-                "{k},{},{},{disc},{gci},{},{}",
-                grid.layer_z(k as u32),
-                stats.reachable,
-                stats.near_type1,
-                stats.near_type2
-            )?;
-        }
-        Ok(())
-    })?;
-    let Some(arrays) = &map.arrays else {
-        return Ok(());
-    };
-    let dims = grid.dims.map(|n| n as usize);
-    let reachable = arrays.reachable();
-    let named = [
-        NamedArray {
-            name: "reachable",
-            data: ArrayData::U8(&reachable),
-        },
-        NamedArray {
-            name: "reasons",
-            data: ArrayData::U16(&arrays.reasons),
-        },
-        NamedArray {
-            name: "lci",
-            data: ArrayData::F32(&arrays.lci),
-        },
-        NamedArray {
-            name: "sigma_max",
-            data: ArrayData::F32(&arrays.sigma_max),
-        },
-        NamedArray {
-            name: "t1",
-            data: ArrayData::F32(&arrays.t1),
-        },
-        NamedArray {
-            name: "t2",
-            data: ArrayData::F32(&arrays.t2),
-        },
-        NamedArray {
-            name: "ball_joint_deg",
-            data: ArrayData::F32(&arrays.ball_joint_deg),
-        },
-    ];
-    for array in &named {
-        write_npy(&out.join(format!("{}.npy", array.name)), dims, &array.data)?;
-    }
-    let frame = GridFrame {
-        dims,
-        origin: grid.origin,
-        spacing: [grid.step; 3],
-    };
-    write_vti(&out.join("workspace.vti"), &frame, &named)
 }
 
 fn print_report(s: &Summary, out: &Path) {

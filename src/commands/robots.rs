@@ -1,8 +1,16 @@
+//! `deltaspace robots`.
+
 use std::process::ExitCode;
 
-use crate::cli::RobotsArgs;
-use crate::errors::{CommandError, GeometryError};
-use crate::geometry::{Geometry, PRESET_NAMES};
+use deltaspace_model::{Geometry, GeometryError, PRESET_NAMES};
+
+use crate::errors::CommandError;
+
+#[derive(Debug, clap::Args)]
+pub struct RobotsArgs {
+    /// A preset name (igus-delta-360, kossel-mini).
+    pub name: Option<String>,
+}
 
 pub fn run(args: RobotsArgs) -> Result<ExitCode, CommandError> {
     match args.name {

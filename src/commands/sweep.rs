@@ -1,18 +1,19 @@
 //! `deltaspace sweep` and `deltaspace sweep-merge`.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use serde_json::json;
 
-use crate::cli::AdapterArg;
-use crate::errors::CommandError;
-use crate::sweep::finish::Finished;
-use crate::sweep::{
-    fields, finish, merge, rank, Row, RunOptions, Shard, State, SweepSpec, DEFAULT_MAX_DESIGNS,
+use deltaspace_map::jobs::{run_merge, run_sweep, SweepRequest};
+use deltaspace_map::sweep::{
+    fields, finish, params, rank, Finished, Row, State, DEFAULT_MAX_DESIGNS, RESULTS,
 };
-use crate::workspace::Backend;
+use deltaspace_map::Backend;
+
+use crate::args::{parse_backend, AdapterArg};
+use crate::errors::CommandError;
+use crate::progress::Bar;
 
 const AFTER_HELP: &str = "\
 Spec (TOML): robot = PRESET or FILE; step = MM; optional box = [x0, x1, y0, y1, z0, z1], \
@@ -40,7 +41,8 @@ pub struct SweepArgs {
     /// with --shard].
     #[arg(long)]
     pub out: Option<PathBuf>,
-    #[arg(long, value_enum, default_value = "auto")]
+    /// Where the designs are evaluated: auto, gpu, cpu.
+    #[arg(long, default_value = "auto", value_parser = parse_backend)]
     pub backend: Backend,
     #[command(flatten)]
     pub adapter: AdapterArg,
@@ -77,37 +79,23 @@ pub struct SweepMergeArgs {
     pub json: bool,
 }
 
-fn default_out(name: &str) -> PathBuf {
-    PathBuf::from("deltaspace-out").join(format!("sweep-{name}"))
-}
-
 pub fn run(args: SweepArgs) -> Result<ExitCode, CommandError> {
-    let spec = SweepSpec::from_file(&args.spec, args.max_designs)?;
-    let shard = args
-        .shard
-        .as_deref()
-        .map(Shard::parse)
-        .transpose()?
-        .unwrap_or(Shard::ALL);
-    let out = args.out.clone().unwrap_or_else(|| {
-        let base = default_out(&spec.name);
-        if shard == Shard::ALL {
-            base
-        } else {
-            base.join(format!("shard-{}-of-{}", shard.index, shard.count))
-        }
-    });
-    let options = RunOptions {
-        out: out.clone(),
+    let request = SweepRequest {
+        spec: args.spec.clone(),
+        out: args.out.clone(),
         backend: args.backend,
         adapter: args.adapter.adapter.clone(),
         restart: args.restart,
         rerank: args.rerank,
-        shard,
+        shard: args.shard.clone(),
+        max_designs: args.max_designs,
         max_batches: args.max_batches,
-        progress: !args.json && std::io::stderr().is_terminal(),
     };
-    let report = crate::sweep::run(&spec, &options)?;
+    let outcome = run_sweep(&request, &deltaspace_gpu::Wgpu, &Bar::new(!args.json))?;
+    for note in &outcome.notes {
+        eprintln!("note: {note}");
+    }
+    let (spec, out, shard, report) = (&outcome.spec, &outcome.out, outcome.shard, &outcome.report);
     let state = &report.state;
     let counts = json!({
         "out": out,
@@ -166,7 +154,7 @@ pub fn run(args: SweepArgs) -> Result<ExitCode, CommandError> {
         }
         return Ok(ExitCode::SUCCESS);
     }
-    if shard != Shard::ALL {
+    let Some(finished) = &outcome.finished else {
         if args.json {
             println!(
                 "{}",
@@ -180,19 +168,13 @@ pub fn run(args: SweepArgs) -> Result<ExitCode, CommandError> {
             );
         }
         return Ok(ExitCode::SUCCESS);
-    }
-    let finished = finish(&out, state, &report.rows)?;
-    report_outputs(&out, state, &report.rows, &finished, args.json, counts);
+    };
+    report_outputs(out, state, &report.rows, finished, args.json, counts);
     Ok(ExitCode::SUCCESS)
 }
 
-pub fn run_merge(args: SweepMergeArgs) -> Result<ExitCode, CommandError> {
-    let name = State::read(&args.dirs[0])
-        .ok()
-        .flatten()
-        .map_or("merged".to_string(), |state| state.spec.name);
-    let out = args.out.clone().unwrap_or_else(|| default_out(&name));
-    let merged = merge(&args.dirs, &out)?;
+pub fn run_merge_command(args: SweepMergeArgs) -> Result<ExitCode, CommandError> {
+    let merged = run_merge(&args.dirs, args.out.as_deref())?;
     if !args.json {
         println!(
             "merged {} shards of {}: {} designs",
@@ -201,9 +183,9 @@ pub fn run_merge(args: SweepMergeArgs) -> Result<ExitCode, CommandError> {
             merged.rows.len()
         );
     }
-    let counts = json!({ "out": out, "merged_shards": args.dirs.len() });
+    let counts = json!({ "out": merged.out, "merged_shards": args.dirs.len() });
     report_outputs(
-        &out,
+        &merged.out,
         &merged.state,
         &merged.rows,
         &merged.finished,
@@ -222,7 +204,7 @@ fn report_outputs(
     extra: serde_json::Value,
 ) {
     if as_json {
-        let value = crate::sweep::finish::json(state, finished, extra);
+        let value = finish::json(state, finished, extra);
         println!(
             "{}",
             serde_json::to_string_pretty(&value).expect("plain JSON")
@@ -230,7 +212,7 @@ fn report_outputs(
         return;
     }
     let spec = &state.spec;
-    let mut written = vec![out.join(crate::sweep::run::RESULTS)];
+    let mut written = vec![out.join(RESULTS)];
     written.extend(finished.best_file.clone());
     written.extend(finished.plot_file.clone());
     for path in &written {
@@ -260,7 +242,7 @@ fn report_outputs(
         spec.params
             .iter()
             .zip(&row.values)
-            .map(|(p, v)| format!("{} = {v} {}", p.name, crate::sweep::params::unit(&p.name)))
+            .map(|(p, v)| format!("{} = {v} {}", p.name, params::unit(&p.name)))
             .collect::<Vec<_>>()
             .join(", ")
     };
@@ -310,7 +292,7 @@ fn report_outputs(
     }
     println!(
         "check the best row: {}",
-        crate::sweep::finish::map_command(state, &out.join("best.toml").display().to_string())
+        finish::map_command(state, &out.join("best.toml").display().to_string())
     );
 }
 

@@ -1,16 +1,12 @@
-//! `deltaspace traj`: plan a waypoint file, sample it, check every sample, write the outputs.
+//! `deltaspace traj`.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use deltaspace_map::jobs::{run_traj, TrajRequest};
+use deltaspace_map::trajectory::{summary_text, Mode, Overrides, Planner};
+
 use crate::errors::CommandError;
-use crate::geometry::Geometry;
-use crate::kinematics::Model;
-use crate::trajectory::plot_velocity::FigureLabels;
-use crate::trajectory::{
-    plan, plot_path, plot_velocity, report, sample_plan, samples_csv, summary_text, validate,
-    DriveLimits, Mode, Overrides, Planner, TrajectoryError, Waypoints,
-};
 
 /// Exit code when the trajectory was planned and written but some sample broke a check.
 pub const EXIT_VIOLATIONS: u8 = 4;
@@ -60,100 +56,27 @@ pub struct TrajArgs {
 }
 
 pub fn run(args: TrajArgs) -> Result<ExitCode, CommandError> {
-    if !(args.min_lci.is_finite() && (0.0..=1.0).contains(&args.min_lci)) {
-        return Err(TrajectoryError::BadOption {
-            option: "--min-lci".into(),
-            value: args.min_lci,
-            accepted: "[0, 1]".into(),
-        }
-        .into());
-    }
-    let geometry = Geometry::resolve(&args.robot)?;
-    let model = Model::new(&geometry)?;
-    let overrides = Overrides {
-        mode: args.mode.as_deref().and_then(Mode::parse),
-        planner: args.planner.as_deref().and_then(Planner::parse),
-    };
-    let waypoints = Waypoints::from_file(&args.waypoints, overrides)?;
-    let plan = plan(&model, &waypoints)?;
-    let samples = sample_plan(&model, &plan, args.dt)?;
-    let limits = DriveLimits {
-        joint_v_max: waypoints.joint_v_max,
-        joint_a_max: waypoints.joint_a_max,
+    let request = TrajRequest {
+        robot: args.robot,
+        waypoints: args.waypoints,
+        out: args.out,
+        dt: args.dt,
         min_lci: args.min_lci,
+        overrides: Overrides {
+            mode: args.mode.as_deref().and_then(Mode::parse),
+            planner: args.planner.as_deref().and_then(Planner::parse),
+        },
     };
-    let validation = validate(&plan, &samples, &limits);
-    let mut report = report::build(
-        &geometry.name,
-        &waypoints,
-        &plan,
-        &samples,
-        &validation,
-        &limits,
-        args.dt,
-    );
-
-    let out = args.out.clone().unwrap_or_else(|| {
-        PathBuf::from("deltaspace-out")
-            .join(file_safe(&geometry.name))
-            .join("traj")
-    });
-    std::fs::create_dir_all(&out).map_err(|err| CommandError::io(out.display(), err))?;
-    let csv_path = out.join("samples.csv");
-    crate::output::write_atomic(&csv_path, |writer| {
-        samples_csv::write(writer, &samples, &validation)
-    })?;
-    let labels = FigureLabels {
-        robot: &geometry.name,
-        planner: plan.planner.name(),
-    };
-    let velocities_path = out.join("velocities.png");
-    plot_velocity::draw(
-        &velocities_path,
-        &labels,
-        &plan,
-        &samples,
-        &validation,
-        &limits,
-    )?;
-    let path_path = out.join("path.png");
-    plot_path::draw(&path_path, &labels, &model, &samples, &waypoints.targets())?;
-    let report_path = out.join("report.json");
-    report.files = [&csv_path, &report_path, &velocities_path, &path_path]
-        .iter()
-        .map(|p| p.display().to_string())
-        .collect();
-    let json = serde_json::to_string_pretty(&report).expect("the report is plain data");
-    crate::output::write_bytes_atomic(&report_path, format!("{json}\n").as_bytes())?;
-
+    let outcome = run_traj(&request)?;
     if args.json {
-        println!("{json}");
+        println!("{}", outcome.json);
     } else {
-        print!("{}", summary_text::render(&report));
-        println!("wrote {}", report.files.join(", "));
+        print!("{}", summary_text::render(&outcome.report));
+        println!("wrote {}", outcome.report.files.join(", "));
     }
-    Ok(if validation.is_clean() {
+    Ok(if outcome.clean {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(EXIT_VIOLATIONS)
     })
-}
-
-/// A robot name as one path component.
-fn file_safe(name: &str) -> String {
-    let cleaned: String = name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    if cleaned.is_empty() || cleaned.chars().all(|c| c == '.') {
-        "robot".into()
-    } else {
-        cleaned
-    }
 }

@@ -8,10 +8,10 @@ use std::io::Write;
 use std::path::Path;
 use std::process::{Command, Stdio};
 
-use deltaspace::gpu::{GpuContext, GpuEvaluator};
-use deltaspace::sweep::{RunOptions, Shard, SweepError, SweepSpec};
-use deltaspace::workspace::Backend;
-use deltaspace::{Geometry, Model};
+use deltaspace_gpu::{GpuContext, GpuEvaluator};
+use deltaspace_map::sweep::{RunReport, Shard, SweepError, SweepSpec};
+use deltaspace_map::{Backend, CpuEvaluator, Evaluator, NoProgress};
+use deltaspace_model::{Geometry, Model};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -127,15 +127,40 @@ pub fn sweep_spec(text: &str) -> Result<SweepSpec, SweepError> {
     SweepSpec::from_toml_str(text, "test.toml", "test", Path::new("."), 100_000)
 }
 
+/// A sweep run as the tests write it: the library's options plus the backend to run on.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    pub out: std::path::PathBuf,
+    pub backend: Backend,
+    pub restart: bool,
+    pub rerank: bool,
+    pub shard: Shard,
+    pub max_batches: Option<u64>,
+}
+
 pub fn sweep_options(out: &Path, backend: Backend) -> RunOptions {
     RunOptions {
         out: out.to_path_buf(),
         backend,
-        adapter: None,
         restart: false,
         rerank: false,
         shard: Shard::ALL,
         max_batches: None,
-        progress: false,
     }
+}
+
+/// Runs `spec` with `options` on the CPU reference or the test adapter's GPU evaluator.
+pub fn run(spec: &SweepSpec, options: &RunOptions) -> Result<RunReport, SweepError> {
+    let mut evaluator: Box<dyn Evaluator> = match options.backend {
+        Backend::Cpu => Box::new(CpuEvaluator),
+        _ => Box::new(gpu().expect("a GPU test checks for an adapter first")),
+    };
+    let library = deltaspace_map::sweep::RunOptions {
+        out: options.out.clone(),
+        restart: options.restart,
+        rerank: options.rerank,
+        shard: options.shard,
+        max_batches: options.max_batches,
+    };
+    deltaspace_map::sweep::run(spec, &library, evaluator.as_mut(), &NoProgress)
 }

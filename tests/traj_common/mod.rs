@@ -5,11 +5,11 @@
     reason = "each trajectory test file uses a different part of this module"
 )]
 
-pub use deltaspace::kinematics::{evaluate, fk, leg_root, rod_vector, Model};
-pub use deltaspace::trajectory::profile::{time_optimal, AxisLimits};
-pub use deltaspace::trajectory::sample::OutReason;
-pub use deltaspace::trajectory::*;
-pub use deltaspace::Geometry;
+pub use deltaspace_map::trajectory::profile::{time_optimal, AxisLimits};
+pub use deltaspace_map::trajectory::sample::OutReason;
+pub use deltaspace_map::trajectory::*;
+pub use deltaspace_model::Geometry;
+pub use deltaspace_model::{evaluate, fk, leg_root, rod_vector, Model};
 pub use glam::DVec3;
 pub use rand::{Rng, SeedableRng};
 

@@ -1,0 +1,367 @@
+//! `deltaspace bench`: every map path timed side by side in one process, against two
+//! calibration kernels per adapter that bound what the hardware can do on this grid.
+//!
+//! A map run's flops per sample are counted from its kernel path by path ([`flops`]) and
+//! weighted by how many samples took each path in that very run: the summary kernel reports
+//! how many samples it evaluated (the rest were in tiles its box test skipped), and the map's
+//! reductions give the reachable and assembly-mode counts. The roofline bound of a map run is
+//! the smaller of its floor's samples/s and the FMA ceiling ÷ flops per sample, both from the
+//! calibration kernels' fastest run; the map's own rate is its median.
+
+use serde::Serialize;
+
+use deltaspace_map::{
+    compute_map, CpuEvaluator, Error, Evaluator, MapError, MapOptions, NoProgress, Thresholds,
+};
+use deltaspace_model::{
+    snapped_default_box, step_for_samples, Geometry, GeometryError, GridSpec, Model,
+};
+
+use crate::ceiling::{Ceiling, CeilingOp};
+use crate::summary_kernel::{SummaryKernel, TileShape};
+use crate::{GpuContext, GpuEvaluator};
+
+/// Flops of each part of the kernels, counted from shaders/kinematics.wgsl, sweep.wgsl and
+/// workspace.wgsl: an FMA counts 2; an add, multiply, division, sqrt, inverseSqrt or atan2
+/// counts 1; compares, selects, abs, min and max count 0. PERFORMANCE.md has the table.
+pub mod flops {
+    /// The sample's position from its grid indices (3 FMA).
+    pub const POSITION: f64 = 6.0;
+    /// One leg's root: d, b, c, D, √D and the cancellation-free q.
+    pub const LEG_ROOT: f64 = 23.0;
+    /// One solved leg's unit rod vector (15) and cone cosine (5).
+    pub const LEG_ROD: f64 = 20.0;
+    /// 1/L, once per evaluated sample.
+    pub const INV_ROD: f64 = 1.0;
+    /// Assembly mode: three sphere centres, n_z and det[ρ̂₁ρ̂₂ρ̂₃].
+    pub const ASSEMBLY: f64 = 50.0;
+    /// The Jacobian's rows ρ̂ᵢ/(ρ̂ᵢ·wᵢ) and t1.
+    pub const ROWS: f64 = 24.0;
+    /// One-sided Jacobi: SVD_SWEEPS (3) × 3 rotations × 49 (three dot products 15, the
+    /// rotation 16, the two column updates 18).
+    pub const SVD: f64 = 441.0;
+    /// Three column norms and lci.
+    pub const NORMS: f64 = 19.0;
+    /// The reachable sample's fixed-point lci.
+    pub const REDUCTION: f64 = 2.0;
+    /// The full map's ball-joint angle: cross 9, length 6, dot 5, atan2 1, degrees 1.
+    pub const BALL_JOINT_ANGLE: f64 = 22.0;
+    /// r² of an unreachable sample, for the smallest unreachable radius.
+    pub const R2: f64 = 3.0;
+    /// The summary kernel's box test of each of its workgroup's tiles (3 legs × 106, the
+    /// tile's corners 12) and, for a skipped tile, the nearest-sample search (≈ 20): an upper
+    /// bound. Every invocation of the workgroup runs it.
+    pub const TILE_TEST: f64 = 350.0;
+
+    /// Position and the three legs' roots. Counted once per sample, as the algorithm needs
+    /// them. On CPU adapters both kernels evaluate again what their first pass computed for
+    /// the samples it passed (the summary kernel the roots, 75 flops; the map kernel the
+    /// roots, rods, assembly test and rows, ≈ 210), and a lane with an odd number of such
+    /// rows evaluates its last one twice. None of that is counted, so the fraction of the
+    /// roofline is not raised by the kernels' own redundancy.
+    const ROOTS: f64 = POSITION + 3.0 * LEG_ROOT;
+    /// Every solved leg's rod and cone cosine.
+    const RODS: f64 = INV_ROD + 3.0 * LEG_ROD;
+    const METRICS: f64 = ROWS + SVD + NORMS + REDUCTION;
+
+    /// Summary kernel: a sample that fails a leg stops after the roots.
+    pub const SUMMARY_LEG_REJECTED: f64 = ROOTS + R2;
+    /// Either kernel: the roots, the rods, then the assembly test fails.
+    pub const ASSEMBLY_REJECTED: f64 = ROOTS + RODS + ASSEMBLY + R2;
+    /// Summary kernel: the full path of a reachable sample.
+    pub const SUMMARY_REACHABLE: f64 = ROOTS + RODS + ASSEMBLY + METRICS;
+    /// Map kernel: an unreachable sample returns after its legs (an upper bound: a leg
+    /// without a root skips its rod).
+    pub const FULL_UNREACHABLE: f64 = ROOTS + RODS + R2;
+    pub const FULL_REACHABLE: f64 = SUMMARY_REACHABLE + BALL_JOINT_ANGLE;
+}
+
+/// How many samples of one map took each path.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PathCounts {
+    pub samples: u64,
+    /// Samples that ran any kinematics (all of them for full maps).
+    pub evaluated: u64,
+    pub reachable: u64,
+    /// Unreachable only because of the assembly mode (they run the longest rejected path).
+    pub assembly: u64,
+}
+
+impl PathCounts {
+    /// Flops per sample of a summary-only map run with workgroup shape `tile`, for a robot
+    /// without a ball-joint cone (the bench's igus preset): with a cone the kernel takes no
+    /// shortcut and every sample is evaluated like the map kernel's.
+    pub fn summary_flops(&self, tile: TileShape) -> f64 {
+        let rejected = self.evaluated - self.reachable - self.assembly;
+        let total = self.reachable as f64 * flops::SUMMARY_REACHABLE
+            + self.assembly as f64 * flops::ASSEMBLY_REJECTED
+            + rejected as f64 * flops::SUMMARY_LEG_REJECTED;
+        let invocations = (tile.lanes_x * tile.lanes_y) as f64;
+        total / self.samples as f64 + flops::TILE_TEST * invocations / tile.samples() as f64
+    }
+
+    /// Flops per sample of a full map.
+    pub fn full_flops(&self) -> f64 {
+        let unreachable = self.samples - self.reachable - self.assembly;
+        let total = self.reachable as f64 * flops::FULL_REACHABLE
+            + self.assembly as f64 * flops::ASSEMBLY_REJECTED
+            + unreachable as f64 * flops::FULL_UNREACHABLE;
+        total / self.samples as f64
+    }
+}
+
+/// One row of `bench --json`'s `runs`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BenchRun {
+    /// "summary" | "full" | "sweep" | "floor" | "ceiling" | "cpu".
+    pub kind: &'static str,
+    pub adapter: String,
+    pub backend: String,
+    /// For floor runs: the map whose dispatch shape and bytes they reproduce.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shape: Option<&'static str>,
+    /// For ceiling runs `samples` counts the chained operations (FMAs for "fma").
+    /// For ceiling runs: the chained operation ("fma" is the roofline's ceiling; "div", "sqrt"
+    /// and "inverse_sqrt" show what each costs, counted as one flop).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub op: Option<&'static str>,
+    pub samples: u64,
+    pub median_s: f64,
+    pub min_s: f64,
+    pub max_s: f64,
+    pub samples_per_s: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub flops_per_sample: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub roofline_samples_per_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub roofline_fraction: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gflops: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub designs_per_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub vs_cpu: Option<f64>,
+    /// Map runs: the fractions of the grid that ran kinematics (the summary kernel skips
+    /// tiles no leg can reach) and that are reachable, from which flops_per_sample comes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub evaluated_fraction: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reachable_fraction: Option<f64>,
+}
+
+/// Median, min and max of `times` (s).
+pub fn stats(times: &mut [f64]) -> (f64, f64, f64) {
+    times.sort_by(f64::total_cmp);
+    let n = times.len();
+    let median = if n % 2 == 1 {
+        times[n / 2]
+    } else {
+        0.5 * (times[n / 2 - 1] + times[n / 2])
+    };
+    (median, times[0], times[n - 1])
+}
+
+/// Runs `once` after one warm-up, `repeats` times, and returns the row for it.
+fn timed(
+    kind: &'static str,
+    adapter: &str,
+    backend: &str,
+    samples: u64,
+    repeats: usize,
+    mut once: impl FnMut() -> Result<f64, MapError>,
+) -> Result<BenchRun, MapError> {
+    once()?;
+    let mut times = (0..repeats)
+        .map(|_| once())
+        .collect::<Result<Vec<_>, _>>()?;
+    let (median_s, min_s, max_s) = stats(&mut times);
+    Ok(BenchRun {
+        kind,
+        adapter: adapter.to_string(),
+        backend: backend.to_string(),
+        shape: None,
+        op: None,
+        samples,
+        median_s,
+        min_s,
+        max_s,
+        samples_per_s: samples as f64 / median_s,
+        flops_per_sample: None,
+        roofline_samples_per_s: None,
+        roofline_fraction: None,
+        gflops: None,
+        designs_per_s: None,
+        vs_cpu: None,
+        evaluated_fraction: None,
+        reachable_fraction: None,
+    })
+}
+
+/// (evaluation seconds, path counts) of one map; `evaluated` is filled in by the caller.
+fn map_run(
+    evaluator: &mut dyn Evaluator,
+    model: &Model,
+    grid: &GridSpec,
+    full: bool,
+) -> Result<(f64, PathCounts), MapError> {
+    let options = MapOptions {
+        thresholds: Thresholds::default(),
+        full,
+        memory_limit_bytes: u64::MAX,
+        roundtrip: false,
+    };
+    let map = compute_map(evaluator, model, grid, &options, &NoProgress)?;
+    let counts = PathCounts {
+        samples: grid.len(),
+        evaluated: grid.len(),
+        reachable: map.layers.iter().map(|layer| layer.reachable).sum(),
+        assembly: map.layers.iter().map(|layer| layer.assembly_mode).sum(),
+    };
+    Ok((map.seconds, counts))
+}
+
+/// Designs of the sweep row: the igus family with rod lengths 380 … 420 mm.
+pub const SWEEP_DESIGNS: usize = 32;
+
+fn sweep_family(model: &Model) -> Result<Vec<Model>, GeometryError> {
+    (0..SWEEP_DESIGNS)
+        .map(|i| {
+            let rod_length = 380.0 + 40.0 * i as f64 / (SWEEP_DESIGNS - 1) as f64;
+            Model::new(&Geometry {
+                rod_length,
+                ..model.geometry.clone()
+            })
+        })
+        .collect()
+}
+
+/// Every run of `deltaspace bench` on about `size`³ samples of the igus preset's default
+/// box; returns the grid with the runs.
+pub fn run_igus(size: u32, repeats: usize) -> Result<(GridSpec, Vec<BenchRun>), Error> {
+    let model = Model::new(&Geometry::igus_delta_360())?;
+    let coarse = snapped_default_box(&model, 1.0);
+    let step = step_for_samples(&coarse, (size as u64).pow(3));
+    let grid = GridSpec::from_box(snapped_default_box(&model, step), step)?;
+    let runs = run(&model, &grid, repeats)?;
+    Ok((grid, runs))
+}
+
+/// Every run of `deltaspace bench` on `grid` for the igus preset `model`.
+pub fn run(model: &Model, grid: &GridSpec, repeats: usize) -> Result<Vec<BenchRun>, Error> {
+    let samples = grid.len();
+    let mut runs = Vec::new();
+    let cpu = timed("cpu", "f64 reference", "cpu", samples, repeats, || {
+        Ok(map_run(&mut CpuEvaluator, model, grid, false)?.0)
+    })?;
+    let cpu_rate = cpu.samples_per_s;
+    for ctx in GpuContext::all() {
+        let ctx = ctx.map_err(MapError::from)?;
+        let label = ctx.adapter.name.clone();
+        let backend = ctx.adapter.backend.clone();
+        let ceiling = Ceiling::new(ctx.clone(), 1024).map_err(MapError::from)?;
+        let flops = ceiling.flops() as f64;
+        let mut ceiling_run = timed("ceiling", &label, &backend, ceiling.ops(), repeats, || {
+            Ok(ceiling.run()?)
+        })?;
+        let gflops = flops / ceiling_run.median_s / 1e9;
+        ceiling_run.gflops = Some(gflops);
+        // The bound uses the calibration kernels' fastest run: they measure what the hardware
+        // can do, and a slower run only means it was busy.
+        let best_gflops = flops / ceiling_run.min_s / 1e9;
+        ceiling_run.op = Some(CeilingOp::Fma.name());
+        let mut op_runs = Vec::new();
+        for op in &CeilingOp::ALL[1..] {
+            let kernel = Ceiling::with_op(ctx.clone(), 256, *op).map_err(MapError::from)?;
+            let mut op_run = timed("ceiling", &label, &backend, kernel.ops(), repeats, || {
+                Ok(kernel.run()?)
+            })?;
+            op_run.gflops = Some(kernel.flops() as f64 / op_run.median_s / 1e9);
+            op_run.op = Some(op.name());
+            op_runs.push(op_run);
+        }
+        let tile = TileShape::for_adapter(&ctx.adapter.device_type);
+        for (kind, full) in [("summary", false), ("full", true)] {
+            let mut floor_eval = GpuEvaluator::memory_floor(ctx.clone()).map_err(MapError::from)?;
+            let mut floor = timed("floor", &label, &backend, samples, repeats, || {
+                Ok(map_run(&mut floor_eval, model, grid, full)?.0)
+            })?;
+            floor.shape = Some(kind);
+            let mut gpu = GpuEvaluator::new(ctx.clone()).map_err(MapError::from)?;
+            let mut counts = PathCounts::default();
+            let mut run = timed(kind, &label, &backend, samples, repeats, || {
+                gpu.take_summary_samples_evaluated();
+                let (seconds, mut run_counts) = map_run(&mut gpu, model, grid, full)?;
+                if !full {
+                    run_counts.evaluated = gpu.take_summary_samples_evaluated();
+                }
+                counts = run_counts;
+                Ok(seconds)
+            })?;
+            let flops_per_sample = if full {
+                counts.full_flops()
+            } else {
+                counts.summary_flops(tile)
+            };
+            let floor_best = samples as f64 / floor.min_s;
+            let roofline = floor_best.min(best_gflops * 1e9 / flops_per_sample);
+            run.flops_per_sample = Some(flops_per_sample);
+            run.roofline_samples_per_s = Some(roofline);
+            run.roofline_fraction = Some(run.samples_per_s / roofline);
+            run.vs_cpu = Some(run.samples_per_s / cpu_rate);
+            run.evaluated_fraction = Some(counts.evaluated as f64 / counts.samples as f64);
+            run.reachable_fraction = Some(counts.reachable as f64 / counts.samples as f64);
+            runs.push(floor);
+            runs.push(run);
+        }
+        runs.push(ceiling_run);
+        runs.extend(op_runs);
+        let family = sweep_family(model)?;
+        let designs: Vec<&Model> = family.iter().collect();
+        let mut sweeper = SummaryKernel::new(ctx.clone()).map_err(MapError::from)?;
+        let mut sweep = timed(
+            "sweep",
+            &label,
+            &backend,
+            samples * SWEEP_DESIGNS as u64,
+            repeats,
+            || {
+                let start = std::time::Instant::now();
+                sweeper.evaluate_batch(&designs, grid, Thresholds::default())?;
+                Ok(start.elapsed().as_secs_f64())
+            },
+        )?;
+        sweep.designs_per_s = Some(SWEEP_DESIGNS as f64 / sweep.median_s);
+        runs.push(sweep);
+    }
+    runs.push(cpu);
+    Ok(runs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn path_counts_weight_each_kernel_path() {
+        let counts = PathCounts {
+            samples: 1000,
+            evaluated: 300,
+            reachable: 180,
+            assembly: 20,
+        };
+        // 180 reachable, 20 assembly-rejected, 100 leg-rejected, 700 in skipped tiles.
+        // CPU tile: 8 invocations of 32 rows, each running the tile's box test.
+        let tile = TileShape::for_adapter("Cpu");
+        let summary = (180.0 * 672.0 + 20.0 * 189.0 + 100.0 * 78.0) / 1000.0 + 350.0 * 8.0 / 256.0;
+        assert!((counts.summary_flops(tile) - summary).abs() < 1e-9);
+        let full = (180.0 * 694.0 + 20.0 * 189.0 + 800.0 * 139.0) / 1000.0;
+        assert!((counts.full_flops() - full).abs() < 1e-9);
+        // Skipping tiles lowers the summary count; a full map evaluates everything.
+        let unskipped = PathCounts {
+            evaluated: 1000,
+            ..counts
+        };
+        assert!(unskipped.summary_flops(tile) > counts.summary_flops(tile));
+    }
+}

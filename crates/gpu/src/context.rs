@@ -1,0 +1,350 @@
+//! A headless wgpu device: no window, no surface. The adapter comes from `--adapter NAME`
+//! or the environment (WGPU_BACKEND, WGPU_ADAPTER_NAME, WGPU_POWER_PREF), and the device is
+//! created with the adapter's real limits, not wgpu's defaults.
+
+use std::sync::{Arc, Mutex};
+
+use super::shaders::ComputeKernel;
+use deltaspace_map::GpuError;
+
+/// One adapter as `deltaspace info` lists it.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct AdapterSummary {
+    pub name: String,
+    pub backend: String,
+    pub device_type: String,
+    pub driver: String,
+    pub max_storage_buffer_binding_size: u64,
+    pub max_buffer_size: u64,
+    pub max_compute_workgroups_per_dimension: u32,
+    pub max_compute_invocations_per_workgroup: u32,
+    pub max_compute_workgroup_storage_size: u32,
+}
+
+impl AdapterSummary {
+    fn new(adapter: &wgpu::Adapter) -> Self {
+        let info = adapter.get_info();
+        let limits = adapter.limits();
+        AdapterSummary {
+            name: info.name,
+            backend: format!("{:?}", info.backend),
+            device_type: format!("{:?}", info.device_type),
+            driver: format!("{} {}", info.driver, info.driver_info)
+                .trim()
+                .to_string(),
+            max_storage_buffer_binding_size: limits.max_storage_buffer_binding_size,
+            max_buffer_size: limits.max_buffer_size,
+            max_compute_workgroups_per_dimension: limits.max_compute_workgroups_per_dimension,
+            max_compute_invocations_per_workgroup: limits.max_compute_invocations_per_workgroup,
+            max_compute_workgroup_storage_size: limits.max_compute_workgroup_storage_size,
+        }
+    }
+
+    /// "name (Backend)", the adapter label used in summaries.
+    pub fn label(&self) -> String {
+        format!("{} ({})", self.name, self.backend)
+    }
+}
+
+fn instance() -> wgpu::Instance {
+    wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env())
+}
+
+/// Every adapter of the backends WGPU_BACKEND allows (all when unset).
+pub fn list_adapters() -> Vec<AdapterSummary> {
+    let instance = instance();
+    let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all());
+    pollster::block_on(instance.enumerate_adapters(backends))
+        .iter()
+        .map(AdapterSummary::new)
+        .collect()
+}
+
+/// A device and queue with the adapter they came from. Clones share the device.
+#[derive(Clone)]
+pub struct GpuContext {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub adapter: AdapterSummary,
+    pub limits: wgpu::Limits,
+    /// The first fault the device reported: lost, or an uncaptured (validation or
+    /// out-of-memory) error.
+    fault: Arc<Mutex<Option<GpuError>>>,
+}
+
+impl GpuContext {
+    /// Opens the adapter whose name contains `name` (case-insensitive), else WGPU_ADAPTER_NAME,
+    /// else wgpu's default choice for WGPU_POWER_PREF. Never panics on a missing adapter.
+    pub fn new(name: Option<&str>) -> Result<Self, GpuError> {
+        let instance = instance();
+        let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all());
+        let adapters = pollster::block_on(instance.enumerate_adapters(backends));
+        let wanted = name
+            .map(str::to_string)
+            .or_else(|| std::env::var("WGPU_ADAPTER_NAME").ok())
+            .filter(|wanted| !wanted.is_empty());
+        let available = || {
+            let names: Vec<String> = adapters
+                .iter()
+                .map(|adapter| AdapterSummary::new(adapter).label())
+                .collect();
+            if names.is_empty() {
+                "none".to_string()
+            } else {
+                names.join(", ")
+            }
+        };
+        let adapter = match &wanted {
+            Some(wanted) => adapters
+                .iter()
+                .find(|adapter| {
+                    adapter
+                        .get_info()
+                        .name
+                        .to_lowercase()
+                        .contains(&wanted.to_lowercase())
+                })
+                .cloned()
+                .ok_or_else(|| GpuError::NoAdapter {
+                    requested: format!(" matching '{wanted}'"),
+                    available: available(),
+                })?,
+            None => pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::from_env().unwrap_or_default(),
+                force_fallback_adapter: false,
+                compatible_surface: None,
+                ..Default::default()
+            }))
+            .map_err(|_| GpuError::NoAdapter {
+                requested: String::new(),
+                available: available(),
+            })?,
+        };
+        Self::open(&adapter)
+    }
+
+    /// Opens every adapter WGPU_BACKEND allows, one context each (`deltaspace bench`).
+    pub fn all() -> Vec<Result<Self, GpuError>> {
+        let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all());
+        pollster::block_on(instance().enumerate_adapters(backends))
+            .iter()
+            .map(Self::open)
+            .collect()
+    }
+
+    fn open(adapter: &wgpu::Adapter) -> Result<Self, GpuError> {
+        let summary = AdapterSummary::new(adapter);
+        let limits = adapter.limits();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("deltaspace"),
+            required_features: wgpu::Features::empty(),
+            required_limits: limits.clone(),
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .map_err(|err| GpuError::RequestDevice {
+            adapter: summary.label(),
+            message: err.to_string(),
+        })?;
+        let fault = Arc::new(Mutex::new(None));
+        let lost_slot = Arc::clone(&fault);
+        device.set_device_lost_callback(move |reason, message| {
+            if let Ok(mut slot) = lost_slot.lock() {
+                slot.get_or_insert(GpuError::DeviceLost {
+                    message: format!("{reason:?}: {message}"),
+                });
+            }
+        });
+        let error_slot = Arc::clone(&fault);
+        device.on_uncaptured_error(Arc::new(move |error: wgpu::Error| {
+            if let Ok(mut slot) = error_slot.lock() {
+                slot.get_or_insert_with(|| GpuError::Rejected {
+                    message: error.to_string(),
+                });
+            }
+        }));
+        Ok(GpuContext {
+            device,
+            queue,
+            adapter: summary,
+            limits,
+            fault,
+        })
+    }
+
+    /// One of the crate's compute kernels as a shader module, with wgpu's runtime checks
+    /// except forced loop bounding. Naga bounds every loop with an extra counter on backends
+    /// that need it for safety against infinite loops (Vulkan among them); on lavapipe that
+    /// counter alone cost 40 % of the summary map's time (PERFORMANCE.md). Buffer bounds
+    /// checks stay on. Only the sources of [`ComputeKernel`] can come here.
+    pub(crate) fn compute_module(&self, kernel: ComputeKernel) -> wgpu::ShaderModule {
+        let mut checks = wgpu::ShaderRuntimeChecks::checked();
+        checks.force_loop_bounding = false;
+        let desc = wgpu::ShaderModuleDescriptor {
+            label: Some(kernel.name()),
+            source: wgpu::ShaderSource::Wgsl(kernel.source().into()),
+        };
+        // SAFETY: `create_shader_module_trusted` requires that, with loop bounding off, no
+        // loop of the shader can run forever. The source is one of the crate's compute
+        // kernels (shaders/kinematics.wgsl composed with workspace, sweep or forward.wgsl, and
+        // ceiling.wgsl), and every loop in them runs at most a constant number of times: the
+        // three legs, SVD_SWEEPS, ROWS_PER_LANE and ROWS (at most 32, asserted by the hosts),
+        // TILES_PER_GROUP (at most 32), the three neighbours of `nearest_axis_index`, and the
+        // ceiling's ITERATIONS; the loops over set bits of a mask break early within those
+        // counts. The unit test in src/gpu/shaders.rs fails on any loop header that is not in
+        // its reviewed list.
+        unsafe { self.device.create_shader_module_trusted(desc, checks) }
+    }
+
+    /// Fails if the device was lost or raised an uncaptured error since it was made.
+    pub fn check(&self) -> Result<(), GpuError> {
+        match self.fault.lock().ok().and_then(|slot| slot.clone()) {
+            Some(fault) => Err(fault),
+            None => Ok(()),
+        }
+    }
+
+    /// Waits for all submitted work.
+    pub fn wait(&self) -> Result<(), GpuError> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|err| GpuError::DeviceLost {
+                message: err.to_string(),
+            })?;
+        self.check()
+    }
+
+    /// Copies the first `size` bytes of `source` back to the host and hands them to `take`.
+    pub fn read_buffer<R>(
+        &self,
+        source: &wgpu::Buffer,
+        staging: &wgpu::Buffer,
+        size: u64,
+        take: impl FnOnce(&[u8]) -> R,
+    ) -> Result<R, GpuError> {
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("readback"),
+            });
+        encoder.copy_buffer_to_buffer(source, 0, staging, 0, size);
+        let submission = self.queue.submit([encoder.finish()]);
+        let pending = PendingRead::new(staging, size, submission);
+        self.finish_read(pending, take)
+    }
+
+    /// Waits for `pending`'s submission, hands the mapped bytes to `take` and unmaps.
+    pub fn finish_read<R>(
+        &self,
+        mut pending: PendingRead,
+        take: impl FnOnce(&[u8]) -> R,
+    ) -> Result<R, GpuError> {
+        self.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: Some(pending.submission.clone()),
+                timeout: None,
+            })
+            .map_err(|err| GpuError::DeviceLost {
+                message: err.to_string(),
+            })?;
+        self.check()?;
+        // From here this function unmaps on every path that mapped; Drop stays out of it.
+        pending.finished = true;
+        match pending.status.lock().ok().and_then(|mut slot| slot.take()) {
+            Some(Ok(())) => {}
+            Some(Err(err)) => {
+                return Err(GpuError::Readback {
+                    message: err.to_string(),
+                })
+            }
+            None => {
+                // Still pending: unmap aborts the request.
+                pending.staging.unmap();
+                return Err(GpuError::Readback {
+                    message: "the map callback never ran".into(),
+                });
+            }
+        }
+        let slice = pending.staging.slice(0..pending.size);
+        let result = match slice.get_mapped_range() {
+            Ok(view) => Ok(take(&view)),
+            Err(err) => Err(GpuError::Readback {
+                message: err.to_string(),
+            }),
+        };
+        pending.staging.unmap();
+        result
+    }
+}
+
+/// A staging buffer being mapped for reading once the submission that copies into it is done:
+/// the host can queue more work (the next slab) before it waits with
+/// [`GpuContext::finish_read`].
+pub struct PendingRead {
+    staging: wgpu::Buffer,
+    size: u64,
+    submission: wgpu::SubmissionIndex,
+    status: Arc<Mutex<Option<Result<(), wgpu::BufferAsyncError>>>>,
+    /// Handed to `finish_read`, which unmaps; otherwise Drop unmaps (an error elsewhere
+    /// abandoned this read), so that the staging buffer can be used again.
+    finished: bool,
+}
+
+impl Drop for PendingRead {
+    fn drop(&mut self) {
+        let failed = self
+            .status
+            .lock()
+            .map_or(true, |slot| matches!(*slot, Some(Err(_))));
+        if !self.finished && !failed {
+            // Pending: unmap aborts the request; mapped: it releases the mapping.
+            self.staging.unmap();
+        }
+    }
+}
+
+impl PendingRead {
+    /// Requests the map of `staging[..size]`; `submission` must hold the copy into it.
+    pub fn new(staging: &wgpu::Buffer, size: u64, submission: wgpu::SubmissionIndex) -> Self {
+        let status = Arc::new(Mutex::new(None));
+        let status_slot = Arc::clone(&status);
+        staging
+            .slice(0..size)
+            .map_async(wgpu::MapMode::Read, move |result| {
+                if let Ok(mut slot) = status_slot.lock() {
+                    *slot = Some(result);
+                }
+            });
+        PendingRead {
+            staging: staging.clone(),
+            size,
+            submission,
+            status,
+            finished: false,
+        }
+    }
+}
+
+/// A bind group whose binding `i` is the whole of `buffers[i]` (every compute kernel here
+/// binds whole buffers in order).
+pub fn buffer_bind_group(
+    device: &wgpu::Device,
+    label: &str,
+    layout: &wgpu::BindGroupLayout,
+    buffers: &[&wgpu::Buffer],
+) -> wgpu::BindGroup {
+    let entries: Vec<wgpu::BindGroupEntry> = buffers
+        .iter()
+        .enumerate()
+        .map(|(binding, buffer)| wgpu::BindGroupEntry {
+            binding: binding as u32,
+            resource: buffer.as_entire_binding(),
+        })
+        .collect();
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some(label),
+        layout,
+        entries: &entries,
+    })
+}

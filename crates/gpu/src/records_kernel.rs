@@ -1,0 +1,465 @@
+//! The GPU evaluator: `shaders/workspace.wgsl` over one slab of z layers per dispatch.
+//! Pipelines and buffers are made once and reused across slabs; buffers grow only when a
+//! larger slab arrives. A map's slabs are pipelined: slab N+1 is dispatched before slab N is
+//! read back, into the other of two staging buffers.
+
+use deltaspace_map::{
+    Evaluator, GpuError, LayerStats, MapError, SampleRecord, Slab, SlabSink, Thresholds,
+};
+use deltaspace_model::{GridSpec, Model};
+
+use crate::context::{GpuContext, PendingRead};
+use crate::params::{GridParams, LayerAccum, RobotParams};
+use crate::shaders;
+use crate::summary_kernel::PendingLayers;
+
+/// Samples per workgroup (WORKGROUP in workspace.wgsl).
+pub const WORKGROUP: u64 = 256;
+
+/// The map kernel's (LANES, ROWS): invocations per workgroup and the samples each takes,
+/// LANES · ROWS = [`WORKGROUP`]. On a CPU adapter (llvmpipe) 8 lanes, one SIMD vector, each
+/// taking 32 samples, so that the unreachable ones skip the singular values (DESIGN §7); on a
+/// GPU an invocation per sample.
+pub fn lanes_for_adapter(device_type: &str) -> (u32, u32) {
+    if device_type == "Cpu" {
+        (8, 32)
+    } else {
+        (WORKGROUP as u32, 1)
+    }
+}
+
+/// Samples one batch of a design sweep holds (about a second on llvmpipe, far less on a GPU).
+const GPU_BATCH_SAMPLES: u64 = 1 << 26;
+/// Samples per dispatch, so that one dispatch stays well under a driver's watchdog.
+const MAX_DISPATCH_SAMPLES: u64 = 1 << 26;
+/// Bytes of per-sample records one slab may hold, to bound host and device memory (the device
+/// buffer and two staging buffers: 384 MiB at most).
+const MAX_SLAB_SAMPLE_BYTES: u64 = 128 << 20;
+
+struct Buffers {
+    samples_capacity: u64,
+    layers_capacity: u64,
+    samples: wgpu::Buffer,
+    layers: wgpu::Buffer,
+    /// Two of each, so that one slab's readback can be pending while the next one runs.
+    samples_staging: [wgpu::Buffer; 2],
+    layers_staging: [wgpu::Buffer; 2],
+    /// Made with the buffers, so that a slab creates nothing.
+    bind_group: wgpu::BindGroup,
+}
+
+/// A full-map slab dispatched and copied to staging, not yet read back.
+struct PendingSlab {
+    samples: PendingRead,
+    layers: PendingRead,
+    sample_count: usize,
+}
+
+pub struct GpuEvaluator {
+    ctx: GpuContext,
+    layout: wgpu::BindGroupLayout,
+    module: wgpu::ShaderModule,
+    pipeline_layout: wgpu::PipelineLayout,
+    /// Full-map pipelines without and with the round trip, compiled on first use.
+    full_pipelines: [Option<wgpu::ComputePipeline>; 2],
+    null_kinematics: bool,
+    /// The map kernel's (LANES, ROWS).
+    lanes: (u32, u32),
+    /// Summary-only slabs run the sweep kernel for one design: the same sample positions and
+    /// reductions (tests/sweep_kernel.rs checks them bit for bit), with its tile and leg
+    /// shortcuts.
+    summary: crate::summary_kernel::SummaryKernel,
+    robot: wgpu::Buffer,
+    grid: wgpu::Buffer,
+    buffers: Option<Buffers>,
+}
+
+fn storage(device: &wgpu::Device, label: &str, size: u64) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: size.max(64),
+        usage: wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::COPY_SRC
+            | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
+fn staging(device: &wgpu::Device, label: &str, size: u64) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: size.max(64),
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
+fn uniform(device: &wgpu::Device, label: &str, size: u64) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    })
+}
+
+fn make_pipeline(
+    device: &wgpu::Device,
+    module: &wgpu::ShaderModule,
+    layout: &wgpu::PipelineLayout,
+    roundtrip: bool,
+    null_kinematics: bool,
+    (lanes, rows): (u32, u32),
+) -> wgpu::ComputePipeline {
+    let constants = [
+        ("ROUNDTRIP", roundtrip as u32 as f64),
+        ("NULL_KINEMATICS", null_kinematics as u32 as f64),
+        ("LANES", lanes as f64),
+        ("ROWS", rows as f64),
+    ];
+    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+        label: Some(if roundtrip {
+            "workspace + round trip"
+        } else {
+            "workspace"
+        }),
+        layout: Some(layout),
+        module,
+        entry_point: Some("main"),
+        compilation_options: wgpu::PipelineCompilationOptions {
+            constants: &constants,
+            ..Default::default()
+        },
+        cache: None,
+    })
+}
+
+impl GpuEvaluator {
+    pub fn new(ctx: GpuContext) -> Result<Self, GpuError> {
+        let lanes = lanes_for_adapter(&ctx.adapter.device_type);
+        Self::build(ctx, false, lanes)
+    }
+
+    /// With a chosen map-kernel shape (LANES, ROWS) (the results do not depend on it).
+    ///
+    /// # Panics
+    /// Unless LANES · ROWS = [`WORKGROUP`] and 1 ≤ ROWS ≤ 32.
+    pub fn with_lanes(ctx: GpuContext, lanes: (u32, u32)) -> Result<Self, GpuError> {
+        assert!(
+            lanes.0 as u64 * lanes.1 as u64 == WORKGROUP && (1..=32).contains(&lanes.1),
+            "workspace.wgsl cannot run LANES, ROWS = {lanes:?}"
+        );
+        Self::build(ctx, false, lanes)
+    }
+
+    /// The memory floor of `deltaspace bench`: this evaluator's dispatch, reductions, writes
+    /// and readback with no kinematics (its results are meaningless).
+    pub fn memory_floor(ctx: GpuContext) -> Result<Self, GpuError> {
+        let lanes = lanes_for_adapter(&ctx.adapter.device_type);
+        Self::build(ctx, true, lanes)
+    }
+
+    fn build(ctx: GpuContext, null_kinematics: bool, lanes: (u32, u32)) -> Result<Self, GpuError> {
+        let module = ctx.compute_module(shaders::ComputeKernel::Workspace);
+        let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let storage_rw = wgpu::BufferBindingType::Storage { read_only: false };
+        // Explicit, so that the summary pipeline (which never touches `samples`) still takes
+        // the same bind group.
+        let layout = ctx
+            .device
+            .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("workspace"),
+                entries: &[
+                    entry(0, wgpu::BufferBindingType::Uniform),
+                    entry(1, wgpu::BufferBindingType::Uniform),
+                    entry(2, storage_rw),
+                    entry(3, storage_rw),
+                ],
+            });
+        let pipeline_layout = ctx
+            .device
+            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("workspace"),
+                bind_group_layouts: &[Some(&layout)],
+                immediate_size: 0,
+            });
+        let summary = if null_kinematics {
+            crate::summary_kernel::SummaryKernel::memory_floor(ctx.clone())?
+        } else {
+            crate::summary_kernel::SummaryKernel::new(ctx.clone())?
+        };
+        let robot = uniform(&ctx.device, "robot", size_of::<RobotParams>() as u64);
+        let grid = uniform(&ctx.device, "grid", size_of::<GridParams>() as u64);
+        ctx.check()?;
+        Ok(GpuEvaluator {
+            ctx,
+            layout,
+            module,
+            pipeline_layout,
+            full_pipelines: [None, None],
+            null_kinematics,
+            lanes,
+            summary,
+            robot,
+            grid,
+            buffers: None,
+        })
+    }
+
+    pub fn context(&self) -> &GpuContext {
+        &self.ctx
+    }
+
+    /// Samples of summary-only maps that ran kinematics since the last call (the summary
+    /// kernel skips tiles that no leg can reach; full maps evaluate every sample).
+    pub fn take_summary_samples_evaluated(&mut self) -> u64 {
+        self.summary.take_samples_evaluated()
+    }
+
+    fn ensure_buffers(&mut self, sample_bytes: u64, layer_bytes: u64) {
+        let fits = self.buffers.as_ref().is_some_and(|b| {
+            b.samples_capacity >= sample_bytes && b.layers_capacity >= layer_bytes
+        });
+        if fits {
+            return;
+        }
+        let (old_samples, old_layers) = self
+            .buffers
+            .as_ref()
+            .map_or((0, 0), |b| (b.samples_capacity, b.layers_capacity));
+        let samples_capacity = sample_bytes.max(old_samples).max(64);
+        let layers_capacity = layer_bytes.max(old_layers).max(64);
+        let device = &self.ctx.device;
+        let samples = storage(device, "samples", samples_capacity);
+        let layers = storage(device, "layers", layers_capacity);
+        let bind_group = super::context::buffer_bind_group(
+            device,
+            "workspace",
+            &self.layout,
+            &[&self.robot, &self.grid, &samples, &layers],
+        );
+        self.buffers = Some(Buffers {
+            samples_capacity,
+            layers_capacity,
+            samples_staging: [0, 1].map(|_| staging(device, "samples staging", samples_capacity)),
+            layers_staging: [0, 1].map(|_| staging(device, "layers staging", layers_capacity)),
+            samples,
+            layers,
+            bind_group,
+        });
+    }
+
+    /// Workgroup counts (x, y = layers, z) covering `layer_len` samples per layer.
+    fn dispatch_shape(&self, layer_len: u64, layers: u32) -> (u32, u32, u32) {
+        let max_dim = self.ctx.limits.max_compute_workgroups_per_dimension as u64;
+        let chunks = layer_len.div_ceil(WORKGROUP).max(1);
+        let x = chunks.min(max_dim);
+        let z = chunks.div_ceil(x);
+        (x as u32, layers, z as u32)
+    }
+}
+
+impl Evaluator for GpuEvaluator {
+    fn backend_name(&self) -> &'static str {
+        "gpu"
+    }
+
+    fn design_batch_samples(&self) -> u64 {
+        GPU_BATCH_SAMPLES
+    }
+
+    /// Many designs per dispatch: the summary kernel with the robots in a storage buffer.
+    fn evaluate_designs(
+        &mut self,
+        models: &[&Model],
+        grid: &GridSpec,
+        thresholds: Thresholds,
+    ) -> Result<Vec<Vec<LayerStats>>, MapError> {
+        Ok(self.summary.evaluate_batch(models, grid, thresholds)?)
+    }
+
+    fn adapter(&self) -> String {
+        self.ctx.adapter.label()
+    }
+
+    fn max_slab_layers(&self, grid: &GridSpec, with_samples: bool) -> u32 {
+        let layer_len = grid.layer_len().max(1);
+        let limits = &self.ctx.limits;
+        let mut layers = (MAX_DISPATCH_SAMPLES / layer_len)
+            .min(limits.max_compute_workgroups_per_dimension as u64)
+            .min(grid.nz() as u64);
+        if with_samples {
+            let binding = limits
+                .max_storage_buffer_binding_size
+                .min(limits.max_buffer_size)
+                .min(MAX_SLAB_SAMPLE_BYTES);
+            layers = layers.min(binding / (layer_len * size_of::<SampleRecord>() as u64));
+        }
+        layers.max(1) as u32
+    }
+
+    fn evaluate_slab(
+        &mut self,
+        slab: &Slab,
+        samples: Option<&mut Vec<SampleRecord>>,
+    ) -> Result<Vec<LayerStats>, MapError> {
+        let pending = self.start(slab, samples.is_some(), 0)?;
+        let mut unused = Vec::new();
+        Ok(self.finish(pending, samples.unwrap_or(&mut unused))?)
+    }
+
+    fn evaluate_slabs(
+        &mut self,
+        slabs: &[Slab],
+        with_samples: bool,
+        sink: &mut SlabSink,
+    ) -> Result<(), MapError> {
+        // Slab i runs in staging slot i % 2; slab i + 1 is queued before slab i is waited for,
+        // so the device computes it while the host copies out and decodes slab i.
+        let mut records = Vec::new();
+        let mut pending: Option<(&Slab, Pending)> = None;
+        for (index, slab) in slabs.iter().enumerate() {
+            let next = self.start(slab, with_samples, index % 2)?;
+            if let Some((previous, work)) = pending.replace((slab, next)) {
+                let stats = self.finish(work, &mut records)?;
+                sink(previous, stats, with_samples.then_some(records.as_slice()))?;
+            }
+        }
+        if let Some((last, work)) = pending {
+            let stats = self.finish(work, &mut records)?;
+            sink(last, stats, with_samples.then_some(records.as_slice()))?;
+        }
+        Ok(())
+    }
+}
+
+/// One slab in flight: a summary-only one (reductions only) or a full one (with records).
+enum Pending {
+    Summary(PendingLayers),
+    Full(PendingSlab),
+}
+
+impl GpuEvaluator {
+    fn start(&mut self, slab: &Slab, with_samples: bool, slot: usize) -> Result<Pending, GpuError> {
+        Ok(if with_samples {
+            Pending::Full(self.start_full(slab, slot)?)
+        } else {
+            Pending::Summary(self.start_summary(slab, slot)?)
+        })
+    }
+
+    /// Waits for a slab; a full one's records replace `records`.
+    fn finish(
+        &mut self,
+        pending: Pending,
+        records: &mut Vec<SampleRecord>,
+    ) -> Result<Vec<LayerStats>, GpuError> {
+        match pending {
+            Pending::Summary(layers) => self.finish_summary(layers),
+            Pending::Full(slab) => self.finish_full(slab, records),
+        }
+    }
+}
+
+impl GpuEvaluator {
+    /// A summary-only slab: the sweep kernel for this one design.
+    fn start_summary(&mut self, slab: &Slab, slot: usize) -> Result<PendingLayers, GpuError> {
+        self.summary.start_layers(
+            &[slab.model],
+            slab.grid,
+            slab.z_begin..slab.z_begin + slab.layers,
+            slab.thresholds,
+            slot,
+        )
+    }
+
+    fn finish_summary(&mut self, pending: PendingLayers) -> Result<Vec<LayerStats>, GpuError> {
+        Ok(self.summary.finish_layers(pending)?.swap_remove(0))
+    }
+
+    /// Dispatches a full-map slab and its copies into staging slot `slot` (0 or 1).
+    fn start_full(&mut self, slab: &Slab, slot: usize) -> Result<PendingSlab, GpuError> {
+        let grid = slab.grid;
+        let layer_len = grid.layer_len();
+        let sample_bytes = layer_len * slab.layers as u64 * size_of::<SampleRecord>() as u64;
+        let layer_bytes = slab.layers as u64 * size_of::<LayerAccum>() as u64;
+        self.ensure_buffers(sample_bytes, layer_bytes);
+        let pipeline_slot = &mut self.full_pipelines[slab.roundtrip as usize];
+        if pipeline_slot.is_none() {
+            *pipeline_slot = Some(make_pipeline(
+                &self.ctx.device,
+                &self.module,
+                &self.pipeline_layout,
+                slab.roundtrip,
+                self.null_kinematics,
+                self.lanes,
+            ));
+        }
+        let buffers = self.buffers.as_ref().expect("ensured above");
+        let queue = &self.ctx.queue;
+        queue.write_buffer(
+            &self.robot,
+            0,
+            bytemuck::bytes_of(&RobotParams::new(slab.model)),
+        );
+        let params = GridParams::new(
+            grid,
+            slab.z_begin,
+            (slab.thresholds.near_type1, slab.thresholds.near_type2),
+        );
+        queue.write_buffer(&self.grid, 0, bytemuck::bytes_of(&params));
+        let device = &self.ctx.device;
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("workspace"),
+        });
+        encoder.clear_buffer(&buffers.layers, 0, Some(layer_bytes));
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("workspace"),
+                timestamp_writes: None,
+            });
+            let pipeline = self.full_pipelines[slab.roundtrip as usize].as_ref();
+            pass.set_pipeline(pipeline.expect("compiled above"));
+            pass.set_bind_group(0, &buffers.bind_group, &[]);
+            let (x, y, z) = self.dispatch_shape(layer_len, slab.layers);
+            pass.dispatch_workgroups(x, y, z);
+        }
+        let samples_staging = &buffers.samples_staging[slot];
+        let layers_staging = &buffers.layers_staging[slot];
+        encoder.copy_buffer_to_buffer(&buffers.samples, 0, samples_staging, 0, sample_bytes);
+        encoder.copy_buffer_to_buffer(&buffers.layers, 0, layers_staging, 0, layer_bytes);
+        let submission = queue.submit([encoder.finish()]);
+        self.ctx.check()?;
+        Ok(PendingSlab {
+            samples: PendingRead::new(samples_staging, sample_bytes, submission.clone()),
+            layers: PendingRead::new(layers_staging, layer_bytes, submission),
+            sample_count: (layer_len * slab.layers as u64) as usize,
+        })
+    }
+
+    /// Waits for a full-map slab; its records replace `samples`.
+    fn finish_full(
+        &self,
+        pending: PendingSlab,
+        samples: &mut Vec<SampleRecord>,
+    ) -> Result<Vec<LayerStats>, GpuError> {
+        let accums: Vec<LayerAccum> = self
+            .ctx
+            .finish_read(pending.layers, bytemuck::pod_collect_to_vec)?;
+        samples.clear();
+        samples.resize(pending.sample_count, SampleRecord::default());
+        self.ctx.finish_read(pending.samples, |bytes| {
+            bytemuck::cast_slice_mut::<SampleRecord, u8>(samples).copy_from_slice(bytes)
+        })?;
+        Ok(accums.iter().map(LayerAccum::stats).collect())
+    }
+}

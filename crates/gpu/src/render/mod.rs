@@ -1,0 +1,123 @@
+//! Figures, drawn off-screen on the GPU and labelled with plotters: slice maps (XY, XZ, YZ)
+//! coloured by a metric, a 3D view of the reachable volume with the robot in it, and the
+//! robot alone. Works on any wgpu adapter, Mesa's llvmpipe (Vulkan or GL) included; the
+//! same map on the same adapter gives byte-identical PNGs.
+
+mod camera;
+pub mod colormap;
+mod distance;
+mod facts;
+mod field;
+pub mod figure;
+mod gpu;
+mod legend;
+mod robot;
+pub mod scene;
+mod shaders;
+pub mod slice;
+pub mod slice_figure;
+mod view3d;
+pub mod view_figure;
+
+#[cfg(test)]
+mod tests;
+
+use std::path::{Path, PathBuf};
+
+use deltaspace_map::figures::{
+    centre_index, resolve_pose, xy_layers, FigureRenderer, FigureSettings, Pose, ViewOptions,
+};
+use deltaspace_map::{write_bytes_atomic, Error, MapArrays, Summary};
+use deltaspace_model::{GridSpec, Model};
+
+pub use facts::MapFacts;
+pub use gpu::Renderer;
+use scene::MapScene;
+pub(crate) use shaders::{slice_source, view3d_source};
+use slice::Plane;
+
+impl FigureRenderer for Renderer {
+    fn map_figures(
+        &self,
+        out: &Path,
+        grid: &GridSpec,
+        arrays: &MapArrays,
+        summary: &Summary,
+        model: &Model,
+        settings: &FigureSettings,
+    ) -> Result<Vec<PathBuf>, Error> {
+        write_map_figures(self, out, grid, arrays, summary, model, settings)
+    }
+
+    fn pose_figure(
+        &self,
+        path: &Path,
+        model: &Model,
+        pose: &Pose,
+        view: &ViewOptions,
+    ) -> Result<(), Error> {
+        let figure = view_figure::view_figure(self, None, model, pose, view)?;
+        if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(parent).map_err(|err| Error::io(parent.display(), err))?;
+        }
+        write_bytes_atomic(path, &figure.canvas.encode_png()?)
+    }
+}
+
+/// Draws every map figure into `out` with `renderer`.
+pub fn write_map_figures(
+    renderer: &Renderer,
+    out: &Path,
+    grid: &GridSpec,
+    arrays: &MapArrays,
+    summary: &Summary,
+    model: &Model,
+    settings: &FigureSettings,
+) -> Result<Vec<PathBuf>, Error> {
+    let layers = xy_layers(grid, summary, settings.z)?;
+    let pose = resolve_pose(model, settings.pose, "pose")?;
+    let facts = MapFacts::from(summary);
+    let scene = MapScene::new(grid, arrays, &facts, model, settings.metric)?;
+    std::fs::create_dir_all(out).map_err(|err| Error::io(out.display(), err))?;
+    let size = settings.view.size;
+    let marks: Vec<f64> = layers.iter().map(|&k| grid.layer_z(k)).collect();
+    let mut written = Vec::new();
+    let mut save = |name: &str, canvas: &figure::Canvas| -> Result<(), Error> {
+        let path = out.join(name);
+        write_bytes_atomic(&path, &canvas.encode_png()?)?;
+        written.push(path);
+        Ok(())
+    };
+    for (n, &k) in layers.iter().enumerate() {
+        let figure = slice_figure::slice_figure(renderer, &scene, Plane::Xy, k, size, &[])?;
+        save(
+            if n == 0 {
+                "slice_xy.png"
+            } else {
+                "slice_xy_mid.png"
+            },
+            &figure.canvas,
+        )?;
+    }
+    let xz = slice_figure::slice_figure(
+        renderer,
+        &scene,
+        Plane::Xz,
+        centre_index(grid, 1),
+        size,
+        &marks,
+    )?;
+    save("slice_xz.png", &xz.canvas)?;
+    let yz = slice_figure::slice_figure(
+        renderer,
+        &scene,
+        Plane::Yz,
+        centre_index(grid, 0),
+        size,
+        &marks,
+    )?;
+    save("slice_yz.png", &yz.canvas)?;
+    let view = view_figure::view_figure(renderer, Some(&scene), model, &pose, &settings.view)?;
+    save("view3d.png", &view.canvas)?;
+    Ok(written)
+}

@@ -1,0 +1,65 @@
+//! A map prepared for drawing: its grid and arrays, the chosen metric's values and colour
+//! range, the summary facts and the robot; and the choice of the slice planes.
+
+use super::facts::MapFacts;
+use deltaspace_map::figures::{data_range, Metric};
+use deltaspace_map::Error;
+use deltaspace_map::MapArrays;
+use deltaspace_model::GridSpec;
+use deltaspace_model::Model;
+
+/// Everything a map figure draws from.
+pub struct MapScene<'a> {
+    pub grid: &'a GridSpec,
+    pub arrays: &'a MapArrays,
+    pub facts: &'a MapFacts,
+    pub model: &'a Model,
+    pub metric: Metric,
+    /// The metric at every sample (category indices for `reasons`).
+    pub values: Vec<f32>,
+    /// The colour range: the data range over reachable samples.
+    pub range: (f64, f64),
+    /// False when no sample is reachable (the range is then a placeholder).
+    pub any_reachable: bool,
+}
+
+impl<'a> MapScene<'a> {
+    /// Checks that the arrays match the grid and computes the metric's values and range.
+    pub fn new(
+        grid: &'a GridSpec,
+        arrays: &'a MapArrays,
+        facts: &'a MapFacts,
+        model: &'a Model,
+        metric: Metric,
+    ) -> Result<Self, Error> {
+        let samples = grid.len() as usize;
+        let lengths = [
+            ("reasons", arrays.reasons.len()),
+            ("lci", arrays.lci.len()),
+            ("sigma_max", arrays.sigma_max.len()),
+            ("t1", arrays.t1.len()),
+            ("t2", arrays.t2.len()),
+            ("ball_joint_deg", arrays.ball_joint_deg.len()),
+        ];
+        for (name, len) in lengths {
+            if len != samples {
+                return Err(Error::input(
+                    "figure",
+                    format!("array {name} has {len} samples, the grid {samples}"),
+                ));
+            }
+        }
+        let values = metric.values(arrays);
+        let found = data_range(metric, &values, &arrays.reasons);
+        Ok(MapScene {
+            grid,
+            arrays,
+            facts,
+            model,
+            metric,
+            values,
+            range: found.unwrap_or((0.0, 1.0)),
+            any_reachable: arrays.reasons.contains(&0),
+        })
+    }
+}

@@ -1,0 +1,419 @@
+//! The batched GPU evaluator of a design sweep: `shaders/sweep.wgsl` over many geometries per
+//! dispatch. Robots go in a storage buffer, the design index is the dispatch's z, and only the
+//! per-(design, layer) reductions come back — never the samples.
+
+use bytemuck::{Pod, Zeroable};
+
+use super::context::{GpuContext, PendingRead};
+use super::dispatch::pieces;
+use super::params::{LayerAccum, RobotParams};
+use super::shaders;
+use deltaspace_map::GpuError;
+use deltaspace_map::{LayerStats, Thresholds};
+use deltaspace_model::GridSpec;
+use deltaspace_model::Model;
+
+/// The kernel; compose it after the shared kinematics with [`shaders::compose`].
+pub const SOURCE: &str = include_str!("../../../shaders/sweep.wgsl");
+
+/// The workgroup shape (the TILE_X, LANES_Y, ROWS_PER_LANE and TILES_PER_GROUP overrides of
+/// sweep.wgsl): `lanes_x` × `lanes_y` invocations, each taking `rows` rows, so a tile of
+/// `lanes_x` × (`lanes_y` · `rows`) samples of one layer; a workgroup takes `tiles_per_group`
+/// tiles along x in turn, and with `paired` evaluates a lane's rows two at a time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TileShape {
+    pub lanes_x: u32,
+    pub lanes_y: u32,
+    pub rows: u32,
+    pub tiles_per_group: u32,
+    pub paired: bool,
+}
+
+impl TileShape {
+    /// On a CPU adapter (llvmpipe) a workgroup runs as one SIMD bundle looping over its
+    /// invocations, so one bundle of 8 lanes with many rows each amortises the barrier and the
+    /// atomics best (measured: 2.5× the samples/s of 16 × 4 × 4), and 32 tiles per workgroup
+    /// make a tile that the box test rules out cost only that test (PERFORMANCE.md, item 20);
+    /// rows go two at a time, so that the out-of-order core overlaps their singular values
+    /// (item 22). A GPU wants 64 lanes, a workgroup per tile and one row at a time (a pair
+    /// would make a lane with an odd row count evaluate its last row twice).
+    pub fn for_adapter(device_type: &str) -> Self {
+        if device_type == "Cpu" {
+            TileShape {
+                lanes_x: 8,
+                lanes_y: 1,
+                rows: 32,
+                tiles_per_group: 32,
+                paired: true,
+            }
+        } else {
+            TileShape {
+                lanes_x: 16,
+                lanes_y: 4,
+                rows: 4,
+                tiles_per_group: 1,
+                paired: false,
+            }
+        }
+    }
+
+    /// Whether the kernel can run this shape: a bit per row and per tile (at most 32 each, so
+    /// a lane sums at most 1024 samples' lci, below 2^32 in 2^-20 fixed point) and no empty
+    /// dimension.
+    pub fn is_valid(&self) -> bool {
+        self.lanes_x > 0
+            && self.lanes_y > 0
+            && (1..=32).contains(&self.rows)
+            && (1..=32).contains(&self.tiles_per_group)
+    }
+
+    /// Samples of one tile.
+    pub fn samples(&self) -> u64 {
+        (self.lanes_x * self.lanes_y * self.rows) as u64
+    }
+
+    /// Tiles covering one layer of `grid`: (along x, in all).
+    pub fn tiles(&self, grid: &GridSpec) -> (u64, u64) {
+        let along_x = (grid.nx() as u64).div_ceil(self.lanes_x as u64);
+        let along_y = (grid.ny() as u64).div_ceil((self.lanes_y * self.rows) as u64);
+        (along_x, along_x * along_y)
+    }
+
+    /// Workgroups covering one layer of `grid`.
+    pub fn groups(&self, grid: &GridSpec) -> u64 {
+        let (along_x, tiles) = self.tiles(grid);
+        along_x.div_ceil(self.tiles_per_group as u64) * (tiles / along_x)
+    }
+}
+
+/// WGSL `SweepGrid`. Keep in sync with shaders/sweep.wgsl.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct SweepGridParams {
+    pub origin: [f32; 4],
+    pub step: f32,
+    pub nx: u32,
+    pub ny: u32,
+    pub nz: u32,
+    pub z_begin: u32,
+    pub group_begin: u32,
+    pub design_begin: u32,
+    pub tiles_x: u32,
+    pub near_type1: f32,
+    pub near_type2: f32,
+    pub layer_base: u32,
+    pub layer_count: u32,
+}
+
+struct Buffers {
+    designs: u64,
+    layers_bytes: u64,
+    robots: wgpu::Buffer,
+    layers: wgpu::Buffer,
+    /// Two, so that one readback can be pending while the next range runs.
+    staging: [wgpu::Buffer; 2],
+    bind_group: wgpu::BindGroup,
+}
+
+/// A range of layers dispatched by [`SummaryKernel::start_layers`], not yet read back.
+pub struct PendingLayers {
+    read: PendingRead,
+    layers: u64,
+    layers_bytes: u64,
+}
+
+pub struct SummaryKernel {
+    ctx: GpuContext,
+    tile: TileShape,
+    pipeline: wgpu::ComputePipeline,
+    grid: wgpu::Buffer,
+    buffers: Option<Buffers>,
+    /// Samples that ran kinematics (not in a skipped tile) since the last
+    /// [`SummaryKernel::take_samples_evaluated`].
+    evaluated: u64,
+}
+
+fn buffer(
+    device: &wgpu::Device,
+    label: &str,
+    size: u64,
+    usage: wgpu::BufferUsages,
+) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: size.max(64),
+        usage,
+        mapped_at_creation: false,
+    })
+}
+
+impl SummaryKernel {
+    pub fn new(ctx: GpuContext) -> Result<Self, GpuError> {
+        let tile = TileShape::for_adapter(&ctx.adapter.device_type);
+        Self::with_tile(ctx, tile)
+    }
+
+    /// With a chosen workgroup shape (the results do not depend on it).
+    ///
+    /// # Panics
+    /// If the shape is not [`TileShape::is_valid`].
+    pub fn with_tile(ctx: GpuContext, tile: TileShape) -> Result<Self, GpuError> {
+        assert!(
+            tile.is_valid(),
+            "sweep.wgsl cannot run the workgroup shape {tile:?}"
+        );
+        Self::build(ctx, tile, false)
+    }
+
+    /// The memory floor of `deltaspace bench`: this kernel's dispatch and reductions with no
+    /// kinematics (its results are meaningless).
+    pub fn memory_floor(ctx: GpuContext) -> Result<Self, GpuError> {
+        let tile = TileShape::for_adapter(&ctx.adapter.device_type);
+        Self::build(ctx, tile, true)
+    }
+
+    fn build(ctx: GpuContext, tile: TileShape, null_kinematics: bool) -> Result<Self, GpuError> {
+        let module = ctx.compute_module(shaders::ComputeKernel::Sweep);
+        let pipeline = ctx
+            .device
+            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("sweep"),
+                layout: None,
+                module: &module,
+                entry_point: Some("main"),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: &[
+                        ("TILE_X", tile.lanes_x as f64),
+                        ("LANES_Y", tile.lanes_y as f64),
+                        ("ROWS_PER_LANE", tile.rows as f64),
+                        ("TILES_PER_GROUP", tile.tiles_per_group as f64),
+                        ("PAIRED", tile.paired as u32 as f64),
+                        ("NULL_KINEMATICS", null_kinematics as u32 as f64),
+                    ],
+                    ..Default::default()
+                },
+                cache: None,
+            });
+        let grid = buffer(
+            &ctx.device,
+            "sweep grid",
+            size_of::<SweepGridParams>() as u64,
+            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        );
+        ctx.check()?;
+        Ok(SummaryKernel {
+            ctx,
+            tile,
+            pipeline,
+            grid,
+            buffers: None,
+            evaluated: 0,
+        })
+    }
+
+    pub fn context(&self) -> &GpuContext {
+        &self.ctx
+    }
+
+    /// Samples that ran kinematics since the last call: the rest were in tiles that the
+    /// kernel's box test skipped. `deltaspace bench` counts the map's flops from it.
+    pub fn take_samples_evaluated(&mut self) -> u64 {
+        std::mem::take(&mut self.evaluated)
+    }
+
+    /// The most designs one readback holds: their robots and per-layer reductions must each
+    /// fit in one storage binding.
+    fn designs_per_readback(&self, grid: &GridSpec) -> u64 {
+        let limits = &self.ctx.limits;
+        let binding = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size);
+        let per_design = (grid.nz() as u64 * size_of::<LayerAccum>() as u64)
+            .max(size_of::<RobotParams>() as u64);
+        (binding / per_design).max(1)
+    }
+
+    fn ensure_buffers(&mut self, designs: u64, layers_bytes: u64) {
+        if self
+            .buffers
+            .as_ref()
+            .is_some_and(|b| b.designs >= designs && b.layers_bytes >= layers_bytes)
+        {
+            return;
+        }
+        let device = &self.ctx.device;
+        let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
+        let robots = buffer(
+            device,
+            "sweep robots",
+            designs * size_of::<RobotParams>() as u64,
+            storage,
+        );
+        let layers = buffer(
+            device,
+            "sweep layers",
+            layers_bytes,
+            storage | wgpu::BufferUsages::COPY_SRC,
+        );
+        let staging = || {
+            buffer(
+                device,
+                "sweep layers staging",
+                layers_bytes,
+                wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            )
+        };
+        let bind_group = super::context::buffer_bind_group(
+            device,
+            "sweep",
+            &self.pipeline.get_bind_group_layout(0),
+            &[&robots, &self.grid, &layers],
+        );
+        self.buffers = Some(Buffers {
+            designs,
+            layers_bytes,
+            robots,
+            layers,
+            staging: [staging(), staging()],
+            bind_group,
+        });
+    }
+
+    /// The per-layer reductions of every model over `grid`, one `Vec` of `nz` layers each.
+    pub fn evaluate_batch(
+        &mut self,
+        models: &[&Model],
+        grid: &GridSpec,
+        thresholds: Thresholds,
+    ) -> Result<Vec<Vec<LayerStats>>, GpuError> {
+        let per_readback = self.designs_per_readback(grid) as usize;
+        let mut out = Vec::with_capacity(models.len());
+        for part in models.chunks(per_readback) {
+            out.extend(self.evaluate_layers(part, grid, 0..grid.nz(), thresholds)?);
+        }
+        Ok(out)
+    }
+
+    /// The reductions of layers `layers` of `grid` for every model (one `Vec` per model, one
+    /// entry per layer of the range).
+    pub fn evaluate_layers(
+        &mut self,
+        models: &[&Model],
+        grid: &GridSpec,
+        layers: std::ops::Range<u32>,
+        thresholds: Thresholds,
+    ) -> Result<Vec<Vec<LayerStats>>, GpuError> {
+        let pending = self.start_layers(models, grid, layers, thresholds, 0)?;
+        self.finish_layers(pending)
+    }
+
+    /// Queues the dispatches of [`Self::evaluate_layers`] and the copy of their reductions
+    /// into staging buffer `slot` (0 or 1) without waiting: a summary-only map starts its next
+    /// slab in the other slot before it reads this one back. The queue runs the two in order,
+    /// so they may share the robots, grid and layers buffers.
+    pub fn start_layers(
+        &mut self,
+        models: &[&Model],
+        grid: &GridSpec,
+        layers: std::ops::Range<u32>,
+        thresholds: Thresholds,
+        slot: usize,
+    ) -> Result<PendingLayers, GpuError> {
+        let designs = models.len() as u64;
+        let nz = (layers.end - layers.start) as u64;
+        let layers_bytes = designs * nz * size_of::<LayerAccum>() as u64;
+        self.ensure_buffers(designs, layers_bytes);
+        let buffers = self.buffers.as_ref().expect("ensured above");
+        let robots: Vec<RobotParams> = models.iter().map(|m| RobotParams::new(m)).collect();
+        let queue = &self.ctx.queue;
+        let device = &self.ctx.device;
+        queue.write_buffer(&buffers.robots, 0, bytemuck::cast_slice(&robots));
+        let (tiles_x, _) = self.tile.tiles(grid);
+        let mut params = SweepGridParams {
+            origin: super::params::origin_vec4(grid),
+            step: grid.step as f32,
+            nx: grid.nx(),
+            ny: grid.ny(),
+            nz: grid.nz(),
+            z_begin: 0,
+            group_begin: 0,
+            design_begin: 0,
+            tiles_x: tiles_x as u32,
+            near_type1: thresholds.near_type1 as f32,
+            near_type2: thresholds.near_type2 as f32,
+            layer_base: layers.start,
+            layer_count: nz as u32,
+        };
+        let pieces = pieces(
+            self.tile.groups(grid),
+            self.tile.samples() * self.tile.tiles_per_group as u64,
+            nz,
+            designs,
+            self.ctx.limits.max_compute_workgroups_per_dimension as u64,
+        );
+        let last = pieces.len() - 1;
+        let mut submission = None;
+        for (index, piece) in pieces.into_iter().enumerate() {
+            params.z_begin = layers.start + piece.layer.0 as u32;
+            params.group_begin = piece.chunk.0 as u32;
+            params.design_begin = piece.design.0 as u32;
+            queue.write_buffer(&self.grid, 0, bytemuck::bytes_of(&params));
+            let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("sweep"),
+            });
+            if index == 0 {
+                encoder.clear_buffer(&buffers.layers, 0, Some(layers_bytes));
+            }
+            {
+                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("sweep"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&self.pipeline);
+                pass.set_bind_group(0, &buffers.bind_group, &[]);
+                pass.dispatch_workgroups(
+                    piece.chunk.1 as u32,
+                    piece.layer.1 as u32,
+                    piece.design.1 as u32,
+                );
+            }
+            if index == last {
+                encoder.copy_buffer_to_buffer(
+                    &buffers.layers,
+                    0,
+                    &buffers.staging[slot],
+                    0,
+                    layers_bytes,
+                );
+            }
+            submission = Some(queue.submit([encoder.finish()]));
+            self.ctx.check()?;
+        }
+        let submission = submission.expect("at least one piece");
+        Ok(PendingLayers {
+            read: PendingRead::new(&buffers.staging[slot], layers_bytes, submission),
+            layers: nz,
+            layers_bytes,
+        })
+    }
+
+    /// Waits for a [`Self::start_layers`] and decodes its reductions.
+    pub fn finish_layers(
+        &mut self,
+        pending: PendingLayers,
+    ) -> Result<Vec<Vec<LayerStats>>, GpuError> {
+        let nz = pending.layers as usize;
+        let accums: Vec<LayerAccum> = self
+            .ctx
+            .finish_read(pending.read, bytemuck::pod_collect_to_vec)?;
+        debug_assert_eq!(
+            accums.len() * size_of::<LayerAccum>(),
+            pending.layers_bytes as usize
+        );
+        self.evaluated += accums.iter().map(|a| a.evaluated as u64).sum::<u64>();
+        Ok(accums
+            .chunks(nz)
+            .map(|design| design.iter().map(LayerAccum::stats).collect())
+            .collect())
+    }
+}

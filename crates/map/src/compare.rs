@@ -1,0 +1,238 @@
+//! GPU (f32) against the f64 reference, sample by sample, on the same grid indices.
+//!
+//! A class mismatch is allowed only inside the boundary band: where moving the point by
+//! `band_mm` along any axis changes its f64 class. The f32 kernel's position error is about
+//! |p|·2⁻²⁴ ≈ 3e-5 mm at 500 mm and its carriage error about 1e-4 mm, so a 0.01 mm band is
+//! two orders of magnitude wider than what f32 can move across a boundary, except where the
+//! root itself is ill-conditioned (D → 0), which is a boundary too.
+//!
+//! Metric bounds, where t1 ≥ `near_type1`: D = b² − c carries an f32 error of about
+//! ε·|d|² (ε = 6e-8, |d|² ≲ 4e5 mm²) and dq/dD = 1/(2√D) = 1/(2·L·t1), so |Δq| ≲ 1.2e-2/(L·t1)
+//! ≈ 3e-4 mm for L = 400, t1 = 0.1: the 1e-3 mm default holds with margin. Each Jacobian row
+//! then carries a relative error ≲ |Δq|/(L·t1) ≈ 1e-5, so by Weyl |Δσ| ≲ 2e-5·σmax and
+//! |Δlci| ≲ 4e-5; the defaults of 1e-3 leave a factor of 25. Nearer type 1 every bound grows
+//! as 1/t1 (or 1/t1²) without limit, so those samples are counted and reported, not held.
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::{Evaluator, MapError, SampleRecord, Slab, Thresholds};
+use deltaspace_model::GridSpec;
+use deltaspace_model::{evaluate, Model, Point, Sample};
+
+/// What `check` accepts (see `deltaspace check --help` for the derivation of each default).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Tolerances {
+    pub band_mm: f64,
+    pub q_mm: f64,
+    pub lci: f64,
+    pub sigma_rel: f64,
+    /// Metrics are compared only where the reference t1 is at least this.
+    pub near_type1: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Tolerances {
+            band_mm: 0.01,
+            q_mm: 1e-3,
+            lci: 1e-3,
+            sigma_rel: 1e-3,
+            near_type1: 0.1,
+        }
+    }
+}
+
+/// The outcome of a comparison; `merge` combines partial reports.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct CheckReport {
+    pub samples: u64,
+    pub reachable_cpu: u64,
+    pub reachable_gpu: u64,
+    pub class_mismatches: u64,
+    pub mismatches_in_band: u64,
+    pub mismatches_outside_band: u64,
+    /// Samples reachable on both sides whose metrics were compared.
+    pub metrics_compared: u64,
+    /// Reachable on both sides but t1 below the threshold: reported, not held to tolerance.
+    pub near_type1_skipped: u64,
+    /// Largest |Δq| among those near-type-1 samples, mm (the root's conditioning is 1/t1).
+    pub max_dq_near_type1_mm: f64,
+    pub max_dq_mm: f64,
+    pub max_dlci: f64,
+    pub max_dsigma_rel: f64,
+    pub max_dt1: f64,
+    pub max_dt2: f64,
+    pub max_dball_joint_deg: f64,
+    /// Position of the worst |Δq|, mm.
+    pub worst_q_at: Option<[f64; 3]>,
+    /// Position of the first class mismatch outside the band, mm.
+    pub first_outside_band_at: Option<[f64; 3]>,
+    /// Reason bits there: [f64 reference, GPU].
+    pub first_outside_band_reasons: Option<[u32; 2]>,
+}
+
+impl CheckReport {
+    pub fn merge(mut self, other: CheckReport) -> CheckReport {
+        if other.max_dq_mm > self.max_dq_mm {
+            self.worst_q_at = other.worst_q_at;
+        }
+        if self.first_outside_band_at.is_none() {
+            self.first_outside_band_at = other.first_outside_band_at;
+            self.first_outside_band_reasons = other.first_outside_band_reasons;
+        }
+        self.samples += other.samples;
+        self.reachable_cpu += other.reachable_cpu;
+        self.reachable_gpu += other.reachable_gpu;
+        self.class_mismatches += other.class_mismatches;
+        self.mismatches_in_band += other.mismatches_in_band;
+        self.mismatches_outside_band += other.mismatches_outside_band;
+        self.metrics_compared += other.metrics_compared;
+        self.near_type1_skipped += other.near_type1_skipped;
+        self.max_dq_mm = self.max_dq_mm.max(other.max_dq_mm);
+        self.max_dq_near_type1_mm = self.max_dq_near_type1_mm.max(other.max_dq_near_type1_mm);
+        self.max_dlci = self.max_dlci.max(other.max_dlci);
+        self.max_dsigma_rel = self.max_dsigma_rel.max(other.max_dsigma_rel);
+        self.max_dt1 = self.max_dt1.max(other.max_dt1);
+        self.max_dt2 = self.max_dt2.max(other.max_dt2);
+        self.max_dball_joint_deg = self.max_dball_joint_deg.max(other.max_dball_joint_deg);
+        self
+    }
+
+    /// True when every mismatch is inside the band and every metric within tolerance.
+    pub fn passes(&self, tol: &Tolerances) -> bool {
+        self.mismatches_outside_band == 0
+            && self.max_dq_mm <= tol.q_mm
+            && self.max_dlci <= tol.lci
+            && self.max_dsigma_rel <= tol.sigma_rel
+    }
+}
+
+/// Normalised margin below which the assembly-mode decision is within f32 error: the kernel
+/// computes det[ρ₁ρ₂ρ₃] and n_z = ((c₂−c₁)×(c₃−c₁))_z with an error of a few ε·|·|³ and ε·|·|²
+/// (ε = 6e-8), so a sign is trustworthy only when |det|/L³ and |n_z|/(|c₂−c₁||c₃−c₁|) exceed it.
+pub const MODE_MARGIN: f64 = 1e-4;
+
+/// True when the f64 class of `p` is within f32 reach of changing: a step of `band_mm` along
+/// some axis changes it, or (all legs solvable) its assembly-mode signs are within
+/// [`MODE_MARGIN`] of zero.
+pub fn in_boundary_band(model: &Model, p: Point, band_mm: f64) -> bool {
+    let reference = evaluate(model, p);
+    let class = reference.reachable;
+    if near_mode_boundary(model, p, &reference) {
+        return true;
+    }
+    [Point::X, Point::Y, Point::Z]
+        .into_iter()
+        .flat_map(|axis| [axis, -axis])
+        .any(|offset| evaluate(model, p + band_mm * offset).reachable != class)
+}
+
+fn near_mode_boundary(model: &Model, p: Point, sample: &Sample) -> bool {
+    let no_root = (0..3).any(|leg| {
+        sample.reasons & deltaspace_model::reason_bit(leg, deltaspace_model::REASON_NO_SOLUTION)
+            != 0
+    });
+    if no_root {
+        return false;
+    }
+    let c: [Point; 3] = std::array::from_fn(|leg| model.sphere_centre(leg, sample.q[leg]));
+    let (e21, e31) = (c[1] - c[0], c[2] - c[0]);
+    let rods = c.map(|centre| p - centre);
+    let rod = model.geometry.rod_length;
+    let det = rods[0].dot(rods[1].cross(rods[2])) / rod.powi(3);
+    let normal_z = e21.cross(e31).z / (e21.length() * e31.length()).max(f64::MIN_POSITIVE);
+    det.abs() < MODE_MARGIN || normal_z.abs() < MODE_MARGIN
+}
+
+fn compare_one(
+    model: &Model,
+    p: Point,
+    reference: &Sample,
+    gpu: &SampleRecord,
+    tol: &Tolerances,
+) -> CheckReport {
+    let mut report = CheckReport {
+        samples: 1,
+        reachable_cpu: reference.reachable as u64,
+        reachable_gpu: gpu.reachable() as u64,
+        ..CheckReport::default()
+    };
+    if reference.reachable != gpu.reachable() {
+        report.class_mismatches = 1;
+        if in_boundary_band(model, p, tol.band_mm) {
+            report.mismatches_in_band = 1;
+        } else {
+            report.mismatches_outside_band = 1;
+            report.first_outside_band_at = Some(p.to_array());
+            report.first_outside_band_reasons = Some([reference.reasons as u32, gpu.reasons]);
+        }
+        return report;
+    }
+    if !reference.reachable {
+        return report;
+    }
+    let dq = (0..3)
+        .map(|leg| (reference.q[leg] - gpu.q[leg] as f64).abs())
+        .fold(0.0, f64::max);
+    if reference.t1 < tol.near_type1 {
+        report.near_type1_skipped = 1;
+        report.max_dq_near_type1_mm = dq;
+        return report;
+    }
+    report.max_dq_mm = dq;
+    report.worst_q_at = Some(p.to_array());
+    report.metrics_compared = 1;
+    report.max_dlci = (reference.lci - gpu.lci as f64).abs();
+    report.max_dsigma_rel = (reference.sigma_max - gpu.sigma_max as f64)
+        .abs()
+        .max((reference.sigma_min - gpu.sigma_min as f64).abs())
+        / reference.sigma_max;
+    report.max_dt1 = (reference.t1 - gpu.t1 as f64).abs();
+    report.max_dt2 = (reference.t2 - gpu.t2 as f64).abs();
+    report.max_dball_joint_deg = (reference.ball_joint_deg - gpu.ball_joint_deg as f64).abs();
+    report
+}
+
+/// Compares the records of layers `z_begin..` (x fastest) with the f64 reference.
+pub fn compare_slab(
+    model: &Model,
+    grid: &GridSpec,
+    z_begin: u32,
+    records: &[SampleRecord],
+    tol: &Tolerances,
+) -> CheckReport {
+    let layer_len = grid.layer_len() as usize;
+    let nx = grid.nx() as usize;
+    records
+        .par_iter()
+        .enumerate()
+        .map(|(index, record)| {
+            let k = z_begin + (index / layer_len) as u32;
+            let in_layer = index % layer_len;
+            let p =
+                Point::from_array(grid.position((in_layer % nx) as u32, (in_layer / nx) as u32, k));
+            compare_one(model, p, &evaluate(model, p), record, tol)
+        })
+        .reduce(CheckReport::default, CheckReport::merge)
+}
+
+/// Runs `evaluator` over `grid` slab by slab (on `model`, which a test may perturb) and
+/// compares every sample with the f64 reference of `reference`.
+pub fn check_grid(
+    evaluator: &mut dyn Evaluator,
+    model: &Model,
+    reference: &Model,
+    grid: &GridSpec,
+    tol: &Tolerances,
+) -> Result<CheckReport, MapError> {
+    let slab_layers = evaluator.max_slab_layers(grid, true);
+    let slabs = Slab::cover(model, grid, slab_layers, Thresholds::default(), false);
+    let mut report = CheckReport::default();
+    evaluator.evaluate_slabs(&slabs, true, &mut |slab, _, records| {
+        let records = records.unwrap_or_default();
+        report = report.merge(compare_slab(reference, grid, slab.z_begin, records, tol));
+        Ok(())
+    })?;
+    Ok(report)
+}

@@ -1,0 +1,141 @@
+//! The evaluator contract: one slab of z layers in, per-layer reductions (and optionally the
+//! per-sample records) out. Two implementations: `CpuEvaluator` (the f64 reference over rayon)
+//! and deltaspace-gpu's evaluator (WGSL f32); both evaluate exactly the same grid indices.
+
+use deltaspace_model::{GridSpec, Model};
+
+use crate::{MapError, SampleRecord};
+
+/// Thresholds below which a reachable sample counts as near a singularity.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Thresholds {
+    /// t1 = minᵢ |ρ̂ᵢ·wᵢ| below this is near type 1.
+    pub near_type1: f64,
+    /// t2 = |det[ρ̂₁ ρ̂₂ ρ̂₃]| below this is near type 2.
+    pub near_type2: f64,
+}
+
+impl Default for Thresholds {
+    fn default() -> Self {
+        Thresholds {
+            near_type1: 0.1,
+            near_type2: 0.1,
+        }
+    }
+}
+
+/// The reductions of one z layer.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LayerStats {
+    pub reachable: u64,
+    /// Distance from the z axis of the closest unreachable sample, mm; `None` if none.
+    pub min_unreachable_radius: Option<f64>,
+    /// Σ lci over reachable samples.
+    pub lci_sum: f64,
+    pub near_type1: u64,
+    pub near_type2: u64,
+    /// Samples refused by the ball-joint cone.
+    pub ball_joint_limited: u64,
+    /// Samples refused because FK would return the other assembly mode.
+    pub assembly_mode: u64,
+}
+
+/// One slab request: layers `z_begin .. z_begin + layers` of `grid`.
+#[derive(Debug, Clone, Copy)]
+pub struct Slab<'a> {
+    pub model: &'a Model,
+    pub grid: &'a GridSpec,
+    pub z_begin: u32,
+    pub layers: u32,
+    pub thresholds: Thresholds,
+    /// Per-sample records also carry |FK(IK(p)) − p| (full maps only).
+    pub roundtrip: bool,
+}
+
+impl<'a> Slab<'a> {
+    /// The whole grid cut into slabs of at most `slab_layers` layers, in z order.
+    pub fn cover(
+        model: &'a Model,
+        grid: &'a GridSpec,
+        slab_layers: u32,
+        thresholds: Thresholds,
+        roundtrip: bool,
+    ) -> Vec<Slab<'a>> {
+        let mut slabs = Vec::new();
+        let mut z_begin = 0;
+        while z_begin < grid.nz() {
+            let layers = slab_layers.max(1).min(grid.nz() - z_begin);
+            slabs.push(Slab {
+                model,
+                grid,
+                z_begin,
+                layers,
+                thresholds,
+                roundtrip,
+            });
+            z_begin += layers;
+        }
+        slabs
+    }
+}
+
+pub trait Evaluator {
+    /// "gpu" or "cpu".
+    fn backend_name(&self) -> &'static str;
+    /// The adapter (GPU) or the thread pool (CPU) that evaluates.
+    fn adapter(&self) -> String;
+    /// The most layers one slab may hold for this grid.
+    fn max_slab_layers(&self, grid: &GridSpec, with_samples: bool) -> u32;
+    /// Evaluates a slab. When `samples` is given it is filled with `layers × nx × ny` records
+    /// in x-fastest order.
+    fn evaluate_slab(
+        &mut self,
+        slab: &Slab,
+        samples: Option<&mut Vec<SampleRecord>>,
+    ) -> Result<Vec<LayerStats>, MapError>;
+    /// Evaluates `slabs` in order and hands each one's results to `sink` (records only with
+    /// `with_samples`). An evaluator may start a slab before the previous one's results are
+    /// back (the GPU overlaps slab N+1's dispatch with slab N's readback); the default runs
+    /// them one at a time.
+    fn evaluate_slabs(
+        &mut self,
+        slabs: &[Slab],
+        with_samples: bool,
+        sink: &mut SlabSink,
+    ) -> Result<(), MapError> {
+        let mut records = Vec::new();
+        for slab in slabs {
+            let stats = self.evaluate_slab(slab, with_samples.then_some(&mut records))?;
+            sink(slab, stats, with_samples.then_some(records.as_slice()))?;
+        }
+        Ok(())
+    }
+    /// Samples one batch of a design sweep should hold: about a second of work.
+    fn design_batch_samples(&self) -> u64;
+    /// The per-layer reductions of every model over `grid` (a design sweep: summary-only
+    /// maps). The default maps the designs one after another; the GPU runs many designs per
+    /// dispatch.
+    fn evaluate_designs(
+        &mut self,
+        models: &[&Model],
+        grid: &GridSpec,
+        thresholds: Thresholds,
+    ) -> Result<Vec<Vec<LayerStats>>, MapError> {
+        let slab_layers = self.max_slab_layers(grid, false);
+        let mut out = Vec::with_capacity(models.len());
+        for model in models {
+            let slabs = Slab::cover(model, grid, slab_layers, thresholds, false);
+            let mut layers = Vec::with_capacity(grid.nz() as usize);
+            self.evaluate_slabs(&slabs, false, &mut |_, stats, _| {
+                layers.extend(stats);
+                Ok(())
+            })?;
+            out.push(layers);
+        }
+        Ok(out)
+    }
+}
+
+/// Receives one slab's layer reductions and, for full maps, its records.
+pub type SlabSink<'s> =
+    dyn FnMut(&Slab, Vec<LayerStats>, Option<&[SampleRecord]>) -> Result<(), MapError> + 's;

@@ -1,0 +1,58 @@
+//! What the figures draw, as the map layer decides it: the metric, the pose, the camera and
+//! size, and the trait the GPU layer implements to draw them.
+
+mod layers;
+mod metric;
+mod pose;
+
+use std::path::{Path, PathBuf};
+
+use deltaspace_model::{GridSpec, Model};
+
+pub use layers::{centre_index, layer_for_z, nearest_index, xy_layers};
+pub use metric::{category, data_range, Metric, CATEGORY_NAMES};
+pub use pose::{resolve_pose, Pose, PoseRequest};
+
+use crate::{Error, MapArrays, Summary};
+
+/// Camera and size of a 3D figure.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ViewOptions {
+    pub azimuth_deg: f64,
+    pub elevation_deg: f64,
+    pub size: (u32, u32),
+}
+
+/// What to draw, validated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FigureSettings {
+    pub metric: Metric,
+    /// z of the XY slice; `None`: the widest disc's layer and the largest cylinder's mid-plane.
+    pub z: Option<f64>,
+    pub pose: PoseRequest,
+    pub view: ViewOptions,
+}
+
+/// Draws figures off-screen (deltaspace-gpu implements it on any wgpu adapter).
+pub trait FigureRenderer {
+    /// Every map figure of `settings` into `out` (slice_xy/xz/yz.png, view3d.png, and
+    /// slice_xy_mid.png when the largest cylinder's mid-plane is another layer); returns
+    /// their paths.
+    fn map_figures(
+        &self,
+        out: &Path,
+        grid: &GridSpec,
+        arrays: &MapArrays,
+        summary: &Summary,
+        model: &Model,
+        settings: &FigureSettings,
+    ) -> Result<Vec<PathBuf>, Error>;
+    /// The robot alone at `pose` into the PNG `path`.
+    fn pose_figure(
+        &self,
+        path: &Path,
+        model: &Model,
+        pose: &Pose,
+        view: &ViewOptions,
+    ) -> Result<(), Error>;
+}

@@ -1,0 +1,136 @@
+//! A robot pose to draw: joint values or a platform position, resolved with the f64
+//! reference and checked leg by leg against the robot's limits.
+
+use glam::DVec3;
+
+use deltaspace_model::{
+    evaluate, fk, leg_root, Joints, Model, REASON_ASSEMBLY_MODE_BIT, REASON_BALL_JOINT,
+    REASON_NO_SOLUTION,
+};
+
+use crate::Error;
+
+/// What pose to draw.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PoseRequest {
+    /// Every carriage at mid-stroke.
+    Home,
+    /// Carriage travel q1, q2, q3 in mm (each must lie in the stroke).
+    Joints(Joints),
+    /// A platform position in mm; legs whose carriage would leave the stroke are drawn red.
+    Point(DVec3),
+}
+
+/// A pose and the limits it violates, leg by leg.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pose {
+    pub q: Joints,
+    pub p: DVec3,
+    /// Why each leg is drawn red (empty when it is within every limit).
+    pub violations: [Vec<String>; 3],
+}
+
+impl Pose {
+    pub fn violates(&self) -> bool {
+        self.violations.iter().any(|leg| !leg.is_empty())
+    }
+
+    /// "q = (…) mm, P = (…) mm".
+    pub fn describe(&self) -> String {
+        let f = |v: f64| {
+            let text = format!("{v:.1}");
+            if text == "-0.0" {
+                "0.0".to_string()
+            } else {
+                text
+            }
+        };
+        format!(
+            "q = ({}, {}, {}) mm, P = ({}, {}, {}) mm",
+            f(self.q[0]),
+            f(self.q[1]),
+            f(self.q[2]),
+            f(self.p.x),
+            f(self.p.y),
+            f(self.p.z)
+        )
+    }
+}
+
+/// Resolves and checks a pose. `origin` names the option in error messages.
+pub fn resolve_pose(model: &Model, request: PoseRequest, origin: &str) -> Result<Pose, Error> {
+    let (stroke_min, stroke_max) = model.stroke();
+    let mid = 0.5 * (stroke_min + stroke_max);
+    let (q, p) = match request {
+        PoseRequest::Home => ([mid; 3], model.home),
+        PoseRequest::Joints(q) => {
+            for (leg, value) in q.iter().enumerate() {
+                if !(value.is_finite() && (stroke_min..=stroke_max).contains(value)) {
+                    return Err(Error::input(
+                        origin,
+                        format!(
+                            "q{} = {value} mm is outside the stroke: each joint value must lie \
+                             in [{stroke_min}, {stroke_max}] mm (home: {mid},{mid},{mid})",
+                            leg + 1
+                        ),
+                    ));
+                }
+            }
+            let p = fk(model, q).map_err(|err| Error::input(origin, err))?;
+            (q, p)
+        }
+        PoseRequest::Point(p) => {
+            if !p.is_finite() {
+                return Err(Error::input(origin, "the position must be finite (mm)"));
+            }
+            let mut q = [0.0; 3];
+            for (leg, slot) in q.iter_mut().enumerate() {
+                let root = leg_root(model, leg, p);
+                *slot = root.q.ok_or_else(|| {
+                    Error::input(
+                        origin,
+                        format!(
+                            "leg {}: no rod of length {} mm reaches its rail from \
+                             ({}, {}, {}) mm; the robot cannot be drawn there",
+                            leg + 1,
+                            model.geometry.rod_length,
+                            p.x,
+                            p.y,
+                            p.z
+                        ),
+                    )
+                })?;
+            }
+            (q, p)
+        }
+    };
+    let sample = evaluate(model, p);
+    let mut violations: [Vec<String>; 3] = Default::default();
+    for (leg, messages) in violations.iter_mut().enumerate() {
+        if q[leg] < stroke_min {
+            messages.push(format!(
+                "leg {}: q = {:.1} mm below stroke_min {stroke_min} mm",
+                leg + 1,
+                q[leg]
+            ));
+        }
+        if q[leg] > stroke_max {
+            messages.push(format!(
+                "leg {}: q = {:.1} mm above stroke_max {stroke_max} mm",
+                leg + 1,
+                q[leg]
+            ));
+        }
+        let bit = |kind: u32| sample.reasons & (1 << (4 * leg as u32 + kind)) != 0;
+        if bit(REASON_BALL_JOINT) {
+            messages.push(format!("leg {}: ball-joint cone exceeded", leg + 1));
+        }
+        if bit(REASON_NO_SOLUTION) {
+            messages.push(format!("leg {}: no IK solution", leg + 1));
+        }
+        if sample.reasons & REASON_ASSEMBLY_MODE_BIT != 0 {
+            messages.push("the platform is in the other assembly mode".to_string());
+        }
+    }
+    Ok(Pose { q, p, violations })
+}

@@ -1,0 +1,108 @@
+//! `deltaspace check`: the GPU (f32) against the f64 reference on the same grid, and with
+//! `fk` the FK route too.
+
+use deltaspace_model::{
+    check_step, default_box, snapped_default_box, step_for_samples, GridSpec, Model,
+};
+
+use crate::jointmap::{compare_forward, joint_grid, run_routes, FkComparison, JointMapSummary};
+use crate::{
+    check_grid, choose, resolve_robot, Accelerator, Backend, CheckReport, Error, Tolerances,
+};
+
+/// What to check.
+#[derive(Debug, Clone)]
+pub struct CheckRequest {
+    pub robot: String,
+    /// About this many samples over the default box (sets the step).
+    pub samples: u64,
+    /// The step, mm, instead of `samples`.
+    pub step: Option<f64>,
+    pub adapter: Option<String>,
+    pub tolerances: Tolerances,
+    /// The FK route too: joint values per rail, and the largest |Δp| of GPU FK, mm.
+    pub fk: Option<(u32, f64)>,
+}
+
+/// The FK route's results.
+pub struct FkCheck {
+    pub jointmap: JointMapSummary,
+    pub comparison: FkComparison,
+    pub tol_fk: f64,
+}
+
+/// What a check found.
+pub struct CheckOutcome {
+    pub robot: String,
+    pub adapter: String,
+    pub step: f64,
+    pub grid: GridSpec,
+    pub report: CheckReport,
+    pub fk: Option<FkCheck>,
+    /// Every bound held.
+    pub pass: bool,
+}
+
+pub fn run_check(
+    request: &CheckRequest,
+    accelerator: &dyn Accelerator,
+) -> Result<CheckOutcome, Error> {
+    let geometry = resolve_robot(&request.robot)?;
+    let model = Model::new(&geometry)?;
+    let tol = request.tolerances;
+    let step = match request.step {
+        Some(step) => step,
+        None => step_for_samples(&default_box(&model), request.samples),
+    };
+    let grid = GridSpec::from_box(snapped_default_box(&model, check_step(step)?), step)?;
+    let mut chosen = choose(Backend::Gpu, request.adapter.as_deref(), accelerator)?;
+    let device = chosen
+        .device
+        .as_ref()
+        .expect("the GPU backend has a device");
+    let adapter = device.label();
+    let report = check_grid(chosen.evaluator.as_mut(), &model, &model, &grid, &tol)?;
+    let mut pass = report.passes(&tol);
+    let fk = match request.fk {
+        None => None,
+        Some((steps, tol_fk)) => {
+            let forward = device.forward()?;
+            let routes = run_routes(
+                chosen.evaluator.as_mut(),
+                forward.as_ref(),
+                &model,
+                joint_grid(&model, steps)?,
+                grid,
+                0.1,
+                u64::MAX,
+            )?;
+            let compared_joints = joint_grid(&model, steps.min(128))?;
+            let mut points = Vec::new();
+            forward.run(
+                &model,
+                &compared_joints,
+                &grid,
+                (0.1, 0.0),
+                Some(&mut points),
+            )?;
+            let comparison = compare_forward(&model, &compared_joints, &points, 0.1);
+            pass &= routes.summary.fk_outside_ik == 0
+                && comparison.class_mismatches == comparison.mismatches_at_boundary
+                && comparison.max_dp_mm <= tol_fk;
+            Some(FkCheck {
+                jointmap: routes.summary,
+                comparison,
+                tol_fk,
+            })
+        }
+    };
+    Ok(CheckOutcome {
+        robot: geometry.name,
+        adapter,
+        step,
+        grid,
+        report,
+        fk,
+        pass,
+    })
+}

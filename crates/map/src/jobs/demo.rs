@@ -1,0 +1,272 @@
+//! `deltaspace demo --out outputs`: regenerates the committed gallery from nothing — the
+//! igus-delta-360 map at `step`, its slices and 3D view for three metrics, the robot alone
+//! at home, and the map's summary.json; the seed's trajectory (velocities.png, path.png,
+//! report.json) and the igus design sweep (heatmap, results.csv, best.toml). No .npy, .vti or
+//! per-sample CSV: the gallery stays small.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use deltaspace_model::{check_step, snapped_default_box, Geometry, GridSpec, Model};
+
+use super::{run_sweep, run_traj, SweepRequest, TrajRequest};
+use crate::figures::{resolve_pose, FigureSettings, Metric, PoseRequest, ViewOptions};
+use crate::sweep::DEFAULT_MAX_DESIGNS;
+use crate::trajectory::Overrides;
+use crate::{
+    choose, compute_map, write_atomic, write_bytes_atomic, Accelerator, Backend, Error, MapOptions,
+    NoProgress, Thresholds,
+};
+
+/// The metrics of the gallery: dexterity, speed amplification, and why space is unreachable.
+pub const GALLERY_METRICS: [Metric; 3] = [Metric::Lci, Metric::SigmaMax, Metric::Reasons];
+
+/// Where the gallery goes and what it is made from.
+#[derive(Debug, Clone)]
+pub struct DemoRequest {
+    /// The gallery folder (created; files already there are replaced, others kept).
+    pub out: PathBuf,
+    /// Grid step of the map, mm.
+    pub step: f64,
+    pub adapter: Option<String>,
+    /// The source checkout: its examples/ hold the trajectory and the sweep, and the
+    /// gallery's reports name paths relative to it.
+    pub checkout: PathBuf,
+}
+
+/// Writes the gallery, telling `log` each file and timing as it goes.
+pub fn run_demo(
+    request: &DemoRequest,
+    accelerator: &dyn Accelerator,
+    log: &mut dyn FnMut(String),
+) -> Result<(), Error> {
+    let start = Instant::now();
+    let step = check_step(request.step)?;
+    let adapter = request.adapter.as_deref();
+    let device = accelerator.open(adapter).map_err(|err| {
+        Error::input(
+            "demo",
+            format!("the figures are drawn on the GPU and none could be opened: {err}"),
+        )
+    })?;
+    let renderer = device.renderer()?;
+    let geometry = Geometry::igus_delta_360();
+    let model = Model::new(&geometry)?;
+    let grid = GridSpec::from_box(snapped_default_box(&model, step), step)?;
+    let thresholds = Thresholds::default();
+    let options = MapOptions {
+        thresholds,
+        full: true,
+        memory_limit_bytes: 4096 << 20,
+        roundtrip: false,
+    };
+    let mut chosen = choose(Backend::Auto, adapter, accelerator)?;
+    let map = compute_map(
+        chosen.evaluator.as_mut(),
+        &model,
+        &grid,
+        &options,
+        &NoProgress,
+    )?;
+    let summary = map.summary(&model, thresholds, Some(360.0));
+    let arrays = map
+        .arrays
+        .as_ref()
+        .ok_or_else(|| Error::input("demo", "the map kept no per-sample arrays"))?;
+    std::fs::create_dir_all(&request.out).map_err(|err| Error::io(request.out.display(), err))?;
+    let json = serde_json::to_string_pretty(&summary).expect("plain JSON");
+    write_atomic(&request.out.join("summary.json"), |w| writeln!(w, "{json}"))?;
+    log(format!(
+        "map: {} samples on {} in {:.2} s",
+        summary.samples, summary.adapter, summary.seconds
+    ));
+    let view = ViewOptions {
+        azimuth_deg: 30.0,
+        elevation_deg: 20.0,
+        size: (1200, 900),
+    };
+    for metric in GALLERY_METRICS {
+        let figures_start = Instant::now();
+        let settings = FigureSettings {
+            metric,
+            z: None,
+            pose: PoseRequest::Home,
+            view,
+        };
+        let out = request.out.join(metric.name());
+        for path in renderer.map_figures(&out, &grid, arrays, &summary, &model, &settings)? {
+            log(format!("wrote {}", path.display()));
+        }
+        log(format!(
+            "  {} figures in {:.1} s",
+            metric.name(),
+            figures_start.elapsed().as_secs_f64()
+        ));
+    }
+    let pose_path = request.out.join("pose_home.png");
+    let pose = resolve_pose(&model, PoseRequest::Home, "demo")?;
+    renderer.pose_figure(&pose_path, &model, &pose, &view)?;
+    log(format!("wrote {}", pose_path.display()));
+    let example = |name: &str| request.checkout.join("examples").join(name);
+    let scratch = || tempfile::tempdir().map_err(|err| Error::io("temporary folder", err));
+    let traj_dir = scratch()?;
+    let waypoints = example("seed-pick.toml");
+    require_example(&waypoints)?;
+    run_traj(&TrajRequest {
+        robot: "igus-delta-360".into(),
+        waypoints,
+        out: Some(traj_dir.path().to_path_buf()),
+        dt: 0.001,
+        min_lci: 0.0,
+        overrides: Overrides::default(),
+    })?;
+    let kept = ["velocities.png", "path.png", "report.json"];
+    copy_kept(
+        traj_dir.path(),
+        &request.out.join("traj"),
+        &kept,
+        &request.checkout,
+        log,
+    )?;
+    let sweep_dir = scratch()?;
+    let spec = example("sweep-igus.toml");
+    require_example(&spec)?;
+    run_sweep(
+        &SweepRequest {
+            spec,
+            out: Some(sweep_dir.path().to_path_buf()),
+            backend: Backend::Auto,
+            adapter: request.adapter.clone(),
+            restart: false,
+            rerank: false,
+            shard: None,
+            max_designs: DEFAULT_MAX_DESIGNS,
+            max_batches: None,
+        },
+        accelerator,
+        &NoProgress,
+    )?;
+    let kept = ["results.csv", "best.toml"];
+    copy_kept(
+        sweep_dir.path(),
+        &request.out.join("sweep"),
+        &kept,
+        &request.checkout,
+        log,
+    )?;
+    log(format!(
+        "demo done in {:.1} s",
+        start.elapsed().as_secs_f64()
+    ));
+    Ok(())
+}
+
+fn require_example(path: &Path) -> Result<(), Error> {
+    if path.exists() {
+        Ok(())
+    } else {
+        Err(Error::input(
+            path.display(),
+            "the example the gallery needs is missing (run demo from a source checkout)",
+        ))
+    }
+}
+
+/// Copies `keep` (and every PNG) from `scratch` into `out`, so that the gallery holds the
+/// figures and not the bulk data.
+fn copy_kept(
+    scratch: &Path,
+    out: &Path,
+    keep: &[&str],
+    checkout: &Path,
+    log: &mut dyn FnMut(String),
+) -> Result<(), Error> {
+    std::fs::create_dir_all(out).map_err(|err| Error::io(out.display(), err))?;
+    let mut kept = Vec::new();
+    for entry in std::fs::read_dir(scratch).map_err(|err| Error::io(scratch.display(), err))? {
+        let entry = entry.map_err(|err| Error::io(scratch.display(), err))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if name.ends_with(".png") || keep.contains(&name.as_str()) {
+            kept.push((name, entry.path()));
+        }
+    }
+    let names: Vec<&str> = kept.iter().map(|(name, _)| name.as_str()).collect();
+    for (name, path) in &kept {
+        let mut bytes = std::fs::read(path).map_err(|err| Error::io(path.display(), err))?;
+        if name.ends_with(".json") {
+            bytes = gallery_json(&bytes, &names, out, checkout);
+        }
+        write_bytes_atomic(&out.join(name), &bytes)?;
+        log(format!("wrote {}", out.join(name).display()));
+    }
+    Ok(())
+}
+
+/// A report as the gallery holds it: its `files` list names only the files kept, under `out`
+/// (not the temporary folder the command wrote into), and paths inside the source checkout
+/// (the examples) are relative to it, so that the committed gallery names no machine's folders.
+fn gallery_json(bytes: &[u8], kept: &[&str], out: &Path, checkout: &Path) -> Vec<u8> {
+    let Ok(serde_json::Value::Object(mut report)) = serde_json::from_slice(bytes) else {
+        return bytes.to_vec();
+    };
+    for (key, value) in report.iter_mut() {
+        if let Some(path) = value.as_str() {
+            if let Ok(relative) = std::path::Path::new(path).strip_prefix(checkout) {
+                *value = relative.display().to_string().into();
+            }
+        }
+        if key == "files" {
+            if let Some(files) = value.as_array_mut() {
+                files.retain_mut(|file| {
+                    let name = file
+                        .as_str()
+                        .and_then(|f| std::path::Path::new(f).file_name())
+                        .and_then(|n| n.to_str())
+                        .map(str::to_string);
+                    match name {
+                        Some(name) if kept.contains(&name.as_str()) => {
+                            *file = out.join(name).display().to_string().into();
+                            true
+                        }
+                        _ => false,
+                    }
+                });
+            }
+        }
+    }
+    let mut text = serde_json::to_vec_pretty(&report).expect("plain JSON");
+    text.push(b'\n');
+    text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::gallery_json;
+
+    #[test]
+    fn gallery_reports_name_the_kept_files_under_out() {
+        let checkout = std::path::Path::new("/src/deltaspace");
+        let report = serde_json::json!({
+            "waypoints": checkout.join("examples/w.toml").display().to_string(),
+            "dt": 0.001,
+            "files": ["/tmp/.tmpX/samples.csv", "/tmp/.tmpX/report.json", "/tmp/.tmpX/path.png"],
+        });
+        let bytes = serde_json::to_vec(&report).unwrap();
+        let out = std::path::Path::new("outputs/traj");
+        let got: serde_json::Value = serde_json::from_slice(&gallery_json(
+            &bytes,
+            &["report.json", "path.png"],
+            out,
+            checkout,
+        ))
+        .unwrap();
+        assert_eq!(got["waypoints"], "examples/w.toml");
+        assert_eq!(got["dt"], 0.001);
+        assert_eq!(
+            got["files"],
+            serde_json::json!(["outputs/traj/report.json", "outputs/traj/path.png"])
+        );
+        // Not a report: copied as it is.
+        assert_eq!(gallery_json(b"[1, 2]", &[], out, checkout), b"[1, 2]");
+    }
+}

@@ -1,0 +1,116 @@
+//! `deltaspace jointmap`: FK over an N³ joint grid, scattered into the IK map's voxels, and
+//! its folder (jointmap.json, hits.npy, hits.vti, jointmap_density.png).
+
+use std::path::{Path, PathBuf};
+
+use deltaspace_model::{check_step, snapped_default_box, GridSpec, Model};
+
+use crate::export::{write_npy, write_vti, ArrayData, GridFrame, NamedArray};
+use crate::jointmap::{
+    joint_grid, joint_grid_with_step, plot, run_routes, JointMapSummary, Routes,
+};
+use crate::{
+    check_memory, choose, remove_stale_partials, resolve_robot, write_atomic, Accelerator, Backend,
+    Error,
+};
+
+/// The joint grid: N values per rail, or a spacing in mm.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum JointSpacing {
+    Steps(u32),
+    Step(f64),
+}
+
+/// What to map in joint space.
+#[derive(Debug, Clone)]
+pub struct JointMapRequest {
+    pub robot: String,
+    pub joints: JointSpacing,
+    /// Voxel size, mm (the IK map's step over its default box).
+    pub step: f64,
+    pub adapter: Option<String>,
+    pub near_type2: f64,
+    /// Output folder; default deltaspace-out/<robot>/jointmap.
+    pub out: Option<PathBuf>,
+    pub max_memory_mib: u64,
+}
+
+pub struct JointMapOutcome {
+    pub summary: JointMapSummary,
+    pub out: PathBuf,
+}
+
+pub fn run_jointmap(
+    request: &JointMapRequest,
+    accelerator: &dyn Accelerator,
+) -> Result<JointMapOutcome, Error> {
+    let geometry = resolve_robot(&request.robot)?;
+    let model = Model::new(&geometry)?;
+    let joints = match request.joints {
+        JointSpacing::Step(step) => joint_grid_with_step(&model, step)?,
+        JointSpacing::Steps(n) => joint_grid(&model, n)?,
+    };
+    let grid = GridSpec::from_box(
+        snapped_default_box(&model, check_step(request.step)?),
+        request.step,
+    )?;
+    let memory_limit_bytes = request.max_memory_mib.saturating_mul(1 << 20);
+    check_memory(&grid, true, memory_limit_bytes)?;
+    let out = request.out.clone().unwrap_or_else(|| {
+        PathBuf::from("deltaspace-out")
+            .join(&geometry.name)
+            .join("jointmap")
+    });
+    std::fs::create_dir_all(&out).map_err(|err| Error::io(out.display(), err))?;
+    remove_stale_partials(&out);
+    let mut chosen = choose(Backend::Gpu, request.adapter.as_deref(), accelerator)?;
+    let forward = chosen
+        .device
+        .as_ref()
+        .expect("the GPU backend has a device")
+        .forward()?;
+    let routes = run_routes(
+        chosen.evaluator.as_mut(),
+        forward.as_ref(),
+        &model,
+        joints,
+        grid,
+        request.near_type2,
+        memory_limit_bytes,
+    )?;
+    write_outputs(&out, &routes)?;
+    Ok(JointMapOutcome {
+        summary: routes.summary,
+        out,
+    })
+}
+
+fn write_outputs(out: &Path, routes: &Routes) -> Result<(), Error> {
+    let json = serde_json::to_string_pretty(&routes.summary).expect("plain JSON");
+    write_atomic(&out.join("jointmap.json"), |w| writeln!(w, "{json}"))?;
+    let grid = &routes.grid;
+    let dims = grid.dims.map(|n| n as usize);
+    let data = ArrayData::U32(&routes.hits);
+    write_npy(&out.join("hits.npy"), dims, &data)?;
+    let frame = GridFrame {
+        dims,
+        origin: grid.origin,
+        spacing: [grid.step; 3],
+    };
+    write_vti(
+        &out.join("hits.vti"),
+        &frame,
+        &[NamedArray { name: "hits", data }],
+    )?;
+    let title = format!(
+        "{}: FK hits per {} mm voxel, y = 0 section ({}³ joint triples)",
+        routes.summary.robot, grid.step, routes.joints.n
+    );
+    plot::write_density_png(
+        &out.join("jointmap_density.png"),
+        grid,
+        &routes.hits,
+        &title,
+        (1200, 900),
+    )
+}

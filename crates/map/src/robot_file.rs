@@ -1,0 +1,31 @@
+//! Robot files: what `--robot` names, a preset or a TOML file on disk.
+
+use std::path::Path;
+
+use deltaspace_model::{Geometry, GeometryError, PRESET_NAMES};
+
+/// A preset name, or a path to a robot TOML file.
+pub fn resolve_robot(spec: &str) -> Result<Geometry, GeometryError> {
+    if let Some(preset) = Geometry::preset(spec) {
+        return Ok(preset);
+    }
+    let path = Path::new(spec);
+    if !path.exists() {
+        return Err(GeometryError::UnknownRobot {
+            spec: spec.to_string(),
+            presets: PRESET_NAMES.join(", "),
+        });
+    }
+    let text = std::fs::read_to_string(path).map_err(|err| GeometryError::Read {
+        path: spec.to_string(),
+        message: err.to_string(),
+    })?;
+    let mut geometry = Geometry::from_toml_str(&text, spec)?;
+    if geometry.name.is_empty() {
+        geometry.name = path
+            .file_stem()
+            .map(|stem| stem.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "robot".into());
+    }
+    Ok(geometry)
+}

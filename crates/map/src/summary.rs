@@ -1,0 +1,186 @@
+//! Map summaries from the per-layer reductions (DESIGN §3 and §5): volume, z range, the
+//! per-layer centred disc, the largest-volume centred cylinder and the tallest cylinder of a
+//! given diameter. z points down, so a cylinder's `z_top_mm` is its smaller z.
+
+use serde::{Deserialize, Serialize};
+
+use super::evaluator::{LayerStats, Thresholds};
+use deltaspace_model::GridSpec;
+
+/// A centred vertical cylinder (axis x = y = 0) whose every grid layer is reachable out to
+/// its radius. Height is the distance between its first and last layer.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Cylinder {
+    pub diameter_mm: f64,
+    pub height_mm: f64,
+    pub z_top_mm: f64,
+    pub z_bottom_mm: f64,
+}
+
+/// The tallest centred cylinder of a requested diameter.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CylinderAtDiameter {
+    pub diameter_mm: f64,
+    pub height_mm: f64,
+    /// `None` when no layer holds a disc of this diameter.
+    pub z_top_mm: Option<f64>,
+    pub z_bottom_mm: Option<f64>,
+}
+
+/// What summary.json holds (DESIGN §5 names every field).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    pub robot: String,
+    pub backend: String,
+    pub adapter: String,
+    pub step_mm: f64,
+    pub box_mm: [f64; 6],
+    pub dims: [u32; 3],
+    pub samples: u64,
+    pub reachable: u64,
+    pub volume_l: f64,
+    /// [z_min, z_max] of reachable layers; `None` for an empty workspace.
+    pub z_range_mm: Option<[f64; 2]>,
+    pub max_disc_diameter_mm: f64,
+    pub max_disc_z_mm: Option<f64>,
+    pub cylinder: Option<Cylinder>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cylinder_at_diameter: Option<CylinderAtDiameter>,
+    /// Mean lci over reachable samples (0 for an empty workspace).
+    pub gci: f64,
+    pub near_type1: u64,
+    pub near_type2: u64,
+    pub thresholds: Thresholds,
+    pub ball_joint_limited: u64,
+    pub assembly_mode_excluded: u64,
+    pub seconds: f64,
+    pub samples_per_s: f64,
+    /// Peak resident memory of this process so far, MiB (Linux; `None` elsewhere).
+    pub peak_rss_mib: Option<f64>,
+    /// |FK(IK(p)) − p| statistics of a `--roundtrip` map.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub roundtrip: Option<super::roundtrip::RoundTrip>,
+}
+
+/// VmHWM of /proc/self/status: the process's peak resident set, MiB.
+pub fn peak_rss_mib() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|line| line.starts_with("VmHWM:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib / 1024.0)
+}
+
+/// Radius of the largest centred disc of layer `stats` with no unreachable sample inside,
+/// capped by the box: 0 for a layer with nothing reachable.
+pub fn disc_radius(stats: &LayerStats, grid: &GridSpec) -> f64 {
+    if stats.reachable == 0 {
+        return 0.0;
+    }
+    let inscribed = grid.inscribed_radius();
+    stats
+        .min_unreachable_radius
+        .map_or(inscribed, |r| r.min(inscribed))
+}
+
+/// The largest-volume centred cylinder over contiguous layer ranges (O(layers²)).
+pub fn largest_cylinder(radii: &[f64], grid: &GridSpec) -> Option<Cylinder> {
+    let mut best: Option<(f64, Cylinder)> = None;
+    for top in 0..radii.len() {
+        let mut radius = f64::INFINITY;
+        for (bottom, &layer_radius) in radii.iter().enumerate().skip(top) {
+            radius = radius.min(layer_radius);
+            if radius <= 0.0 {
+                break;
+            }
+            let height = (bottom - top) as f64 * grid.step;
+            let volume = std::f64::consts::PI * radius * radius * height;
+            if volume > 0.0 && best.is_none_or(|(v, _)| volume > v) {
+                best = Some((
+                    volume,
+                    Cylinder {
+                        diameter_mm: 2.0 * radius,
+                        height_mm: height,
+                        z_top_mm: grid.layer_z(top as u32),
+                        z_bottom_mm: grid.layer_z(bottom as u32),
+                    },
+                ));
+            }
+        }
+    }
+    best.map(|(_, cylinder)| cylinder)
+}
+
+/// The tallest run of layers whose disc holds `diameter`.
+pub fn cylinder_at_diameter(radii: &[f64], grid: &GridSpec, diameter: f64) -> CylinderAtDiameter {
+    let mut best: Option<(usize, usize)> = None;
+    let mut start = None;
+    for (k, &radius) in radii.iter().enumerate() {
+        if 2.0 * radius >= diameter {
+            let top = *start.get_or_insert(k);
+            if best.is_none_or(|(a, b)| k - top > b - a) {
+                best = Some((top, k));
+            }
+        } else {
+            start = None;
+        }
+    }
+    CylinderAtDiameter {
+        diameter_mm: diameter,
+        height_mm: best.map_or(0.0, |(a, b)| (b - a) as f64 * grid.step),
+        z_top_mm: best.map(|(a, _)| grid.layer_z(a as u32)),
+        z_bottom_mm: best.map(|(_, b)| grid.layer_z(b as u32)),
+    }
+}
+
+/// Everything in [`Summary`] that follows from the layers.
+pub struct Reductions {
+    pub reachable: u64,
+    pub volume_l: f64,
+    pub z_range_mm: Option<[f64; 2]>,
+    pub max_disc_diameter_mm: f64,
+    pub max_disc_z_mm: Option<f64>,
+    pub cylinder: Option<Cylinder>,
+    pub cylinder_at_diameter: Option<CylinderAtDiameter>,
+    pub gci: f64,
+    pub near_type1: u64,
+    pub near_type2: u64,
+    pub ball_joint_limited: u64,
+    pub assembly_mode_excluded: u64,
+}
+
+pub fn reduce(layers: &[LayerStats], grid: &GridSpec, diameter: Option<f64>) -> Reductions {
+    let radii: Vec<f64> = layers
+        .iter()
+        .map(|stats| disc_radius(stats, grid))
+        .collect();
+    let reachable: u64 = layers.iter().map(|s| s.reachable).sum();
+    let lci_sum: f64 = layers.iter().map(|s| s.lci_sum).sum();
+    let reachable_layers: Vec<usize> = (0..layers.len())
+        .filter(|&k| layers[k].reachable > 0)
+        .collect();
+    let z_range_mm = match (reachable_layers.first(), reachable_layers.last()) {
+        (Some(&a), Some(&b)) => Some([grid.layer_z(a as u32), grid.layer_z(b as u32)]),
+        _ => None,
+    };
+    let widest = (0..radii.len())
+        .filter(|&k| radii[k] > 0.0)
+        .max_by(|&a, &b| radii[a].total_cmp(&radii[b]));
+    Reductions {
+        reachable,
+        volume_l: reachable as f64 * grid.step.powi(3) * 1e-6,
+        z_range_mm,
+        max_disc_diameter_mm: widest.map_or(0.0, |k| 2.0 * radii[k]),
+        max_disc_z_mm: widest.map(|k| grid.layer_z(k as u32)),
+        cylinder: largest_cylinder(&radii, grid),
+        cylinder_at_diameter: diameter.map(|d| cylinder_at_diameter(&radii, grid, d)),
+        gci: if reachable > 0 {
+            lci_sum / reachable as f64
+        } else {
+            0.0
+        },
+        near_type1: layers.iter().map(|s| s.near_type1).sum(),
+        near_type2: layers.iter().map(|s| s.near_type2).sum(),
+        ball_joint_limited: layers.iter().map(|s| s.ball_joint_limited).sum(),
+        assembly_mode_excluded: layers.iter().map(|s| s.assembly_mode).sum(),
+    }
+}

@@ -1,0 +1,83 @@
+//! What a sweep can fail with. Every variant names the field, the value and what is accepted.
+
+use thiserror::Error;
+
+use crate::{Error, MapError};
+use deltaspace_model::GeometryError;
+
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum SweepError {
+    #[error("cannot read {path}: {message}")]
+    Read { path: String, message: String },
+    #[error("cannot write {path}: {message}")]
+    Write { path: String, message: String },
+    #[error("sweep spec {origin}: {message}")]
+    Parse { origin: String, message: String },
+    #[error("sweep spec: base robot: {0}")]
+    Robot(GeometryError),
+    #[error("[params] {name}: not a geometry field that can be swept; accepted: {accepted}")]
+    UnknownParam { name: String, accepted: String },
+    #[error("[params] {name}: {message}")]
+    BadParam { name: String, message: String },
+    #[error("[params] is empty: give at least one parameter, e.g. rod_length = [380, 400, 420]")]
+    NoParams,
+    #[error(
+        "the spec has {count} designs (the product of the [params] value counts: {counts}), \
+         over --max-designs {limit}; narrow the ranges or raise --max-designs"
+    )]
+    TooManyDesigns {
+        count: u128,
+        counts: String,
+        limit: u64,
+    },
+    #[error("{role} {field}: not a summary field; accepted: {accepted}")]
+    UnknownField {
+        role: &'static str,
+        field: String,
+        accepted: String,
+    },
+    #[error("{role} {field}: needs `cylinder_diameter` (mm) at the top of the spec")]
+    NeedsDiameter { role: &'static str, field: String },
+    #[error("[objective]: {message}; accepted: maximise = \"FIELD\" or minimise = \"FIELD\", optionally then_maximise / then_minimise = \"FIELD\" to break ties")]
+    BadObjective { message: String },
+    #[error("[constraints] {field} = {text:?}: accepted \"OP NUMBER\" with OP one of >=, >, <=, <, e.g. \">= 0.2\" (or a list of such)")]
+    BadConstraint { field: String, text: String },
+    #[error("{field} = {value}: accepted {accepted}")]
+    BadValue {
+        field: &'static str,
+        value: f64,
+        accepted: &'static str,
+    },
+    #[error("--shard {text}: {message}; accepted K/N with 1 <= K <= N, e.g. --shard 2/8")]
+    BadShard { text: String, message: String },
+    #[error("{dir}: {message}; rerun with --restart to discard the earlier results")]
+    Resume { dir: String, message: String },
+    #[error("sweep-merge: {message}")]
+    Merge { message: String },
+    #[error(transparent)]
+    Map(#[from] MapError),
+}
+
+impl From<deltaspace_model::GridError> for SweepError {
+    fn from(err: deltaspace_model::GridError) -> Self {
+        SweepError::Map(MapError::Grid(err))
+    }
+}
+
+impl SweepError {
+    pub fn write(path: &std::path::Path, err: impl std::fmt::Display) -> Self {
+        SweepError::Write {
+            path: path.display().to_string(),
+            message: err.to_string(),
+        }
+    }
+
+    /// An error of [`crate::write_atomic`], which only fails on I/O.
+    pub fn from_output(path: &std::path::Path, err: Error) -> Self {
+        match err {
+            Error::Io { path, message } => SweepError::Write { path, message },
+            other => SweepError::write(path, other),
+        }
+    }
+}

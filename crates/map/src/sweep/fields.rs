@@ -1,0 +1,140 @@
+//! The per-design summary fields: the part of `map`'s summary.json that differs between the
+//! designs of one sweep (the grid, and so `samples`, `box_mm` and `dims`, is common). Each is
+//! named by its path in summary.json; the same paths are the columns of results.csv and the
+//! names `[objective]` and `[constraints]` accept. Every value comes from
+//! [`summary::reduce`](crate::reduce), so a row and `map` agree by construction.
+
+use serde_json::{json, Map, Value};
+
+use crate::Reductions;
+
+/// One summary field.
+pub struct Field {
+    /// Its path in summary.json, e.g. `cylinder.diameter_mm`.
+    pub path: &'static str,
+    /// A count of samples (printed as an integer).
+    pub count: bool,
+    /// Unit for labels: "mm", "L", "samples", or "" for a ratio.
+    pub unit: &'static str,
+    get: fn(&Reductions) -> Option<f64>,
+}
+
+const fn field(
+    path: &'static str,
+    count: bool,
+    unit: &'static str,
+    get: fn(&Reductions) -> Option<f64>,
+) -> Field {
+    Field {
+        path,
+        count,
+        unit,
+        get,
+    }
+}
+
+/// Every per-design field, in column order.
+pub const FIELDS: [Field; 19] = [
+    field("reachable", true, "samples", |r| Some(r.reachable as f64)),
+    field("volume_l", false, "L", |r| Some(r.volume_l)),
+    field("z_range_mm[0]", false, "mm", |r| r.z_range_mm.map(|z| z[0])),
+    field("z_range_mm[1]", false, "mm", |r| r.z_range_mm.map(|z| z[1])),
+    field("max_disc_diameter_mm", false, "mm", |r| {
+        Some(r.max_disc_diameter_mm)
+    }),
+    field("max_disc_z_mm", false, "mm", |r| r.max_disc_z_mm),
+    field("cylinder.diameter_mm", false, "mm", |r| {
+        r.cylinder.map(|c| c.diameter_mm)
+    }),
+    field("cylinder.height_mm", false, "mm", |r| {
+        r.cylinder.map(|c| c.height_mm)
+    }),
+    field("cylinder.z_top_mm", false, "mm", |r| {
+        r.cylinder.map(|c| c.z_top_mm)
+    }),
+    field("cylinder.z_bottom_mm", false, "mm", |r| {
+        r.cylinder.map(|c| c.z_bottom_mm)
+    }),
+    field("cylinder_at_diameter.diameter_mm", false, "mm", |r| {
+        r.cylinder_at_diameter.map(|c| c.diameter_mm)
+    }),
+    field("cylinder_at_diameter.height_mm", false, "mm", |r| {
+        r.cylinder_at_diameter.map(|c| c.height_mm)
+    }),
+    field("cylinder_at_diameter.z_top_mm", false, "mm", |r| {
+        r.cylinder_at_diameter.and_then(|c| c.z_top_mm)
+    }),
+    field("cylinder_at_diameter.z_bottom_mm", false, "mm", |r| {
+        r.cylinder_at_diameter.and_then(|c| c.z_bottom_mm)
+    }),
+    field("gci", false, "", |r| Some(r.gci)),
+    field("near_type1", true, "samples", |r| Some(r.near_type1 as f64)),
+    field("near_type2", true, "samples", |r| Some(r.near_type2 as f64)),
+    field("ball_joint_limited", true, "samples", |r| {
+        Some(r.ball_joint_limited as f64)
+    }),
+    field("assembly_mode_excluded", true, "samples", |r| {
+        Some(r.assembly_mode_excluded as f64)
+    }),
+];
+
+/// The column of `path`, if it is a field.
+pub fn index(path: &str) -> Option<usize> {
+    FIELDS.iter().position(|f| f.path == path)
+}
+
+/// Every field path, for messages.
+pub fn accepted() -> String {
+    FIELDS.map(|f| f.path).join(", ")
+}
+
+/// The values of every field, in [`FIELDS`] order; `None` where summary.json has null.
+pub fn values(reductions: &Reductions) -> Vec<Option<f64>> {
+    FIELDS.iter().map(|f| (f.get)(reductions)).collect()
+}
+
+/// One value as summary.json writes it: counts as integers.
+fn number(field: &Field, value: Option<f64>) -> Value {
+    match value {
+        None => Value::Null,
+        Some(v) if field.count => json!(v as u64),
+        Some(v) => json!(v),
+    }
+}
+
+/// The values nested as in summary.json (`cylinder` is null when it is, `z_range_mm` a pair).
+pub fn to_json(values: &[Option<f64>]) -> Value {
+    let mut root = Map::new();
+    for (field, &value) in FIELDS.iter().zip(values) {
+        if let Some((name, rest)) = field.path.split_once('.') {
+            let entry = root
+                .entry(name.to_string())
+                .or_insert_with(|| Value::Object(Map::new()));
+            if let Value::Object(object) = entry {
+                object.insert(rest.to_string(), number(field, value));
+            }
+        } else if let Some(name) = field.path.strip_suffix("[0]") {
+            root.insert(name.to_string(), number(field, value));
+        } else if let Some(name) = field.path.strip_suffix("[1]") {
+            let low = root.remove(name).unwrap_or(Value::Null);
+            let pair = match (low, value) {
+                (Value::Null, _) | (_, None) => Value::Null,
+                (low, Some(high)) => json!([low, high]),
+            };
+            root.insert(name.to_string(), pair);
+        } else {
+            root.insert(field.path.to_string(), number(field, value));
+        }
+    }
+    // A cylinder that does not exist is null in summary.json, not an object of nulls.
+    for name in ["cylinder", "cylinder_at_diameter"] {
+        let empty = root
+            .get(name)
+            .and_then(Value::as_object)
+            .is_some_and(|object| object.get("diameter_mm").is_none_or(Value::is_null));
+        if empty {
+            root.insert(name.to_string(), Value::Null);
+        }
+    }
+    Value::Object(root)
+}

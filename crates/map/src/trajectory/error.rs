@@ -1,0 +1,89 @@
+//! What a waypoint file or a plan can fail with. Every variant names the field (or the
+//! segment) and, where there is one, the value and the accepted range.
+
+use deltaspace_model::IkError;
+
+/// Errors of waypoint files and planning.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum TrajectoryError {
+    #[error("cannot read waypoint file {path}: {message}")]
+    Read { path: String, message: String },
+    #[error("waypoint file {origin}: {message}")]
+    Parse { origin: String, message: String },
+    #[error("{origin}: missing field `{field}`: {expected}")]
+    MissingField {
+        origin: String,
+        field: String,
+        expected: String,
+    },
+    #[error("{origin}: `{field}` has the wrong type: expected {expected}, found {found}")]
+    WrongType {
+        origin: String,
+        field: String,
+        expected: String,
+        found: String,
+    },
+    #[error("{origin}: unknown field `{field}` (accepted: {accepted})")]
+    UnknownField {
+        origin: String,
+        field: String,
+        accepted: String,
+    },
+    #[error("{origin}: `{field}` = {value} is out of range: accepted {accepted}")]
+    OutOfRange {
+        origin: String,
+        field: String,
+        value: f64,
+        accepted: String,
+    },
+    #[error("{origin}: `{field}` = \"{value}\" is not one of {accepted}")]
+    UnknownChoice {
+        origin: String,
+        field: String,
+        value: String,
+        accepted: String,
+    },
+    #[error("{origin}: `points` holds {count} point(s); a trajectory needs at least 2")]
+    TooFewPoints { origin: String, count: usize },
+    #[error(
+        "{origin}: `segments` holds {count} table(s), but {points} points make {expected} \
+         segments (one [[segments]] table per segment, or none)"
+    )]
+    SegmentCount {
+        origin: String,
+        count: usize,
+        points: usize,
+        expected: usize,
+    },
+    #[error("{origin}: `{field}`: {message}")]
+    Conflict {
+        origin: String,
+        field: String,
+        message: String,
+    },
+    /// The seed's `trajectory_gen` on a segment where no axis moves: Ta = T = 0, and its
+    /// `displacement / (Ta·(T − Ta))` is 0/0 (NaN in MATLAB).
+    #[error(
+        "segment {segment}: no axis moves, and the seed's trajectory_gen divides 0/0 here \
+         (accelerate time = total time = 0, so its v = d/(T − Ta) is NaN); use \
+         planner = \"trapezoid\" (a zero-length segment takes no time) or a `dwell`"
+    )]
+    SeedZeroLength { segment: usize },
+    #[error(
+        "points[{index}] = ({x}, {y}, {z}) mm (offset applied) is unreachable: {error}; \
+         a joint move needs joint values at both of its ends",
+        x = point[0], y = point[1], z = point[2]
+    )]
+    WaypointUnreachable {
+        index: usize,
+        point: [f64; 3],
+        error: IkError,
+    },
+    #[error("{option} = {value} is out of range: accepted {accepted}")]
+    BadOption {
+        option: String,
+        value: f64,
+        accepted: String,
+    },
+}

@@ -1,0 +1,114 @@
+//! The model layer's errors. Each carries the field or leg, the value and the accepted
+//! range, so that a message alone tells a user what to change.
+
+use thiserror::Error;
+
+/// A robot description that cannot be used.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum GeometryError {
+    #[error("{field} = {value} is out of range: accepted {accepted}")]
+    OutOfRange {
+        field: String,
+        value: f64,
+        accepted: String,
+    },
+    #[error(
+        "azimuths_deg: leg {first} ({first_deg}°) and leg {second} ({second_deg}°) are the same \
+         azimuth; the three legs need distinct azimuths"
+    )]
+    RepeatedAzimuth {
+        first: usize,
+        second: usize,
+        first_deg: f64,
+        second_deg: f64,
+    },
+    #[error(
+        "stroke_min = {stroke_min} must be < stroke_max = {stroke_max} (an empty stroke reaches nothing)"
+    )]
+    EmptyStroke { stroke_min: f64, stroke_max: f64 },
+    #[error("robot file {origin}: {message}")]
+    Parse { origin: String, message: String },
+    #[error("cannot read robot file {path}: {message}")]
+    Read { path: String, message: String },
+    #[error("robot {spec}: neither a preset nor an existing file (presets: {presets})")]
+    UnknownRobot { spec: String, presets: String },
+    #[error(
+        "the robot cannot be assembled at its home pose (every carriage at mid-stroke, \
+         {mid_stroke} mm): {reason}; its workspace is empty there — is rod_length too short?"
+    )]
+    NoHomePose { mid_stroke: f64, reason: FkError },
+}
+
+/// Why a leg cannot reach a point. Exhaustive on purpose: a new reason must be handled by
+/// every caller that explains failures.
+#[derive(Debug, Clone, Copy, PartialEq, Error)]
+pub enum IkFailure {
+    #[error(
+        "no real solution: the rod cannot reach the rail (discriminant {discriminant:.6} mm² < 0)"
+    )]
+    NoRealSolution { discriminant: f64 },
+    #[error("carriage travel {q:.6} mm is below stroke_min = {stroke_min} mm")]
+    BelowStroke { q: f64, stroke_min: f64 },
+    #[error("carriage travel {q:.6} mm is above stroke_max = {stroke_max} mm")]
+    AboveStroke { q: f64, stroke_max: f64 },
+    #[error("ball-joint angle {angle_deg:.6}° exceeds ball_joint_cone_deg = {limit_deg}°")]
+    BallJointCone { angle_deg: f64, limit_deg: f64 },
+}
+
+/// Inverse kinematics failed for one leg (the first failing leg, 1-based).
+#[derive(Debug, Clone, Copy, PartialEq, Error)]
+#[error("leg {leg}: {failure}")]
+pub struct IkError {
+    pub leg: usize,
+    pub failure: IkFailure,
+}
+
+/// Forward kinematics has no platform position for these joint values (exhaustive, like
+/// [`IkFailure`]).
+#[derive(Debug, Clone, Copy, PartialEq, Error)]
+pub enum FkError {
+    #[error(
+        "the three rod spheres do not meet (height² = {height_squared:.6} mm² < 0): \
+         the carriages are too far apart for rod_length"
+    )]
+    NoIntersection { height_squared: f64 },
+    #[error("degenerate sphere centres ({what}); FK has no unique solution")]
+    Degenerate { what: &'static str },
+    #[error(
+        "leg {leg}: the platform this would give has its rod pointing back up the rail \
+         (ρ·w = {rod_dot_rail:.6} mm < 0), the other IK branch, which the robot cannot reach"
+    )]
+    OtherBranch { leg: usize, rod_dot_rail: f64 },
+    #[error("joint value q{leg} = {value} is not finite")]
+    NotFinite { leg: usize, value: f64 },
+    #[error(
+        "joint value q{leg} = {value} mm is outside the stroke [{stroke_min}, {stroke_max}] mm"
+    )]
+    OutsideStroke {
+        leg: usize,
+        value: f64,
+        stroke_min: f64,
+        stroke_max: f64,
+    },
+}
+
+/// A sample grid that cannot be laid out.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum GridError {
+    #[error("step = {step}: the grid step must be a finite length > 0 mm")]
+    BadStep { step: f64 },
+    #[error("box: {axis} range [{low}, {high}] is empty or inverted; accepted: finite {axis}0 < {axis}1 (mm)")]
+    BadBox {
+        axis: &'static str,
+        low: f64,
+        high: f64,
+    },
+    #[error("{count} {what} exceeds the limit of {limit}; use a coarser step or a smaller box")]
+    TooManySamples {
+        what: &'static str,
+        count: u64,
+        limit: u64,
+    },
+}

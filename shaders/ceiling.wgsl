@@ -2,9 +2,8 @@
 // ITERATIONS deep. OP picks the chain's operation: 0 = FMA (the roofline's ceiling; flops per
 // invocation = ITERATIONS · 4 chains · 4 lanes · 2), 1 = division, 2 = sqrt, 3 = inverseSqrt
 // (one flop each, as the map kernels count them): what each costs against an FMA.
-// Keep ITERATIONS in sync with CEILING_ITERATIONS in src/gpu/ceiling.rs.
+// ITERATIONS comes from crates/gpu/src/ceiling.rs (CEILING_ITERATIONS).
 
-const ITERATIONS: u32 = 1024u;
 override OP: u32 = 0u;
 
 @group(0) @binding(0) var<storage, read_write> sink: array<vec4<f32>>;

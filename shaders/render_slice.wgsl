@@ -1,6 +1,7 @@
 // A slice map: the metric of one grid plane through the colormap, unreachable space grey,
 // the workspace boundary and the near-singular regions outlined, the latter hatched.
 // Drawn as one full-screen triangle over exactly the plot area of the figure.
+#import render_common
 
 // Keep in sync with SliceParams in src/render/slice.rs.
 struct SliceParams {

@@ -2,6 +2,7 @@
 // texture) and intersects the robot, drawn as capsules, capped cylinders and boxes.
 // The surface is shaded and coloured by the metric; robot parts hidden behind it show
 // through faintly ("ghost"), so the platform inside the workspace stays visible.
+#import render_common
 
 // Keep in sync with Primitive in src/render/view3d.rs.
 struct Primitive {

@@ -64,7 +64,7 @@ pub fn parse_backend(text: &str) -> Result<Backend, String> {
 /// `--metric NAME`.
 pub fn parse_metric(text: &str) -> Result<Metric, String> {
     Metric::from_name(text).ok_or_else(|| {
-        let names: Vec<&str> = Metric::ALL.iter().map(|m| m.name()).collect();
+        let names: Vec<&str> = Metric::all().iter().map(|m| m.name()).collect();
         format!("'{text}': accepted {}", names.join(", "))
     })
 }

@@ -36,26 +36,25 @@ fn assert_within(report: &CheckReport, what: &str) {
         "{what}: |Δq| {} mm",
         report.max_dq_mm
     );
+    let delta = |name: &str| report.max_delta(name).unwrap();
+    assert!(delta("lci") <= 1e-3, "{what}: |Δlci| {}", delta("lci"));
+    for sigma in ["sigma_max", "sigma_min"] {
+        assert!(
+            delta(sigma) <= 1e-3,
+            "{what}: |Δ{sigma}|/σmax {}",
+            delta(sigma)
+        );
+    }
     assert!(
-        report.max_dlci <= tol.lci,
-        "{what}: |Δlci| {}",
-        report.max_dlci
-    );
-    assert!(
-        report.max_dsigma_rel <= tol.sigma_rel,
-        "{what}: |Δσ|/σmax {}",
-        report.max_dsigma_rel
-    );
-    assert!(
-        report.max_dt1 <= 1e-4 && report.max_dt2 <= 1e-4,
+        delta("t1") <= 1e-4 && delta("t2") <= 1e-4,
         "{what}: |Δt1| {} |Δt2| {}",
-        report.max_dt1,
-        report.max_dt2
+        delta("t1"),
+        delta("t2")
     );
     assert!(
-        report.max_dball_joint_deg <= 1e-2,
+        delta("ball_joint_deg") <= 1e-2,
         "{what}: |Δball| {}°",
-        report.max_dball_joint_deg
+        delta("ball_joint_deg")
     );
     assert!(report.passes(&tol));
 }
@@ -135,30 +134,38 @@ fn gpu_and_cpu_summaries_agree() {
         let a = on_gpu.summary(&model, options.thresholds, Some(200.0));
         let b = on_cpu.summary(&model, options.thresholds, Some(200.0));
         eprintln!("gpu {a:?}\ncpu {b:?}");
-        let tolerance = (b.reachable / 10_000).max(2);
+        let tolerance = (b.reductions.reachable / 10_000).max(2);
         assert!(
-            a.reachable.abs_diff(b.reachable) <= tolerance,
+            a.reductions.reachable.abs_diff(b.reductions.reachable) <= tolerance,
             "reachable {} vs {}",
-            a.reachable,
-            b.reachable
+            a.reductions.reachable,
+            b.reductions.reachable
         );
-        assert!((a.gci - b.gci).abs() < 1e-4, "gci {} vs {}", a.gci, b.gci);
-        assert!((a.max_disc_diameter_mm - b.max_disc_diameter_mm).abs() <= 2.0 * grid.step);
-        assert_eq!(a.z_range_mm, b.z_range_mm);
         assert!(
-            a.near_type2.abs_diff(b.near_type2) <= tolerance,
+            (a.reductions.gci - b.reductions.gci).abs() < 1e-4,
+            "gci {} vs {}",
+            a.reductions.gci,
+            b.reductions.gci
+        );
+        assert!(
+            (a.reductions.max_disc_diameter_mm - b.reductions.max_disc_diameter_mm).abs()
+                <= 2.0 * grid.step
+        );
+        assert_eq!(a.reductions.z_range_mm, b.reductions.z_range_mm);
+        assert!(
+            a.reductions.near_type2.abs_diff(b.reductions.near_type2) <= tolerance,
             "near_type2 {} vs {}",
-            a.near_type2,
-            b.near_type2
+            a.reductions.near_type2,
+            b.reductions.near_type2
         );
         // Per-layer reductions computed on the GPU equal the CPU's layer by layer.
         for (k, (g, c)) in on_gpu.layers.iter().zip(&on_cpu.layers).enumerate() {
             assert!(
-                g.reachable.abs_diff(c.reachable) <= tolerance,
+                g.reachable().abs_diff(c.reachable()) <= tolerance,
                 "layer {k}: {g:?} vs {c:?}"
             );
             assert!(
-                (g.lci_sum - c.lci_sum).abs() <= 1e-3 * c.lci_sum.max(1.0),
+                (g.lci_sum() - c.lci_sum()).abs() <= 1e-3 * c.lci_sum().max(1.0),
                 "layer {k}"
             );
         }
@@ -294,7 +301,7 @@ fn map_kernel_shapes_agree_bit_for_bit() {
     let reachable: u64 = results[0]
         .iter()
         .flat_map(|(s, _)| s)
-        .map(|l| l.reachable)
+        .map(|l| l.reachable())
         .sum();
     assert!(reachable > 0);
     let bits = |records: &[deltaspace_map::SampleRecord]| -> Vec<u8> {

@@ -21,7 +21,7 @@ fn compare(gpu_model: &Model, reference: &Model, n: u32) -> FkComparison {
     let Some(ctx) = ctx else {
         return FkComparison::default();
     };
-    let forward = GpuForward::new(ctx).unwrap();
+    let mut forward = GpuForward::new(ctx).unwrap();
     let joints = joint_grid(reference, n).unwrap();
     let voxels = GridSpec::from_box(snapped_default_box(reference, 8.0), 8.0).unwrap();
     let mut points = Vec::new();
@@ -83,10 +83,10 @@ fn routes(model: &Model, n: u32, step: f64) -> deltaspace_map::jointmap::JointMa
     let ctx = GpuContext::new(None).unwrap();
     let grid = GridSpec::from_box(snapped_default_box(model, step), step).unwrap();
     let mut ik = GpuEvaluator::new(ctx.clone()).unwrap();
-    let forward = GpuForward::new(ctx).unwrap();
+    let mut forward = GpuForward::new(ctx).unwrap();
     run_routes(
         &mut ik,
-        &forward,
+        &mut forward,
         model,
         joint_grid(model, n).unwrap(),
         grid,

@@ -4,6 +4,7 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
+use deltaspace_map::contract::metric_index;
 use deltaspace_map::export::{read_npy, read_vti, OwnedArray};
 use deltaspace_map::write_map_folder;
 use deltaspace_map::{compute_map, CpuEvaluator, MapOptions, NoProgress, Thresholds};
@@ -51,13 +52,25 @@ fn exports_round_trip_the_in_memory_map() {
     let expected = [
         ("reachable", OwnedArray::U8(arrays.reachable())),
         ("reasons", OwnedArray::U16(arrays.reasons.clone())),
-        ("lci", OwnedArray::F32(arrays.lci.clone())),
-        ("sigma_max", OwnedArray::F32(arrays.sigma_max.clone())),
-        ("t1", OwnedArray::F32(arrays.t1.clone())),
-        ("t2", OwnedArray::F32(arrays.t2.clone())),
+        (
+            "lci",
+            OwnedArray::F32(arrays.metric(metric_index("lci")).to_vec()),
+        ),
+        (
+            "sigma_max",
+            OwnedArray::F32(arrays.metric(metric_index("sigma_max")).to_vec()),
+        ),
+        (
+            "t1",
+            OwnedArray::F32(arrays.metric(metric_index("t1")).to_vec()),
+        ),
+        (
+            "t2",
+            OwnedArray::F32(arrays.metric(metric_index("t2")).to_vec()),
+        ),
         (
             "ball_joint_deg",
-            OwnedArray::F32(arrays.ball_joint_deg.clone()),
+            OwnedArray::F32(arrays.metric(metric_index("ball_joint_deg")).to_vec()),
         ),
     ];
     for (name, data) in &expected {
@@ -77,10 +90,13 @@ fn exports_round_trip_the_in_memory_map() {
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
             .unwrap();
-    assert_eq!(json["reachable"].as_u64().unwrap(), summary.reachable);
-    assert!(summary.reachable > 0);
+    assert_eq!(
+        json["reachable"].as_u64().unwrap(),
+        summary.reductions.reachable
+    );
+    assert!(summary.reductions.reachable > 0);
     // A comparison that can fail: a one-sample change is seen.
-    let mut changed = arrays.lci.clone();
+    let mut changed = arrays.metric(metric_index("lci")).to_vec();
     let first_reachable = arrays.reasons.iter().position(|&r| r == 0).unwrap();
     changed[first_reachable] += 1e-3;
     assert_ne!(OwnedArray::F32(changed), expected[2].1);

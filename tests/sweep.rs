@@ -92,7 +92,12 @@ fn map_fields(
         roundtrip: false,
     };
     let map = compute_map(evaluator, &model, grid, &options, &NoProgress).unwrap();
-    fields::values(&reduce(&map.layers, grid, spec.cylinder_diameter_mm))
+    fields::values(&reduce(
+        &map.layers,
+        grid,
+        spec.thresholds(),
+        spec.cylinder_diameter_mm,
+    ))
 }
 
 fn rows_equal_maps(backend: Backend, evaluator: &mut dyn Evaluator) {

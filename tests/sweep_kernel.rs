@@ -43,7 +43,7 @@ fn gpu_sweep_layers_equal_the_map_kernel_on_random_robots() {
     assert!(
         expected
             .iter()
-            .filter(|l| l.iter().any(|s| s.reachable > 0))
+            .filter(|l| l.iter().any(|s| s.reachable() > 0))
             .count()
             >= 3
     );
@@ -71,7 +71,7 @@ fn gpu_sweep_layers_equal_the_map_kernel_on_random_robots() {
     let expected = compute_map(&mut map, &igus, &wide, &options, &NoProgress)
         .unwrap()
         .layers;
-    assert!(expected.iter().all(|l| l.reachable > 0));
+    assert!(expected.iter().all(|l| l.reachable() > 0));
     for tile in shapes {
         let mut sweeper = SummaryKernel::with_tile(GpuContext::new(None).unwrap(), tile).unwrap();
         let got = sweeper.evaluate_batch(&[&igus], &wide, thresholds).unwrap();
@@ -93,7 +93,7 @@ fn evaluated_samples_are_counted() {
         .unwrap()
         .remove(0);
     let evaluated = sweeper.take_samples_evaluated();
-    let reachable: u64 = layers.iter().map(|l| l.reachable).sum();
+    let reachable: u64 = layers.iter().map(|l| l.reachable()).sum();
     eprintln!(
         "{evaluated} of {} evaluated, {reachable} reachable",
         grid.len()
@@ -150,8 +150,8 @@ fn workgroup_lci_sums_carry_past_32_bits() {
         .layers;
     let per_layer = (grid.nx() * grid.ny()) as u64;
     for layer in &expected {
-        assert_eq!(layer.reachable, per_layer);
-        assert!(layer.lci_sum * 1048576.0 > 2f64.powi(32), "{layer:?}");
+        assert_eq!(layer.reachable(), per_layer);
+        assert!(layer.lci_sum() * 1048576.0 > 2f64.powi(32), "{layer:?}");
     }
     let mut sweeper = SummaryKernel::with_tile(GpuContext::new(None).unwrap(), tile).unwrap();
     let got = sweeper

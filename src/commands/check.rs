@@ -4,6 +4,7 @@ use std::process::ExitCode;
 
 use serde_json::json;
 
+use deltaspace_map::contract::{Check, METRICS};
 use deltaspace_map::jobs::{run_check, CheckRequest};
 use deltaspace_map::Tolerances;
 
@@ -61,19 +62,22 @@ pub struct CheckArgs {
 }
 
 pub fn run(args: CheckArgs) -> Result<ExitCode, CommandError> {
-    let tol = Tolerances {
+    let mut tol = Tolerances {
         band_mm: args.band_mm,
         q_mm: args.tol_q,
-        lci: args.tol_lci,
-        sigma_rel: args.tol_sigma,
         near_type1: args.near_type1,
+        ..Tolerances::default()
     };
+    tol.set("lci", Check::Absolute(args.tol_lci));
+    for sigma in ["sigma_max", "sigma_min"] {
+        tol.set(sigma, Check::RelativeToSigmaMax(args.tol_sigma));
+    }
     let request = CheckRequest {
         robot: args.robot.robot.clone(),
         samples: args.samples,
         step: args.step,
         adapter: args.adapter.adapter.clone(),
-        tolerances: tol,
+        tolerances: tol.clone(),
         fk: args.fk.then_some((args.fk_steps, args.tol_fk)),
     };
     let outcome = run_check(&request, &deltaspace_gpu::Wgpu)?;
@@ -106,10 +110,27 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, CommandError> {
             tol.band_mm,
             report.mismatches_outside_band
         );
+        let metrics: Vec<String> = METRICS
+            .iter()
+            .zip(&report.max_dmetric)
+            .zip(&tol.metrics)
+            .map(|((metric, delta), check)| match check {
+                Check::Absolute(bound) => {
+                    format!("|Δ{}| = {delta:.3e} (tol {bound:.0e})", metric.name)
+                }
+                Check::RelativeToSigmaMax(bound) => {
+                    format!("|Δ{}|/σmax = {delta:.3e} (tol {bound:.0e})", metric.name)
+                }
+                Check::Report => format!("|Δ{}| = {delta:.2e}", metric.name),
+            })
+            .collect();
         println!(
-            "over {} samples with t1 >= {}: max |Δq| = {:.3e} mm (tol {:.0e}), max |Δlci| = {:.3e} (tol {:.0e}), max |Δσ|/σmax = {:.3e} (tol {:.0e}), max |Δt1| = {:.2e}, |Δt2| = {:.2e}, |Δball| = {:.2e}°",
-            report.metrics_compared, tol.near_type1, report.max_dq_mm, tol.q_mm, report.max_dlci, tol.lci,
-            report.max_dsigma_rel, tol.sigma_rel, report.max_dt1, report.max_dt2, report.max_dball_joint_deg
+            "over {} samples with t1 >= {}: max |Δq| = {:.3e} mm (tol {:.0e}); max {}",
+            report.metrics_compared,
+            tol.near_type1,
+            report.max_dq_mm,
+            tol.q_mm,
+            metrics.join(", ")
         );
         println!(
             "{} samples nearer type 1 (t1 < {}), reported only: max |Δq| = {:.3e} mm",

@@ -109,26 +109,27 @@ pub fn run(args: MapArgs) -> Result<ExitCode, CommandError> {
 }
 
 fn print_report(s: &Summary, out: &Path) {
+    let r = &s.reductions;
     println!(
         "{} on {} ({}): step {} mm, {}×{}×{} = {} samples",
         s.robot, s.backend, s.adapter, s.step_mm, s.dims[0], s.dims[1], s.dims[2], s.samples
     );
-    let Some([z_min, z_max]) = s.z_range_mm else {
+    let Some([z_min, z_max]) = r.z_range_mm else {
         println!("the workspace is EMPTY: no grid sample is reachable (check rod_length, the stroke and the radii)");
         println!("wrote {}", out.display());
         return;
     };
     println!(
         "reachable: {} samples = {:.3} L, z {z_min} … {z_max} mm (z down from the base plane)",
-        s.reachable, s.volume_l
+        r.reachable, r.volume_l
     );
-    if let Some(z) = s.max_disc_z_mm {
+    if let Some(z) = r.max_disc_z_mm {
         println!(
             "widest centred disc: Ø{:.1} mm at z = {z} mm",
-            s.max_disc_diameter_mm
+            r.max_disc_diameter_mm
         );
     }
-    match &s.cylinder {
+    match &r.cylinder {
         Some(c) => println!(
             "largest centred cylinder: Ø{:.1} mm × {:.1} mm (z {} … {} mm)",
             c.diameter_mm, c.height_mm, c.z_top_mm, c.z_bottom_mm
@@ -137,7 +138,7 @@ fn print_report(s: &Summary, out: &Path) {
             "largest centred cylinder: none (no two layers share a reachable centred disc)"
         ),
     }
-    if let Some(c) = &s.cylinder_at_diameter {
+    if let Some(c) = &r.cylinder_at_diameter {
         match (c.z_top_mm, c.z_bottom_mm) {
             (Some(top), Some(bottom)) => println!(
                 "centred Ø{} mm cylinder: {:.1} mm tall (z {top} … {bottom} mm)",
@@ -151,32 +152,32 @@ fn print_report(s: &Summary, out: &Path) {
         if s.robot == "igus-delta-360" {
             println!(
                 "igus's \"360 mm working diameter\": the widest reachable section is Ø{:.1} mm; a Ø360 mm cylinder is usable over {:.1} mm of height",
-                s.max_disc_diameter_mm, c.height_mm
+                r.max_disc_diameter_mm, c.height_mm
             );
         }
     }
     println!(
         "GCI (mean lci) {:.4}; near type-1 (t1 < {}): {} samples; near type-2 (t2 < {}): {} samples",
-        s.gci, s.thresholds.near_type1, s.near_type1, s.thresholds.near_type2, s.near_type2
+        r.gci, r.thresholds.near_type1, r.near_type1, r.thresholds.near_type2, r.near_type2
     );
-    if s.ball_joint_limited > 0 || s.assembly_mode_excluded > 0 {
+    if r.ball_joint_limited > 0 || r.assembly_mode_excluded > 0 {
         println!(
             "refused by the ball-joint cone: {} samples; in the other assembly mode: {} samples",
-            s.ball_joint_limited, s.assembly_mode_excluded
+            r.ball_joint_limited, r.assembly_mode_excluded
         );
     }
-    if let Some(r) = &s.roundtrip {
+    if let Some(trip) = &s.roundtrip {
         println!(
             "FK∘IK round trip over {} reachable samples: max {:.3e} mm, 99.9% {:.3e} mm; worst at {:?} mm (t1 {:.3}, t2 {:.3}); {} FK failures",
-            r.all.samples, r.all.max_mm, r.all.p999_mm, r.worst_at_mm.unwrap_or_default(), r.worst_t1, r.worst_t2, r.fk_failed
+            trip.all.samples, trip.all.max_mm, trip.all.p999_mm, trip.worst_at_mm.unwrap_or_default(), trip.worst_t1, trip.worst_t2, trip.fk_failed
         );
         println!(
             "  near a singularity: max {:.3e} / 99.9% {:.3e} mm ({} samples); elsewhere {:.3e} / {:.3e} mm",
-            r.near_singular.max_mm, r.near_singular.p999_mm, r.near_singular.samples, r.regular.max_mm, r.regular.p999_mm
+            trip.near_singular.max_mm, trip.near_singular.p999_mm, trip.near_singular.samples, trip.regular.max_mm, trip.regular.p999_mm
         );
         println!(
             "  outer quarter of the radius: max {:.3e} / 99.9% {:.3e} mm; inner: {:.3e} / {:.3e} mm",
-            r.outer.max_mm, r.outer.p999_mm, r.inner.max_mm, r.inner.p999_mm
+            trip.outer.max_mm, trip.outer.p999_mm, trip.inner.max_mm, trip.inner.p999_mm
         );
     }
     println!(

@@ -10,8 +10,10 @@
 
 use serde::Serialize;
 
+use deltaspace_map::contract::layer_reduction_index;
 use deltaspace_map::{
-    compute_map, CpuEvaluator, Error, Evaluator, MapError, MapOptions, NoProgress, Thresholds,
+    compute_map, CpuEvaluator, Error, Evaluator, LayerStats, MapError, MapOptions, NoProgress,
+    Thresholds,
 };
 use deltaspace_model::{
     snapped_default_box, step_for_samples, Geometry, GeometryError, GridSpec, Model,
@@ -215,11 +217,17 @@ fn map_run(
     let counts = PathCounts {
         samples: grid.len(),
         evaluated: grid.len(),
-        reachable: map.layers.iter().map(|layer| layer.reachable).sum(),
-        assembly: map.layers.iter().map(|layer| layer.assembly_mode).sum(),
+        reachable: map.layers.iter().map(LayerStats::reachable).sum(),
+        assembly: map
+            .layers
+            .iter()
+            .map(|layer| layer.count(ASSEMBLY_MODE))
+            .sum(),
     };
     Ok((map.seconds, counts))
 }
+
+const ASSEMBLY_MODE: usize = layer_reduction_index("assembly_mode");
 
 /// Designs of the sweep row: the igus family with rod lengths 380 … 420 mm.
 pub const SWEEP_DESIGNS: usize = 32;

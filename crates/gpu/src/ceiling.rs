@@ -2,6 +2,8 @@
 
 use std::time::Instant;
 
+use deltaspace_model::Architecture;
+
 use super::context::GpuContext;
 use deltaspace_map::GpuError;
 
@@ -61,7 +63,10 @@ impl Ceiling {
     /// A ceiling kernel chaining `op`.
     pub fn with_op(ctx: GpuContext, workgroups: u32, op: CeilingOp) -> Result<Self, GpuError> {
         let device = &ctx.device;
-        let module = ctx.compute_module(super::shaders::ComputeKernel::Ceiling);
+        let module = ctx.compute_module(
+            super::shaders::ComputeKernel::Ceiling,
+            Architecture::default(),
+        );
         let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("ceiling"),
             layout: None,

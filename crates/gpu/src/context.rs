@@ -4,6 +4,8 @@
 
 use std::sync::{Arc, Mutex};
 
+use deltaspace_model::Architecture;
+
 use super::shaders::ComputeKernel;
 use deltaspace_map::GpuError;
 
@@ -178,21 +180,25 @@ impl GpuContext {
     /// that need it for safety against infinite loops (Vulkan among them); on lavapipe that
     /// counter alone cost 40 % of the summary map's time (PERFORMANCE.md). Buffer bounds
     /// checks stay on. Only the sources of [`ComputeKernel`] can come here.
-    pub(crate) fn compute_module(&self, kernel: ComputeKernel) -> wgpu::ShaderModule {
+    pub(crate) fn compute_module(
+        &self,
+        kernel: ComputeKernel,
+        architecture: Architecture,
+    ) -> wgpu::ShaderModule {
         let mut checks = wgpu::ShaderRuntimeChecks::checked();
         checks.force_loop_bounding = false;
         let desc = wgpu::ShaderModuleDescriptor {
             label: Some(kernel.name()),
-            source: wgpu::ShaderSource::Wgsl(kernel.source().into()),
+            source: wgpu::ShaderSource::Wgsl(kernel.source(architecture).into()),
         };
         // SAFETY: `create_shader_module_trusted` requires that, with loop bounding off, no
         // loop of the shader can run forever. The source is one of the crate's compute
-        // kernels (shaders/kinematics.wgsl composed with workspace, sweep or forward.wgsl, and
-        // ceiling.wgsl), and every loop in them runs at most a constant number of times: the
+        // kernels (map_records, map_summary, joint_forward and ceiling.wgsl with the parts they
+        // import), and every loop in them runs at most a constant number of times: the
         // three legs, SVD_SWEEPS, ROWS_PER_LANE and ROWS (at most 32, asserted by the hosts),
         // TILES_PER_GROUP (at most 32), the three neighbours of `nearest_axis_index`, and the
         // ceiling's ITERATIONS; the loops over set bits of a mask break early within those
-        // counts. The unit test in src/gpu/shaders.rs fails on any loop header that is not in
+        // counts. The unit test in src/shaders/tests.rs fails on any loop header that is not in
         // its reviewed list.
         unsafe { self.device.create_shader_module_trusted(desc, checks) }
     }
@@ -278,6 +284,33 @@ impl GpuContext {
     }
 }
 
+/// Pipelines compiled on first use, one per architecture (and variant) a kernel has met.
+pub struct Pipelines<K> {
+    built: Vec<(K, wgpu::ComputePipeline)>,
+}
+
+impl<K: PartialEq + Copy> Pipelines<K> {
+    pub fn new() -> Self {
+        Pipelines { built: Vec::new() }
+    }
+
+    /// The pipeline for `key`, built by `build` the first time.
+    pub fn get(
+        &mut self,
+        key: K,
+        build: impl FnOnce() -> wgpu::ComputePipeline,
+    ) -> &wgpu::ComputePipeline {
+        let at = match self.built.iter().position(|(k, _)| *k == key) {
+            Some(at) => at,
+            None => {
+                self.built.push((key, build()));
+                self.built.len() - 1
+            }
+        };
+        &self.built[at].1
+    }
+}
+
 /// A staging buffer being mapped for reading once the submission that copies into it is done:
 /// the host can queue more work (the next slab) before it waits with
 /// [`GpuContext::finish_read`].
@@ -324,6 +357,32 @@ impl PendingRead {
             finished: false,
         }
     }
+}
+
+/// A compute bind group layout whose binding `i` is a buffer of type `types[i]`.
+pub fn bind_group_layout(
+    device: &wgpu::Device,
+    label: &str,
+    types: &[wgpu::BufferBindingType],
+) -> wgpu::BindGroupLayout {
+    let entries: Vec<wgpu::BindGroupLayoutEntry> = types
+        .iter()
+        .enumerate()
+        .map(|(binding, &ty)| wgpu::BindGroupLayoutEntry {
+            binding: binding as u32,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        })
+        .collect();
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(label),
+        entries: &entries,
+    })
 }
 
 /// A bind group whose binding `i` is the whole of `buffers[i]` (every compute kernel here

@@ -3,14 +3,15 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use super::context::GpuContext;
-use super::params::RobotParams;
+use super::context::{bind_group_layout, GpuContext, Pipelines};
+use super::params::{robot_block, ROBOT_BYTES};
 use super::shaders;
 use deltaspace_map::jointmap::{FkCounts, FkRecord, ForwardEvaluator, ForwardRun, JointGrid};
 use deltaspace_map::GpuError;
-use deltaspace_model::{GridSpec, Model};
+use deltaspace_model::{Architecture, GridSpec, Model};
 
-const WORKGROUP: u64 = 256;
+/// Joint triples per workgroup (WORKGROUP of joint_forward.wgsl).
+pub const WORKGROUP: u64 = 256;
 /// Triples per dispatch, well under a driver's watchdog.
 const MAX_DISPATCH_TRIPLES: u64 = 1 << 24;
 
@@ -38,8 +39,9 @@ pub struct JointGridParams {
 pub struct GpuForward {
     ctx: GpuContext,
     layout: wgpu::BindGroupLayout,
-    scatter: wgpu::ComputePipeline,
-    with_points: wgpu::ComputePipeline,
+    pipeline_layout: wgpu::PipelineLayout,
+    /// By architecture, without and with the per-triple points.
+    pipelines: Pipelines<(Architecture, bool)>,
     robot: wgpu::Buffer,
     params: wgpu::Buffer,
 }
@@ -58,56 +60,47 @@ fn buffer(
     })
 }
 
+fn forward_pipeline(
+    ctx: &GpuContext,
+    layout: &wgpu::PipelineLayout,
+    (architecture, write_points): (Architecture, bool),
+) -> wgpu::ComputePipeline {
+    let module = ctx.compute_module(shaders::ComputeKernel::Forward, architecture);
+    let constants = [("WRITE_POINTS", write_points as u32 as f64)];
+    ctx.device
+        .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("forward"),
+            layout: Some(layout),
+            module: &module,
+            entry_point: Some("main"),
+            compilation_options: wgpu::PipelineCompilationOptions {
+                constants: &constants,
+                ..Default::default()
+            },
+            cache: None,
+        })
+}
+
 impl GpuForward {
     pub fn new(ctx: GpuContext) -> Result<Self, GpuError> {
         let device = &ctx.device;
-        let module = ctx.compute_module(shaders::ComputeKernel::Forward);
-        let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
         let rw = wgpu::BufferBindingType::Storage { read_only: false };
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("forward"),
-            entries: &[
-                entry(0, wgpu::BufferBindingType::Uniform),
-                entry(1, wgpu::BufferBindingType::Uniform),
-                entry(2, rw),
-                entry(3, rw),
-                entry(4, rw),
-                entry(5, rw),
-            ],
-        });
+        let uniform_binding = wgpu::BufferBindingType::Uniform;
+        let layout = bind_group_layout(
+            device,
+            "forward",
+            &[uniform_binding, uniform_binding, rw, rw, rw, rw],
+        );
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("forward"),
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let pipeline = |write_points: bool| {
-            let constants = [("WRITE_POINTS", write_points as u32 as f64)];
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("forward"),
-                layout: Some(&pipeline_layout),
-                module: &module,
-                entry_point: Some("main"),
-                compilation_options: wgpu::PipelineCompilationOptions {
-                    constants: &constants,
-                    ..Default::default()
-                },
-                cache: None,
-            })
-        };
         let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
         let evaluator = GpuForward {
-            scatter: pipeline(false),
-            with_points: pipeline(true),
-            robot: buffer(device, "robot", size_of::<RobotParams>() as u64, uniform),
+            pipeline_layout,
+            pipelines: Pipelines::new(),
+            robot: buffer(device, "robot", ROBOT_BYTES as u64, uniform),
             params: buffer(
                 device,
                 "joint grid",
@@ -143,7 +136,7 @@ impl ForwardEvaluator for GpuForward {
     /// (x fastest), the same counting only triples at least `q_band` mm inside the stroke box,
     /// and, if asked, each triple's pose and status (i fastest, then j, then k).
     fn run(
-        &self,
+        &mut self,
         model: &Model,
         joints: &JointGrid,
         voxels: &GridSpec,
@@ -152,7 +145,7 @@ impl ForwardEvaluator for GpuForward {
     ) -> Result<ForwardRun, GpuError> {
         let device = &self.ctx.device;
         let queue = &self.ctx.queue;
-        queue.write_buffer(&self.robot, 0, bytemuck::bytes_of(&RobotParams::new(model)));
+        queue.write_buffer(&self.robot, 0, &robot_block(model));
         let layer_len = (joints.n as u64).pow(2);
         let limits = &self.ctx.limits;
         let max_dim = limits.max_compute_workgroups_per_dimension as u64;
@@ -237,11 +230,12 @@ impl ForwardEvaluator for GpuForward {
                 {
                     let mut pass = encoder.begin_compute_pass(&Default::default());
                     let write_points = first_pass && points.is_some();
-                    pass.set_pipeline(if write_points {
-                        &self.with_points
-                    } else {
-                        &self.scatter
-                    });
+                    let key = (model.geometry.architecture, write_points);
+                    let (ctx, layout) = (&self.ctx, &self.pipeline_layout);
+                    pass.set_pipeline(
+                        self.pipelines
+                            .get(key, || forward_pipeline(ctx, layout, key)),
+                    );
                     pass.set_bind_group(0, &bind_group, &[]);
                     let chunks = layer_len.div_ceil(WORKGROUP);
                     let x = chunks.min(max_dim);

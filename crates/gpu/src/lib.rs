@@ -5,6 +5,7 @@
 pub mod bench;
 mod ceiling;
 mod context;
+mod contract_wgsl;
 mod devices;
 mod dispatch;
 mod forward_kernel;
@@ -18,7 +19,7 @@ pub use ceiling::{Ceiling, CeilingOp};
 pub use context::{list_adapters, AdapterSummary, GpuContext};
 pub use devices::Wgpu;
 pub use forward_kernel::GpuForward;
-pub use params::{GridParams, LayerAccum, RobotParams, LCI_SCALE};
+pub use params::{LayerAccum, MapGridParams, RobotParams};
 pub use records_kernel::{lanes_for_adapter, GpuEvaluator, WORKGROUP};
 
-pub use summary_kernel::{SummaryKernel, SweepGridParams, TileShape, SOURCE as SUMMARY_SOURCE};
+pub use summary_kernel::{SummaryKernel, TileShape};

@@ -1,15 +1,15 @@
-//! Structs shared with WGSL. Keep in sync with `shaders/kinematics.wgsl` (Robot) and
-//! `shaders/workspace.wgsl` (Grid, SampleRecord, LayerAccum): same field order, 4-byte
-//! scalars only, vec3 padded to vec4. The layout tests check sizes and offsets against naga's
-//! own layout of the shaders.
+//! The Pod mirrors of the structs the kernels read and write: the robot (the architecture's
+//! WGSL part), the map grid (shaders/map_grid.wgsl) and the per-layer accumulators (written
+//! from the contract). Same field order, 4-byte scalars only, vec3 padded to vec4; the layout
+//! tests (shaders/tests.rs) check sizes and offsets against naga's layout of the shaders.
 
 use bytemuck::{Pod, Zeroable};
 
+use deltaspace_map::contract::ACCUM_WORDS;
 use deltaspace_map::LayerStats;
-use deltaspace_model::GridSpec;
-use deltaspace_model::Model;
+use deltaspace_model::{Architecture, GridSpec, Model};
 
-/// WGSL `Robot`.
+/// WGSL `Robot` (shaders/kinematics_linear.wgsl).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct RobotParams {
@@ -51,18 +51,35 @@ impl RobotParams {
     }
 }
 
-/// WGSL `Grid`: one slab of the map.
+/// The robot's parameters as its architecture's WGSL part reads them (`Robot`): one
+/// [`ROBOT_BYTES`]-byte block per robot.
+pub fn robot_block(model: &Model) -> [u8; ROBOT_BYTES] {
+    match model.geometry.architecture {
+        Architecture::LinearDelta => bytemuck::cast(RobotParams::new(model)),
+    }
+}
+
+/// Bytes of one robot's parameter block, the same for every architecture (a sweep's robots
+/// are an array of them).
+pub const ROBOT_BYTES: usize = size_of::<RobotParams>();
+
+/// WGSL `MapGrid` (shaders/map_grid.wgsl): the grid of both map kernels' dispatches.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct GridParams {
+pub struct MapGridParams {
     pub origin: [f32; 4],
     pub step: f32,
     pub nx: u32,
     pub ny: u32,
+    pub nz: u32,
     pub z_begin: u32,
+    pub group_begin: u32,
+    pub design_begin: u32,
+    pub tiles_x: u32,
     pub near_type1: f32,
     pub near_type2: f32,
-    pub _pad: [u32; 2],
+    pub layer_base: u32,
+    pub layer_count: u32,
 }
 
 /// A grid's first sample as the kernels' `origin: vec4<f32>` (w unused: no vec3 in buffers).
@@ -71,55 +88,45 @@ pub fn origin_vec4(grid: &GridSpec) -> [f32; 4] {
     [x as f32, y as f32, z as f32, 0.0]
 }
 
-impl GridParams {
+impl MapGridParams {
+    /// `grid` from layer `z_begin` on, with the near-singular thresholds; the summary
+    /// kernel's fields (group, design, tiles, readback layers) 0 until it sets them.
     pub fn new(grid: &GridSpec, z_begin: u32, near: (f64, f64)) -> Self {
-        GridParams {
+        MapGridParams {
             origin: origin_vec4(grid),
             step: grid.step as f32,
             nx: grid.nx(),
             ny: grid.ny(),
+            nz: grid.nz(),
             z_begin,
+            group_begin: 0,
+            design_begin: 0,
+            tiles_x: 0,
             near_type1: near.0 as f32,
             near_type2: near.1 as f32,
-            _pad: [0; 2],
+            layer_base: 0,
+            layer_count: 0,
         }
     }
 }
 
-/// WGSL `LayerAccum`: the per-layer reductions of one dispatch.
+/// WGSL `LayerAccum` (written from the contract's `LAYER_REDUCTIONS`): the per-layer
+/// reductions of one dispatch, then the summary kernel's evaluated count.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Default, Pod, Zeroable)]
 pub struct LayerAccum {
-    pub reachable: u32,
-    pub min_unreachable_r2_inv: u32,
-    pub lci_lo: u32,
-    pub lci_hi: u32,
-    pub near_type1: u32,
-    pub near_type2: u32,
-    pub ball_joint_limited: u32,
-    pub assembly_mode: u32,
-    /// Samples of the layer that ran any kinematics: the summary kernel's tiles that no leg
-    /// can reach are skipped. Left 0 by the map kernel, which evaluates every sample.
-    pub evaluated: u32,
+    pub words: [u32; ACCUM_WORDS],
 }
 
-/// Fixed-point scale of the kernel's lci sums (LCI_SCALE in workspace.wgsl).
-pub const LCI_SCALE: f64 = 1048576.0;
-
 impl LayerAccum {
-    /// The layer's reductions decoded: the 64-bit fixed-point lci sum, and the smallest
-    /// unreachable radius from the max of inverted r² bits (0 = none).
+    /// The layer's reductions decoded as the contract declares them.
     pub fn stats(&self) -> LayerStats {
-        let lci_fixed = ((self.lci_hi as u64) << 32) | self.lci_lo as u64;
-        LayerStats {
-            reachable: self.reachable as u64,
-            min_unreachable_radius: (self.min_unreachable_r2_inv != 0)
-                .then(|| (f32::from_bits(!self.min_unreachable_r2_inv) as f64).sqrt()),
-            lci_sum: lci_fixed as f64 / LCI_SCALE,
-            near_type1: self.near_type1 as u64,
-            near_type2: self.near_type2 as u64,
-            ball_joint_limited: self.ball_joint_limited as u64,
-            assembly_mode: self.assembly_mode as u64,
-        }
+        LayerStats::from_gpu_words(&self.words)
+    }
+
+    /// Samples of the layer that ran any kinematics: the summary kernel's tiles that no leg
+    /// can reach are skipped. Left 0 by the records kernel, which evaluates every sample.
+    pub fn evaluated(&self) -> u32 {
+        self.words[ACCUM_WORDS - 1]
     }
 }

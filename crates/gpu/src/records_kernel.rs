@@ -6,10 +6,10 @@
 use deltaspace_map::{
     Evaluator, GpuError, LayerStats, MapError, SampleRecord, Slab, SlabSink, Thresholds,
 };
-use deltaspace_model::{GridSpec, Model};
+use deltaspace_model::{Architecture, GridSpec, Model};
 
-use crate::context::{GpuContext, PendingRead};
-use crate::params::{GridParams, LayerAccum, RobotParams};
+use crate::context::{bind_group_layout, GpuContext, PendingRead, Pipelines};
+use crate::params::{robot_block, LayerAccum, MapGridParams, ROBOT_BYTES};
 use crate::shaders;
 use crate::summary_kernel::PendingLayers;
 
@@ -58,10 +58,9 @@ struct PendingSlab {
 pub struct GpuEvaluator {
     ctx: GpuContext,
     layout: wgpu::BindGroupLayout,
-    module: wgpu::ShaderModule,
     pipeline_layout: wgpu::PipelineLayout,
-    /// Full-map pipelines without and with the round trip, compiled on first use.
-    full_pipelines: [Option<wgpu::ComputePipeline>; 2],
+    /// Full-map pipelines by architecture, without and with the round trip.
+    pipelines: Pipelines<(Architecture, bool)>,
     null_kinematics: bool,
     /// The map kernel's (LANES, ROWS).
     lanes: (u32, u32),
@@ -104,34 +103,35 @@ fn uniform(device: &wgpu::Device, label: &str, size: u64) -> wgpu::Buffer {
 }
 
 fn make_pipeline(
-    device: &wgpu::Device,
-    module: &wgpu::ShaderModule,
+    ctx: &GpuContext,
     layout: &wgpu::PipelineLayout,
-    roundtrip: bool,
+    (architecture, roundtrip): (Architecture, bool),
     null_kinematics: bool,
     (lanes, rows): (u32, u32),
 ) -> wgpu::ComputePipeline {
+    let module = ctx.compute_module(shaders::ComputeKernel::Records, architecture);
     let constants = [
         ("ROUNDTRIP", roundtrip as u32 as f64),
         ("NULL_KINEMATICS", null_kinematics as u32 as f64),
         ("LANES", lanes as f64),
         ("ROWS", rows as f64),
     ];
-    device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some(if roundtrip {
-            "workspace + round trip"
-        } else {
-            "workspace"
-        }),
-        layout: Some(layout),
-        module,
-        entry_point: Some("main"),
-        compilation_options: wgpu::PipelineCompilationOptions {
-            constants: &constants,
-            ..Default::default()
-        },
-        cache: None,
-    })
+    ctx.device
+        .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(if roundtrip {
+                "records + round trip"
+            } else {
+                "records"
+            }),
+            layout: Some(layout),
+            module: &module,
+            entry_point: Some("main"),
+            compilation_options: wgpu::PipelineCompilationOptions {
+                constants: &constants,
+                ..Default::default()
+            },
+            cache: None,
+        })
 }
 
 impl GpuEvaluator {
@@ -147,7 +147,7 @@ impl GpuEvaluator {
     pub fn with_lanes(ctx: GpuContext, lanes: (u32, u32)) -> Result<Self, GpuError> {
         assert!(
             lanes.0 as u64 * lanes.1 as u64 == WORKGROUP && (1..=32).contains(&lanes.1),
-            "workspace.wgsl cannot run LANES, ROWS = {lanes:?}"
+            "map_records.wgsl cannot run LANES, ROWS = {lanes:?}"
         );
         Self::build(ctx, false, lanes)
     }
@@ -160,31 +160,13 @@ impl GpuEvaluator {
     }
 
     fn build(ctx: GpuContext, null_kinematics: bool, lanes: (u32, u32)) -> Result<Self, GpuError> {
-        let module = ctx.compute_module(shaders::ComputeKernel::Workspace);
-        let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
         let storage_rw = wgpu::BufferBindingType::Storage { read_only: false };
-        // Explicit, so that the summary pipeline (which never touches `samples`) still takes
-        // the same bind group.
-        let layout = ctx
-            .device
-            .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("workspace"),
-                entries: &[
-                    entry(0, wgpu::BufferBindingType::Uniform),
-                    entry(1, wgpu::BufferBindingType::Uniform),
-                    entry(2, storage_rw),
-                    entry(3, storage_rw),
-                ],
-            });
+        let uniform_binding = wgpu::BufferBindingType::Uniform;
+        let layout = bind_group_layout(
+            &ctx.device,
+            "records",
+            &[uniform_binding, uniform_binding, storage_rw, storage_rw],
+        );
         let pipeline_layout = ctx
             .device
             .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -197,15 +179,14 @@ impl GpuEvaluator {
         } else {
             crate::summary_kernel::SummaryKernel::new(ctx.clone())?
         };
-        let robot = uniform(&ctx.device, "robot", size_of::<RobotParams>() as u64);
-        let grid = uniform(&ctx.device, "grid", size_of::<GridParams>() as u64);
+        let robot = uniform(&ctx.device, "robot", ROBOT_BYTES as u64);
+        let grid = uniform(&ctx.device, "grid", size_of::<MapGridParams>() as u64);
         ctx.check()?;
         Ok(GpuEvaluator {
             ctx,
             layout,
-            module,
             pipeline_layout,
-            full_pipelines: [None, None],
+            pipelines: Pipelines::new(),
             null_kinematics,
             lanes,
             summary,
@@ -393,25 +374,16 @@ impl GpuEvaluator {
         let sample_bytes = layer_len * slab.layers as u64 * size_of::<SampleRecord>() as u64;
         let layer_bytes = slab.layers as u64 * size_of::<LayerAccum>() as u64;
         self.ensure_buffers(sample_bytes, layer_bytes);
-        let pipeline_slot = &mut self.full_pipelines[slab.roundtrip as usize];
-        if pipeline_slot.is_none() {
-            *pipeline_slot = Some(make_pipeline(
-                &self.ctx.device,
-                &self.module,
-                &self.pipeline_layout,
-                slab.roundtrip,
-                self.null_kinematics,
-                self.lanes,
-            ));
-        }
+        let key = (slab.model.geometry.architecture, slab.roundtrip);
+        let (ctx, layout) = (&self.ctx, &self.pipeline_layout);
+        let (null_kinematics, lanes) = (self.null_kinematics, self.lanes);
+        let pipeline = self.pipelines.get(key, || {
+            make_pipeline(ctx, layout, key, null_kinematics, lanes)
+        });
         let buffers = self.buffers.as_ref().expect("ensured above");
         let queue = &self.ctx.queue;
-        queue.write_buffer(
-            &self.robot,
-            0,
-            bytemuck::bytes_of(&RobotParams::new(slab.model)),
-        );
-        let params = GridParams::new(
+        queue.write_buffer(&self.robot, 0, &robot_block(slab.model));
+        let params = MapGridParams::new(
             grid,
             slab.z_begin,
             (slab.thresholds.near_type1, slab.thresholds.near_type2),
@@ -427,8 +399,7 @@ impl GpuEvaluator {
                 label: Some("workspace"),
                 timestamp_writes: None,
             });
-            let pipeline = self.full_pipelines[slab.roundtrip as usize].as_ref();
-            pass.set_pipeline(pipeline.expect("compiled above"));
+            pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &buffers.bind_group, &[]);
             let (x, y, z) = self.dispatch_shape(layer_len, slab.layers);
             pass.dispatch_workgroups(x, y, z);

@@ -1,113 +1,190 @@
-//! WGSL sources. Shared math lives once in `shaders/kinematics.wgsl` and is composed in
-//! front of each kernel, so every kernel evaluates exactly the same contract.
+//! The WGSL sources: parts written once (shaders/*.wgsl, and the contract's parts written
+//! from the map layer's tables) and the kernels that import them. A line `#import NAME`
+//! stands for part NAME and everything it imports, each part included once, before the
+//! importing text; `kinematics` is the robot's architecture's part. `cargo test` validates
+//! every composed kernel with naga.
 
-pub const KINEMATICS: &str = include_str!("../../../shaders/kinematics.wgsl");
-pub const WORKSPACE: &str = include_str!("../../../shaders/workspace.wgsl");
-pub const FORWARD: &str = include_str!("../../../shaders/forward.wgsl");
-/// Self-contained (no kinematics): the compute ceiling of `deltaspace bench`.
-pub const CEILING: &str = include_str!("../../../shaders/ceiling.wgsl");
+use deltaspace_model::Architecture;
 
-/// A kernel's full source: the shared kinematics followed by the kernel.
-pub fn compose(kernel: &str) -> String {
-    format!("{KINEMATICS}\n{kernel}")
+use crate::contract_wgsl;
+
+const SVD: &str = include_str!("../../../shaders/svd.wgsl");
+const KINEMATICS_LINEAR: &str = include_str!("../../../shaders/kinematics_linear.wgsl");
+const MAP_GRID: &str = include_str!("../../../shaders/map_grid.wgsl");
+const FLOOR: &str = include_str!("../../../shaders/floor.wgsl");
+const MAP_RECORDS: &str = include_str!("../../../shaders/map_records.wgsl");
+const MAP_SUMMARY: &str = include_str!("../../../shaders/map_summary.wgsl");
+const JOINT_FORWARD: &str = include_str!("../../../shaders/joint_forward.wgsl");
+const CEILING: &str = include_str!("../../../shaders/ceiling.wgsl");
+const RENDER_COMMON: &str = include_str!("../../../shaders/render_common.wgsl");
+const RENDER_SLICE: &str = include_str!("../../../shaders/render_slice.wgsl");
+const RENDER_VIEW3D: &str = include_str!("../../../shaders/render_view3d.wgsl");
+
+/// The source of part `name` for `architecture`, if there is one.
+fn part(name: &str, architecture: Architecture) -> Option<String> {
+    Some(match name {
+        "constants" => contract_wgsl::constants(),
+        "record" => contract_wgsl::record(),
+        "reductions" => contract_wgsl::reductions(),
+        "svd" => SVD.into(),
+        "kinematics" => match architecture {
+            Architecture::LinearDelta => KINEMATICS_LINEAR.into(),
+        },
+        "map_grid" => MAP_GRID.into(),
+        "floor" => FLOOR.into(),
+        "render_common" => RENDER_COMMON.into(),
+        _ => return None,
+    })
 }
 
-/// Every kernel the crate builds, by name, for validation.
-pub fn all_kernels() -> Vec<(&'static str, String)> {
-    let mut kernels = compute_kernels();
-    kernels.push(("render_slice", crate::render::slice_source()));
-    kernels.push(("render_view3d", crate::render::view3d_source()));
-    kernels
+/// Why a source cannot be composed.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ImportError {
+    Unknown { part: String, by: String },
+    Cycle { part: String },
 }
 
-/// The compute kernels, which [`super::GpuContext::compute_module`] builds without forced
-/// loop bounding: only these sources can reach it, and the test below reviews their loops.
+/// `source` with every `#import` resolved: the imported parts (depth first, each once) and
+/// then the source's own lines. `constants` are written first as `const NAME: u32 = V;`.
+pub fn compose(
+    name: &str,
+    source: &str,
+    architecture: Architecture,
+    constants: &[(&str, u32)],
+) -> Result<String, ImportError> {
+    let mut out = contract_wgsl::u32_constants(constants);
+    let mut included = Vec::new();
+    let mut open = vec![name.to_string()];
+    include(
+        source,
+        name,
+        architecture,
+        &mut out,
+        &mut included,
+        &mut open,
+    )?;
+    Ok(out)
+}
+
+fn include(
+    source: &str,
+    name: &str,
+    architecture: Architecture,
+    out: &mut String,
+    included: &mut Vec<String>,
+    open: &mut Vec<String>,
+) -> Result<(), ImportError> {
+    let mut body = String::new();
+    for line in source.lines() {
+        let Some(import) = line.trim().strip_prefix("#import ") else {
+            body.push_str(line);
+            body.push('\n');
+            continue;
+        };
+        let import = import.trim();
+        if open.iter().any(|part| part == import) {
+            return Err(ImportError::Cycle {
+                part: import.to_string(),
+            });
+        }
+        if included.iter().any(|part| part == import) {
+            continue;
+        }
+        let text = part(import, architecture).ok_or_else(|| ImportError::Unknown {
+            part: import.to_string(),
+            by: name.to_string(),
+        })?;
+        open.push(import.to_string());
+        include(&text, import, architecture, out, included, open)?;
+        open.pop();
+        included.push(import.to_string());
+    }
+    out.push_str(&body);
+    Ok(())
+}
+
+/// The crate's compute kernels, which [`super::GpuContext::compute_module`] builds without
+/// forced loop bounding: only these sources can reach it, and the test below reviews their
+/// loops.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ComputeKernel {
-    Workspace,
-    Sweep,
+    /// A full map: every sample's record (records_kernel.rs).
+    Records,
+    /// Per-layer reductions only, of one design or many (summary_kernel.rs).
+    Summary,
+    /// FK over a joint grid (forward_kernel.rs).
     Forward,
+    /// The bench's compute ceiling (ceiling.rs).
     Ceiling,
 }
 
 impl ComputeKernel {
     pub const ALL: [ComputeKernel; 4] =
-        [Self::Workspace, Self::Sweep, Self::Forward, Self::Ceiling];
+        [Self::Records, Self::Summary, Self::Forward, Self::Ceiling];
 
     pub fn name(self) -> &'static str {
         match self {
-            Self::Workspace => "workspace",
-            Self::Sweep => "sweep",
-            Self::Forward => "forward",
+            Self::Records => "map_records",
+            Self::Summary => "map_summary",
+            Self::Forward => "joint_forward",
             Self::Ceiling => "ceiling",
         }
     }
 
-    pub fn source(self) -> String {
-        match self {
-            Self::Workspace => compose(WORKSPACE),
-            Self::Sweep => compose(crate::summary_kernel::SOURCE),
-            Self::Forward => compose(FORWARD),
-            Self::Ceiling => CEILING.to_string(),
-        }
+    /// The kernel's source for `architecture`, its host constants written in front.
+    pub fn source(self, architecture: Architecture) -> String {
+        let (text, constants): (&str, &[(&str, u32)]) = match self {
+            Self::Records => (
+                MAP_RECORDS,
+                &[("WORKGROUP", crate::records_kernel::WORKGROUP as u32)],
+            ),
+            Self::Summary => (MAP_SUMMARY, &[]),
+            Self::Forward => (
+                JOINT_FORWARD,
+                &[("WORKGROUP", crate::forward_kernel::WORKGROUP as u32)],
+            ),
+            Self::Ceiling => (
+                CEILING,
+                &[("ITERATIONS", crate::ceiling::CEILING_ITERATIONS as u32)],
+            ),
+        };
+        compose(self.name(), text, architecture, constants).unwrap_or_else(|err| {
+            panic!(
+                "{}: the crate's own WGSL does not compose: {err:?}",
+                self.name()
+            )
+        })
     }
 }
 
-/// Every compute kernel by name.
-pub fn compute_kernels() -> Vec<(&'static str, String)> {
-    ComputeKernel::ALL
+/// The figure shaders' sources: the slice and the 3D view.
+pub fn render_sources() -> [(&'static str, String); 2] {
+    let compose = |name, text| {
+        compose(name, text, Architecture::LinearDelta, &[])
+            .unwrap_or_else(|err| panic!("{name}: the crate's own WGSL does not compose: {err:?}"))
+    };
+    [
+        ("render_slice", compose("render_slice", RENDER_SLICE)),
+        ("render_view3d", compose("render_view3d", RENDER_VIEW3D)),
+    ]
+}
+
+/// Every kernel the crate builds, by name, for every architecture (for validation).
+pub fn all_kernels() -> Vec<(String, String)> {
+    let mut kernels: Vec<(String, String)> = Architecture::ALL
         .iter()
-        .map(|kernel| (kernel.name(), kernel.source()))
-        .collect()
+        .flat_map(|&architecture| {
+            ComputeKernel::ALL.iter().map(move |kernel| {
+                (
+                    format!("{} ({architecture:?})", kernel.name()),
+                    kernel.source(architecture),
+                )
+            })
+        })
+        .collect();
+    kernels.extend(render_sources().map(|(name, source)| (name.to_string(), source)));
+    kernels
 }
 
 #[cfg(test)]
-mod tests {
-    /// Every loop header of the compute kernels, each reviewed to have a constant trip count
-    /// (the safety condition of `GpuContext::compute_module`). A new loop fails this test until
-    /// it is reviewed and listed here.
-    const REVIEWED_LOOPS: &[&str] = &[
-        "for (var sweep = 0u; sweep < SVD_SWEEPS; sweep++) {",
-        "for (var leg = 0u; leg < 3u; leg++) {",
-        "for (var k = 0u; k < 3u; k++) {",
-        "for (var row = 0u; row < ROWS_PER_LANE; row++) {",
-        "for (var k = 0u; k < TILES_PER_GROUP; k++) {",
-        "for (var row = 0u; row < ROWS; row++) {",
-        "for (var i = 0u; i < ITERATIONS; i++) {",
-    ];
-
-    /// Lines of `source` with a loop that is not a reviewed constant-count `for`.
-    fn unreviewed_loops(source: &str) -> Vec<String> {
-        source
-            .lines()
-            .map(|line| line.split("//").next().unwrap_or("").trim())
-            .filter(|code| {
-                let words: Vec<&str> = code
-                    .split(|c: char| !c.is_alphanumeric() && c != '_')
-                    .collect();
-                let is_loop = ["for", "loop", "while"].iter().any(|k| words.contains(k));
-                is_loop && !REVIEWED_LOOPS.contains(code)
-            })
-            .map(str::to_string)
-            .collect()
-    }
-
-    #[test]
-    fn compute_kernels_have_only_reviewed_constant_loops() {
-        for (name, source) in super::compute_kernels() {
-            assert_eq!(unreviewed_loops(&source), Vec::<String>::new(), "{name}");
-            assert!(
-                source.contains("for (var"),
-                "{name}: the scan saw no loop at all"
-            );
-        }
-    }
-
-    /// The scan catches an unlisted `for`, a `loop` and a `while`, and ignores comments.
-    #[test]
-    fn unreviewed_loops_are_found() {
-        let source = "for (var k = 0u; k < n; k++) {\n  loop {\n while (x) {\n// loop\n\
-                      for (var leg = 0u; leg < 3u; leg++) {";
-        assert_eq!(unreviewed_loops(source).len(), 3);
-    }
-}
+mod tests;

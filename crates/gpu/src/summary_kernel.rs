@@ -2,19 +2,13 @@
 //! dispatch. Robots go in a storage buffer, the design index is the dispatch's z, and only the
 //! per-(design, layer) reductions come back — never the samples.
 
-use bytemuck::{Pod, Zeroable};
+use deltaspace_map::{GpuError, LayerStats, Thresholds};
+use deltaspace_model::{Architecture, GridSpec, Model};
 
-use super::context::{GpuContext, PendingRead};
-use super::dispatch::pieces;
-use super::params::{LayerAccum, RobotParams};
-use super::shaders;
-use deltaspace_map::GpuError;
-use deltaspace_map::{LayerStats, Thresholds};
-use deltaspace_model::GridSpec;
-use deltaspace_model::Model;
-
-/// The kernel; compose it after the shared kinematics with [`shaders::compose`].
-pub const SOURCE: &str = include_str!("../../../shaders/sweep.wgsl");
+use crate::context::{bind_group_layout, GpuContext, PendingRead, Pipelines};
+use crate::dispatch::pieces;
+use crate::params::{robot_block, LayerAccum, MapGridParams, ROBOT_BYTES};
+use crate::shaders;
 
 /// The workgroup shape (the TILE_X, LANES_Y, ROWS_PER_LANE and TILES_PER_GROUP overrides of
 /// sweep.wgsl): `lanes_x` × `lanes_y` invocations, each taking `rows` rows, so a tile of
@@ -86,25 +80,6 @@ impl TileShape {
     }
 }
 
-/// WGSL `SweepGrid`. Keep in sync with shaders/sweep.wgsl.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct SweepGridParams {
-    pub origin: [f32; 4],
-    pub step: f32,
-    pub nx: u32,
-    pub ny: u32,
-    pub nz: u32,
-    pub z_begin: u32,
-    pub group_begin: u32,
-    pub design_begin: u32,
-    pub tiles_x: u32,
-    pub near_type1: f32,
-    pub near_type2: f32,
-    pub layer_base: u32,
-    pub layer_count: u32,
-}
-
 struct Buffers {
     designs: u64,
     layers_bytes: u64,
@@ -125,7 +100,11 @@ pub struct PendingLayers {
 pub struct SummaryKernel {
     ctx: GpuContext,
     tile: TileShape,
-    pipeline: wgpu::ComputePipeline,
+    null_kinematics: bool,
+    layout: wgpu::BindGroupLayout,
+    pipeline_layout: wgpu::PipelineLayout,
+    /// By architecture, compiled on first use.
+    pipelines: Pipelines<Architecture>,
     grid: wgpu::Buffer,
     buffers: Option<Buffers>,
     /// Samples that ran kinematics (not in a skipped tile) since the last
@@ -147,6 +126,35 @@ fn buffer(
     })
 }
 
+fn summary_pipeline(
+    ctx: &GpuContext,
+    layout: &wgpu::PipelineLayout,
+    tile: TileShape,
+    null_kinematics: bool,
+    architecture: Architecture,
+) -> wgpu::ComputePipeline {
+    let module = ctx.compute_module(shaders::ComputeKernel::Summary, architecture);
+    ctx.device
+        .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("summary"),
+            layout: Some(layout),
+            module: &module,
+            entry_point: Some("main"),
+            compilation_options: wgpu::PipelineCompilationOptions {
+                constants: &[
+                    ("TILE_X", tile.lanes_x as f64),
+                    ("LANES_Y", tile.lanes_y as f64),
+                    ("ROWS_PER_LANE", tile.rows as f64),
+                    ("TILES_PER_GROUP", tile.tiles_per_group as f64),
+                    ("PAIRED", tile.paired as u32 as f64),
+                    ("NULL_KINEMATICS", null_kinematics as u32 as f64),
+                ],
+                ..Default::default()
+            },
+            cache: None,
+        })
+}
+
 impl SummaryKernel {
     pub fn new(ctx: GpuContext) -> Result<Self, GpuError> {
         let tile = TileShape::for_adapter(&ctx.adapter.device_type);
@@ -160,7 +168,7 @@ impl SummaryKernel {
     pub fn with_tile(ctx: GpuContext, tile: TileShape) -> Result<Self, GpuError> {
         assert!(
             tile.is_valid(),
-            "sweep.wgsl cannot run the workgroup shape {tile:?}"
+            "map_summary.wgsl cannot run the workgroup shape {tile:?}"
         );
         Self::build(ctx, tile, false)
     }
@@ -173,38 +181,36 @@ impl SummaryKernel {
     }
 
     fn build(ctx: GpuContext, tile: TileShape, null_kinematics: bool) -> Result<Self, GpuError> {
-        let module = ctx.compute_module(shaders::ComputeKernel::Sweep);
-        let pipeline = ctx
+        let layout = bind_group_layout(
+            &ctx.device,
+            "summary",
+            &[
+                wgpu::BufferBindingType::Storage { read_only: true },
+                wgpu::BufferBindingType::Uniform,
+                wgpu::BufferBindingType::Storage { read_only: false },
+            ],
+        );
+        let pipeline_layout = ctx
             .device
-            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("sweep"),
-                layout: None,
-                module: &module,
-                entry_point: Some("main"),
-                compilation_options: wgpu::PipelineCompilationOptions {
-                    constants: &[
-                        ("TILE_X", tile.lanes_x as f64),
-                        ("LANES_Y", tile.lanes_y as f64),
-                        ("ROWS_PER_LANE", tile.rows as f64),
-                        ("TILES_PER_GROUP", tile.tiles_per_group as f64),
-                        ("PAIRED", tile.paired as u32 as f64),
-                        ("NULL_KINEMATICS", null_kinematics as u32 as f64),
-                    ],
-                    ..Default::default()
-                },
-                cache: None,
+            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("summary"),
+                bind_group_layouts: &[Some(&layout)],
+                immediate_size: 0,
             });
         let grid = buffer(
             &ctx.device,
             "sweep grid",
-            size_of::<SweepGridParams>() as u64,
+            size_of::<MapGridParams>() as u64,
             wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         );
         ctx.check()?;
         Ok(SummaryKernel {
             ctx,
             tile,
-            pipeline,
+            null_kinematics,
+            layout,
+            pipeline_layout,
+            pipelines: Pipelines::new(),
             grid,
             buffers: None,
             evaluated: 0,
@@ -228,8 +234,8 @@ impl SummaryKernel {
         let binding = limits
             .max_storage_buffer_binding_size
             .min(limits.max_buffer_size);
-        let per_design = (grid.nz() as u64 * size_of::<LayerAccum>() as u64)
-            .max(size_of::<RobotParams>() as u64);
+        let per_design =
+            (grid.nz() as u64 * size_of::<LayerAccum>() as u64).max(ROBOT_BYTES as u64);
         (binding / per_design).max(1)
     }
 
@@ -246,7 +252,7 @@ impl SummaryKernel {
         let robots = buffer(
             device,
             "sweep robots",
-            designs * size_of::<RobotParams>() as u64,
+            designs * ROBOT_BYTES as u64,
             storage,
         );
         let layers = buffer(
@@ -266,7 +272,7 @@ impl SummaryKernel {
         let bind_group = super::context::buffer_bind_group(
             device,
             "sweep",
-            &self.pipeline.get_bind_group_layout(0),
+            &self.layout,
             &[&robots, &self.grid, &layers],
         );
         self.buffers = Some(Buffers {
@@ -323,26 +329,37 @@ impl SummaryKernel {
         let nz = (layers.end - layers.start) as u64;
         let layers_bytes = designs * nz * size_of::<LayerAccum>() as u64;
         self.ensure_buffers(designs, layers_bytes);
+        let architecture = models
+            .first()
+            .map_or(Architecture::default(), |m| m.geometry.architecture);
+        if models
+            .iter()
+            .any(|m| m.geometry.architecture != architecture)
+        {
+            return Err(GpuError::Rejected {
+                message: "one summary dispatch holds robots of one architecture".into(),
+            });
+        }
+        let (ctx, layout, tile, null_kinematics) = (
+            &self.ctx,
+            &self.pipeline_layout,
+            self.tile,
+            self.null_kinematics,
+        );
+        let pipeline = self.pipelines.get(architecture, || {
+            summary_pipeline(ctx, layout, tile, null_kinematics, architecture)
+        });
         let buffers = self.buffers.as_ref().expect("ensured above");
-        let robots: Vec<RobotParams> = models.iter().map(|m| RobotParams::new(m)).collect();
+        let robots: Vec<u8> = models.iter().flat_map(|m| robot_block(m)).collect();
         let queue = &self.ctx.queue;
         let device = &self.ctx.device;
-        queue.write_buffer(&buffers.robots, 0, bytemuck::cast_slice(&robots));
+        queue.write_buffer(&buffers.robots, 0, &robots);
         let (tiles_x, _) = self.tile.tiles(grid);
-        let mut params = SweepGridParams {
-            origin: super::params::origin_vec4(grid),
-            step: grid.step as f32,
-            nx: grid.nx(),
-            ny: grid.ny(),
-            nz: grid.nz(),
-            z_begin: 0,
-            group_begin: 0,
-            design_begin: 0,
+        let mut params = MapGridParams {
             tiles_x: tiles_x as u32,
-            near_type1: thresholds.near_type1 as f32,
-            near_type2: thresholds.near_type2 as f32,
             layer_base: layers.start,
             layer_count: nz as u32,
+            ..MapGridParams::new(grid, 0, (thresholds.near_type1, thresholds.near_type2))
         };
         let pieces = pieces(
             self.tile.groups(grid),
@@ -369,7 +386,7 @@ impl SummaryKernel {
                     label: Some("sweep"),
                     timestamp_writes: None,
                 });
-                pass.set_pipeline(&self.pipeline);
+                pass.set_pipeline(pipeline);
                 pass.set_bind_group(0, &buffers.bind_group, &[]);
                 pass.dispatch_workgroups(
                     piece.chunk.1 as u32,
@@ -410,7 +427,7 @@ impl SummaryKernel {
             accums.len() * size_of::<LayerAccum>(),
             pending.layers_bytes as usize
         );
-        self.evaluated += accums.iter().map(|a| a.evaluated as u64).sum::<u64>();
+        self.evaluated += accums.iter().map(|a| a.evaluated() as u64).sum::<u64>();
         Ok(accums
             .chunks(nz)
             .map(|design| design.iter().map(LayerAccum::stats).collect())

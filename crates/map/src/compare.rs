@@ -16,19 +16,23 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::contract::{Check, METRICS};
 use crate::{Evaluator, MapError, SampleRecord, Slab, Thresholds};
 use deltaspace_model::GridSpec;
 use deltaspace_model::{evaluate, Model, Point, Sample};
 
-/// What `check` accepts (see `deltaspace check --help` for the derivation of each default).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+/// What `check` accepts (see `deltaspace check --help` for the derivation of each default):
+/// the boundary band, the joint values' bound, and each metric's bound (by default the
+/// contract's [`Check`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Tolerances {
     pub band_mm: f64,
     pub q_mm: f64,
-    pub lci: f64,
-    pub sigma_rel: f64,
     /// Metrics are compared only where the reference t1 is at least this.
     pub near_type1: f64,
+    /// One per metric of [`METRICS`], in order.
+    #[serde(serialize_with = "by_metric")]
+    pub metrics: Vec<Check>,
 }
 
 impl Default for Tolerances {
@@ -36,15 +40,37 @@ impl Default for Tolerances {
         Tolerances {
             band_mm: 0.01,
             q_mm: 1e-3,
-            lci: 1e-3,
-            sigma_rel: 1e-3,
             near_type1: 0.1,
+            metrics: METRICS.iter().map(|metric| metric.check).collect(),
         }
     }
 }
 
+impl Tolerances {
+    /// Holds metric `name` to `check`; false when there is no such metric.
+    pub fn set(&mut self, name: &str, check: Check) -> bool {
+        match METRICS.iter().position(|metric| metric.name == name) {
+            Some(index) => {
+                self.metrics[index] = check;
+                true
+            }
+            None => false,
+        }
+    }
+}
+
+/// One value per metric, written as a map from the metric's name.
+fn by_metric<T: Serialize, S: serde::Serializer>(values: &[T], out: S) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeMap;
+    let mut map = out.serialize_map(Some(values.len()))?;
+    for (metric, value) in METRICS.iter().zip(values) {
+        map.serialize_entry(metric.name, value)?;
+    }
+    map.end()
+}
+
 /// The outcome of a comparison; `merge` combines partial reports.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CheckReport {
     pub samples: u64,
     pub reachable_cpu: u64,
@@ -59,17 +85,37 @@ pub struct CheckReport {
     /// Largest |Δq| among those near-type-1 samples, mm (the root's conditioning is 1/t1).
     pub max_dq_near_type1_mm: f64,
     pub max_dq_mm: f64,
-    pub max_dlci: f64,
-    pub max_dsigma_rel: f64,
-    pub max_dt1: f64,
-    pub max_dt2: f64,
-    pub max_dball_joint_deg: f64,
+    /// Per metric of [`METRICS`]: the largest |Δ| (divided by the reference σmax where its
+    /// check is relative to it).
+    #[serde(serialize_with = "by_metric")]
+    pub max_dmetric: Vec<f64>,
     /// Position of the worst |Δq|, mm.
     pub worst_q_at: Option<[f64; 3]>,
     /// Position of the first class mismatch outside the band, mm.
     pub first_outside_band_at: Option<[f64; 3]>,
     /// Reason bits there: [f64 reference, GPU].
     pub first_outside_band_reasons: Option<[u32; 2]>,
+}
+
+impl Default for CheckReport {
+    fn default() -> Self {
+        CheckReport {
+            samples: 0,
+            reachable_cpu: 0,
+            reachable_gpu: 0,
+            class_mismatches: 0,
+            mismatches_in_band: 0,
+            mismatches_outside_band: 0,
+            metrics_compared: 0,
+            near_type1_skipped: 0,
+            max_dq_near_type1_mm: 0.0,
+            max_dq_mm: 0.0,
+            max_dmetric: vec![0.0; METRICS.len()],
+            worst_q_at: None,
+            first_outside_band_at: None,
+            first_outside_band_reasons: None,
+        }
+    }
 }
 
 impl CheckReport {
@@ -91,20 +137,30 @@ impl CheckReport {
         self.near_type1_skipped += other.near_type1_skipped;
         self.max_dq_mm = self.max_dq_mm.max(other.max_dq_mm);
         self.max_dq_near_type1_mm = self.max_dq_near_type1_mm.max(other.max_dq_near_type1_mm);
-        self.max_dlci = self.max_dlci.max(other.max_dlci);
-        self.max_dsigma_rel = self.max_dsigma_rel.max(other.max_dsigma_rel);
-        self.max_dt1 = self.max_dt1.max(other.max_dt1);
-        self.max_dt2 = self.max_dt2.max(other.max_dt2);
-        self.max_dball_joint_deg = self.max_dball_joint_deg.max(other.max_dball_joint_deg);
+        for (mine, theirs) in self.max_dmetric.iter_mut().zip(&other.max_dmetric) {
+            *mine = mine.max(*theirs);
+        }
         self
     }
 
-    /// True when every mismatch is inside the band and every metric within tolerance.
+    /// The largest |Δ| of metric `name` (relative to σmax where its check is).
+    pub fn max_delta(&self, name: &str) -> Option<f64> {
+        let index = METRICS.iter().position(|metric| metric.name == name)?;
+        Some(self.max_dmetric[index])
+    }
+
+    /// True when every mismatch is inside the band and every held metric within tolerance.
     pub fn passes(&self, tol: &Tolerances) -> bool {
         self.mismatches_outside_band == 0
             && self.max_dq_mm <= tol.q_mm
-            && self.max_dlci <= tol.lci
-            && self.max_dsigma_rel <= tol.sigma_rel
+            && self
+                .max_dmetric
+                .iter()
+                .zip(&tol.metrics)
+                .all(|(&delta, check)| match check {
+                    Check::Absolute(bound) | Check::RelativeToSigmaMax(bound) => delta <= *bound,
+                    Check::Report => true,
+                })
     }
 }
 
@@ -165,7 +221,7 @@ fn compare_one(
         } else {
             report.mismatches_outside_band = 1;
             report.first_outside_band_at = Some(p.to_array());
-            report.first_outside_band_reasons = Some([reference.reasons as u32, gpu.reasons]);
+            report.first_outside_band_reasons = Some([reference.reasons as u32, gpu.reasons()]);
         }
         return report;
     }
@@ -173,7 +229,7 @@ fn compare_one(
         return report;
     }
     let dq = (0..3)
-        .map(|leg| (reference.q[leg] - gpu.q[leg] as f64).abs())
+        .map(|leg| (reference.q[leg] - gpu.q()[leg] as f64).abs())
         .fold(0.0, f64::max);
     if reference.t1 < tol.near_type1 {
         report.near_type1_skipped = 1;
@@ -183,14 +239,13 @@ fn compare_one(
     report.max_dq_mm = dq;
     report.worst_q_at = Some(p.to_array());
     report.metrics_compared = 1;
-    report.max_dlci = (reference.lci - gpu.lci as f64).abs();
-    report.max_dsigma_rel = (reference.sigma_max - gpu.sigma_max as f64)
-        .abs()
-        .max((reference.sigma_min - gpu.sigma_min as f64).abs())
-        / reference.sigma_max;
-    report.max_dt1 = (reference.t1 - gpu.t1 as f64).abs();
-    report.max_dt2 = (reference.t2 - gpu.t2 as f64).abs();
-    report.max_dball_joint_deg = (reference.ball_joint_deg - gpu.ball_joint_deg as f64).abs();
+    for (index, metric) in METRICS.iter().enumerate() {
+        let delta = ((metric.of)(reference) - gpu.metric(index) as f64).abs();
+        report.max_dmetric[index] = match metric.check {
+            Check::RelativeToSigmaMax(_) => delta / reference.sigma_max,
+            _ => delta,
+        };
+    }
     report
 }
 
@@ -231,7 +286,8 @@ pub fn check_grid(
     let mut report = CheckReport::default();
     evaluator.evaluate_slabs(&slabs, true, &mut |slab, _, records| {
         let records = records.unwrap_or_default();
-        report = report.merge(compare_slab(reference, grid, slab.z_begin, records, tol));
+        let slab_report = compare_slab(reference, grid, slab.z_begin, records, tol);
+        report = std::mem::take(&mut report).merge(slab_report);
         Ok(())
     })?;
     Ok(report)

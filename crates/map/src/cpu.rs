@@ -2,13 +2,9 @@
 
 use rayon::prelude::*;
 
-use super::evaluator::{Evaluator, LayerStats, Slab};
-use crate::errors::MapError;
-use crate::SampleRecord;
-use deltaspace_model::GridSpec;
-use deltaspace_model::{
-    evaluate, reason_bit, sphere_intersection, Point, REASON_ASSEMBLY_MODE_BIT, REASON_BALL_JOINT,
-};
+use deltaspace_model::{evaluate, sphere_intersection, GridSpec, Point};
+
+use crate::{Evaluator, LayerStats, MapError, SampleRecord, Slab};
 
 /// Most samples one CPU slab holds, to bound host memory.
 const MAX_SLAB_SAMPLES: u64 = 1 << 24;
@@ -17,12 +13,6 @@ const CPU_BATCH_SAMPLES: u64 = 1 << 23;
 
 #[derive(Debug, Default)]
 pub struct CpuEvaluator;
-
-fn ball_joint_bits() -> u16 {
-    (0..3)
-        .map(|leg| reason_bit(leg, REASON_BALL_JOINT))
-        .fold(0, |a, b| a | b)
-}
 
 impl Evaluator for CpuEvaluator {
     fn backend_name(&self) -> &'static str {
@@ -51,38 +41,27 @@ impl Evaluator for CpuEvaluator {
     ) -> Result<Vec<LayerStats>, MapError> {
         let grid = slab.grid;
         let layer_len = grid.layer_len() as usize;
-        let ball_bits = ball_joint_bits();
         let evaluate_layer = |k: u32, mut out: Option<&mut [SampleRecord]>| {
             let mut stats = LayerStats::default();
-            let mut min_r2 = f64::INFINITY;
             for j in 0..grid.ny() {
                 for i in 0..grid.nx() {
                     let p = grid.position(i, j, k);
                     let sample = evaluate(slab.model, Point::from_array(p));
-                    if sample.reachable {
-                        stats.reachable += 1;
-                        stats.lci_sum += sample.lci;
-                        stats.near_type1 += (sample.t1 < slab.thresholds.near_type1) as u64;
-                        stats.near_type2 += (sample.t2 < slab.thresholds.near_type2) as u64;
-                    } else {
-                        min_r2 = min_r2.min(p[0] * p[0] + p[1] * p[1]);
-                        stats.ball_joint_limited += (sample.reasons & ball_bits != 0) as u64;
-                        stats.assembly_mode +=
-                            (sample.reasons & REASON_ASSEMBLY_MODE_BIT != 0) as u64;
-                    }
+                    stats.add_sample(&sample, p, &slab.thresholds);
                     if let Some(out) = out.as_deref_mut() {
                         let mut record = SampleRecord::from_sample(&sample);
                         if slab.roundtrip && sample.reachable {
-                            record.roundtrip_mm = match sphere_intersection(slab.model, sample.q) {
-                                Ok(back) => (back - Point::from_array(p)).length() as f32,
-                                Err(_) => -1.0,
-                            };
+                            record.set_roundtrip_mm(
+                                match sphere_intersection(slab.model, sample.q) {
+                                    Ok(back) => (back - Point::from_array(p)).length() as f32,
+                                    Err(_) => -1.0,
+                                },
+                            );
                         }
                         out[(i + j * grid.nx()) as usize] = record;
                     }
                 }
             }
-            stats.min_unreachable_radius = min_r2.is_finite().then(|| min_r2.sqrt());
             stats
         };
         let layers: Vec<u32> = (slab.z_begin..slab.z_begin + slab.layers).collect();

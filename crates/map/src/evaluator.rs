@@ -4,7 +4,7 @@
 
 use deltaspace_model::{GridSpec, Model};
 
-use crate::{MapError, SampleRecord};
+use crate::{LayerStats, MapError, SampleRecord};
 
 /// Thresholds below which a reachable sample counts as near a singularity.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -22,22 +22,6 @@ impl Default for Thresholds {
             near_type2: 0.1,
         }
     }
-}
-
-/// The reductions of one z layer.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct LayerStats {
-    pub reachable: u64,
-    /// Distance from the z axis of the closest unreachable sample, mm; `None` if none.
-    pub min_unreachable_radius: Option<f64>,
-    /// Σ lci over reachable samples.
-    pub lci_sum: f64,
-    pub near_type1: u64,
-    pub near_type2: u64,
-    /// Samples refused by the ball-joint cone.
-    pub ball_joint_limited: u64,
-    /// Samples refused because FK would return the other assembly mode.
-    pub assembly_mode: u64,
 }
 
 /// One slab request: layers `z_begin .. z_begin + layers` of `grid`.

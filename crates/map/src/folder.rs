@@ -7,10 +7,14 @@ use std::path::Path;
 
 use deltaspace_model::{Geometry, GridSpec, Model};
 
+use crate::contract::{layer_reduction_index, ArrayDecl, ArraySource, ARRAYS};
 use crate::export::{
     read_npy, read_vti, write_npy, write_vti, ArrayData, GridFrame, NamedArray, OwnedArray,
 };
 use crate::{write_atomic, Error, MapArrays, Summary, WorkspaceMap};
+
+const NEAR_TYPE1: usize = layer_reduction_index("near_type1");
+const NEAR_TYPE2: usize = layer_reduction_index("near_type2");
 
 /// A saved map, ready to draw.
 pub struct SavedMap {
@@ -19,8 +23,6 @@ pub struct SavedMap {
     pub summary: Summary,
     pub model: Model,
 }
-
-const F32_ARRAYS: [&str; 5] = ["lci", "sigma_max", "t1", "t2", "ball_joint_deg"];
 
 /// summary.json, layers.csv and, for a full map, workspace.vti and one .npy per array.
 pub fn write(
@@ -39,8 +41,8 @@ pub fn write(
         )?;
         for (k, stats) in map.layers.iter().enumerate() {
             let disc = 2.0 * crate::disc_radius(stats, grid);
-            let gci = if stats.reachable > 0 {
-                stats.lci_sum / stats.reachable as f64
+            let gci = if stats.reachable() > 0 {
+                stats.lci_sum() / stats.reachable() as f64
             } else {
                 0.0
             };
@@ -48,9 +50,9 @@ pub fn write(
                 w,
                 "{k},{},{},{disc},{gci},{},{}",
                 grid.layer_z(k as u32),
-                stats.reachable,
-                stats.near_type1,
-                stats.near_type2
+                stats.reachable(),
+                stats.count(NEAR_TYPE1),
+                stats.count(NEAR_TYPE2)
             )?;
         }
         Ok(())
@@ -63,40 +65,26 @@ pub fn write(
     })
 }
 
-/// workspace.vti and one .npy per array.
+/// workspace.vti and one .npy per array of [`ARRAYS`] (`roundtrip_mm` in round-trip maps).
 fn write_arrays(out: &Path, grid: &GridSpec, arrays: &MapArrays) -> Result<(), Error> {
     let dims = grid.dims.map(|n| n as usize);
     let reachable = arrays.reachable();
-    let named = [
-        NamedArray {
-            name: "reachable",
-            data: ArrayData::U8(&reachable),
-        },
-        NamedArray {
-            name: "reasons",
-            data: ArrayData::U16(&arrays.reasons),
-        },
-        NamedArray {
-            name: "lci",
-            data: ArrayData::F32(&arrays.lci),
-        },
-        NamedArray {
-            name: "sigma_max",
-            data: ArrayData::F32(&arrays.sigma_max),
-        },
-        NamedArray {
-            name: "t1",
-            data: ArrayData::F32(&arrays.t1),
-        },
-        NamedArray {
-            name: "t2",
-            data: ArrayData::F32(&arrays.t2),
-        },
-        NamedArray {
-            name: "ball_joint_deg",
-            data: ArrayData::F32(&arrays.ball_joint_deg),
-        },
-    ];
+    let named: Vec<NamedArray> = ARRAYS
+        .iter()
+        .filter_map(|decl| {
+            let data = match decl.source {
+                ArraySource::Reachable => ArrayData::U8(&reachable),
+                ArraySource::Reasons => ArrayData::U16(&arrays.reasons),
+                ArraySource::Metric(index) => ArrayData::F32(arrays.metric(index)),
+                ArraySource::RoundTrip if arrays.roundtrip_mm.is_empty() => return None,
+                ArraySource::RoundTrip => ArrayData::F32(&arrays.roundtrip_mm),
+            };
+            Some(NamedArray {
+                name: decl.name,
+                data,
+            })
+        })
+        .collect();
     for array in &named {
         write_npy(&out.join(format!("{}.npy", array.name)), dims, &array.data)?;
     }
@@ -152,14 +140,72 @@ pub fn load(dir: &Path) -> Result<SavedMap, Error> {
     })
 }
 
-fn wrong_type(path: &Path, want: &str) -> Error {
-    Error::input(path.display(), format!("expected {want} samples"))
+/// Takes array `decl` read back from `origin` into `arrays`, checking its type and length.
+fn take(
+    arrays: &mut MapArrays,
+    decl: &ArrayDecl,
+    data: OwnedArray,
+    samples: usize,
+    origin: &Path,
+) -> Result<(), Error> {
+    if data.len() != samples {
+        return Err(Error::input(
+            origin.display(),
+            format!(
+                "array '{}' has {} samples, the summary's grid {samples}",
+                decl.name,
+                data.len()
+            ),
+        ));
+    }
+    let wrong = |want: &str| {
+        Error::input(
+            origin.display(),
+            format!("array '{}': expected {want} samples", decl.name),
+        )
+    };
+    match (decl.source, data) {
+        (ArraySource::Reasons, OwnedArray::U16(values)) => arrays.reasons = values,
+        (ArraySource::Reasons, _) => return Err(wrong("uint16")),
+        (ArraySource::Metric(index), OwnedArray::F32(values)) => arrays.metrics[index] = values,
+        (ArraySource::RoundTrip, OwnedArray::F32(values)) => arrays.roundtrip_mm = values,
+        (ArraySource::Metric(_) | ArraySource::RoundTrip, _) => return Err(wrong("float32")),
+        (ArraySource::Reachable, _) => {}
+    }
+    Ok(())
+}
+
+/// The arrays of [`ARRAYS`] found by `read` (`None`: absent). `reasons` is required; a
+/// metric or round trip that a folder lacks (written before it was exported) stays empty.
+fn read_arrays(
+    grid: &GridSpec,
+    origin: &Path,
+    mut read: impl FnMut(&str) -> Result<Option<OwnedArray>, Error>,
+) -> Result<MapArrays, Error> {
+    let samples = grid.len() as usize;
+    let mut arrays = MapArrays::with_capacity(0);
+    for decl in ARRAYS {
+        if decl.source == ArraySource::Reachable {
+            continue;
+        }
+        match read(decl.name)? {
+            Some(data) => take(&mut arrays, decl, data, samples, origin)?,
+            None if decl.source == ArraySource::Reasons => {
+                return Err(Error::input(origin.display(), "no array 'reasons'"))
+            }
+            None => {}
+        }
+    }
+    Ok(arrays)
 }
 
 fn read_npy_arrays(dir: &Path, grid: &GridSpec) -> Result<MapArrays, Error> {
     let shape = [grid.nz() as usize, grid.ny() as usize, grid.nx() as usize];
-    let read = |name: &str| -> Result<OwnedArray, Error> {
+    read_arrays(grid, dir, |name| {
         let path = dir.join(format!("{name}.npy"));
+        if !path.exists() {
+            return Ok(None);
+        }
         let array = read_npy(&path)?;
         if array.shape != shape {
             return Err(Error::input(
@@ -170,27 +216,13 @@ fn read_npy_arrays(dir: &Path, grid: &GridSpec) -> Result<MapArrays, Error> {
                 ),
             ));
         }
-        Ok(array.data)
-    };
-    let OwnedArray::U16(reasons) = read("reasons")? else {
-        return Err(wrong_type(&dir.join("reasons.npy"), "<u2 (uint16)"));
-    };
-    let mut floats = Vec::new();
-    for name in F32_ARRAYS {
-        let OwnedArray::F32(values) = read(name)? else {
-            return Err(wrong_type(
-                &dir.join(format!("{name}.npy")),
-                "<f4 (float32)",
-            ));
-        };
-        floats.push(values);
-    }
-    Ok(assemble(reasons, floats))
+        Ok(Some(array.data))
+    })
 }
 
 fn read_vti_arrays(dir: &Path, grid: &GridSpec) -> Result<MapArrays, Error> {
     let path = dir.join("workspace.vti");
-    let (frame, arrays) = read_vti(&path)?;
+    let (frame, mut found) = read_vti(&path)?;
     let dims = grid.dims.map(|n| n as usize);
     if frame.dims != dims {
         return Err(Error::input(
@@ -198,41 +230,10 @@ fn read_vti_arrays(dir: &Path, grid: &GridSpec) -> Result<MapArrays, Error> {
             format!("dims {:?}, but the summary's grid is {dims:?}", frame.dims),
         ));
     }
-    let take = |name: &str| {
-        arrays
+    read_arrays(grid, &path, |name| {
+        Ok(found
             .iter()
-            .position(|(found, _)| found == name)
-            .map(|at| arrays[at].1.clone())
-            .ok_or_else(|| Error::input(path.display(), format!("no point array '{name}'")))
-    };
-    let OwnedArray::U16(reasons) = take("reasons")? else {
-        return Err(wrong_type(&path, "UInt16 reasons"));
-    };
-    let mut floats = Vec::new();
-    for name in F32_ARRAYS {
-        let OwnedArray::F32(values) = take(name)? else {
-            return Err(wrong_type(&path, "Float32"));
-        };
-        floats.push(values);
-    }
-    Ok(assemble(reasons, floats))
-}
-
-/// `floats` in the order of [`F32_ARRAYS`]; any other field of [`MapArrays`] stays empty.
-fn assemble(reasons: Vec<u16>, floats: Vec<Vec<f32>>) -> MapArrays {
-    let mut arrays = MapArrays {
-        reasons,
-        ..Default::default()
-    };
-    let slots = [
-        &mut arrays.lci,
-        &mut arrays.sigma_max,
-        &mut arrays.t1,
-        &mut arrays.t2,
-        &mut arrays.ball_joint_deg,
-    ];
-    for (slot, values) in slots.into_iter().zip(floats) {
-        *slot = values;
-    }
-    arrays
+            .position(|(array, _)| array == name)
+            .map(|at| found.swap_remove(at).1))
+    })
 }

@@ -5,6 +5,7 @@
 
 mod backend;
 mod compare;
+pub mod contract;
 mod cpu;
 mod errors;
 mod evaluator;
@@ -16,7 +17,6 @@ pub mod jobs;
 pub mod jointmap;
 mod output;
 mod progress;
-mod record;
 mod robot_file;
 mod roundtrip;
 mod summary;
@@ -28,13 +28,13 @@ pub use backend::{choose, Accelerator, Backend, Chosen, Device};
 pub use compare::{
     check_grid, compare_slab, in_boundary_band, CheckReport, Tolerances, MODE_MARGIN,
 };
+pub use contract::{LayerStats, MapArrays, SampleRecord};
 pub use cpu::CpuEvaluator;
 pub use errors::{Error, GpuError, MapError};
-pub use evaluator::{Evaluator, LayerStats, Slab, SlabSink, Thresholds};
+pub use evaluator::{Evaluator, Slab, SlabSink, Thresholds};
 pub use folder::{load as load_map_folder, write as write_map_folder, SavedMap};
 pub use output::{remove_stale_partials, write_atomic, write_bytes_atomic};
 pub use progress::{NoProgress, Progress};
-pub use record::SampleRecord;
 pub use robot_file::resolve_robot;
 pub use roundtrip::{round_trip, ErrorStats, RoundTrip};
 pub use summary::{
@@ -42,5 +42,5 @@ pub use summary::{
     CylinderAtDiameter, Reductions, Summary,
 };
 pub use workspace::{
-    check_memory, compute_map, MapArrays, MapOptions, WorkspaceMap, FULL_MAP_BYTES_PER_SAMPLE,
+    check_memory, compute_map, MapOptions, WorkspaceMap, FULL_MAP_BYTES_PER_SAMPLE,
 };

@@ -3,7 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::MapArrays;
+use crate::contract::metric_index;
+use crate::MapArrays;
 use deltaspace_model::GridSpec;
 
 /// Max and 99.9th percentile of a set of round-trip errors.
@@ -52,6 +53,8 @@ pub fn round_trip(grid: &GridSpec, arrays: &MapArrays, near: (f64, f64)) -> Opti
         return None;
     }
     let [nx, ny, _] = grid.dims.map(|n| n as usize);
+    let t1 = arrays.metric(metric_index("t1"));
+    let t2 = arrays.metric(metric_index("t2"));
     let position = |index: usize| {
         grid.position(
             (index % nx) as u32,
@@ -79,15 +82,14 @@ pub fn round_trip(grid: &GridSpec, arrays: &MapArrays, near: (f64, f64)) -> Opti
         .iter()
         .copied()
         .max_by(|&a, &b| arrays.roundtrip_mm[a].total_cmp(&arrays.roundtrip_mm[b]));
-    let (near_singular, regular) =
-        split(&|i| (arrays.t1[i] as f64) < near.0 || (arrays.t2[i] as f64) < near.1);
+    let (near_singular, regular) = split(&|i| (t1[i] as f64) < near.0 || (t2[i] as f64) < near.1);
     let (outer, inner) = split(&|i| radius(i) > 0.75 * max_radius);
     Some(RoundTrip {
         all: ErrorStats::of(reachable.iter().map(|&i| arrays.roundtrip_mm[i]).collect()),
         fk_failed,
         worst_at_mm: worst.map(position),
-        worst_t1: worst.map_or(0.0, |i| arrays.t1[i] as f64),
-        worst_t2: worst.map_or(0.0, |i| arrays.t2[i] as f64),
+        worst_t1: worst.map_or(0.0, |i| t1[i] as f64),
+        worst_t2: worst.map_or(0.0, |i| t2[i] as f64),
         near_singular,
         regular,
         outer,

@@ -4,8 +4,10 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::evaluator::{LayerStats, Thresholds};
 use deltaspace_model::GridSpec;
+
+use crate::contract::LAYER_REDUCTIONS;
+use crate::{LayerStats, Thresholds};
 
 /// A centred vertical cylinder (axis x = y = 0) whose every grid layer is reachable out to
 /// its radius. Height is the distance between its first and last layer.
@@ -27,7 +29,8 @@ pub struct CylinderAtDiameter {
     pub z_bottom_mm: Option<f64>,
 }
 
-/// What summary.json holds (DESIGN §5 names every field).
+/// What summary.json holds (DESIGN §5 names every field): the map's identity and grid, its
+/// [`Reductions`] (flattened, in their order), and the run's timing.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     pub robot: String,
@@ -37,28 +40,14 @@ pub struct Summary {
     pub box_mm: [f64; 6],
     pub dims: [u32; 3],
     pub samples: u64,
-    pub reachable: u64,
-    pub volume_l: f64,
-    /// [z_min, z_max] of reachable layers; `None` for an empty workspace.
-    pub z_range_mm: Option<[f64; 2]>,
-    pub max_disc_diameter_mm: f64,
-    pub max_disc_z_mm: Option<f64>,
-    pub cylinder: Option<Cylinder>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub cylinder_at_diameter: Option<CylinderAtDiameter>,
-    /// Mean lci over reachable samples (0 for an empty workspace).
-    pub gci: f64,
-    pub near_type1: u64,
-    pub near_type2: u64,
-    pub thresholds: Thresholds,
-    pub ball_joint_limited: u64,
-    pub assembly_mode_excluded: u64,
+    #[serde(flatten)]
+    pub reductions: Reductions,
     pub seconds: f64,
     pub samples_per_s: f64,
     /// Peak resident memory of this process so far, MiB (Linux; `None` elsewhere).
     pub peak_rss_mib: Option<f64>,
     /// |FK(IK(p)) − p| statistics of a `--roundtrip` map.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub roundtrip: Option<super::roundtrip::RoundTrip>,
 }
 
@@ -73,12 +62,12 @@ pub fn peak_rss_mib() -> Option<f64> {
 /// Radius of the largest centred disc of layer `stats` with no unreachable sample inside,
 /// capped by the box: 0 for a layer with nothing reachable.
 pub fn disc_radius(stats: &LayerStats, grid: &GridSpec) -> f64 {
-    if stats.reachable == 0 {
+    if stats.reachable() == 0 {
         return 0.0;
     }
     let inscribed = grid.inscribed_radius();
     stats
-        .min_unreachable_radius
+        .min_unreachable_radius()
         .map_or(inscribed, |r| r.min(inscribed))
 }
 
@@ -132,31 +121,110 @@ pub fn cylinder_at_diameter(radii: &[f64], grid: &GridSpec, diameter: f64) -> Cy
     }
 }
 
-/// Everything in [`Summary`] that follows from the layers.
+/// Everything in [`Summary`] that follows from the layers; a sweep's row holds these too.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Reductions {
     pub reachable: u64,
     pub volume_l: f64,
+    /// [z_min, z_max] of reachable layers; `None` for an empty workspace.
     pub z_range_mm: Option<[f64; 2]>,
     pub max_disc_diameter_mm: f64,
     pub max_disc_z_mm: Option<f64>,
     pub cylinder: Option<Cylinder>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cylinder_at_diameter: Option<CylinderAtDiameter>,
+    /// Mean lci over reachable samples (0 for an empty workspace).
     pub gci: f64,
     pub near_type1: u64,
     pub near_type2: u64,
+    pub thresholds: Thresholds,
     pub ball_joint_limited: u64,
     pub assembly_mode_excluded: u64,
+    /// The contract's metric extremes over reachable samples, e.g. `sigma_min_min`.
+    #[serde(flatten)]
+    pub extremes: Extremes,
 }
 
-pub fn reduce(layers: &[LayerStats], grid: &GridSpec, diameter: Option<f64>) -> Reductions {
+/// The extremes of [`LAYER_REDUCTIONS`] (their minima and maxima of a metric) over the whole
+/// map, in declaration order, each `None` for an empty workspace; written as top-level keys.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Extremes {
+    pub values: Vec<(&'static str, Option<f64>)>,
+}
+
+impl Extremes {
+    /// The value of extreme `name`, if it is one.
+    pub fn get(&self, name: &str) -> Option<Option<f64>> {
+        self.values
+            .iter()
+            .find(|(key, _)| *key == name)
+            .map(|(_, value)| *value)
+    }
+
+    fn over(layers: &[LayerStats]) -> Self {
+        let all = layers
+            .iter()
+            .fold(LayerStats::default(), |all, layer| all.combine(layer));
+        let values = LAYER_REDUCTIONS
+            .iter()
+            .enumerate()
+            .filter(|(_, reduction)| reduction.op.is_extreme())
+            .map(|(index, reduction)| (reduction.name, all.extreme(index)))
+            .collect();
+        Extremes { values }
+    }
+}
+
+impl Serialize for Extremes {
+    fn serialize<S: serde::Serializer>(&self, out: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = out.serialize_map(Some(self.values.len()))?;
+        for (name, value) in &self.values {
+            map.serialize_entry(name, value)?;
+        }
+        map.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for Extremes {
+    /// Keeps the declared extremes among the keys it is given (a flattened remainder), in
+    /// declaration order; an older summary without one reads it as `None`.
+    fn deserialize<D: serde::Deserializer<'de>>(input: D) -> Result<Self, D::Error> {
+        let map = <serde_json::Map<String, serde_json::Value>>::deserialize(input)?;
+        let values = LAYER_REDUCTIONS
+            .iter()
+            .filter(|reduction| reduction.op.is_extreme())
+            .map(|reduction| {
+                let value = map.get(reduction.name).and_then(serde_json::Value::as_f64);
+                (reduction.name, value)
+            })
+            .collect();
+        Ok(Extremes { values })
+    }
+}
+
+/// The map's reductions from its layers'.
+pub fn reduce(
+    layers: &[LayerStats],
+    grid: &GridSpec,
+    thresholds: Thresholds,
+    diameter: Option<f64>,
+) -> Reductions {
+    let total = |name: &str| -> u64 {
+        let index = LAYER_REDUCTIONS
+            .iter()
+            .position(|reduction| reduction.name == name)
+            .expect("a reduction of the contract");
+        layers.iter().map(|layer| layer.count(index)).sum()
+    };
     let radii: Vec<f64> = layers
         .iter()
         .map(|stats| disc_radius(stats, grid))
         .collect();
-    let reachable: u64 = layers.iter().map(|s| s.reachable).sum();
-    let lci_sum: f64 = layers.iter().map(|s| s.lci_sum).sum();
+    let reachable: u64 = layers.iter().map(LayerStats::reachable).sum();
+    let lci_sum: f64 = layers.iter().map(LayerStats::lci_sum).sum();
     let reachable_layers: Vec<usize> = (0..layers.len())
-        .filter(|&k| layers[k].reachable > 0)
+        .filter(|&k| layers[k].reachable() > 0)
         .collect();
     let z_range_mm = match (reachable_layers.first(), reachable_layers.last()) {
         (Some(&a), Some(&b)) => Some([grid.layer_z(a as u32), grid.layer_z(b as u32)]),
@@ -178,9 +246,11 @@ pub fn reduce(layers: &[LayerStats], grid: &GridSpec, diameter: Option<f64>) -> 
         } else {
             0.0
         },
-        near_type1: layers.iter().map(|s| s.near_type1).sum(),
-        near_type2: layers.iter().map(|s| s.near_type2).sum(),
-        ball_joint_limited: layers.iter().map(|s| s.ball_joint_limited).sum(),
-        assembly_mode_excluded: layers.iter().map(|s| s.assembly_mode).sum(),
+        near_type1: total("near_type1"),
+        near_type2: total("near_type2"),
+        thresholds,
+        ball_joint_limited: total("ball_joint_limited"),
+        assembly_mode_excluded: total("assembly_mode"),
+        extremes: Extremes::over(layers),
     }
 }

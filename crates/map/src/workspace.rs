@@ -7,59 +7,10 @@ use deltaspace_model::{GridSpec, Model};
 
 use crate::progress::Progress;
 use crate::summary::{self, Summary};
-use crate::{roundtrip, Evaluator, LayerStats, MapError, SampleRecord, Slab, Thresholds};
+use crate::{roundtrip, Evaluator, LayerStats, MapArrays, MapError, Slab, Thresholds};
 
-/// Host bytes a full map keeps per sample: reasons (u16) and five f32 metrics.
-pub const FULL_MAP_BYTES_PER_SAMPLE: u64 = 2 + 5 * 4;
-
-/// The per-sample arrays of a full map, x fastest, then y, then z.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct MapArrays {
-    /// Reason bits; a sample is reachable exactly when its reasons are 0.
-    pub reasons: Vec<u16>,
-    pub lci: Vec<f32>,
-    pub sigma_max: Vec<f32>,
-    pub t1: Vec<f32>,
-    pub t2: Vec<f32>,
-    pub ball_joint_deg: Vec<f32>,
-    /// |FK(IK(p)) − p| in mm (−1 where FK failed); empty unless the map is a round trip.
-    pub roundtrip_mm: Vec<f32>,
-}
-
-impl MapArrays {
-    fn with_capacity(samples: usize) -> Self {
-        MapArrays {
-            reasons: Vec::with_capacity(samples),
-            lci: Vec::with_capacity(samples),
-            sigma_max: Vec::with_capacity(samples),
-            t1: Vec::with_capacity(samples),
-            t2: Vec::with_capacity(samples),
-            ball_joint_deg: Vec::with_capacity(samples),
-            roundtrip_mm: Vec::new(),
-        }
-    }
-
-    fn push(&mut self, records: &[SampleRecord]) {
-        for record in records {
-            self.reasons.push(record.reasons as u16);
-            self.lci.push(record.lci);
-            self.sigma_max.push(record.sigma_max);
-            self.t1.push(record.t1);
-            self.t2.push(record.t2);
-            self.ball_joint_deg.push(record.ball_joint_deg);
-        }
-    }
-
-    fn push_round_trip(&mut self, records: &[SampleRecord]) {
-        self.roundtrip_mm
-            .extend(records.iter().map(|r| r.roundtrip_mm));
-    }
-
-    /// 1 where reachable, else 0.
-    pub fn reachable(&self) -> Vec<u8> {
-        self.reasons.iter().map(|&r| (r == 0) as u8).collect()
-    }
-}
+/// Host bytes a full map keeps per sample: reasons (u16) and one f32 per metric.
+pub const FULL_MAP_BYTES_PER_SAMPLE: u64 = 2 + 4 * crate::contract::METRICS.len() as u64;
 
 /// How to run a map.
 #[derive(Debug, Clone, Copy)]
@@ -127,10 +78,7 @@ pub fn compute_map(
     let result = evaluator.evaluate_slabs(&slabs, options.full, &mut |slab, stats, records| {
         layers.extend(stats);
         if let (Some(arrays), Some(records)) = (arrays.as_mut(), records) {
-            arrays.push(records);
-            if roundtrip {
-                arrays.push_round_trip(records);
-            }
+            arrays.push(records, roundtrip);
         }
         progress.set((slab.z_begin + slab.layers) as u64);
         Ok(())
@@ -151,7 +99,6 @@ pub fn compute_map(
 impl WorkspaceMap {
     /// The summary of DESIGN §5.
     pub fn summary(&self, model: &Model, thresholds: Thresholds, diameter: Option<f64>) -> Summary {
-        let r = summary::reduce(&self.layers, &self.grid, diameter);
         let samples = self.grid.len();
         Summary {
             robot: model.geometry.name.clone(),
@@ -161,19 +108,7 @@ impl WorkspaceMap {
             box_mm: self.grid.bounds(),
             dims: self.grid.dims,
             samples,
-            reachable: r.reachable,
-            volume_l: r.volume_l,
-            z_range_mm: r.z_range_mm,
-            max_disc_diameter_mm: r.max_disc_diameter_mm,
-            max_disc_z_mm: r.max_disc_z_mm,
-            cylinder: r.cylinder,
-            cylinder_at_diameter: r.cylinder_at_diameter,
-            gci: r.gci,
-            near_type1: r.near_type1,
-            near_type2: r.near_type2,
-            thresholds,
-            ball_joint_limited: r.ball_joint_limited,
-            assembly_mode_excluded: r.assembly_mode_excluded,
+            reductions: summary::reduce(&self.layers, &self.grid, thresholds, diameter),
             seconds: self.seconds,
             samples_per_s: if self.seconds > 0.0 {
                 samples as f64 / self.seconds

@@ -6,15 +6,22 @@ use serde::{Deserialize, Serialize};
 
 use crate::errors::GeometryError;
 
-/// Which kinematic family the robot belongs to. Only the linear delta exists today; the
-/// rotary (Clavel) delta evaluates to the same [`crate::kinematics::Sample`] contract.
+/// Which kinematic family the robot belongs to: each has one f64 module here and one WGSL
+/// part, and every place that depends on it matches this enum exhaustively (no
+/// `non_exhaustive`), so that a new architecture is a compile error until each handles it.
+/// Only the linear delta exists today; the rotary (Clavel) delta evaluates to the same
+/// `Sample` contract.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
-#[non_exhaustive]
 pub enum Architecture {
     /// Three carriages on straight rails inclined at `rail_angle_deg` (igus 45°, printers 90°).
     #[default]
     LinearDelta,
+}
+
+impl Architecture {
+    /// Every architecture, e.g. to build and validate each one's kernels.
+    pub const ALL: [Architecture; 1] = [Architecture::LinearDelta];
 }
 
 /// Moving masses, kept with the preset for dynamics work; not used by the kinematics.

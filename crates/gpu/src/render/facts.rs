@@ -20,13 +20,14 @@ pub struct MapFacts {
 
 impl From<&Summary> for MapFacts {
     fn from(summary: &Summary) -> Self {
-        let at = summary.cylinder_at_diameter;
+        let r = &summary.reductions;
+        let at = r.cylinder_at_diameter;
         MapFacts {
             robot: summary.robot.clone(),
             step_mm: summary.step_mm,
-            max_disc_diameter_mm: summary.max_disc_diameter_mm,
-            max_disc_z_mm: summary.max_disc_z_mm,
-            cylinder: summary.cylinder,
+            max_disc_diameter_mm: r.max_disc_diameter_mm,
+            max_disc_z_mm: r.max_disc_z_mm,
+            cylinder: r.cylinder,
             requested: at.map(|c| (c.diameter_mm, c.height_mm)),
             cylinder_at_diameter: at.and_then(|c| {
                 Some(Cylinder {
@@ -36,7 +37,7 @@ impl From<&Summary> for MapFacts {
                     z_bottom_mm: c.z_bottom_mm?,
                 })
             }),
-            thresholds: summary.thresholds,
+            thresholds: r.thresholds,
         }
     }
 }

@@ -11,12 +11,12 @@ mod field;
 pub mod figure;
 mod gpu;
 mod legend;
-mod robot;
+pub(crate) mod robot;
 pub mod scene;
-mod shaders;
+pub(crate) mod shaders;
 pub mod slice;
 pub mod slice_figure;
-mod view3d;
+pub(crate) mod view3d;
 pub mod view_figure;
 
 #[cfg(test)]
@@ -33,7 +33,6 @@ use deltaspace_model::{GridSpec, Model};
 pub use facts::MapFacts;
 pub use gpu::Renderer;
 use scene::MapScene;
-pub(crate) use shaders::{slice_source, view3d_source};
 use slice::Plane;
 
 impl FigureRenderer for Renderer {

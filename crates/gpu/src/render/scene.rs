@@ -33,14 +33,13 @@ impl<'a> MapScene<'a> {
         metric: Metric,
     ) -> Result<Self, Error> {
         let samples = grid.len() as usize;
-        let lengths = [
-            ("reasons", arrays.reasons.len()),
-            ("lci", arrays.lci.len()),
-            ("sigma_max", arrays.sigma_max.len()),
-            ("t1", arrays.t1.len()),
-            ("t2", arrays.t2.len()),
-            ("ball_joint_deg", arrays.ball_joint_deg.len()),
-        ];
+        // The reasons, the metric drawn, and t1 and t2 (the near-singular hatching).
+        let mut lengths = vec![("reasons", arrays.reasons.len())];
+        for drawn in [metric, Metric::named("t1"), Metric::named("t2")] {
+            if let Metric::Field(index) = drawn {
+                lengths.push((drawn.name(), arrays.metric(index).len()));
+            }
+        }
         for (name, len) in lengths {
             if len != samples {
                 return Err(Error::input(

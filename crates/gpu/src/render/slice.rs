@@ -6,6 +6,7 @@ use bytemuck::{Pod, Zeroable};
 use super::colormap::{rgba, BOUNDARY, NEAR_SINGULAR, UNREACHABLE};
 use super::gpu::{gpu_error, Renderer};
 use super::shaders::{slice_source, texture_entry, uniform_entry, Colours};
+use deltaspace_map::contract::metric_index;
 use deltaspace_map::figures::{category, Metric};
 use deltaspace_map::Error;
 use deltaspace_map::{MapArrays, Thresholds};
@@ -70,6 +71,8 @@ pub fn extract(
     let (fixed, horizontal, vertical) = plane.axes();
     let dims = grid.dims;
     let (columns, rows) = (dims[horizontal], dims[vertical]);
+    let t1 = arrays.metric(metric_index("t1"));
+    let t2 = arrays.metric(metric_index("t2"));
     let axis_mm = |axis: usize, at: u32| grid.origin[axis] + grid.step * at as f64;
     let mut texels = Vec::with_capacity(columns as usize * rows as usize);
     for row in 0..rows {
@@ -89,8 +92,8 @@ pub fn extract(
             let bits = arrays.reasons[sample];
             let reachable = bits == 0;
             let near = reachable
-                && ((arrays.t1[sample] as f64) < thresholds.near_type1
-                    || (arrays.t2[sample] as f64) < thresholds.near_type2);
+                && ((t1[sample] as f64) < thresholds.near_type1
+                    || (t2[sample] as f64) < thresholds.near_type2);
             let value = if reachable && values[sample].is_finite() {
                 values[sample]
             } else {

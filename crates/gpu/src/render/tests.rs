@@ -6,6 +6,7 @@
 use std::collections::HashSet;
 use std::sync::OnceLock;
 
+use deltaspace_map::contract::metric_index;
 use deltaspace_map::figures::{
     data_range, layer_for_z, resolve_pose, Metric, PoseRequest, ViewOptions,
 };
@@ -19,6 +20,8 @@ use super::slice::{self, Plane};
 use super::slice_figure::slice_figure;
 use super::view_figure::view_figure;
 use super::{MapFacts, Renderer};
+
+const LCI: usize = metric_index("lci");
 
 fn xdg() {
     if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
@@ -102,7 +105,7 @@ fn widest_layer(map: &Map) -> u32 {
 fn figures_have_the_requested_size_and_are_not_blank() {
     let Some(renderer) = renderer() else { return };
     let map = igus_map();
-    let scene = scene(map, Metric::Lci);
+    let scene = scene(map, Metric::named("lci"));
     for (plane, index) in [
         (Plane::Xy, widest_layer(map)),
         (Plane::Xz, 14),
@@ -155,7 +158,7 @@ fn known_pixels_hold(figure: &super::slice_figure::Figure) -> Result<(), String>
 fn the_widest_layer_is_reachable_at_the_centre_and_grey_in_the_corner() {
     let Some(renderer) = renderer() else { return };
     let map = igus_map();
-    let scene = scene(map, Metric::Lci);
+    let scene = scene(map, Metric::named("lci"));
     let figure = slice_figure(
         renderer,
         &scene,
@@ -183,7 +186,11 @@ fn the_widest_layer_is_reachable_at_the_centre_and_grey_in_the_corner() {
 fn the_colorbar_spans_exactly_the_data_range() {
     let Some(renderer) = renderer() else { return };
     let map = igus_map();
-    for metric in [Metric::Lci, Metric::SigmaMax, Metric::T2] {
+    for metric in [
+        Metric::named("lci"),
+        Metric::named("sigma_max"),
+        Metric::named("t2"),
+    ] {
         let scene = scene(map, metric);
         let figure = slice_figure(renderer, &scene, Plane::Xz, 14, (800, 600), &[]).unwrap();
         // The range from the arrays directly, independent of the renderer.
@@ -217,10 +224,14 @@ fn the_colorbar_spans_exactly_the_data_range() {
     // A changed map changes the range: the comparison above can fail.
     let mut arrays = map.arrays.clone();
     let reachable = arrays.reasons.iter().position(|&r| r == 0).unwrap();
-    arrays.lci[reachable] = 0.99;
-    let original = data_range(Metric::Lci, &map.arrays.lci, &map.arrays.reasons);
+    arrays.metrics[LCI][reachable] = 0.99;
+    let original = data_range(
+        Metric::named("lci"),
+        map.arrays.metric(LCI),
+        &map.arrays.reasons,
+    );
     assert_ne!(
-        data_range(Metric::Lci, &arrays.lci, &arrays.reasons),
+        data_range(Metric::named("lci"), arrays.metric(LCI), &arrays.reasons),
         original
     );
 }
@@ -228,16 +239,14 @@ fn the_colorbar_spans_exactly_the_data_range() {
 /// A 9×9×3 map, every sample reachable but the last column, lci rising linearly along x.
 fn ramp_map() -> (GridSpec, MapArrays) {
     let grid = GridSpec::from_box([0.0, 8.0, 0.0, 8.0, 0.0, 2.0], 1.0).unwrap();
-    let mut arrays = MapArrays::default();
+    let mut arrays = MapArrays::with_capacity(grid.len() as usize);
     for _k in 0..3 {
         for _j in 0..9 {
             for i in 0..9 {
                 arrays.reasons.push(if i == 8 { 1 } else { 0 });
-                arrays.lci.push(i as f32 / 7.0);
-                for column in [&mut arrays.sigma_max, &mut arrays.t1, &mut arrays.t2] {
-                    column.push(1.0);
+                for (index, column) in arrays.metrics.iter_mut().enumerate() {
+                    column.push(if index == LCI { i as f32 / 7.0 } else { 1.0 });
                 }
-                arrays.ball_joint_deg.push(0.0);
             }
         }
     }
@@ -251,13 +260,13 @@ fn the_gpu_colormap_is_the_rust_colormap() {
     let texels = slice::extract(
         &grid,
         &arrays,
-        &arrays.lci,
+        arrays.metric(LCI),
         Thresholds::default(),
         Plane::Xy,
         1,
     );
     // 80 px over 8 cells: pixel c samples x = (c + 0.5) / 10 cells.
-    let pixels = slice::draw(renderer, &texels, Metric::Lci, (0.0, 1.0), 80, 40).unwrap();
+    let pixels = slice::draw(renderer, &texels, Metric::named("lci"), (0.0, 1.0), 80, 40).unwrap();
     let at = |col: u32| {
         let i = ((20 * 80 + col) * 4) as usize;
         [pixels[i], pixels[i + 1], pixels[i + 2]]
@@ -297,10 +306,10 @@ fn the_same_map_gives_byte_identical_pngs() {
         .unwrap();
         figure.canvas.encode_png().unwrap()
     };
-    assert_eq!(draw(Metric::Lci), draw(Metric::Lci));
+    assert_eq!(draw(Metric::named("lci")), draw(Metric::named("lci")));
     assert_ne!(
-        draw(Metric::Lci),
-        draw(Metric::T1),
+        draw(Metric::named("lci")),
+        draw(Metric::named("t1")),
         "a different metric must show"
     );
 }

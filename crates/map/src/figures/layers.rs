@@ -39,12 +39,13 @@ pub fn xy_layers(grid: &GridSpec, summary: &Summary, z: Option<f64>) -> Result<V
     }
     let mut layers = Vec::new();
     if let Some(k) = summary
+        .reductions
         .max_disc_z_mm
         .and_then(|z| nearest_index(grid, 2, z))
     {
         layers.push(k);
     }
-    if let Some(c) = summary.cylinder {
+    if let Some(c) = summary.reductions.cylinder {
         if let Some(k) = nearest_index(grid, 2, 0.5 * (c.z_top_mm + c.z_bottom_mm)) {
             if !layers.contains(&k) {
                 layers.push(k);

@@ -6,6 +6,7 @@ use deltaspace_model::{
     REASON_NO_SOLUTION,
 };
 
+use crate::contract::{metric_index, METRICS};
 use crate::MapArrays;
 
 /// The categories of [`category`], in index order (the figures' legend names them).
@@ -18,42 +19,41 @@ pub const CATEGORY_NAMES: [&str; 6] = [
     "assembly mode",
 ];
 
-/// The metric a figure is coloured by (`--metric`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// The metric a figure is coloured by (`--metric`): a metric of the contract that figures
+/// offer, or the `reasons` bits as categories.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Metric {
-    /// Dexterity, lci = 1/κ(J) (0 … 1, 1 = isotropic).
-    #[default]
-    Lci,
-    /// Largest singular value of J: joint mm per Cartesian mm (speed amplification).
-    SigmaMax,
-    /// Distance to a type-1 (serial) singularity, min |ρ̂·w|.
-    T1,
-    /// Distance to a type-2 (parallel) singularity, |det[ρ̂₁ ρ̂₂ ρ̂₃]|.
-    T2,
-    /// Largest ball-joint angle from the home rod direction, degrees.
-    BallJointDeg,
+    /// Metric `index` of [`METRICS`].
+    Field(usize),
     /// Why a sample is unreachable, as categories.
     Reasons,
 }
 
+impl Default for Metric {
+    fn default() -> Self {
+        Metric::named("lci")
+    }
+}
+
 impl Metric {
-    pub const ALL: [Metric; 6] = [
-        Metric::Lci,
-        Metric::SigmaMax,
-        Metric::T1,
-        Metric::T2,
-        Metric::BallJointDeg,
-        Metric::Reasons,
-    ];
+    /// The contract's metric `name` (compile-time checked in constants).
+    pub const fn named(name: &str) -> Self {
+        Metric::Field(metric_index(name))
+    }
+
+    /// Every metric a figure can show: the contract's figure metrics, then `reasons`.
+    pub fn all() -> Vec<Metric> {
+        let fields = METRICS.iter().enumerate().filter(|(_, m)| m.figure);
+        fields
+            .map(|(index, _)| Metric::Field(index))
+            .chain([Metric::Reasons])
+            .collect()
+    }
 
     /// The name `--metric` takes, also the name of its .npy file.
     pub fn name(self) -> &'static str {
         match self {
-            Metric::Lci => "lci",
-            Metric::SigmaMax => "sigma_max",
-            Metric::T1 => "t1",
-            Metric::T2 => "t2",
-            Metric::BallJointDeg => "ball_joint_deg",
+            Metric::Field(index) => METRICS[index].name,
             Metric::Reasons => "reasons",
         }
     }
@@ -61,17 +61,13 @@ impl Metric {
     /// The metric `--metric NAME` names (also with '-' for '_').
     pub fn from_name(name: &str) -> Option<Self> {
         let name = name.replace('-', "_");
-        Self::ALL.into_iter().find(|metric| metric.name() == name)
+        Self::all().into_iter().find(|metric| metric.name() == name)
     }
 
     /// What the colorbar and the title call it.
     pub fn label(self) -> &'static str {
         match self {
-            Metric::Lci => "lci = 1/κ(J)",
-            Metric::SigmaMax => "σmax of J (joint mm per mm)",
-            Metric::T1 => "t1: distance to a type-1 singularity",
-            Metric::T2 => "t2: distance to a type-2 singularity",
-            Metric::BallJointDeg => "ball-joint angle (deg)",
+            Metric::Field(index) => METRICS[index].label,
             Metric::Reasons => "why a point is unreachable",
         }
     }
@@ -84,11 +80,7 @@ impl Metric {
     /// The metric's value at every sample (for `reasons`, the category index).
     pub fn values(self, arrays: &MapArrays) -> Vec<f32> {
         match self {
-            Metric::Lci => arrays.lci.clone(),
-            Metric::SigmaMax => arrays.sigma_max.clone(),
-            Metric::T1 => arrays.t1.clone(),
-            Metric::T2 => arrays.t2.clone(),
-            Metric::BallJointDeg => arrays.ball_joint_deg.clone(),
+            Metric::Field(index) => arrays.metric(index).to_vec(),
             Metric::Reasons => arrays
                 .reasons
                 .iter()
@@ -163,9 +155,9 @@ mod tests {
         let values = [0.5, 9.0, 0.2, f32::NAN];
         let reasons = [0, 1, 0, 0];
         assert_eq!(
-            data_range(Metric::Lci, &values, &reasons),
+            data_range(Metric::named("lci"), &values, &reasons),
             Some((0.2f32 as f64, 0.5))
         );
-        assert_eq!(data_range(Metric::Lci, &values, &[1; 4]), None);
+        assert_eq!(data_range(Metric::named("lci"), &values, &[1; 4]), None);
     }
 }

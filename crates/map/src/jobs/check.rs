@@ -49,7 +49,7 @@ pub fn run_check(
 ) -> Result<CheckOutcome, Error> {
     let geometry = resolve_robot(&request.robot)?;
     let model = Model::new(&geometry)?;
-    let tol = request.tolerances;
+    let tol = &request.tolerances;
     let step = match request.step {
         Some(step) => step,
         None => step_for_samples(&default_box(&model), request.samples),
@@ -61,15 +61,15 @@ pub fn run_check(
         .as_ref()
         .expect("the GPU backend has a device");
     let adapter = device.label();
-    let report = check_grid(chosen.evaluator.as_mut(), &model, &model, &grid, &tol)?;
-    let mut pass = report.passes(&tol);
+    let report = check_grid(chosen.evaluator.as_mut(), &model, &model, &grid, tol)?;
+    let mut pass = report.passes(tol);
     let fk = match request.fk {
         None => None,
         Some((steps, tol_fk)) => {
-            let forward = device.forward()?;
+            let mut forward = device.forward()?;
             let routes = run_routes(
                 chosen.evaluator.as_mut(),
-                forward.as_ref(),
+                forward.as_mut(),
                 &model,
                 joint_grid(&model, steps)?,
                 grid,

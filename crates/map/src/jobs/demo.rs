@@ -19,7 +19,11 @@ use crate::{
 };
 
 /// The metrics of the gallery: dexterity, speed amplification, and why space is unreachable.
-pub const GALLERY_METRICS: [Metric; 3] = [Metric::Lci, Metric::SigmaMax, Metric::Reasons];
+pub const GALLERY_METRICS: [Metric; 3] = [
+    Metric::named("lci"),
+    Metric::named("sigma_max"),
+    Metric::Reasons,
+];
 
 /// Where the gallery goes and what it is made from.
 #[derive(Debug, Clone)]

@@ -14,12 +14,18 @@ pub struct FkRecord {
     pub status: u32,
 }
 
-/// Status codes of `forward()` in kinematics.wgsl.
+/// Status codes of FK (`forward()` in the WGSL kinematics part), also indices into the
+/// kernel's class counts.
 pub const FK_OK: u32 = 0;
 pub const FK_NO_INTERSECTION: u32 = 1;
 pub const FK_DEGENERATE: u32 = 2;
 pub const FK_OTHER_BRANCH: u32 = 3;
 pub const FK_BALL_JOINT: u32 = 4;
+/// Indices of the kernel's class counts after the status codes: near type 2 and outside the
+/// voxel box (both among `FK_OK`), and the number of counters.
+pub const COUNT_NEAR_TYPE2: usize = 5;
+pub const COUNT_OUTSIDE_BOX: usize = 6;
+pub const FK_COUNTS: usize = 8;
 
 /// The class counts of a joint map (the `counts` buffer of forward.wgsl).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
@@ -36,14 +42,15 @@ pub struct FkCounts {
 }
 
 impl FkCounts {
-    pub fn add(&mut self, raw: &[u32; 8]) {
-        self.ok += raw[0] as u64;
-        self.no_intersection += raw[1] as u64;
-        self.degenerate += raw[2] as u64;
-        self.other_branch += raw[3] as u64;
-        self.ball_joint += raw[4] as u64;
-        self.near_type2 += raw[5] as u64;
-        self.outside_box += raw[6] as u64;
+    pub fn add(&mut self, raw: &[u32; FK_COUNTS]) {
+        let count = |index: usize| raw[index] as u64;
+        self.ok += count(FK_OK as usize);
+        self.no_intersection += count(FK_NO_INTERSECTION as usize);
+        self.degenerate += count(FK_DEGENERATE as usize);
+        self.other_branch += count(FK_OTHER_BRANCH as usize);
+        self.ball_joint += count(FK_BALL_JOINT as usize);
+        self.near_type2 += count(COUNT_NEAR_TYPE2);
+        self.outside_box += count(COUNT_OUTSIDE_BOX);
     }
 }
 
@@ -80,7 +87,7 @@ pub trait ForwardEvaluator {
     /// (x fastest), the same counting only triples at least `q_band` mm inside the stroke box,
     /// and, if asked, each triple's pose and status (i fastest, then j, then k).
     fn run(
-        &self,
+        &mut self,
         model: &Model,
         joints: &JointGrid,
         voxels: &GridSpec,

@@ -14,10 +14,12 @@ use deltaspace_model::{
     ball_joint_angle_deg, fk, rod_vector, FkError, GridError, GridSpec, Model, Point,
 };
 
+use crate::contract::metric_index;
 use crate::{compute_map, Evaluator, MapError, MapOptions, NoProgress, Thresholds};
 pub use contract::{
-    FkCounts, FkRecord, ForwardEvaluator, ForwardRun, JointGrid, FK_BALL_JOINT, FK_DEGENERATE,
-    FK_NO_INTERSECTION, FK_OK, FK_OTHER_BRANCH,
+    FkCounts, FkRecord, ForwardEvaluator, ForwardRun, JointGrid, COUNT_NEAR_TYPE2,
+    COUNT_OUTSIDE_BOX, FK_BALL_JOINT, FK_COUNTS, FK_DEGENERATE, FK_NO_INTERSECTION, FK_OK,
+    FK_OTHER_BRANCH,
 };
 
 /// Most triples a joint map accepts (N = 2048); beyond, refuse up front.
@@ -349,7 +351,7 @@ pub struct Routes {
 /// Runs the IK map (GPU, full) and the joint map on `grid`, and crosses them.
 pub fn run_routes(
     ik: &mut dyn Evaluator,
-    forward: &dyn ForwardEvaluator,
+    forward: &mut dyn ForwardEvaluator,
     model: &Model,
     joints: JointGrid,
     grid: GridSpec,
@@ -366,7 +368,10 @@ pub fn run_routes(
     let arrays = ik_map.arrays.as_ref().expect("a full map");
     let reachable = arrays.reachable();
     // One voxel of Cartesian motion moves a carriage by at most σmax·step.
-    let sigma_max = arrays.sigma_max.iter().fold(0.0f32, |a, &b| a.max(b)) as f64;
+    let sigma_max = arrays
+        .metric(metric_index("sigma_max"))
+        .iter()
+        .fold(0.0f32, |a, &b| a.max(b)) as f64;
     let q_band = sigma_max * grid.step;
     drop(ik_map);
     let start = Instant::now();

@@ -2,10 +2,14 @@
 //! designs of one sweep (the grid, and so `samples`, `box_mm` and `dims`, is common). Each is
 //! named by its path in summary.json; the same paths are the columns of results.csv and the
 //! names `[objective]` and `[constraints]` accept. Every value comes from
-//! [`summary::reduce`](crate::reduce), so a row and `map` agree by construction.
+//! [`reduce`](crate::reduce), so a row and `map` agree by construction. The contract's metric
+//! extremes (`LAYER_REDUCTIONS`) follow the fixed fields.
+
+use std::sync::LazyLock;
 
 use serde_json::{json, Map, Value};
 
+use crate::contract::{LayerOp, LAYER_REDUCTIONS, METRICS};
 use crate::Reductions;
 
 /// One summary field.
@@ -16,7 +20,22 @@ pub struct Field {
     pub count: bool,
     /// Unit for labels: "mm", "L", "samples", or "" for a ratio.
     pub unit: &'static str,
-    get: fn(&Reductions) -> Option<f64>,
+    get: Getter,
+}
+
+enum Getter {
+    Fixed(fn(&Reductions) -> Option<f64>),
+    /// An extreme of the contract, by its path.
+    Extreme,
+}
+
+impl Field {
+    fn value(&self, reductions: &Reductions) -> Option<f64> {
+        match self.get {
+            Getter::Fixed(get) => get(reductions),
+            Getter::Extreme => reductions.extremes.get(self.path).flatten(),
+        }
+    }
 }
 
 const fn field(
@@ -29,12 +48,27 @@ const fn field(
         path,
         count,
         unit,
-        get,
+        get: Getter::Fixed(get),
     }
 }
 
 /// Every per-design field, in column order.
-pub const FIELDS: [Field; 19] = [
+pub static FIELDS: LazyLock<Vec<Field>> = LazyLock::new(|| {
+    let extremes = LAYER_REDUCTIONS
+        .iter()
+        .filter_map(|reduction| match reduction.op {
+            LayerOp::MinReachable { metric } | LayerOp::MaxReachable { metric } => Some(Field {
+                path: reduction.name,
+                count: false,
+                unit: METRICS[metric].unit,
+                get: Getter::Extreme,
+            }),
+            _ => None,
+        });
+    FIXED.into_iter().chain(extremes).collect()
+});
+
+const FIXED: [Field; 19] = [
     field("reachable", true, "samples", |r| Some(r.reachable as f64)),
     field("volume_l", false, "L", |r| Some(r.volume_l)),
     field("z_range_mm[0]", false, "mm", |r| r.z_range_mm.map(|z| z[0])),
@@ -85,12 +119,13 @@ pub fn index(path: &str) -> Option<usize> {
 
 /// Every field path, for messages.
 pub fn accepted() -> String {
-    FIELDS.map(|f| f.path).join(", ")
+    let paths: Vec<&str> = FIELDS.iter().map(|f| f.path).collect();
+    paths.join(", ")
 }
 
 /// The values of every field, in [`FIELDS`] order; `None` where summary.json has null.
 pub fn values(reductions: &Reductions) -> Vec<Option<f64>> {
-    FIELDS.iter().map(|f| (f.get)(reductions)).collect()
+    FIELDS.iter().map(|f| f.value(reductions)).collect()
 }
 
 /// One value as summary.json writes it: counts as integers.

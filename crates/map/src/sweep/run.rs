@@ -323,7 +323,8 @@ fn evaluate_batch(
                 ),
                 (Ok(_), Some(grid)) => {
                     let stats = layers.next().expect("one result per valid design");
-                    let reductions = reduce(&stats, grid, spec.cylinder_diameter_mm);
+                    let reductions =
+                        reduce(&stats, grid, spec.thresholds(), spec.cylinder_diameter_mm);
                     (None, Some(fields::values(&reductions)))
                 }
             };

@@ -1,7 +1,11 @@
-// The f32 twin of src/kinematics.rs: the evaluation contract of DESIGN §3.
-// Keep in sync with src/kinematics.rs (same branch, same cancellation-free root, same flags)
-// and with RobotParams in src/gpu/params.rs (same field order, sizes and offsets).
+// The linear delta's kinematics in f32, the twin of crates/model/src/kinematics.rs (DESIGN §1
+// and §3): the robot's parameters, IK with its reasons, the Jacobian metrics of a sample, the
+// legs' reach tests the summary kernel skips tiles with, and FK. One part per architecture;
+// kernels import it as `kinematics`.
+#import constants
+#import svd
 
+// The robot's parameters (RobotParams in crates/gpu/src/params.rs; layout-tested).
 struct Robot {
     // xyz: uᵢ, the radial unit vectors; w unused (no vec3 in buffers).
     radial: array<vec4<f32>, 3>,
@@ -22,20 +26,7 @@ struct Robot {
     _pad1: f32,
 }
 
-// Reason bits, 4 per leg: bit 4·leg + k (src/kinematics.rs REASON_*).
-const REASON_NO_SOLUTION: u32 = 0u;
-const REASON_BELOW_STROKE: u32 = 1u;
-const REASON_ABOVE_STROKE: u32 = 2u;
-const REASON_BALL_JOINT: u32 = 3u;
-const REASON_ASSEMBLY_MODE_BIT: u32 = 4096u;
-// Every leg's ball-joint bit: 0x888.
-const BALL_JOINT_BITS: u32 = 2184u;
-
-// Jacobi sweeps for the 3×3 singular values. Convergence is quadratic: 3 sweeps reach f32
-// resolution (|Δlci| ≤ 1.2e-6 against the f64 reference over the tests' random geometries),
-// 2 do not (3e-3); the f64 reference iterates to convergence, usually in 3–4.
-const SVD_SWEEPS: u32 = 3u;
-
+// One evaluated sample: the record's fields (crates/map/src/contract: METRICS) by name.
 struct Sample {
     q: vec3<f32>,
     reasons: u32,
@@ -78,78 +69,6 @@ fn sphere_centre(robot: Robot, leg: u32, q: f32) -> vec3<f32> {
 // Angle between two vectors in degrees, atan2 form (exact near 0°, unlike acos).
 fn angle_deg(a: vec3<f32>, b: vec3<f32>) -> f32 {
     return degrees(atan2(length(cross(a, b)), dot(a, b)));
-}
-
-// One one-sided Jacobi rotation making a and b orthogonal (src/linalg.rs), branch-free so
-// that SIMD lanes never diverge: an already orthogonal pair gets the identity. The rotation is
-// linalg.rs's, written without its divisions: with d = β − α and g = 2γ, linalg.rs's
-// t = sign(ζ)/(|ζ| + √(1 + ζ²)) for ζ = d/g is sign(d)·g/h with h = |d| + √(d² + g²), so
-// c = 1/√(1 + t²) = h/√(h² + g²) and s = c·t = sign(d)·g/√(h² + g²). One square root and one
-// inverse square root in the chain instead of two divisions, a square root and an inverse
-// square root: 15 % more samples/s (PERFORMANCE.md, item 21). sign(0) is +1 as in Rust's
-// signum (WGSL's sign(0) is 0, which would skip the 45° rotation that equal norms need,
-// e.g. mirror-symmetric legs at x = 0).
-fn jacobi_pair(a: ptr<function, vec3<f32>>, b: ptr<function, vec3<f32>>) {
-    let va = *a;
-    let vb = *b;
-    let alpha = dot(va, va);
-    let beta = dot(vb, vb);
-    let gamma = dot(va, vb);
-    let d = beta - alpha;
-    let g = 2.0 * gamma;
-    let h = abs(d) + sqrt(d * d + g * g);
-    let w = inverseSqrt(h * h + g * g);
-    // Orthogonal to f32 resolution (|γ| ≤ ε·√(αβ), compared in squares), or columns so long
-    // that d² would overflow (rows of J near a type-1 singularity, |ρ̂·w| < 1e-9): no rotation.
-    let skip = gamma * gamma <= 1.4210855e-14 * (alpha * beta) || !(h <= 1e18);
-    let c = select(h * w, 1.0, skip);
-    let s = select(select(-g, g, d >= 0.0) * w, 0.0, skip);
-    *a = c * va - s * vb;
-    *b = s * va + c * vb;
-}
-
-// (σmax, σmin) of the matrix with rows r0, r1, r2.
-fn sigma_extremes(r0: vec3<f32>, r1: vec3<f32>, r2: vec3<f32>) -> vec2<f32> {
-    var a = r0;
-    var b = r1;
-    var c = r2;
-    for (var sweep = 0u; sweep < SVD_SWEEPS; sweep++) {
-        jacobi_pair(&a, &b);
-        jacobi_pair(&a, &c);
-        jacobi_pair(&b, &c);
-    }
-    let la = length(a);
-    let lb = length(b);
-    let lc = length(c);
-    return vec2<f32>(max(la, max(lb, lc)), min(la, min(lb, lc)));
-}
-
-// sigma_extremes of two matrices at once, rotation by rotation: each matrix gets exactly the
-// arithmetic of sigma_extremes, and the two independent chains let a CPU's out-of-order core
-// overlap them (PERFORMANCE.md, item 22). (σmax, σmin) of m0 in xy, of m1 in zw.
-fn sigma_extremes_pair(m0: array<vec3<f32>, 3>, m1: array<vec3<f32>, 3>) -> vec4<f32> {
-    var a0 = m0[0];
-    var b0 = m0[1];
-    var c0 = m0[2];
-    var a1 = m1[0];
-    var b1 = m1[1];
-    var c1 = m1[2];
-    for (var sweep = 0u; sweep < SVD_SWEEPS; sweep++) {
-        jacobi_pair(&a0, &b0);
-        jacobi_pair(&a1, &b1);
-        jacobi_pair(&a0, &c0);
-        jacobi_pair(&a1, &c1);
-        jacobi_pair(&b0, &c0);
-        jacobi_pair(&b1, &c1);
-    }
-    let l0 = vec3<f32>(length(a0), length(b0), length(c0));
-    let l1 = vec3<f32>(length(a1), length(b1), length(c1));
-    return vec4<f32>(
-        max(l0.x, max(l0.y, l0.z)),
-        min(l0.x, min(l0.y, l0.z)),
-        max(l1.x, max(l1.y, l1.z)),
-        min(l1.x, min(l1.y, l1.z)),
-    );
 }
 
 // Every leg's (q, D) at p.
@@ -209,15 +128,8 @@ fn with_singular_values(sample: Sample, sigma: vec2<f32>) -> Sample {
 fn prepare_roots(robot: Robot, p: vec3<f32>, roots: array<vec2<f32>, 3>, full: bool) -> Prepared {
     var out: Prepared;
     out.rows = array<vec3<f32>, 3>(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), vec3<f32>(0.0, 0.0, 1.0));
+    // Zero-initialised, as WGSL does: every metric is 0 until it is computed.
     var s: Sample;
-    s.q = vec3<f32>(0.0);
-    s.reasons = 0u;
-    s.lci = 0.0;
-    s.sigma_max = 0.0;
-    s.sigma_min = 0.0;
-    s.t1 = 0.0;
-    s.t2 = 0.0;
-    s.ball_joint_deg = 0.0;
     // Unit rods: |ρ| = L on every solved leg, so ρ/L needs no square root.
     var units: array<vec3<f32>, 3>;
     let inv_rod = 1.0 / robot.rod_length;
@@ -282,14 +194,48 @@ fn prepare_roots(robot: Robot, p: vec3<f32>, roots: array<vec2<f32>, 3>, full: b
     return out;
 }
 
-// Forward kinematics status codes (src/kinematics.rs FkError; FK_BALL_JOINT: the pose exceeds
-// the ball-joint cone, which IK refuses).
-const FK_OK: u32 = 0u;
-const FK_NO_INTERSECTION: u32 = 1u;
-const FK_DEGENERATE: u32 = 2u;
-const FK_OTHER_BRANCH: u32 = 3u;
-const FK_BALL_JOINT: u32 = 4u;
+// True when prepare_roots(robot, p, roots, ·) (and so evaluate) flags a leg with no real root
+// or a root outside the stroke: the same comparisons. For a robot without a ball-joint cone such a sample
+// carries no ball-joint bit and never reaches the assembly-mode test, so the reductions need
+// nothing more from it.
+fn fails_a_leg(robot: Robot, roots: array<vec2<f32>, 3>) -> bool {
+    var fails = false;
+    for (var leg = 0u; leg < 3u; leg++) {
+        let root = roots[leg];
+        fails = fails || root.y < 0.0 || root.x < robot.stroke_min || root.x > robot.stroke_max;
+    }
+    return fails;
+}
 
+fn segment_distance(p: vec3<f32>, a: vec3<f32>, b: vec3<f32>) -> f32 {
+    let ab = b - a;
+    let t = clamp(dot(p - a, ab) / max(dot(ab, ab), 1e-30), 0.0, 1.0);
+    return length(p - (a + t * ab));
+}
+
+// True when no point of the box [lo, hi] is at rod_length from leg `leg`'s sphere centre
+// for any travel in the stroke: then each of its samples has no real root on that leg or
+// both roots outside the stroke, so fails_a_leg holds for all of them. Over the stroke the
+// distance to a point is largest at an end of the segment of sphere centres, so "all nearer
+// than L" is exact; "all farther than L" uses two lower bounds of the box-segment distance.
+// The margin, 1e-3·L, is far above leg_root's f32 error, and a root is at least as far
+// outside the stroke as the margin (the distance changes by at most 1 mm per mm of travel).
+fn box_fails_leg(robot: Robot, leg: u32, lo: vec3<f32>, hi: vec3<f32>) -> bool {
+    let a = sphere_centre(robot, leg, robot.stroke_min);
+    let b = sphere_centre(robot, leg, robot.stroke_max);
+    let margin = 1e-3 * robot.rod_length;
+    let far_a = max(abs(lo - a), abs(hi - a));
+    let far_b = max(abs(lo - b), abs(hi - b));
+    if (max(length(far_a), length(far_b)) < robot.rod_length - margin) {
+        return true;
+    }
+    let gap = max(vec3<f32>(0.0), max(min(a, b) - hi, lo - max(a, b)));
+    let centre = 0.5 * (lo + hi);
+    let near = max(length(gap), segment_distance(centre, a, b) - 0.5 * length(hi - lo));
+    return near > robot.rod_length + margin;
+}
+
+// The FK status codes (FK_*) come from crates/map/src/jointmap/contract.rs.
 struct Forward {
     p: vec3<f32>,
     status: u32,
@@ -349,108 +295,4 @@ fn forward(robot: Robot, q: vec3<f32>) -> Forward {
     }
     out.t2 = abs(dot(u0, cross(u1, u2)));
     return out;
-}
-
-// The memory floor's stand-in for `evaluate` (`deltaspace bench`, NULL_KINEMATICS): cheap, position-dependent (so nothing folds away),
-// with a mix of reachable and unreachable samples like a real map.
-fn floor_sample(p: vec3<f32>) -> Sample {
-    var s: Sample;
-    let h = fract(dot(p, vec3<f32>(0.0131, 0.0173, 0.0191)));
-    s.q = p;
-    s.reasons = select(0u, 1u, h > 0.2);
-    s.lci = h;
-    s.sigma_max = 1.0 + h;
-    s.sigma_min = h;
-    s.t1 = h;
-    s.t2 = 1.0 - h;
-    s.ball_joint_deg = 10.0 * h;
-    return s;
-}
-
-// Per-layer reductions shared by the two map kernels (workspace.wgsl, sweep.wgsl). Keep in
-// sync with LayerAccum in src/gpu/params.rs.
-struct LayerAccum {
-    reachable: atomic<u32>,
-    // max of !bits(r²) over unreachable samples: 0 = none, else r² = bits⁻¹(!value).
-    min_unreachable_r2_inv: atomic<u32>,
-    lci_lo: atomic<u32>,
-    lci_hi: atomic<u32>,
-    near_type1: atomic<u32>,
-    near_type2: atomic<u32>,
-    ball_joint_limited: atomic<u32>,
-    assembly_mode: atomic<u32>,
-    // Samples that ran any kinematics (the summary kernel skips whole tiles; `deltaspace bench`
-    // counts flops from it). The map kernel evaluates every sample and leaves it 0.
-    evaluated: atomic<u32>,
-}
-
-// One workgroup's sums of the same quantities, flushed to a LayerAccum by its first invocation.
-var<workgroup> wg_reachable: atomic<u32>;
-var<workgroup> wg_r2_inv: atomic<u32>;
-var<workgroup> wg_lci: atomic<u32>;
-// Carries out of wg_lci, for a kernel whose workgroup sum may pass 2^32 (sweep.wgsl).
-var<workgroup> wg_lci_hi: atomic<u32>;
-var<workgroup> wg_near1: atomic<u32>;
-var<workgroup> wg_near2: atomic<u32>;
-var<workgroup> wg_ball: atomic<u32>;
-var<workgroup> wg_mode: atomic<u32>;
-
-// Zeroes the workgroup sums; call from one invocation, then workgroupBarrier().
-fn reset_workgroup_sums() {
-    atomicStore(&wg_reachable, 0u);
-    atomicStore(&wg_r2_inv, 0u);
-    atomicStore(&wg_lci, 0u);
-    atomicStore(&wg_lci_hi, 0u);
-    atomicStore(&wg_near1, 0u);
-    atomicStore(&wg_near2, 0u);
-    atomicStore(&wg_ball, 0u);
-    atomicStore(&wg_mode, 0u);
-}
-
-// One lane's sums over its samples, as in LayerAccum (r2_inv: max of !bits(r²)); a lane's lci
-// sum must stay below 2^32 (fewer than 4096 samples of 2^20).
-struct Sums {
-    reachable: u32,
-    lci: u32,
-    near1: u32,
-    near2: u32,
-    r2_inv: u32,
-    ball: u32,
-    mode: u32,
-}
-
-// lci in fixed point (2^20 per unit): integer sums are exact and order-independent, so the
-// GCI is deterministic.
-const LCI_SCALE: f32 = 1048576.0;
-
-fn add_sample(sums: ptr<function, Sums>, s: Sample, p: vec3<f32>, near_type1: f32, near_type2: f32) {
-    if (s.reasons == 0u) {
-        (*sums).reachable += 1u;
-        (*sums).lci += u32(round(s.lci * LCI_SCALE));
-        (*sums).near1 += select(0u, 1u, s.t1 < near_type1);
-        (*sums).near2 += select(0u, 1u, s.t2 < near_type2);
-    } else {
-        (*sums).r2_inv = max((*sums).r2_inv, ~bitcast<u32>(dot(p.xy, p.xy)));
-        (*sums).ball += select(0u, 1u, (s.reasons & BALL_JOINT_BITS) != 0u);
-        (*sums).mode += select(0u, 1u, (s.reasons & REASON_ASSEMBLY_MODE_BIT) != 0u);
-    }
-}
-
-// Adds a lane's sums to the workgroup's (the lci sum carrying into wg_lci_hi); the caller
-// then runs workgroupBarrier() before one invocation flushes them to the layer.
-fn add_to_workgroup(sums: Sums) {
-    if (sums.reachable != 0u) {
-        atomicAdd(&wg_reachable, sums.reachable);
-        let old = atomicAdd(&wg_lci, sums.lci);
-        if (old + sums.lci < old) {
-            atomicAdd(&wg_lci_hi, 1u);
-        }
-        atomicAdd(&wg_near1, sums.near1);
-        atomicAdd(&wg_near2, sums.near2);
-    }
-    if (sums.r2_inv != 0u) {
-        atomicMax(&wg_r2_inv, sums.r2_inv);
-        atomicAdd(&wg_ball, sums.ball);
-        atomicAdd(&wg_mode, sums.mode);
-    }
 }

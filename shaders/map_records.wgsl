@@ -1,12 +1,15 @@
-// Full workspace map kernel: one slab of z layers per dispatch, every sample's record
-// written for the exports (summary-only maps run sweep.wgsl for one design). Composed after
-// kinematics.wgsl.
+// The records kernel: a full map, one slab of z layers per dispatch, every sample's record
+// written for the exports (summary-only maps run map_summary.wgsl for one design).
+#import kinematics
+#import map_grid
+#import record
+#import reductions
+#import floor
+
 // Dispatch: workgroup_id.y = layer within the slab; workgroup_id.x + workgroup_id.z·num.x =
 // chunk of WORKGROUP samples within the layer, so no workgroup straddles two layers and the
 // per-layer reductions can be done in workgroup memory before one set of global atomics.
-// Keep in sync with GridParams, SampleRecord and LayerAccum in src/gpu/params.rs.
-
-const WORKGROUP: u32 = 256u;
+// WORKGROUP (samples per workgroup) comes from crates/gpu/src/records_kernel.rs.
 // Pipeline constant: also run FK on each reachable sample's joints and store |FK(IK(p)) − p|.
 override ROUNDTRIP: bool = false;
 // Pipeline constant for `deltaspace bench`'s memory floor: the same dispatch, reductions,
@@ -17,68 +20,25 @@ override NULL_KINEMATICS: bool = false;
 // sample per invocation on a GPU; 8 lanes of 32 samples on llvmpipe, which executes every
 // branch of its 8-lane vectors and stops only loops early (DESIGN §7, "The kernels'
 // loops"), so that only the samples that pass every leg and the assembly test pay for the
-// singular values. A lane's lci sum (LCI_SCALE in kinematics.wgsl) stays below 2^32.
+// singular values. A lane's fixed-point sums (SUM_SCALE) stay below 2^32.
 override LANES: u32 = 256u;
 override ROWS: u32 = 1u;
 // With one sample per invocation (a GPU) each sample is evaluated at once (`evaluate`, whose
 // branches skip the singular values of an unreachable sample there).
 override SPLIT: bool = ROWS > 1u;
 
-struct Grid {
-    // xyz: position of sample (0, 0, 0) of the whole grid, mm.
-    origin: vec4<f32>,
-    step: f32,
-    nx: u32,
-    ny: u32,
-    // First layer of this slab (absolute k).
-    z_begin: u32,
-    near_type1: f32,
-    near_type2: f32,
-    _pad0: u32,
-    _pad1: u32,
-}
-
-// 11 × 4 bytes; no vec3 (16-byte alignment in WGSL).
-struct SampleRecord {
-    q0: f32,
-    q1: f32,
-    q2: f32,
-    reasons: u32,
-    lci: f32,
-    sigma_max: f32,
-    sigma_min: f32,
-    t1: f32,
-    t2: f32,
-    ball_joint_deg: f32,
-    roundtrip_mm: f32,
-}
-
 @group(0) @binding(0) var<uniform> robot: Robot;
-@group(0) @binding(1) var<uniform> grid: Grid;
 @group(0) @binding(2) var<storage, read_write> samples: array<SampleRecord>;
 @group(0) @binding(3) var<storage, read_write> layers: array<LayerAccum>;
 
 fn position_of(index: u32, iz: u32) -> vec3<f32> {
-    let ix = index % grid.nx;
-    let iy = index / grid.nx;
-    return grid.origin.xyz + grid.step * vec3<f32>(f32(ix), f32(iy), f32(iz));
+    return position(index % grid.nx, index / grid.nx, iz);
 }
 
 // Writes sample `index` of `layer`. `reachable_path` is a constant at each call, so that the
 // round trip compiles out of the call for samples already known to be unreachable.
 fn write_record(layer: u32, index: u32, s: Sample, p: vec3<f32>, reachable_path: bool) {
-    var record: SampleRecord;
-    record.q0 = s.q.x;
-    record.q1 = s.q.y;
-    record.q2 = s.q.z;
-    record.reasons = s.reasons;
-    record.lci = s.lci;
-    record.sigma_max = s.sigma_max;
-    record.sigma_min = s.sigma_min;
-    record.t1 = s.t1;
-    record.t2 = s.t2;
-    record.ball_joint_deg = s.ball_joint_deg;
-    record.roundtrip_mm = 0.0;
+    var record = record_of(s);
     if (ROUNDTRIP && reachable_path && s.reasons == 0u) {
         let back = forward(robot, s.q);
         record.roundtrip_mm = select(length(back.p - p), -1.0,
@@ -102,7 +62,7 @@ fn main(
     let layer_len = grid.nx * grid.ny;
     let iz = grid.z_begin + layer;
     let base = (wg.x + wg.z * num_wg.x) * WORKGROUP + lid;
-    var sums = Sums(0u, 0u, 0u, 0u, 0u, 0u, 0u);
+    var sums: Sums;
     // First every sample up to its singular values: an unreachable one is written at once, a
     // reachable one gets a bit in `todo`.
     var todo = 0u;
@@ -159,15 +119,6 @@ fn main(
     workgroupBarrier();
 
     if (lid == 0u) {
-        let acc = &layers[layer];
-        atomicAdd(&(*acc).reachable, atomicLoad(&wg_reachable));
-        atomicMax(&(*acc).min_unreachable_r2_inv, atomicLoad(&wg_r2_inv));
-        let lci = atomicLoad(&wg_lci);
-        let old = atomicAdd(&(*acc).lci_lo, lci);
-        atomicAdd(&(*acc).lci_hi, atomicLoad(&wg_lci_hi) + select(0u, 1u, old + lci < old));
-        atomicAdd(&(*acc).near_type1, atomicLoad(&wg_near1));
-        atomicAdd(&(*acc).near_type2, atomicLoad(&wg_near2));
-        atomicAdd(&(*acc).ball_joint_limited, atomicLoad(&wg_ball));
-        atomicAdd(&(*acc).assembly_mode, atomicLoad(&wg_mode));
+        flush_layer(layer, 0u);
     }
 }

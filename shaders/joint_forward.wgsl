@@ -1,10 +1,11 @@
-// Joint-space map kernel: FK over one slab of an N³ grid of joint triples per dispatch,
-// classified and scattered into the voxel grid of the IK map. Composed after kinematics.wgsl.
+// The joint-space kernel: FK over one slab of an N³ grid of joint triples per dispatch,
+// classified and scattered into the voxel grid of the IK map.
+#import kinematics
+
 // Dispatch: workgroup_id.y = q3 layer within the slab; workgroup_id.x + workgroup_id.z·num.x =
 // chunk of 256 triples of that layer (i fastest, then j).
-// Keep in sync with JointGridParams, FkRecord and FkCounts in src/gpu/forward.rs.
-
-const WORKGROUP: u32 = 256u;
+// JointGridParams and FkRecord in crates/gpu/src/forward_kernel.rs (layout-tested); the
+// class counts' indices (FK_* and COUNT_*) and WORKGROUP come from the Rust side.
 // Pipeline constant: 1 to store every triple's point and status (for the GPU-vs-CPU check).
 override WRITE_POINTS: bool = false;
 
@@ -40,28 +41,23 @@ struct FkRecord {
     status: u32,
 }
 
-// Indices into `counts`.
-const COUNT_OK: u32 = 0u;
-const COUNT_NEAR_TYPE2: u32 = 5u;
-const COUNT_OUTSIDE_BOX: u32 = 6u;
-
 @group(0) @binding(0) var<uniform> robot: Robot;
 @group(0) @binding(1) var<uniform> jgrid: JointGrid;
 @group(0) @binding(2) var<storage, read_write> points: array<FkRecord>;
-// ok, no_intersection, degenerate, other_branch, ball_joint, near_type2, outside_box, unused.
-@group(0) @binding(3) var<storage, read_write> counts: array<atomic<u32>, 8>;
+// Indexed by the FK_* status codes, then COUNT_NEAR_TYPE2 and COUNT_OUTSIDE_BOX.
+@group(0) @binding(3) var<storage, read_write> counts: array<atomic<u32>, FK_COUNTS>;
 @group(0) @binding(4) var<storage, read_write> hits: array<atomic<u32>>;
 @group(0) @binding(5) var<storage, read_write> interior_hits: array<atomic<u32>>;
 
-var<workgroup> wg_counts: array<atomic<u32>, 8>;
+var<workgroup> wg_counts: array<atomic<u32>, FK_COUNTS>;
 
-@compute @workgroup_size(256)
+@compute @workgroup_size(WORKGROUP)
 fn main(
     @builtin(workgroup_id) wg: vec3<u32>,
     @builtin(num_workgroups) num_wg: vec3<u32>,
     @builtin(local_invocation_index) lid: u32,
 ) {
-    if (lid < 8u) {
+    if (lid < FK_COUNTS) {
         atomicStore(&wg_counts[lid], 0u);
     }
     workgroupBarrier();
@@ -103,7 +99,7 @@ fn main(
         }
     }
     workgroupBarrier();
-    if (lid < 8u) {
+    if (lid < FK_COUNTS) {
         atomicAdd(&counts[lid], atomicLoad(&wg_counts[lid]));
     }
 }

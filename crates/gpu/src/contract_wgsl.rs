@@ -1,0 +1,240 @@
+//! The WGSL parts that the map layer's contract declares (crates/map/src/contract): written
+//! here from its tables, so that the kernels and the host cannot drift apart.
+//! - `constants`: the reason bits, the FK status codes and the class counts' indices, the
+//!   fixed-point scale;
+//! - `record`: the per-sample record of a full map and `record_of(Sample)`;
+//! - `reductions`: `LayerAccum`, a lane's `Sums`, the workgroup's sums and the one flush of
+//!   both map kernels.
+
+use std::fmt::Write;
+
+use deltaspace_map::contract::{
+    LayerOp, Threshold, ACCUM_WORDS, LAYER_REDUCTIONS, METRICS, RECORD_WORDS, SUM_SCALE,
+};
+use deltaspace_map::jointmap::{
+    COUNT_NEAR_TYPE2, COUNT_OUTSIDE_BOX, FK_BALL_JOINT, FK_COUNTS, FK_DEGENERATE,
+    FK_NO_INTERSECTION, FK_OK, FK_OTHER_BRANCH,
+};
+use deltaspace_model::{
+    REASON_ABOVE_STROKE, REASON_ASSEMBLY_MODE_BIT, REASON_BALL_JOINT, REASON_BELOW_STROKE,
+    REASON_NO_SOLUTION,
+};
+
+/// `const NAME: u32 = VALUEu;` lines.
+pub fn u32_constants(constants: &[(&str, u32)]) -> String {
+    constants
+        .iter()
+        .map(|(name, value)| format!("const {name}: u32 = {value}u;\n"))
+        .collect()
+}
+
+/// The `constants` part.
+pub fn constants() -> String {
+    let ball_joint_bits = (0..3).fold(0, |bits, leg| bits | 1 << (4 * leg + REASON_BALL_JOINT));
+    let mut out = String::from(
+        "// Written from crates/model (reason bits) and crates/map (FK codes, counts, scale).\n",
+    );
+    out += &u32_constants(&[
+        ("REASON_NO_SOLUTION", REASON_NO_SOLUTION),
+        ("REASON_BELOW_STROKE", REASON_BELOW_STROKE),
+        ("REASON_ABOVE_STROKE", REASON_ABOVE_STROKE),
+        ("REASON_BALL_JOINT", REASON_BALL_JOINT),
+        ("REASON_ASSEMBLY_MODE_BIT", REASON_ASSEMBLY_MODE_BIT as u32),
+        ("BALL_JOINT_BITS", ball_joint_bits),
+        ("FK_OK", FK_OK),
+        ("FK_NO_INTERSECTION", FK_NO_INTERSECTION),
+        ("FK_DEGENERATE", FK_DEGENERATE),
+        ("FK_OTHER_BRANCH", FK_OTHER_BRANCH),
+        ("FK_BALL_JOINT", FK_BALL_JOINT),
+        ("COUNT_NEAR_TYPE2", COUNT_NEAR_TYPE2 as u32),
+        ("COUNT_OUTSIDE_BOX", COUNT_OUTSIDE_BOX as u32),
+        ("FK_COUNTS", FK_COUNTS as u32),
+    ]);
+    let _ = writeln!(out, "const SUM_SCALE: f32 = {SUM_SCALE:.1};");
+    out
+}
+
+/// The `record` part: `SampleRecord` ([`RECORD_WORDS`] words, the map layer's layout) and
+/// `record_of`.
+pub fn record() -> String {
+    let mut out = String::from(
+        "// Written from crates/map/src/contract: one full-map sample, no vec3 (16-byte \
+         alignment).\nstruct SampleRecord {\n    q0: f32,\n    q1: f32,\n    q2: f32,\n    reasons: u32,\n",
+    );
+    for metric in METRICS {
+        let _ = writeln!(out, "    {}: f32,", metric.name);
+    }
+    out += "    roundtrip_mm: f32,\n}\n\n";
+    out += "// The record of sample `s` (round trip 0: the kernel fills it in).\nfn record_of(s: Sample) -> SampleRecord {\n    var r: SampleRecord;\n    r.q0 = s.q.x;\n    r.q1 = s.q.y;\n    r.q2 = s.q.z;\n    r.reasons = s.reasons;\n";
+    for metric in METRICS {
+        let _ = writeln!(out, "    r.{0} = s.{0};", metric.name);
+    }
+    out += "    r.roundtrip_mm = 0.0;\n    return r;\n}\n";
+    debug_assert_eq!(RECORD_WORDS, 5 + METRICS.len());
+    out
+}
+
+fn threshold(which: Threshold) -> &'static str {
+    match which {
+        Threshold::NearType1 => "near_type1",
+        Threshold::NearType2 => "near_type2",
+    }
+}
+
+/// Does `op` fold reachable samples (else unreachable ones)?
+fn over_reachable(op: &LayerOp) -> bool {
+    !matches!(
+        op,
+        LayerOp::MinUnreachableR2 | LayerOp::CountUnreachableWith { .. }
+    )
+}
+
+/// The `reductions` part. A lane folds its samples into `Sums` (`add_sample`, and
+/// `add_leg_failure` for a sample known to fail a leg), the lanes into the workgroup's sums
+/// (`add_to_workgroup`), and one invocation flushes those into the layer's `LayerAccum` of
+/// the kernel's `layers` array (`flush_layer`), skipping atomics that would change nothing.
+/// Minima are the max of !bits, maxima the max of bits + 1 (0 = none), sums 2⁻²⁰ fixed point
+/// in a low and a high word.
+pub fn reductions() -> String {
+    let mut accum = String::from(
+        "// Written from crates/map/src/contract (LAYER_REDUCTIONS).\nstruct LayerAccum {\n",
+    );
+    let mut sums = String::from("// One lane's sums.\nstruct Sums {\n");
+    let mut workgroup = String::new();
+    let mut reset = String::from("// Zeroes the workgroup sums; one invocation, then workgroupBarrier().\nfn reset_workgroup_sums() {\n");
+    let mut reachable = String::new();
+    let mut unreachable = String::new();
+    let mut lane_reachable = String::new();
+    let mut lane_unreachable = String::new();
+    let mut flush_reachable = String::new();
+    let mut flush_unreachable = String::new();
+    for reduction in LAYER_REDUCTIONS {
+        let name = reduction.name;
+        let op = reduction.op;
+        let _ = writeln!(sums, "    {name}: u32,");
+        let _ = writeln!(workgroup, "var<workgroup> wg_{name}: atomic<u32>;");
+        let _ = writeln!(reset, "    atomicStore(&wg_{name}, 0u);");
+        if let LayerOp::SumReachable { .. } = op {
+            let _ = writeln!(
+                accum,
+                "    {name}_lo: atomic<u32>,\n    {name}_hi: atomic<u32>,"
+            );
+            let _ = writeln!(workgroup, "var<workgroup> wg_{name}_hi: atomic<u32>;");
+            let _ = writeln!(reset, "    atomicStore(&wg_{name}_hi, 0u);");
+        } else {
+            let _ = writeln!(accum, "    {name}: atomic<u32>,");
+        }
+        let update = match op {
+            LayerOp::CountReachable => format!("(*sums).{name} += 1u;"),
+            LayerOp::CountReachableBelow {
+                metric,
+                threshold: t,
+            } => format!(
+                "(*sums).{name} += select(0u, 1u, s.{} < {});",
+                METRICS[metric].name,
+                threshold(t)
+            ),
+            LayerOp::CountUnreachableWith { bits } => {
+                format!("(*sums).{name} += select(0u, 1u, (s.reasons & {bits}u) != 0u);")
+            }
+            LayerOp::SumReachable { metric } => format!(
+                "(*sums).{name} += u32(round(s.{} * SUM_SCALE));",
+                METRICS[metric].name
+            ),
+            LayerOp::MinUnreachableR2 => {
+                format!("(*sums).{name} = max((*sums).{name}, ~bitcast<u32>(dot(p.xy, p.xy)));")
+            }
+            LayerOp::MinReachable { metric } => format!(
+                "(*sums).{name} = max((*sums).{name}, ~bitcast<u32>(s.{}));",
+                METRICS[metric].name
+            ),
+            LayerOp::MaxReachable { metric } => format!(
+                "(*sums).{name} = max((*sums).{name}, bitcast<u32>(s.{}) + 1u);",
+                METRICS[metric].name
+            ),
+        };
+        let to_workgroup = match op {
+            LayerOp::SumReachable { .. } => format!(
+                "let old_{name} = atomicAdd(&wg_{name}, sums.{name});\n        if (old_{name} + sums.{name} < old_{name}) {{\n            atomicAdd(&wg_{name}_hi, 1u);\n        }}"
+            ),
+            LayerOp::MinUnreachableR2 | LayerOp::MinReachable { .. } | LayerOp::MaxReachable { .. } => {
+                format!("atomicMax(&wg_{name}, sums.{name});")
+            }
+            _ => format!("atomicAdd(&wg_{name}, sums.{name});"),
+        };
+        let flush = match op {
+            LayerOp::SumReachable { .. } => format!(
+                "let {name} = atomicLoad(&wg_{name});\n        let old_{name} = atomicAdd(&(*acc).{name}_lo, {name});\n        atomicAdd(&(*acc).{name}_hi, atomicLoad(&wg_{name}_hi) + select(0u, 1u, old_{name} + {name} < old_{name}));"
+            ),
+            LayerOp::MinUnreachableR2 | LayerOp::MinReachable { .. } | LayerOp::MaxReachable { .. } => format!(
+                "let {name} = atomicLoad(&wg_{name});\n        if ({name} > atomicLoad(&(*acc).{name})) {{\n            atomicMax(&(*acc).{name}, {name});\n        }}"
+            ),
+            _ => format!(
+                "let {name} = atomicLoad(&wg_{name});\n        if ({name} != 0u) {{\n            atomicAdd(&(*acc).{name}, {name});\n        }}"
+            ),
+        };
+        let (lane, group, layer) = if over_reachable(&op) {
+            (&mut lane_reachable, &mut reachable, &mut flush_reachable)
+        } else {
+            (
+                &mut lane_unreachable,
+                &mut unreachable,
+                &mut flush_unreachable,
+            )
+        };
+        let _ = writeln!(lane, "        {update}");
+        let _ = writeln!(group, "        {to_workgroup}");
+        let _ = writeln!(layer, "        {flush}");
+    }
+    accum += "    // Samples that ran any kinematics (the summary kernel's tiles no leg reaches are\n    // skipped; `deltaspace bench` counts flops from it). Not a reduction of the contract.\n    evaluated: atomic<u32>,\n}\n";
+    debug_assert_eq!(accum.matches("atomic<u32>").count(), ACCUM_WORDS);
+    sums += "}\n";
+    reset += "}\n";
+    let reachable_count = LAYER_REDUCTIONS
+        .iter()
+        .find(|r| r.op == LayerOp::CountReachable)
+        .expect("the contract counts reachable samples")
+        .name;
+    let unreachable_r2 = LAYER_REDUCTIONS
+        .iter()
+        .find(|r| r.op == LayerOp::MinUnreachableR2)
+        .expect("the contract keeps the smallest unreachable radius")
+        .name;
+    format!(
+        "{accum}\n{sums}\n// The workgroup's sums, flushed to a LayerAccum by one invocation.\n{workgroup}\n{reset}
+// Folds sample `s` at `p` into a lane's sums (a lane's sums stay below 2^32).
+fn add_sample(sums: ptr<function, Sums>, s: Sample, p: vec3<f32>, near_type1: f32, near_type2: f32) {{
+    if (s.reasons == 0u) {{
+{lane_reachable}    }} else {{
+{lane_unreachable}    }}
+}}
+
+// Folds a sample at `p` known to fail a leg's root or stroke (no ball-joint or assembly bit can
+// then be set): only its radius counts.
+fn add_leg_failure(sums: ptr<function, Sums>, p: vec3<f32>) {{
+    (*sums).{unreachable_r2} = max((*sums).{unreachable_r2}, ~bitcast<u32>(dot(p.xy, p.xy)));
+}}
+
+// Adds a lane's sums to the workgroup's; then workgroupBarrier() before `flush_layer`.
+fn add_to_workgroup(sums: Sums) {{
+    if (sums.{reachable_count} != 0u) {{
+{reachable}    }}
+    if (sums.{unreachable_r2} != 0u) {{
+{unreachable}    }}
+}}
+
+// One invocation adds the workgroup's sums (and `evaluated`) to layers[layer], skipping
+// atomics that would change nothing.
+fn flush_layer(layer: u32, evaluated: u32) {{
+    let acc = &layers[layer];
+    if (atomicLoad(&wg_{reachable_count}) != 0u) {{
+{flush_reachable}    }}
+    {{
+{flush_unreachable}    }}
+    if (evaluated != 0u) {{
+        atomicAdd(&(*acc).evaluated, evaluated);
+    }}
+}}
+"
+    )
+}

@@ -1,0 +1,404 @@
+//! Every kernel composes and validates with naga (no GPU needed), the import step resolves
+//! parts once and refuses unknown ones and cycles, the compute kernels' loops are all
+//! reviewed, and every struct shared with WGSL has the same size and member offsets on both
+//! sides, read from naga's own layout.
+
+use std::mem::{offset_of, size_of};
+
+use deltaspace_map::contract::{LayerOp, ACCUM_WORDS, LAYER_REDUCTIONS, METRICS, RECORD_WORDS};
+use deltaspace_map::jointmap::FkRecord;
+use deltaspace_map::SampleRecord;
+use deltaspace_model::Architecture;
+
+use super::{all_kernels, compose, render_sources, ComputeKernel, ImportError};
+use crate::forward_kernel::JointGridParams;
+use crate::params::{LayerAccum, MapGridParams, RobotParams};
+use crate::render::robot::Primitive;
+use crate::render::shaders::Colours;
+use crate::render::slice::SliceParams;
+use crate::render::view3d::ViewParams;
+
+fn validate(name: &str, source: &str) -> Result<naga::Module, String> {
+    let module = naga::front::wgsl::parse_str(source)
+        .map_err(|err| format!("{name}: {}", err.emit_to_string(source)))?;
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::empty(),
+    )
+    .validate(&module)
+    .map_err(|err| format!("{name}: {}", err.emit_to_string(source)))?;
+    Ok(module)
+}
+
+fn kernel(kernel: ComputeKernel) -> naga::Module {
+    let source = kernel.source(Architecture::LinearDelta);
+    validate(kernel.name(), &source).unwrap_or_else(|err| panic!("{err}"))
+}
+
+/// (span, [(member, offset)]) of WGSL struct `name`.
+fn layout(module: &naga::Module, name: &str) -> (usize, Vec<(String, usize)>) {
+    module
+        .types
+        .iter()
+        .find_map(|(_, ty)| match (&ty.name, &ty.inner) {
+            (Some(found), naga::TypeInner::Struct { members, span }) if found == name => Some((
+                *span as usize,
+                members
+                    .iter()
+                    .map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize))
+                    .collect(),
+            )),
+            _ => None,
+        })
+        .unwrap_or_else(|| panic!("no struct {name} in the shader"))
+}
+
+/// Every member named in `rust` is at the same offset on both sides, and the sizes agree.
+fn assert_layout(module: &naga::Module, wgsl: &str, rust_size: usize, rust: &[(&str, usize)]) {
+    let (span, members) = layout(module, wgsl);
+    assert_eq!(
+        span, rust_size,
+        "{wgsl}: WGSL size {span} vs Rust {rust_size}"
+    );
+    for (name, offset) in rust {
+        let found = members
+            .iter()
+            .find(|(member, _)| member == name)
+            .map(|m| m.1);
+        assert_eq!(found, Some(*offset), "{wgsl}.{name} in {members:?}");
+    }
+}
+
+#[test]
+fn every_kernel_validates() {
+    for (name, source) in all_kernels() {
+        validate(&name, &source).unwrap_or_else(|err| panic!("{err}"));
+    }
+}
+
+#[test]
+fn a_broken_shader_is_caught() {
+    let compose = |text: &str| compose("t", text, Architecture::LinearDelta, &[]).unwrap();
+    let broken = compose("#import kinematics\nfn broken() -> f32 { return undefined_name; }");
+    assert!(validate("broken", &broken).is_err());
+    let mistyped =
+        compose("#import kinematics\nfn mistyped(r: Robot) -> u32 { return r.rod_length; }");
+    assert!(
+        validate("mistyped", &mistyped).is_err(),
+        "returning an f32 as u32 must not validate"
+    );
+}
+
+#[test]
+fn imports_resolve_each_part_once_in_dependency_order() {
+    let source = compose(
+        "t",
+        "#import kinematics\n#import svd\n#import kinematics\nfn own() {}\n",
+        Architecture::LinearDelta,
+        &[("N", 7)],
+    )
+    .unwrap();
+    assert!(source.starts_with("const N: u32 = 7u;\n"), "{source}");
+    assert_eq!(source.matches("fn jacobi_pair(").count(), 1);
+    assert_eq!(source.matches("struct Robot {").count(), 1);
+    assert_eq!(source.matches("const BALL_JOINT_BITS").count(), 1);
+    let svd = source.find("fn jacobi_pair(").unwrap();
+    let kinematics = source.find("struct Robot {").unwrap();
+    assert!(svd < kinematics && kinematics < source.find("fn own()").unwrap());
+    assert!(!source.contains("#import"));
+    assert_eq!(
+        compose("t", "#import nowhere\n", Architecture::LinearDelta, &[]),
+        Err(ImportError::Unknown {
+            part: "nowhere".into(),
+            by: "t".into()
+        })
+    );
+    assert_eq!(
+        compose(
+            "kinematics",
+            "#import kinematics\n",
+            Architecture::LinearDelta,
+            &[]
+        ),
+        Err(ImportError::Cycle {
+            part: "kinematics".into()
+        })
+    );
+}
+
+/// Each kernel receives only what it imports: the joint kernel no reductions, the ceiling
+/// nothing.
+#[test]
+fn kernels_receive_only_the_parts_they_import() {
+    let source = |k: ComputeKernel| k.source(Architecture::LinearDelta);
+    assert!(!source(ComputeKernel::Forward).contains("struct LayerAccum"));
+    assert!(!source(ComputeKernel::Forward).contains("var<workgroup> wg_reachable"));
+    assert!(!source(ComputeKernel::Ceiling).contains("struct Robot"));
+    assert!(!source(ComputeKernel::Summary).contains("struct SampleRecord"));
+    for kernel in [ComputeKernel::Records, ComputeKernel::Summary] {
+        assert_eq!(source(kernel).matches("fn flush_layer(").count(), 1);
+    }
+}
+
+/// Every loop header of the compute kernels, each reviewed to have a constant trip count
+/// (the safety condition of `GpuContext::compute_module`). A new loop fails this test until
+/// it is reviewed and listed here.
+const REVIEWED_LOOPS: &[&str] = &[
+    "for (var sweep = 0u; sweep < SVD_SWEEPS; sweep++) {",
+    "for (var leg = 0u; leg < 3u; leg++) {",
+    "for (var k = 0u; k < 3u; k++) {",
+    "for (var row = 0u; row < ROWS_PER_LANE; row++) {",
+    "for (var k = 0u; k < TILES_PER_GROUP; k++) {",
+    "for (var row = 0u; row < ROWS; row++) {",
+    "for (var i = 0u; i < ITERATIONS; i++) {",
+];
+
+/// Lines of `source` with a loop that is not a reviewed constant-count `for`.
+fn unreviewed_loops(source: &str) -> Vec<String> {
+    source
+        .lines()
+        .map(|line| line.split("//").next().unwrap_or("").trim())
+        .filter(|code| {
+            let words: Vec<&str> = code
+                .split(|c: char| !c.is_alphanumeric() && c != '_')
+                .collect();
+            let is_loop = ["for", "loop", "while"].iter().any(|k| words.contains(k));
+            is_loop && !REVIEWED_LOOPS.contains(code)
+        })
+        .map(str::to_string)
+        .collect()
+}
+
+#[test]
+fn compute_kernels_have_only_reviewed_constant_loops() {
+    for &architecture in &Architecture::ALL {
+        for kernel in ComputeKernel::ALL {
+            let source = kernel.source(architecture);
+            let name = kernel.name();
+            assert_eq!(unreviewed_loops(&source), Vec::<String>::new(), "{name}");
+            assert!(source.contains("for (var"), "{name}: the scan saw no loop");
+        }
+    }
+}
+
+/// The scan catches an unlisted `for`, a `loop` and a `while`, and ignores comments.
+#[test]
+fn unreviewed_loops_are_found() {
+    let source = "for (var k = 0u; k < n; k++) {\n  loop {\n while (x) {\n// loop\n\
+                  for (var leg = 0u; leg < 3u; leg++) {";
+    assert_eq!(unreviewed_loops(source).len(), 3);
+}
+
+#[test]
+fn robot_params_layout_matches_wgsl() {
+    for kernel in [
+        ComputeKernel::Records,
+        ComputeKernel::Summary,
+        ComputeKernel::Forward,
+    ] {
+        assert_layout(
+            &self::kernel(kernel),
+            "Robot",
+            size_of::<RobotParams>(),
+            &[
+                ("radial", offset_of!(RobotParams, radial)),
+                ("rail", offset_of!(RobotParams, rail)),
+                ("home_dir", offset_of!(RobotParams, home_dir)),
+                ("pivot_offset", offset_of!(RobotParams, pivot_offset)),
+                ("rod_length", offset_of!(RobotParams, rod_length)),
+                ("stroke_min", offset_of!(RobotParams, stroke_min)),
+                ("stroke_max", offset_of!(RobotParams, stroke_max)),
+                ("cone_limit_deg", offset_of!(RobotParams, cone_limit_deg)),
+                ("cone_cos", offset_of!(RobotParams, cone_cos)),
+            ],
+        );
+    }
+    assert_eq!(size_of::<RobotParams>(), 176);
+}
+
+/// One grid header for both map kernels; the summary kernel's `robots` array strides by the
+/// Rust struct's size.
+#[test]
+fn map_grid_layout_matches_wgsl() {
+    for kernel in [ComputeKernel::Records, ComputeKernel::Summary] {
+        assert_layout(
+            &self::kernel(kernel),
+            "MapGrid",
+            size_of::<MapGridParams>(),
+            &[
+                ("origin", offset_of!(MapGridParams, origin)),
+                ("step", offset_of!(MapGridParams, step)),
+                ("nx", offset_of!(MapGridParams, nx)),
+                ("ny", offset_of!(MapGridParams, ny)),
+                ("nz", offset_of!(MapGridParams, nz)),
+                ("z_begin", offset_of!(MapGridParams, z_begin)),
+                ("group_begin", offset_of!(MapGridParams, group_begin)),
+                ("design_begin", offset_of!(MapGridParams, design_begin)),
+                ("tiles_x", offset_of!(MapGridParams, tiles_x)),
+                ("near_type1", offset_of!(MapGridParams, near_type1)),
+                ("near_type2", offset_of!(MapGridParams, near_type2)),
+                ("layer_base", offset_of!(MapGridParams, layer_base)),
+                ("layer_count", offset_of!(MapGridParams, layer_count)),
+            ],
+        );
+    }
+}
+
+/// The record the kernel writes is the map layer's: the joint values, the reasons, each
+/// metric of the contract in order, the round trip.
+#[test]
+fn sample_record_layout_matches_the_contract() {
+    let mut members = vec![
+        ("q0".to_string(), 0),
+        ("q1".to_string(), 4),
+        ("q2".to_string(), 8),
+        ("reasons".to_string(), 12),
+    ];
+    for (index, metric) in METRICS.iter().enumerate() {
+        members.push((metric.name.to_string(), 16 + 4 * index));
+    }
+    members.push(("roundtrip_mm".to_string(), 4 * (RECORD_WORDS - 1)));
+    let expected: Vec<(&str, usize)> = members.iter().map(|(n, o)| (n.as_str(), *o)).collect();
+    let module = kernel(ComputeKernel::Records);
+    assert_layout(
+        &module,
+        "SampleRecord",
+        size_of::<SampleRecord>(),
+        &expected,
+    );
+    assert_eq!(layout(&module, "SampleRecord").1.len(), RECORD_WORDS);
+}
+
+/// Both map kernels' LayerAccum: one word per reduction (two for a sum), then `evaluated`,
+/// as the host decodes it.
+#[test]
+fn layer_accum_layout_matches_the_contract() {
+    let mut names = Vec::new();
+    for reduction in LAYER_REDUCTIONS {
+        match reduction.op {
+            LayerOp::SumReachable { .. } => {
+                names.push(format!("{}_lo", reduction.name));
+                names.push(format!("{}_hi", reduction.name));
+            }
+            _ => names.push(reduction.name.to_string()),
+        }
+    }
+    names.push("evaluated".into());
+    assert_eq!(names.len(), ACCUM_WORDS);
+    let expected: Vec<(&str, usize)> = names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| (n.as_str(), 4 * i))
+        .collect();
+    for kernel in [ComputeKernel::Records, ComputeKernel::Summary] {
+        assert_layout(
+            &self::kernel(kernel),
+            "LayerAccum",
+            size_of::<LayerAccum>(),
+            &expected,
+        );
+    }
+}
+
+#[test]
+fn joint_grid_and_fk_record_layouts_match_wgsl() {
+    let module = kernel(ComputeKernel::Forward);
+    assert_layout(
+        &module,
+        "JointGrid",
+        size_of::<JointGridParams>(),
+        &[
+            ("origin", offset_of!(JointGridParams, origin)),
+            ("step", offset_of!(JointGridParams, step)),
+            ("nx", offset_of!(JointGridParams, nx)),
+            ("ny", offset_of!(JointGridParams, ny)),
+            ("nz", offset_of!(JointGridParams, nz)),
+            ("q_min", offset_of!(JointGridParams, q_min)),
+            ("q_step", offset_of!(JointGridParams, q_step)),
+            ("n", offset_of!(JointGridParams, n)),
+            ("k_begin", offset_of!(JointGridParams, k_begin)),
+            ("vz_begin", offset_of!(JointGridParams, vz_begin)),
+            ("vz_end", offset_of!(JointGridParams, vz_end)),
+            ("count_classes", offset_of!(JointGridParams, count_classes)),
+            ("near_type2", offset_of!(JointGridParams, near_type2)),
+            ("q_band", offset_of!(JointGridParams, q_band)),
+        ],
+    );
+    assert_layout(
+        &module,
+        "FkRecord",
+        size_of::<FkRecord>(),
+        &[
+            ("x", offset_of!(FkRecord, p)),
+            ("y", offset_of!(FkRecord, p) + 4),
+            ("z", offset_of!(FkRecord, p) + 8),
+            ("status", offset_of!(FkRecord, status)),
+        ],
+    );
+}
+
+#[test]
+fn figure_uniforms_match_wgsl() {
+    let [(slice_name, slice), (view_name, view)] = render_sources();
+    let slice = validate(slice_name, &slice).unwrap();
+    assert_layout(
+        &slice,
+        "SliceParams",
+        size_of::<SliceParams>(),
+        &[
+            ("texels", offset_of!(SliceParams, texels)),
+            ("value_min", offset_of!(SliceParams, value_min)),
+            ("categorical", offset_of!(SliceParams, categorical)),
+            ("line_px", offset_of!(SliceParams, line_px)),
+            ("unreachable", offset_of!(SliceParams, unreachable)),
+            ("boundary", offset_of!(SliceParams, boundary)),
+            ("near_outline", offset_of!(SliceParams, near_outline)),
+        ],
+    );
+    assert_layout(
+        &slice,
+        "Colours",
+        size_of::<Colours>(),
+        &[("palette", offset_of!(Colours, palette))],
+    );
+    let view = validate(view_name, &view).unwrap();
+    assert_layout(
+        &view,
+        "ViewParams",
+        size_of::<ViewParams>(),
+        &[
+            ("flags", offset_of!(ViewParams, flags)),
+            ("look_at", offset_of!(ViewParams, look_at)),
+            ("light", offset_of!(ViewParams, light)),
+            ("volume_dims", offset_of!(ViewParams, volume_dims)),
+            ("march_max", offset_of!(ViewParams, march_max)),
+            ("background", offset_of!(ViewParams, background)),
+            ("ghost", offset_of!(ViewParams, ghost)),
+            ("primitive_count", offset_of!(ViewParams, primitive_count)),
+            ("primitives", offset_of!(ViewParams, primitives)),
+        ],
+    );
+    assert_layout(
+        &view,
+        "Primitive",
+        size_of::<Primitive>(),
+        &[
+            ("p2", offset_of!(Primitive, p2)),
+            ("colour", offset_of!(Primitive, colour)),
+        ],
+    );
+}
+
+/// A layout test that cannot fail proves nothing: a shifted member and a wrong size are
+/// caught.
+#[test]
+#[should_panic(expected = "ViewParams.ghost")]
+fn a_shifted_member_is_caught() {
+    let view = validate("view", &render_sources()[1].1).unwrap();
+    assert_layout(
+        &view,
+        "ViewParams",
+        size_of::<ViewParams>(),
+        &[("ghost", offset_of!(ViewParams, ghost) + 4)],
+    );
+}

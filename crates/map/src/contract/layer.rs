@@ -1,0 +1,165 @@
+//! The reductions of one z layer, folded as [`LAYER_REDUCTIONS`] declares: by the CPU
+//! evaluator sample by sample, and decoded from the GPU's `LayerAccum` words.
+
+use deltaspace_model::Sample;
+
+use super::decl::{layer_reduction_index, LayerOp, Threshold};
+use super::{LAYER_REDUCTIONS, METRICS};
+use crate::Thresholds;
+
+/// Values of one layer: one per reduction.
+pub const LAYER_VALUES: usize = LAYER_REDUCTIONS.len();
+
+/// u32 words of the GPU's `LayerAccum`: the reductions', then the summary kernel's count of
+/// samples it evaluated (the bench's flop count; not a reduction of the contract).
+pub const ACCUM_WORDS: usize = {
+    let mut words = 1;
+    let mut i = 0;
+    while i < LAYER_REDUCTIONS.len() {
+        words += LAYER_REDUCTIONS[i].op.gpu_words();
+        i += 1;
+    }
+    words
+};
+
+/// Fixed-point scale of the GPU's sums (2²⁰ per unit): integer sums are exact and
+/// order-independent, so a GCI is deterministic.
+pub const SUM_SCALE: f64 = 1048576.0;
+
+const REACHABLE: usize = layer_reduction_index("reachable");
+const MIN_UNREACHABLE_R2: usize = layer_reduction_index("min_unreachable_r2");
+const LCI_SUM: usize = layer_reduction_index("lci_sum");
+
+/// The reductions of one z layer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LayerStats {
+    /// In [`LAYER_REDUCTIONS`] order: counts and sums as they are, minima +∞ and maxima −∞
+    /// where no sample contributed.
+    pub values: [f64; LAYER_VALUES],
+}
+
+impl Default for LayerStats {
+    fn default() -> Self {
+        LayerStats {
+            values: std::array::from_fn(|i| match LAYER_REDUCTIONS[i].op {
+                LayerOp::MinUnreachableR2 | LayerOp::MinReachable { .. } => f64::INFINITY,
+                LayerOp::MaxReachable { .. } => f64::NEG_INFINITY,
+                _ => 0.0,
+            }),
+        }
+    }
+}
+
+fn threshold(thresholds: &Thresholds, which: Threshold) -> f64 {
+    match which {
+        Threshold::NearType1 => thresholds.near_type1,
+        Threshold::NearType2 => thresholds.near_type2,
+    }
+}
+
+impl LayerStats {
+    /// Folds one sample at `p` (mm) in.
+    pub fn add_sample(&mut self, sample: &Sample, p: [f64; 3], thresholds: &Thresholds) {
+        let metric = |index: usize| (METRICS[index].of)(sample);
+        for (value, reduction) in self.values.iter_mut().zip(LAYER_REDUCTIONS) {
+            let reachable = sample.reachable;
+            match reduction.op {
+                LayerOp::CountReachable => *value += reachable as u8 as f64,
+                LayerOp::CountReachableBelow {
+                    metric: m,
+                    threshold: t,
+                } => *value += (reachable && metric(m) < threshold(thresholds, t)) as u8 as f64,
+                LayerOp::CountUnreachableWith { bits } => {
+                    *value += (!reachable && sample.reasons as u32 & bits != 0) as u8 as f64
+                }
+                LayerOp::SumReachable { metric: m } if reachable => *value += metric(m),
+                LayerOp::MinUnreachableR2 if !reachable => {
+                    *value = value.min(p[0] * p[0] + p[1] * p[1])
+                }
+                LayerOp::MinReachable { metric: m } if reachable => *value = value.min(metric(m)),
+                LayerOp::MaxReachable { metric: m } if reachable => *value = value.max(metric(m)),
+                _ => {}
+            }
+        }
+    }
+
+    /// The reductions of two disjoint sets of samples of a layer, combined.
+    pub fn combine(mut self, other: &LayerStats) -> LayerStats {
+        for ((value, other), reduction) in self
+            .values
+            .iter_mut()
+            .zip(other.values)
+            .zip(LAYER_REDUCTIONS)
+        {
+            *value = match reduction.op {
+                LayerOp::MinUnreachableR2 | LayerOp::MinReachable { .. } => value.min(other),
+                LayerOp::MaxReachable { .. } => value.max(other),
+                _ => *value + other,
+            };
+        }
+        self
+    }
+
+    /// Decodes the GPU's `LayerAccum` words ([`ACCUM_WORDS`] of them; the last, the
+    /// evaluated count, is not a reduction): counts as they are, the fixed-point sums, and
+    /// the extremes from their ordered f32 bits (minima as the max of !bits, maxima as the
+    /// max of bits + 1, 0 = none).
+    pub fn from_gpu_words(words: &[u32]) -> LayerStats {
+        let mut stats = LayerStats::default();
+        let mut at = 0;
+        for (value, reduction) in stats.values.iter_mut().zip(LAYER_REDUCTIONS) {
+            let word = words[at];
+            match reduction.op {
+                LayerOp::SumReachable { .. } => {
+                    let fixed = ((words[at + 1] as u64) << 32) | word as u64;
+                    *value = fixed as f64 / SUM_SCALE;
+                }
+                LayerOp::MinUnreachableR2 | LayerOp::MinReachable { .. } => {
+                    if word != 0 {
+                        *value = f32::from_bits(!word) as f64;
+                    }
+                }
+                LayerOp::MaxReachable { .. } => {
+                    if word != 0 {
+                        *value = f32::from_bits(word - 1) as f64;
+                    }
+                }
+                _ => *value = word as f64,
+            }
+            at += reduction.op.gpu_words();
+        }
+        stats
+    }
+
+    /// The value of reduction `index` ([`layer_reduction_index`]).
+    pub fn get(&self, index: usize) -> f64 {
+        self.values[index]
+    }
+
+    /// The count of reduction `index`.
+    pub fn count(&self, index: usize) -> u64 {
+        self.values[index] as u64
+    }
+
+    /// Reachable samples of the layer.
+    pub fn reachable(&self) -> u64 {
+        self.count(REACHABLE)
+    }
+
+    /// Σ lci over the reachable samples.
+    pub fn lci_sum(&self) -> f64 {
+        self.values[LCI_SUM]
+    }
+
+    /// Distance from the z axis of the closest unreachable sample, mm; `None` if none.
+    pub fn min_unreachable_radius(&self) -> Option<f64> {
+        let r2 = self.values[MIN_UNREACHABLE_R2];
+        r2.is_finite().then(|| r2.sqrt())
+    }
+
+    /// Reduction `index` as an extreme: `None` where no reachable sample contributed.
+    pub fn extreme(&self, index: usize) -> Option<f64> {
+        let value = self.values[index];
+        value.is_finite().then_some(value)
+    }
+}

@@ -1,0 +1,132 @@
+//! The evaluation contract that the CPU and the GPU share (DESIGN §3), declared once in this
+//! file. Everything else derives from these two tables: the per-sample record (its host
+//! layout here, its WGSL struct in deltaspace-gpu), the per-sample arrays and their exports,
+//! the figure metrics, the per-layer reductions (the CPU evaluator's, both GPU kernels' WGSL
+//! and their decoders), the summary's metric extremes, the sweep's fields and `check`'s
+//! GPU-vs-CPU tolerances.
+//!
+//! A new per-sample metric is a field of `Sample` in the f64 reference
+//! (crates/model/src/kinematics.rs) and of `Sample` in the WGSL twin
+//! (shaders/kinematics_linear.wgsl), and one entry of [`METRICS`] here; a summary extreme of
+//! it is one entry of [`LAYER_REDUCTIONS`].
+
+mod arrays;
+mod decl;
+mod layer;
+mod record;
+
+pub use arrays::{ArrayDecl, ArrayKind, ArraySource, MapArrays, ARRAYS};
+pub use decl::{
+    layer_reduction_index, metric_index, Check, LayerOp, LayerReduction, MetricDecl, Threshold,
+};
+pub use layer::{LayerStats, ACCUM_WORDS, LAYER_VALUES, SUM_SCALE};
+pub use record::{SampleRecord, RECORD_WORDS};
+
+use deltaspace_model::{REASON_ASSEMBLY_MODE_BIT, REASON_BALL_JOINT};
+
+/// The per-sample metrics, in record order (after the joint values and the reason bits).
+/// `name` is also the field of `Sample` on both sides.
+pub const METRICS: &[MetricDecl] = &[
+    MetricDecl {
+        name: "lci",
+        label: "lci = 1/κ(J)",
+        unit: "",
+        of: |s| s.lci,
+        export: true,
+        figure: true,
+        check: Check::Absolute(1e-3),
+    },
+    MetricDecl {
+        name: "sigma_max",
+        label: "σmax of J (joint mm per mm)",
+        unit: "mm/mm",
+        of: |s| s.sigma_max,
+        export: true,
+        figure: true,
+        check: Check::RelativeToSigmaMax(1e-3),
+    },
+    MetricDecl {
+        name: "sigma_min",
+        label: "σmin of J (joint mm per mm)",
+        unit: "mm/mm",
+        of: |s| s.sigma_min,
+        export: false,
+        figure: false,
+        check: Check::RelativeToSigmaMax(1e-3),
+    },
+    MetricDecl {
+        name: "t1",
+        label: "t1: distance to a type-1 singularity",
+        unit: "",
+        of: |s| s.t1,
+        export: true,
+        figure: true,
+        check: Check::Report,
+    },
+    MetricDecl {
+        name: "t2",
+        label: "t2: distance to a type-2 singularity",
+        unit: "",
+        of: |s| s.t2,
+        export: true,
+        figure: true,
+        check: Check::Report,
+    },
+    MetricDecl {
+        name: "ball_joint_deg",
+        label: "ball-joint angle (deg)",
+        unit: "deg",
+        of: |s| s.ball_joint_deg,
+        export: true,
+        figure: true,
+        check: Check::Report,
+    },
+];
+
+/// Every leg's ball-joint reason bit.
+const BALL_JOINT_BITS: u32 =
+    (1 << REASON_BALL_JOINT) | (1 << (4 + REASON_BALL_JOINT)) | (1 << (8 + REASON_BALL_JOINT));
+
+/// The per-layer reductions, in the order of the GPU's `LayerAccum` words.
+pub const LAYER_REDUCTIONS: &[LayerReduction] = &[
+    LayerReduction {
+        name: "reachable",
+        op: LayerOp::CountReachable,
+    },
+    LayerReduction {
+        name: "min_unreachable_r2",
+        op: LayerOp::MinUnreachableR2,
+    },
+    LayerReduction {
+        name: "lci_sum",
+        op: LayerOp::SumReachable {
+            metric: metric_index("lci"),
+        },
+    },
+    LayerReduction {
+        name: "near_type1",
+        op: LayerOp::CountReachableBelow {
+            metric: metric_index("t1"),
+            threshold: Threshold::NearType1,
+        },
+    },
+    LayerReduction {
+        name: "near_type2",
+        op: LayerOp::CountReachableBelow {
+            metric: metric_index("t2"),
+            threshold: Threshold::NearType2,
+        },
+    },
+    LayerReduction {
+        name: "ball_joint_limited",
+        op: LayerOp::CountUnreachableWith {
+            bits: BALL_JOINT_BITS,
+        },
+    },
+    LayerReduction {
+        name: "assembly_mode",
+        op: LayerOp::CountUnreachableWith {
+            bits: REASON_ASSEMBLY_MODE_BIT as u32,
+        },
+    },
+];

@@ -1,0 +1,31 @@
+// The grid of both map kernels: one slab of layers (records kernel) or of designs and layers
+// (summary kernel), and a sample's position. MapGridParams in crates/gpu/src/params.rs
+// (layout-tested). Binding 1 of both kernels.
+
+struct MapGrid {
+    // xyz: position of sample (0, 0, 0) of the whole grid, mm.
+    origin: vec4<f32>,
+    step: f32,
+    nx: u32,
+    ny: u32,
+    nz: u32,
+    // First layer (absolute k) of this dispatch.
+    z_begin: u32,
+    // Summary kernel: the first group and design of this dispatch, and tiles along x.
+    group_begin: u32,
+    design_begin: u32,
+    tiles_x: u32,
+    near_type1: f32,
+    near_type2: f32,
+    // Summary kernel: the layers this readback holds, [layer_base, layer_base + layer_count).
+    layer_base: u32,
+    layer_count: u32,
+}
+
+@group(0) @binding(1) var<uniform> grid: MapGrid;
+
+// The position of sample (ix, iy, iz), mm: the one expression both kernels use, so that a
+// design's samples are bit for bit those of its map.
+fn position(ix: u32, iy: u32, iz: u32) -> vec3<f32> {
+    return grid.origin.xyz + grid.step * vec3<f32>(f32(ix), f32(iy), f32(iz));
+}

@@ -157,7 +157,7 @@ fn cpu_sweep_writes_its_outputs_and_best_toml_reproduces_the_row() {
 
 #[test]
 fn gpu_sweep_writes_its_outputs_and_best_toml_reproduces_the_row() {
-    if common::gpu().is_none() {
+    if !common::has_gpu() {
         return;
     }
     best_reproduces_its_row("gpu");

@@ -59,6 +59,36 @@ fn assert_within(report: &CheckReport, what: &str) {
     assert!(report.passes(&tol));
 }
 
+/// A skipped GPU test is named and counted once, and the binary's total names the reason —
+/// checked on a log of its own, without a GPU (the binary's log prints what it records).
+#[test]
+fn skipped_gpu_tests_are_named_counted_and_summed_up() {
+    let log = common::SkipLog::new();
+    assert_eq!(log.summary(), None);
+    assert_eq!(
+        log.record("first", "no GPU adapter (adapters found: none)")
+            .as_deref(),
+        Some("deltaspace: skipped GPU test 1 of this binary: first (no GPU adapter (adapters found: none))\n")
+    );
+    assert_eq!(log.record("first", "again"), None, "one skip per test");
+    let second = log.record("second", "device lost").unwrap();
+    assert!(
+        second.contains("GPU test 2 of this binary: second (device lost)"),
+        "{second}"
+    );
+    assert_eq!(log.count(), 2);
+    assert_eq!(
+        log.summary().as_deref(),
+        Some("deltaspace: 2 GPU tests of this binary did not run: no GPU adapter (adapters found: none)\n")
+    );
+    let one = common::SkipLog::new();
+    one.record("only", "why");
+    assert_eq!(
+        one.summary().as_deref(),
+        Some("deltaspace: 1 GPU test of this binary did not run: why\n")
+    );
+}
+
 #[test]
 fn igus_million_samples_agree() {
     let Some(mut gpu) = common::gpu() else { return };

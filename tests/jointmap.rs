@@ -16,12 +16,8 @@ use deltaspace_model::{snapped_default_box, Geometry, GridSpec, Model};
 /// positions themselves; 2e-3 mm leaves a factor of ten.
 const DP_TOL_MM: f64 = 2e-3;
 
-fn compare(gpu_model: &Model, reference: &Model, n: u32) -> FkComparison {
-    let ctx = common::gpu().map(|_| GpuContext::new(None).unwrap());
-    let Some(ctx) = ctx else {
-        return FkComparison::default();
-    };
-    let mut forward = GpuForward::new(ctx).unwrap();
+fn compare(ctx: &GpuContext, gpu_model: &Model, reference: &Model, n: u32) -> FkComparison {
+    let mut forward = GpuForward::new(ctx.clone()).unwrap();
     let joints = joint_grid(reference, n).unwrap();
     let voxels = GridSpec::from_box(snapped_default_box(reference, 8.0), 8.0).unwrap();
     let mut points = Vec::new();
@@ -47,43 +43,43 @@ fn assert_agrees(c: &FkComparison, what: &str) {
 
 #[test]
 fn gpu_fk_matches_the_reference_on_a_million_triples() {
+    let Some(ctx) = common::gpu_ctx() else { return };
     let model = Model::new(&Geometry::igus_delta_360()).unwrap();
-    let c = compare(&model, &model, 102);
-    if c.triples == 0 {
-        return;
-    }
+    let c = compare(&ctx, &model, &model, 102);
     assert!(c.triples >= 1_000_000);
     assert!(c.compared > 900_000, "{c:?}");
     assert_agrees(&c, "igus");
     let kossel = Model::new(&Geometry::kossel_mini()).unwrap();
-    let c = compare(&kossel, &kossel, 64);
+    let c = compare(&ctx, &kossel, &kossel, 64);
     assert!(c.compared > 50_000, "{c:?}");
     assert_agrees(&c, "kossel-mini");
 }
 
 #[test]
 fn negative_control_fails() {
+    let Some(ctx) = common::gpu_ctx() else { return };
     let reference = Model::new(&Geometry::igus_delta_360()).unwrap();
     let perturbed = Model::new(&Geometry {
         rod_length: 400.05,
         ..Geometry::igus_delta_360()
     })
     .unwrap();
-    let c = compare(&perturbed, &reference, 48);
-    if c.triples == 0 {
-        return;
-    }
+    let c = compare(&ctx, &perturbed, &reference, 48);
     assert!(
         c.max_dp_mm > DP_TOL_MM,
         "a 0.05 mm rod change went unnoticed: {c:?}"
     );
 }
 
-fn routes(model: &Model, n: u32, step: f64) -> deltaspace_map::jointmap::JointMapSummary {
-    let ctx = GpuContext::new(None).unwrap();
+fn routes(
+    ctx: &GpuContext,
+    model: &Model,
+    n: u32,
+    step: f64,
+) -> deltaspace_map::jointmap::JointMapSummary {
     let grid = GridSpec::from_box(snapped_default_box(model, step), step).unwrap();
     let mut ik = GpuEvaluator::new(ctx.clone()).unwrap();
-    let mut forward = GpuForward::new(ctx).unwrap();
+    let mut forward = GpuForward::new(ctx.clone()).unwrap();
     run_routes(
         &mut ik,
         &mut forward,
@@ -99,13 +95,11 @@ fn routes(model: &Model, n: u32, step: f64) -> deltaspace_map::jointmap::JointMa
 
 #[test]
 fn coverage_grows_to_one_and_nothing_lies_outside_the_ik_map() {
-    if common::gpu().is_none() {
-        return;
-    }
+    let Some(ctx) = common::gpu_ctx() else { return };
     let model = Model::new(&Geometry::igus_delta_360()).unwrap();
     let mut last = 0.0;
     for n in [32, 64, 128, 192] {
-        let s = routes(&model, n, 2.0);
+        let s = routes(&ctx, &model, n, 2.0);
         eprintln!(
             "N = {n}: coverage {} fk_outside_ik {}",
             s.coverage, s.fk_outside_ik
@@ -123,9 +117,7 @@ fn coverage_grows_to_one_and_nothing_lies_outside_the_ik_map() {
 
 #[test]
 fn random_geometries_have_nothing_outside_the_ik_map() {
-    if common::gpu().is_none() {
-        return;
-    }
+    let Some(ctx) = common::gpu_ctx() else { return };
     let mut rng = common::rng(23);
     let mut checked = 0;
     for index in 0..14 {
@@ -137,7 +129,7 @@ fn random_geometries_have_nothing_outside_the_ik_map() {
         let extent = (0..3)
             .map(|a| bounds[2 * a + 1] - bounds[2 * a])
             .fold(0.0, f64::max);
-        let s = routes(&model, 64, (extent / 80.0).max(1.0));
+        let s = routes(&ctx, &model, 64, (extent / 80.0).max(1.0));
         eprintln!("{}: {s:?}", geometry.name);
         assert_eq!(s.fk_outside_ik, 0, "{geometry:?}: {s:?}");
         checked += 1;

@@ -2,37 +2,26 @@
 //! input (clear errors listing the valid choices), and a machine without a GPU adapter.
 //! GPU tests are skipped without an adapter, except under DELTASPACE_REQUIRE_GPU=1.
 
+mod common;
+
 use std::path::Path;
 use std::process::{Command, Output};
 
-fn xdg() {
-    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
-        let dir = std::env::temp_dir().join("deltaspace-xdg");
-        let _ = std::fs::create_dir_all(&dir);
-        // SAFETY: set once, before the first adapter is opened and before any child runs.
-        unsafe { std::env::set_var("XDG_RUNTIME_DIR", dir) };
-    }
-}
-
-/// Whether the GPU tests run here (an adapter exists), failing under DELTASPACE_REQUIRE_GPU=1.
+/// Whether the GPU tests run here (an adapter exists); `false` has reported the skip, and
+/// under DELTASPACE_REQUIRE_GPU=1 a missing adapter fails the test instead.
 fn has_gpu() -> bool {
-    xdg();
-    match deltaspace_gpu::render::Renderer::new(None) {
-        Ok(_) => true,
-        Err(err) if std::env::var("DELTASPACE_REQUIRE_GPU").as_deref() == Ok("1") => {
-            panic!("DELTASPACE_REQUIRE_GPU=1 but no GPU: {err}")
-        }
-        Err(err) => {
-            eprintln!("skipping GPU test: {err}");
-            false
-        }
-    }
+    common::or_skip(deltaspace_gpu::render::Renderer::new(None)).is_some()
 }
 
 fn deltaspace(args: &[&str], env: &[(&str, &str)]) -> Output {
-    xdg();
     let mut command = Command::new(env!("CARGO_BIN_EXE_deltaspace"));
     command.args(args);
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        // The child's own, so that Mesa has one; this process's environment stays as it is.
+        let dir = std::env::temp_dir().join("deltaspace-xdg");
+        let _ = std::fs::create_dir_all(&dir);
+        command.env("XDG_RUNTIME_DIR", dir);
+    }
     for (key, value) in env {
         command.env(key, value);
     }

@@ -142,7 +142,7 @@ fn gpu_rows_equal_gpu_map_summaries() {
 /// f32-vs-f64 differences `check` bounds (a boundary sample may change class).
 #[test]
 fn cpu_and_gpu_tables_agree() {
-    if common::gpu().is_none() {
+    if !common::has_gpu() {
         return;
     }
     let spec = spec(SPEC).unwrap();

@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use serde_json::json;
 
+use deltaspace_map::contract::METRICS;
 use deltaspace_map::jobs::{run_batch, BatchCounts, BatchSpec};
 use deltaspace_map::resolve_robot;
 use deltaspace_model::{evaluate, fk, ik, IkFailure, Model, Point};
@@ -84,18 +85,18 @@ pub fn run_ik(args: IkArgs) -> Result<ExitCode, CommandError> {
     match ik(&model, p) {
         Ok(q) => {
             let sample = evaluate(&model, p);
+            let metrics = METRICS
+                .iter()
+                .map(|metric| (metric.name, (metric.of)(&sample)));
             if args.batch.json {
-                let value = json!({
+                let mut value = json!({
                     "robot": model.geometry.name,
                     "point_mm": p.to_array(),
                     "q_mm": q,
-                    "lci": sample.lci,
-                    "sigma_max": sample.sigma_max,
-                    "sigma_min": sample.sigma_min,
-                    "t1": sample.t1,
-                    "t2": sample.t2,
-                    "ball_joint_deg": sample.ball_joint_deg,
                 });
+                for (name, metric) in metrics {
+                    value[name] = json!(metric);
+                }
                 println!(
                     "{}",
                     serde_json::to_string_pretty(&value).expect("plain JSON")
@@ -105,10 +106,10 @@ pub fn run_ik(args: IkArgs) -> Result<ExitCode, CommandError> {
                     "q1 = {:.6} mm\nq2 = {:.6} mm\nq3 = {:.6} mm",
                     q[0], q[1], q[2]
                 );
-                println!(
-                    "lci = {:.6}  sigma_max = {:.6}  sigma_min = {:.6}  t1 = {:.6}  t2 = {:.6}  ball_joint = {:.3}°",
-                    sample.lci, sample.sigma_max, sample.sigma_min, sample.t1, sample.t2, sample.ball_joint_deg
-                );
+                let line: Vec<String> = metrics
+                    .map(|(name, metric)| format!("{name} = {metric:.6}"))
+                    .collect();
+                println!("{}", line.join("  "));
             }
             Ok(ExitCode::SUCCESS)
         }

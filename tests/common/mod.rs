@@ -15,28 +15,129 @@ use deltaspace_model::{Geometry, Model};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// A GPU evaluator on the adapter WGPU_BACKEND / WGPU_ADAPTER_NAME select, or `None` (the test
-/// is skipped with a note) — except under DELTASPACE_REQUIRE_GPU=1, where a missing adapter
-/// fails the test.
+/// A GPU evaluator on the adapter WGPU_BACKEND / WGPU_ADAPTER_NAME select, or `None`: the
+/// calling test is skipped and says so (see [`skip`]) — except under DELTASPACE_REQUIRE_GPU=1,
+/// where a missing adapter fails the test.
+#[track_caller]
 pub fn gpu() -> Option<GpuEvaluator> {
-    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
-        let dir = std::env::temp_dir().join("deltaspace-xdg");
-        let _ = std::fs::create_dir_all(&dir);
-        // SAFETY: set before any thread of this test process reads the environment.
-        unsafe { std::env::set_var("XDG_RUNTIME_DIR", dir) };
-    }
-    match GpuContext::new(None).and_then(GpuEvaluator::new) {
-        Ok(gpu) => {
-            eprintln!("GPU adapter: {}", gpu.context().adapter.label());
-            Some(gpu)
-        }
+    let gpu = or_skip(GpuContext::new(None).and_then(GpuEvaluator::new))?;
+    eprintln!("GPU adapter: {}", gpu.context().adapter.label());
+    Some(gpu)
+}
+
+/// The test adapter's context, for tests that build their own kernels on it; `None` skips
+/// the calling test, as [`gpu`] does.
+#[track_caller]
+pub fn gpu_ctx() -> Option<GpuContext> {
+    let ctx = or_skip(GpuContext::new(None))?;
+    eprintln!("GPU adapter: {}", ctx.adapter.label());
+    Some(ctx)
+}
+
+/// Whether the calling test runs here: an adapter opens. A test that only hands the GPU to a
+/// child process gates on this; `false` has reported the skip.
+#[track_caller]
+pub fn has_gpu() -> bool {
+    gpu_ctx().is_some()
+}
+
+/// The adapter gate every GPU test goes through: `Ok` is the GPU; `Err` fails the test under
+/// DELTASPACE_REQUIRE_GPU=1, else reports the skip and gives `None`.
+#[track_caller]
+pub fn or_skip<T, E: std::fmt::Display>(opened: Result<T, E>) -> Option<T> {
+    match opened {
+        Ok(gpu) => Some(gpu),
         Err(err) => {
-            if std::env::var("DELTASPACE_REQUIRE_GPU").as_deref() == Ok("1") {
-                panic!("DELTASPACE_REQUIRE_GPU=1 but no GPU: {err}");
-            }
-            eprintln!("skipping GPU test: {err}");
+            skip(&err.to_string());
             None
         }
+    }
+}
+
+/// Skips the calling GPU test, visibly: libtest captures the print macros, so the line is
+/// written to the process's stderr itself, naming the test (libtest names each test's thread
+/// after it) and counting it; the binary's total is printed once at exit. Under
+/// DELTASPACE_REQUIRE_GPU=1 it fails the test instead.
+#[track_caller]
+pub fn skip(reason: &str) {
+    if std::env::var("DELTASPACE_REQUIRE_GPU").as_deref() == Ok("1") {
+        panic!("DELTASPACE_REQUIRE_GPU=1 but no GPU: {reason}");
+    }
+    static AT_EXIT: std::sync::Once = std::sync::Once::new();
+    AT_EXIT.call_once(|| {
+        // SAFETY: `print_skip_summary` is a plain `extern "C"` function that never unwinds.
+        unsafe { libc::atexit(print_skip_summary) };
+    });
+    let thread = std::thread::current();
+    let test = thread.name().unwrap_or("<an unnamed thread>");
+    if let Some(line) = SKIPS.record(test, reason) {
+        let _ = std::io::stderr().lock().write_all(line.as_bytes());
+    }
+}
+
+static SKIPS: SkipLog = SkipLog::new();
+
+extern "C" fn print_skip_summary() {
+    if let Some(line) = SKIPS.summary() {
+        let _ = std::io::stderr().lock().write_all(line.as_bytes());
+    }
+}
+
+/// The GPU tests one binary skipped: each test once, in order, with the first reason given.
+pub struct SkipLog {
+    state: std::sync::Mutex<SkipState>,
+}
+
+struct SkipState {
+    tests: Vec<String>,
+    reason: Option<String>,
+}
+
+impl SkipLog {
+    pub const fn new() -> Self {
+        Self {
+            state: std::sync::Mutex::new(SkipState {
+                tests: Vec::new(),
+                reason: None,
+            }),
+        }
+    }
+
+    fn state(&self) -> std::sync::MutexGuard<'_, SkipState> {
+        self.state
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    /// Records that `test` was skipped for `reason`: the line to print, or `None` when `test`
+    /// was recorded already (a test that asks for the GPU twice is one skip).
+    pub fn record(&self, test: &str, reason: &str) -> Option<String> {
+        let mut state = self.state();
+        if state.tests.iter().any(|seen| seen == test) {
+            return None;
+        }
+        state.tests.push(test.to_string());
+        state.reason.get_or_insert_with(|| reason.to_string());
+        Some(format!(
+            "deltaspace: skipped GPU test {} of this binary: {test} ({reason})\n",
+            state.tests.len()
+        ))
+    }
+
+    /// How many tests were skipped.
+    pub fn count(&self) -> usize {
+        self.state().tests.len()
+    }
+
+    /// The line printed at exit, or `None` when no test was skipped.
+    pub fn summary(&self) -> Option<String> {
+        let state = self.state();
+        let reason = state.reason.as_deref()?;
+        let count = state.tests.len();
+        let tests = if count == 1 { "test" } else { "tests" };
+        Some(format!(
+            "deltaspace: {count} GPU {tests} of this binary did not run: {reason}\n"
+        ))
     }
 }
 

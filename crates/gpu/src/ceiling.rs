@@ -5,10 +5,10 @@ use std::time::Instant;
 use deltaspace_model::Architecture;
 
 use super::context::GpuContext;
+use super::shaders::CEILING_ITERATIONS;
 use deltaspace_map::GpuError;
 
 /// ITERATIONS of ceiling.wgsl.
-pub const CEILING_ITERATIONS: u64 = 1024;
 /// Operations of one invocation: 4 chains × 4 lanes.
 pub const OPS_PER_INVOCATION: u64 = CEILING_ITERATIONS * 4 * 4;
 const WORKGROUP: u64 = 256;

@@ -5,13 +5,11 @@ use bytemuck::{Pod, Zeroable};
 
 use super::context::{bind_group_layout, GpuContext, Pipelines};
 use super::params::{robot_block, ROBOT_BYTES};
-use super::shaders;
+use super::shaders::{self, FORWARD_WORKGROUP};
 use deltaspace_map::jointmap::{FkCounts, FkRecord, ForwardEvaluator, ForwardRun, JointGrid};
 use deltaspace_map::GpuError;
 use deltaspace_model::{Architecture, GridSpec, Model};
 
-/// Joint triples per workgroup (WORKGROUP of joint_forward.wgsl).
-pub const WORKGROUP: u64 = 256;
 /// Triples per dispatch, well under a driver's watchdog.
 const MAX_DISPATCH_TRIPLES: u64 = 1 << 24;
 
@@ -237,7 +235,7 @@ impl ForwardEvaluator for GpuForward {
                             .get(key, || forward_pipeline(ctx, layout, key)),
                     );
                     pass.set_bind_group(0, &bind_group, &[]);
-                    let chunks = layer_len.div_ceil(WORKGROUP);
+                    let chunks = layer_len.div_ceil(FORWARD_WORKGROUP);
                     let x = chunks.min(max_dim);
                     pass.dispatch_workgroups(x as u32, layers, chunks.div_ceil(x) as u32);
                 }

@@ -14,6 +14,8 @@ mod records_kernel;
 pub mod render;
 pub mod shaders;
 mod summary_kernel;
+#[cfg(test)]
+mod test_gpu;
 
 pub use ceiling::{Ceiling, CeilingOp};
 pub use context::{list_adapters, AdapterSummary, GpuContext};

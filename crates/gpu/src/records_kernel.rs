@@ -13,8 +13,8 @@ use crate::params::{robot_block, LayerAccum, MapGridParams, ROBOT_BYTES};
 use crate::shaders;
 use crate::summary_kernel::PendingLayers;
 
-/// Samples per workgroup (WORKGROUP in workspace.wgsl).
-pub const WORKGROUP: u64 = 256;
+/// Samples per workgroup (WORKGROUP of map_records.wgsl).
+pub const WORKGROUP: u64 = shaders::RECORDS_WORKGROUP;
 
 /// The map kernel's (LANES, ROWS): invocations per workgroup and the samples each takes,
 /// LANES · ROWS = [`WORKGROUP`]. On a CPU adapter (llvmpipe) 8 lanes, one SIMD vector, each

@@ -20,6 +20,13 @@ const RENDER_COMMON: &str = include_str!("../../../shaders/render_common.wgsl");
 const RENDER_SLICE: &str = include_str!("../../../shaders/render_slice.wgsl");
 const RENDER_VIEW3D: &str = include_str!("../../../shaders/render_view3d.wgsl");
 
+/// Samples per workgroup of the records kernel.
+pub const RECORDS_WORKGROUP: u64 = 256;
+/// Joint triples per workgroup of the joint kernel.
+pub const FORWARD_WORKGROUP: u64 = 256;
+/// Chained steps of one invocation of the bench's compute ceiling.
+pub const CEILING_ITERATIONS: u64 = 1024;
+
 /// The source of part `name` for `architecture`, if there is one.
 fn part(name: &str, architecture: Architecture) -> Option<String> {
     Some(match name {
@@ -134,19 +141,10 @@ impl ComputeKernel {
     /// The kernel's source for `architecture`, its host constants written in front.
     pub fn source(self, architecture: Architecture) -> String {
         let (text, constants): (&str, &[(&str, u32)]) = match self {
-            Self::Records => (
-                MAP_RECORDS,
-                &[("WORKGROUP", crate::records_kernel::WORKGROUP as u32)],
-            ),
+            Self::Records => (MAP_RECORDS, &[("WORKGROUP", RECORDS_WORKGROUP as u32)]),
             Self::Summary => (MAP_SUMMARY, &[]),
-            Self::Forward => (
-                JOINT_FORWARD,
-                &[("WORKGROUP", crate::forward_kernel::WORKGROUP as u32)],
-            ),
-            Self::Ceiling => (
-                CEILING,
-                &[("ITERATIONS", crate::ceiling::CEILING_ITERATIONS as u32)],
-            ),
+            Self::Forward => (JOINT_FORWARD, &[("WORKGROUP", FORWARD_WORKGROUP as u32)]),
+            Self::Ceiling => (CEILING, &[("ITERATIONS", CEILING_ITERATIONS as u32)]),
         };
         compose(self.name(), text, architecture, constants).unwrap_or_else(|err| {
             panic!(

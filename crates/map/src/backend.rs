@@ -52,38 +52,46 @@ pub trait Device {
     fn renderer(&self) -> Result<Box<dyn FigureRenderer>, GpuError>;
 }
 
-/// What [`choose`] decided: the evaluator, its device (none on the CPU), and why `auto`
-/// fell back to the CPU when it did.
+/// What [`choose`] decided: a device, or the CPU (with why, when `auto` fell back to it).
 pub struct Chosen {
-    pub evaluator: Box<dyn Evaluator>,
+    /// None: the f64 CPU reference.
     pub device: Option<Box<dyn Device>>,
     /// The GPU error that made `auto` run on the CPU.
     pub fallback: Option<GpuError>,
 }
 
-/// The one backend chooser: `cpu` never opens a device; `gpu` requires one; `auto` takes
-/// one when it opens and builds its evaluator, else falls back to the CPU and says why.
+impl Chosen {
+    /// The evaluator of the choice: the device's, or the f64 CPU reference.
+    pub fn evaluator(&self) -> Result<Box<dyn Evaluator>, GpuError> {
+        match &self.device {
+            Some(device) => device.evaluator(),
+            None => Ok(Box::new(CpuEvaluator)),
+        }
+    }
+
+    /// The device of a `gpu` choice (which has one by construction).
+    pub fn gpu(&self) -> Result<&dyn Device, GpuError> {
+        self.device.as_deref().ok_or_else(|| GpuError::NoAdapter {
+            requested: String::new(),
+            available: "none (the CPU backend was chosen)".into(),
+        })
+    }
+}
+
+/// The one backend chooser: `cpu` opens no device; `gpu` requires one; `auto` takes one
+/// when it opens, else falls back to the CPU and says why.
 pub fn choose(
     backend: Backend,
     adapter: Option<&str>,
     accelerator: &dyn Accelerator,
 ) -> Result<Chosen, GpuError> {
-    let cpu = |fallback| Chosen {
-        evaluator: Box::new(CpuEvaluator),
-        device: None,
-        fallback,
-    };
-    let gpu = || -> Result<Chosen, GpuError> {
-        let device = accelerator.open(adapter)?;
-        Ok(Chosen {
-            evaluator: device.evaluator()?,
-            device: Some(device),
-            fallback: None,
-        })
-    };
+    let chosen = |device, fallback| Chosen { device, fallback };
     match backend {
-        Backend::Cpu => Ok(cpu(None)),
-        Backend::Gpu => gpu(),
-        Backend::Auto => Ok(gpu().unwrap_or_else(|err| cpu(Some(err)))),
+        Backend::Cpu => Ok(chosen(None, None)),
+        Backend::Gpu => Ok(chosen(Some(accelerator.open(adapter)?), None)),
+        Backend::Auto => Ok(match accelerator.open(adapter) {
+            Ok(device) => chosen(Some(device), None),
+            Err(err) => chosen(None, Some(err)),
+        }),
     }
 }

@@ -3,7 +3,7 @@
 
 use thiserror::Error;
 
-use deltaspace_model::{FkError, GeometryError, GridError, IkError};
+use deltaspace_model::GridError;
 
 /// A map that cannot be computed as asked.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -65,54 +65,4 @@ pub enum GpuError {
     Rejected { message: String },
     #[error("reading GPU results back failed: {message}")]
     Readback { message: String },
-}
-
-/// Everything the library's operations can fail with.
-#[derive(Debug, Error)]
-#[non_exhaustive]
-pub enum Error {
-    #[error(transparent)]
-    Geometry(#[from] GeometryError),
-    #[error("{0}")]
-    Ik(#[from] IkError),
-    #[error("{0}")]
-    Fk(#[from] FkError),
-    #[error(transparent)]
-    Map(#[from] MapError),
-    #[error(transparent)]
-    Trajectory(#[from] crate::trajectory::TrajectoryError),
-    #[error(transparent)]
-    Sweep(#[from] crate::sweep::SweepError),
-    #[error("{path}: {message}")]
-    Io { path: String, message: String },
-    #[error("{origin}: {message}")]
-    Input { origin: String, message: String },
-}
-
-impl From<GridError> for Error {
-    fn from(err: GridError) -> Self {
-        Error::Map(MapError::Grid(err))
-    }
-}
-
-impl From<GpuError> for Error {
-    fn from(err: GpuError) -> Self {
-        Error::Map(MapError::Gpu(err))
-    }
-}
-
-impl Error {
-    pub fn io(path: impl std::fmt::Display, err: impl std::fmt::Display) -> Self {
-        Error::Io {
-            path: path.to_string(),
-            message: err.to_string(),
-        }
-    }
-
-    pub fn input(origin: impl std::fmt::Display, message: impl std::fmt::Display) -> Self {
-        Error::Input {
-            origin: origin.to_string(),
-            message: message.to_string(),
-        }
-    }
 }

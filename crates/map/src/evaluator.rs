@@ -4,25 +4,7 @@
 
 use deltaspace_model::{GridSpec, Model};
 
-use crate::{LayerStats, MapError, SampleRecord};
-
-/// Thresholds below which a reachable sample counts as near a singularity.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Thresholds {
-    /// t1 = minᵢ |ρ̂ᵢ·wᵢ| below this is near type 1.
-    pub near_type1: f64,
-    /// t2 = |det[ρ̂₁ ρ̂₂ ρ̂₃]| below this is near type 2.
-    pub near_type2: f64,
-}
-
-impl Default for Thresholds {
-    fn default() -> Self {
-        Thresholds {
-            near_type1: 0.1,
-            near_type2: 0.1,
-        }
-    }
-}
+use crate::{LayerStats, MapError, SampleRecord, Thresholds};
 
 /// One slab request: layers `z_begin .. z_begin + layers` of `grid`.
 #[derive(Debug, Clone, Copy)]

@@ -63,6 +63,7 @@ pub fn write(
     write_atomic(&out.join("robot.toml"), |w| {
         w.write_all(geometry.to_toml().as_bytes())
     })
+    .map_err(Error::from)
 }
 
 /// workspace.vti and one .npy per array of [`ARRAYS`] (`roundtrip_mm` in round-trip maps).

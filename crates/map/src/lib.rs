@@ -28,12 +28,12 @@ pub use backend::{choose, Accelerator, Backend, Chosen, Device};
 pub use compare::{
     check_grid, compare_slab, in_boundary_band, CheckReport, Tolerances, MODE_MARGIN,
 };
-pub use contract::{LayerStats, MapArrays, SampleRecord};
+pub use contract::{LayerStats, MapArrays, SampleRecord, Thresholds};
 pub use cpu::CpuEvaluator;
-pub use errors::{Error, GpuError, MapError};
-pub use evaluator::{Evaluator, Slab, SlabSink, Thresholds};
+pub use errors::{GpuError, MapError};
+pub use evaluator::{Evaluator, Slab, SlabSink};
 pub use folder::{load as load_map_folder, write as write_map_folder, SavedMap};
-pub use output::{remove_stale_partials, write_atomic, write_bytes_atomic};
+pub use output::{remove_stale_partials, write_atomic, write_bytes_atomic, WriteError};
 pub use progress::{NoProgress, Progress};
 pub use robot_file::resolve_robot;
 pub use roundtrip::{round_trip, ErrorStats, RoundTrip};
@@ -44,3 +44,65 @@ pub use summary::{
 pub use workspace::{
     check_memory, compute_map, MapOptions, WorkspaceMap, FULL_MAP_BYTES_PER_SAMPLE,
 };
+
+use deltaspace_model::{FkError, GeometryError, GridError, IkError};
+use thiserror::Error;
+
+/// Everything the library's operations can fail with.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum Error {
+    #[error(transparent)]
+    Geometry(#[from] GeometryError),
+    #[error("{0}")]
+    Ik(#[from] IkError),
+    #[error("{0}")]
+    Fk(#[from] FkError),
+    #[error(transparent)]
+    Map(#[from] MapError),
+    #[error(transparent)]
+    Trajectory(#[from] trajectory::TrajectoryError),
+    #[error(transparent)]
+    Sweep(#[from] sweep::SweepError),
+    #[error("{path}: {message}")]
+    Io { path: String, message: String },
+    #[error("{origin}: {message}")]
+    Input { origin: String, message: String },
+}
+
+impl From<GridError> for Error {
+    fn from(err: GridError) -> Self {
+        Error::Map(MapError::Grid(err))
+    }
+}
+
+impl From<GpuError> for Error {
+    fn from(err: GpuError) -> Self {
+        Error::Map(MapError::Gpu(err))
+    }
+}
+
+impl Error {
+    pub fn io(path: impl std::fmt::Display, err: impl std::fmt::Display) -> Self {
+        Error::Io {
+            path: path.to_string(),
+            message: err.to_string(),
+        }
+    }
+
+    pub fn input(origin: impl std::fmt::Display, message: impl std::fmt::Display) -> Self {
+        Error::Input {
+            origin: origin.to_string(),
+            message: message.to_string(),
+        }
+    }
+}
+
+impl From<WriteError> for Error {
+    fn from(err: WriteError) -> Self {
+        Error::Io {
+            path: err.path,
+            message: err.message,
+        }
+    }
+}

@@ -7,16 +7,21 @@ mod geometry;
 mod grid;
 mod kinematics;
 mod linalg;
+mod linear;
+mod robot;
+mod scan;
 
 pub use errors::{FkError, GeometryError, GridError, IkError, IkFailure};
 pub use geometry::{Architecture, Geometry, Masses, MIN_AZIMUTH_GAP_DEG, PRESET_NAMES};
-pub use grid::{
-    capsule_box, check_step, default_box, snap_box, snapped_default_box, step_for_samples, BoxMm,
-    GridSpec, MAX_LAYER_SAMPLES,
-};
-pub use kinematics::{
-    ball_joint_angle_deg, evaluate, fk, ik, jacobian, leg_root, reason_bit, rod_vector,
-    sphere_intersection, Joints, LegRoot, Model, Point, Sample, REASON_ABOVE_STROKE,
-    REASON_ASSEMBLY_MODE_BIT, REASON_BALL_JOINT, REASON_BELOW_STROKE, REASON_NO_SOLUTION,
-};
+pub use grid::{check_step, BoxMm, GridSpec, MAX_LAYER_SAMPLES};
+pub use kinematics::{evaluate, fk, ik, jacobian, sphere_intersection};
 pub use linalg::singular_values3;
+pub use linear::{ball_joint_angle_deg, leg_root, rod_vector, LegRoot};
+pub use robot::{
+    reason_bit, Joints, Model, Point, Sample, REASON_ABOVE_STROKE, REASON_ASSEMBLY_MODE_BIT,
+    REASON_BALL_JOINT, REASON_BELOW_STROKE, REASON_NO_SOLUTION,
+};
+pub use scan::{
+    capsule_box, default_box, design_box, reach_box, snap_box, snapped_default_box,
+    step_for_samples, ReachScan, DESIGN_SCAN_CELLS,
+};

@@ -109,7 +109,7 @@ pub fn surface_fields(occupancy: &[f32], dims: [usize; 3]) -> (Vec<f32>, Vec<f32
     };
     let mut surface = signed(2.0 * BAND);
     for _ in 0..SMOOTHING_PASSES {
-        surface = super::field::smooth(&surface, dims);
+        surface = smooth(&surface, dims);
     }
     let mut shading = signed(2.0 * SHADING_BAND);
     for _ in 0..SHADING_BLUR.1 {
@@ -139,6 +139,31 @@ fn box_blur(values: &[f32], dims: [usize; 3], radius: usize) -> Vec<f32> {
                 next[start + i * strides[axis]] = (sum / width) as f32;
                 sum += at(i as isize + radius as isize + 1) - at(i as isize - radius as isize);
             }
+        }
+        current = next;
+    }
+    current
+}
+
+/// A [1, 2, 1]/4 blur along each axis (a linear field stays as it is).
+pub fn smooth(values: &[f32], dims: [usize; 3]) -> Vec<f32> {
+    let mut current = values.to_vec();
+    let strides = [1, dims[0], dims[0] * dims[1]];
+    for axis in 0..3 {
+        let mut next = vec![0f32; current.len()];
+        for (index, slot) in next.iter_mut().enumerate() {
+            let coordinate = (index / strides[axis]) % dims[axis];
+            let before = if coordinate > 0 {
+                index - strides[axis]
+            } else {
+                index
+            };
+            let after = if coordinate + 1 < dims[axis] {
+                index + strides[axis]
+            } else {
+                index
+            };
+            *slot = 0.25 * current[before] + 0.5 * current[index] + 0.25 * current[after];
         }
         current = next;
     }
@@ -179,5 +204,13 @@ mod tests {
             assert!(((at(19) + at(20)) / 2.0 - 0.5).abs() < 1e-4);
             assert!(at(18) > at(19) && at(21) < at(20), "it ramps");
         }
+    }
+
+    #[test]
+    fn smoothing_keeps_a_constant_field() {
+        let values = vec![0.7f32; 3 * 4 * 5];
+        assert!(smooth(&values, [3, 4, 5])
+            .iter()
+            .all(|v| (v - 0.7).abs() < 1e-6));
     }
 }

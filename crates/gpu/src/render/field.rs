@@ -151,31 +151,6 @@ pub fn f16_bits(value: f32) -> u16 {
     (sign | ((exponent as u16) << 10) | (mantissa >> 13) as u16) + rounding as u16
 }
 
-/// A [1, 2, 1]/4 blur along each axis (a linear field stays as it is).
-pub fn smooth(values: &[f32], dims: [usize; 3]) -> Vec<f32> {
-    let mut current = values.to_vec();
-    let strides = [1, dims[0], dims[0] * dims[1]];
-    for axis in 0..3 {
-        let mut next = vec![0f32; current.len()];
-        for (index, slot) in next.iter_mut().enumerate() {
-            let coordinate = (index / strides[axis]) % dims[axis];
-            let before = if coordinate > 0 {
-                index - strides[axis]
-            } else {
-                index
-            };
-            let after = if coordinate + 1 < dims[axis] {
-                index + strides[axis]
-            } else {
-                index
-            };
-            *slot = 0.25 * current[before] + 0.5 * current[index] + 0.25 * current[after];
-        }
-        current = next;
-    }
-    current
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -189,13 +164,5 @@ mod tests {
         assert_eq!(f16_bits(1.0 / 3.0), 0x3555);
         assert_eq!(f16_bits(2f32.powi(-24)), 1);
         assert_eq!(f16_bits(-2.0), 0xc000);
-    }
-
-    #[test]
-    fn smoothing_keeps_a_constant_field() {
-        let values = vec![0.7f32; 3 * 4 * 5];
-        assert!(smooth(&values, [3, 4, 5])
-            .iter()
-            .all(|v| (v - 0.7).abs() < 1e-6));
     }
 }

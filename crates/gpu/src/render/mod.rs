@@ -59,7 +59,7 @@ impl FigureRenderer for Renderer {
         if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
             std::fs::create_dir_all(parent).map_err(|err| Error::io(parent.display(), err))?;
         }
-        write_bytes_atomic(path, &figure.canvas.encode_png()?)
+        write_bytes_atomic(path, &figure.canvas.encode_png()?).map_err(Error::from)
     }
 }
 

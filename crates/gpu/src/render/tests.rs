@@ -23,35 +23,19 @@ use super::{MapFacts, Renderer};
 
 const LCI: usize = metric_index("lci");
 
-fn xdg() {
-    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
-        let dir = std::env::temp_dir().join("deltaspace-xdg");
-        let _ = std::fs::create_dir_all(&dir);
-        // SAFETY: set once, before the first adapter is opened and before any child runs.
-        unsafe { std::env::set_var("XDG_RUNTIME_DIR", dir) };
-    }
-}
-
-/// The renderer on WGPU_BACKEND's adapter, shared by the tests; `None` skips a GPU test.
+/// The renderer on WGPU_BACKEND's adapter, shared by the tests; `None` skips the calling GPU
+/// test and reports it (`crate::test_gpu`), except under DELTASPACE_REQUIRE_GPU=1.
+#[track_caller]
 fn renderer() -> Option<&'static Renderer> {
-    static RENDERER: OnceLock<Option<Renderer>> = OnceLock::new();
+    static RENDERER: OnceLock<Result<Renderer, String>> = OnceLock::new();
     let found = RENDERER.get_or_init(|| {
-        xdg();
-        match Renderer::new(None) {
-            Ok(renderer) => {
-                eprintln!("GPU adapter: {}", renderer.ctx.adapter.label());
-                Some(renderer)
-            }
-            Err(err) if std::env::var("DELTASPACE_REQUIRE_GPU").as_deref() == Ok("1") => {
-                panic!("DELTASPACE_REQUIRE_GPU=1 but no GPU: {err}")
-            }
-            Err(err) => {
-                eprintln!("skipping GPU test: {err}");
-                None
-            }
+        let found = Renderer::new(None).map_err(|err| err.to_string());
+        if let Ok(renderer) = &found {
+            eprintln!("GPU adapter: {}", renderer.ctx.adapter.label());
         }
+        found
     });
-    found.as_ref()
+    crate::test_gpu::or_skip(found.as_ref())
 }
 
 struct Map {

@@ -2,8 +2,6 @@
 
 use deltaspace_model::Sample;
 
-use super::{LAYER_REDUCTIONS, METRICS};
-
 /// One per-sample metric of the evaluation contract: an f32 in the record, an f64 in the
 /// reference. Every metric is defined (and is ≥ 0) on reachable samples only.
 #[derive(Debug, Clone, Copy)]
@@ -37,7 +35,25 @@ pub enum Check {
     Report,
 }
 
-/// The near-singular thresholds a count compares against (`Thresholds`).
+/// Thresholds below which a reachable sample counts as near a singularity.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Thresholds {
+    /// t1 = minᵢ |ρ̂ᵢ·wᵢ| below this is near type 1.
+    pub near_type1: f64,
+    /// t2 = |det[ρ̂₁ ρ̂₂ ρ̂₃]| below this is near type 2.
+    pub near_type2: f64,
+}
+
+impl Default for Thresholds {
+    fn default() -> Self {
+        Thresholds {
+            near_type1: 0.1,
+            near_type2: 0.1,
+        }
+    }
+}
+
+/// The near-singular thresholds a count compares against ([`Thresholds`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Threshold {
     NearType1,
@@ -93,7 +109,8 @@ impl LayerOp {
     }
 }
 
-const fn same(a: &str, b: &str) -> bool {
+/// Byte-wise string equality, usable in constants (the index lookups of the tables).
+pub(super) const fn same(a: &str, b: &str) -> bool {
     let (a, b) = (a.as_bytes(), b.as_bytes());
     if a.len() != b.len() {
         return false;
@@ -106,30 +123,4 @@ const fn same(a: &str, b: &str) -> bool {
         i += 1;
     }
     true
-}
-
-/// The index of metric `name` in [`METRICS`]; a name that is not there fails to compile
-/// where it is used in a constant.
-pub const fn metric_index(name: &str) -> usize {
-    let mut i = 0;
-    while i < METRICS.len() {
-        if same(METRICS[i].name, name) {
-            return i;
-        }
-        i += 1;
-    }
-    panic!("no such metric in METRICS")
-}
-
-/// The index of reduction `name` in [`LAYER_REDUCTIONS`] (compile-time checked like
-/// [`metric_index`]).
-pub const fn layer_reduction_index(name: &str) -> usize {
-    let mut i = 0;
-    while i < LAYER_REDUCTIONS.len() {
-        if same(LAYER_REDUCTIONS[i].name, name) {
-            return i;
-        }
-        i += 1;
-    }
-    panic!("no such reduction in LAYER_REDUCTIONS")
 }

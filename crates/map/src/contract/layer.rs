@@ -3,9 +3,8 @@
 
 use deltaspace_model::Sample;
 
-use super::decl::{layer_reduction_index, LayerOp, Threshold};
-use super::{LAYER_REDUCTIONS, METRICS};
-use crate::Thresholds;
+use super::decl::{LayerOp, Threshold, Thresholds};
+use super::{layer_reduction_index, LAYER_REDUCTIONS, METRICS};
 
 /// Values of one layer: one per reduction.
 pub const LAYER_VALUES: usize = LAYER_REDUCTIONS.len();

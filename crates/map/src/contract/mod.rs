@@ -16,9 +16,7 @@ mod layer;
 mod record;
 
 pub use arrays::{ArrayDecl, ArrayKind, ArraySource, MapArrays, ARRAYS};
-pub use decl::{
-    layer_reduction_index, metric_index, Check, LayerOp, LayerReduction, MetricDecl, Threshold,
-};
+pub use decl::{Check, LayerOp, LayerReduction, MetricDecl, Threshold, Thresholds};
 pub use layer::{LayerStats, ACCUM_WORDS, LAYER_VALUES, SUM_SCALE};
 pub use record::{SampleRecord, RECORD_WORDS};
 
@@ -130,3 +128,29 @@ pub const LAYER_REDUCTIONS: &[LayerReduction] = &[
         },
     },
 ];
+
+/// The index of metric `name` in [`METRICS`]; a name that is not there fails to compile
+/// where it is used in a constant.
+pub const fn metric_index(name: &str) -> usize {
+    let mut i = 0;
+    while i < METRICS.len() {
+        if decl::same(METRICS[i].name, name) {
+            return i;
+        }
+        i += 1;
+    }
+    panic!("no such metric in METRICS")
+}
+
+/// The index of reduction `name` in [`LAYER_REDUCTIONS`] (compile-time checked like
+/// [`metric_index`]).
+pub const fn layer_reduction_index(name: &str) -> usize {
+    let mut i = 0;
+    while i < LAYER_REDUCTIONS.len() {
+        if decl::same(LAYER_REDUCTIONS[i].name, name) {
+            return i;
+        }
+        i += 1;
+    }
+    panic!("no such reduction in LAYER_REDUCTIONS")
+}

@@ -11,7 +11,7 @@ mod vti;
 
 use std::io::Write;
 
-use crate::errors::Error;
+use crate::Error;
 
 pub use npy::{read_npy, write_npy, NpyArray};
 pub use vti::{read_vti, write_vti};

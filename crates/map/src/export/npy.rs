@@ -6,8 +6,8 @@ use std::io::Write;
 use std::path::Path;
 
 use super::{check_length, ArrayData, OwnedArray, ScalarKind};
-use crate::errors::Error;
 use crate::write_atomic;
+use crate::Error;
 
 const MAGIC: &[u8; 6] = b"\x93NUMPY";
 /// NumPy's ARRAY_ALIGN: magic + version + length + header is a multiple of this.
@@ -35,6 +35,7 @@ pub fn write_npy(path: &Path, dims: [usize; 3], data: &ArrayData) -> Result<(), 
         writer.write_all(&preamble)?;
         data.write_le(writer)
     })
+    .map_err(Error::from)
 }
 
 /// Magic, version 1.0, header length and the padded header dict for `descr` and `shape`.

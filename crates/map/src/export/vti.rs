@@ -8,8 +8,8 @@ use std::io::Write;
 use std::path::Path;
 
 use super::{check_length, sample_count, GridFrame, NamedArray, OwnedArray, ScalarKind};
-use crate::errors::Error;
 use crate::write_atomic;
+use crate::Error;
 
 /// Size of the byte-count header before each appended block (header_type="UInt64").
 const BLOCK_HEADER: usize = 8;
@@ -41,6 +41,7 @@ pub fn write_vti(path: &Path, frame: &GridFrame, arrays: &[NamedArray]) -> Resul
         }
         writer.write_all(b"\n  </AppendedData>\n</VTKFile>\n")
     })
+    .map_err(Error::from)
 }
 
 fn check_frame(origin: &str, frame: &GridFrame) -> Result<(), Error> {

@@ -55,20 +55,18 @@ pub fn run_check(
         None => step_for_samples(&default_box(&model), request.samples),
     };
     let grid = GridSpec::from_box(snapped_default_box(&model, check_step(step)?), step)?;
-    let mut chosen = choose(Backend::Gpu, request.adapter.as_deref(), accelerator)?;
-    let device = chosen
-        .device
-        .as_ref()
-        .expect("the GPU backend has a device");
+    let chosen = choose(Backend::Gpu, request.adapter.as_deref(), accelerator)?;
+    let device = chosen.gpu()?;
+    let mut evaluator = device.evaluator()?;
     let adapter = device.label();
-    let report = check_grid(chosen.evaluator.as_mut(), &model, &model, &grid, tol)?;
+    let report = check_grid(evaluator.as_mut(), &model, &model, &grid, tol)?;
     let mut pass = report.passes(tol);
     let fk = match request.fk {
         None => None,
         Some((steps, tol_fk)) => {
             let mut forward = device.forward()?;
             let routes = run_routes(
-                chosen.evaluator.as_mut(),
+                evaluator.as_mut(),
                 forward.as_mut(),
                 &model,
                 joint_grid(&model, steps)?,

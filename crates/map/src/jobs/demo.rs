@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use deltaspace_model::{check_step, snapped_default_box, Geometry, GridSpec, Model};
 
-use super::{run_sweep, run_traj, SweepRequest, TrajRequest};
+use super::{renderer, run_sweep, run_traj, SweepRequest, TrajRequest};
 use crate::figures::{resolve_pose, FigureSettings, Metric, PoseRequest, ViewOptions};
 use crate::sweep::DEFAULT_MAX_DESIGNS;
 use crate::trajectory::Overrides;
@@ -47,13 +47,7 @@ pub fn run_demo(
     let start = Instant::now();
     let step = check_step(request.step)?;
     let adapter = request.adapter.as_deref();
-    let device = accelerator.open(adapter).map_err(|err| {
-        Error::input(
-            "demo",
-            format!("the figures are drawn on the GPU and none could be opened: {err}"),
-        )
-    })?;
-    let renderer = device.renderer()?;
+    let renderer = renderer(adapter, accelerator, "demo")?;
     let geometry = Geometry::igus_delta_360();
     let model = Model::new(&geometry)?;
     let grid = GridSpec::from_box(snapped_default_box(&model, step), step)?;
@@ -64,14 +58,8 @@ pub fn run_demo(
         memory_limit_bytes: 4096 << 20,
         roundtrip: false,
     };
-    let mut chosen = choose(Backend::Auto, adapter, accelerator)?;
-    let map = compute_map(
-        chosen.evaluator.as_mut(),
-        &model,
-        &grid,
-        &options,
-        &NoProgress,
-    )?;
+    let mut evaluator = choose(Backend::Auto, adapter, accelerator)?.evaluator()?;
+    let map = compute_map(evaluator.as_mut(), &model, &grid, &options, &NoProgress)?;
     let summary = map.summary(&model, thresholds, Some(360.0));
     let arrays = map
         .arrays

@@ -63,14 +63,12 @@ pub fn run_jointmap(
     });
     std::fs::create_dir_all(&out).map_err(|err| Error::io(out.display(), err))?;
     remove_stale_partials(&out);
-    let mut chosen = choose(Backend::Gpu, request.adapter.as_deref(), accelerator)?;
-    let mut forward = chosen
-        .device
-        .as_ref()
-        .expect("the GPU backend has a device")
-        .forward()?;
+    let chosen = choose(Backend::Gpu, request.adapter.as_deref(), accelerator)?;
+    let device = chosen.gpu()?;
+    let mut evaluator = device.evaluator()?;
+    let mut forward = device.forward()?;
     let routes = run_routes(
-        chosen.evaluator.as_mut(),
+        evaluator.as_mut(),
         forward.as_mut(),
         &model,
         joints,

@@ -109,7 +109,7 @@ pub fn run_map(
     std::fs::create_dir_all(&out).map_err(|err| Error::io(out.display(), err))?;
     remove_stale_partials(&out);
     let mut notes = Vec::new();
-    let mut chosen = choose(request.backend, request.adapter.as_deref(), accelerator)?;
+    let chosen = choose(request.backend, request.adapter.as_deref(), accelerator)?;
     if let Some(err) = &chosen.fallback {
         notes.push(format!("{err}"));
         notes.push("using the CPU backend (f64 reference)".into());
@@ -120,7 +120,8 @@ pub fn run_map(
         memory_limit_bytes,
         roundtrip: request.roundtrip,
     };
-    let map = compute_map(chosen.evaluator.as_mut(), &model, &grid, &options, progress)?;
+    let mut evaluator = chosen.evaluator()?;
+    let map = compute_map(evaluator.as_mut(), &model, &grid, &options, progress)?;
     let summary = map.summary(&model, request.thresholds, diameter);
     write_map_folder(&out, &map, &summary, &geometry)?;
     let mut figures = Vec::new();
@@ -133,9 +134,8 @@ pub fn run_map(
             Some(arrays) => {
                 let renderer = match &chosen.device {
                     Some(device) => device.renderer(),
-                    None => accelerator
-                        .open(request.adapter.as_deref())
-                        .and_then(|device| device.renderer()),
+                    None => choose(Backend::Gpu, request.adapter.as_deref(), accelerator)
+                        .and_then(|gpu| gpu.gpu()?.renderer()),
                 };
                 match renderer {
                     Ok(renderer) => {

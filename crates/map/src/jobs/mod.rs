@@ -15,6 +15,7 @@ pub use check::{run_check, CheckOutcome, CheckRequest, FkCheck};
 pub use demo::{run_demo, DemoRequest, GALLERY_METRICS};
 pub use jointmap::{run_jointmap, JointMapOutcome, JointMapRequest, JointSpacing};
 pub use map::{run_map, validate_thresholds, MapOutcome, MapRequest};
+use render::renderer;
 pub use render::{draw_pose, render_folder, PoseOutcome};
 pub use sweep::{run_merge, run_sweep, MergeOutcome, SweepOutcome, SweepRequest};
 pub use traj::{file_safe, run_traj, TrajOutcome, TrajRequest};

@@ -5,18 +5,19 @@ use std::path::{Path, PathBuf};
 
 use deltaspace_model::{Geometry, Model};
 
-use crate::figures::{resolve_pose, xy_layers, FigureSettings, Pose, PoseRequest, ViewOptions};
-use crate::{load_map_folder, resolve_robot, Accelerator, Error, GpuError};
+use crate::figures::{
+    resolve_pose, xy_layers, FigureRenderer, FigureSettings, Pose, PoseRequest, ViewOptions,
+};
+use crate::{choose, load_map_folder, resolve_robot, Accelerator, Backend, Error, GpuError};
 
 /// The figures are drawn on the GPU: a missing adapter is an error here.
-fn renderer(
-    accelerator: &dyn Accelerator,
+pub(crate) fn renderer(
     adapter: Option<&str>,
+    accelerator: &dyn Accelerator,
     origin: &str,
-) -> Result<Box<dyn crate::figures::FigureRenderer>, Error> {
-    accelerator
-        .open(adapter)
-        .and_then(|device| device.renderer())
+) -> Result<Box<dyn FigureRenderer>, Error> {
+    choose(Backend::Gpu, adapter, accelerator)
+        .and_then(|chosen| chosen.gpu()?.renderer())
         .map_err(|err: GpuError| {
             Error::input(
                 origin,
@@ -36,7 +37,7 @@ pub fn render_folder(
     let saved = load_map_folder(dir)?;
     xy_layers(&saved.grid, &saved.summary, settings.z)?;
     resolve_pose(&saved.model, settings.pose, "pose")?;
-    let renderer = renderer(accelerator, adapter, "render")?;
+    let renderer = renderer(adapter, accelerator, "render")?;
     renderer.map_figures(
         out.unwrap_or(dir),
         &saved.grid,
@@ -67,7 +68,7 @@ pub fn draw_pose(
     let geometry = resolve_robot(robot)?;
     let model = Model::new(&geometry)?;
     let pose = resolve_pose(&model, request, origin)?;
-    let renderer = renderer(accelerator, adapter, "pose")?;
+    let renderer = renderer(adapter, accelerator, "pose")?;
     let path = out.map(Path::to_path_buf).unwrap_or_else(|| {
         PathBuf::from("deltaspace-out")
             .join(&geometry.name)

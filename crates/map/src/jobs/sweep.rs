@@ -65,13 +65,14 @@ pub fn run_sweep(
         shard,
         max_batches: request.max_batches,
     };
-    let mut chosen = choose(request.backend, request.adapter.as_deref(), accelerator)?;
+    let chosen = choose(request.backend, request.adapter.as_deref(), accelerator)?;
+    let mut evaluator = chosen.evaluator()?;
     let mut notes = Vec::new();
     if let Some(err) = &chosen.fallback {
         notes.push(format!("{err}"));
         notes.push("using the CPU backend (f64 reference)".into());
     }
-    let report = crate::sweep::run(&spec, &options, chosen.evaluator.as_mut(), progress)?;
+    let report = crate::sweep::run(&spec, &options, evaluator.as_mut(), progress)?;
     notes.extend(report.notes.iter().cloned());
     let finished = if report.complete && shard == Shard::ALL {
         Some(finish(&out, &report.state, &report.rows)?)

@@ -4,9 +4,9 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use crate::errors::Error;
 use crate::font;
 use crate::write_bytes_atomic;
+use crate::Error;
 use deltaspace_model::GridSpec;
 
 /// Draws hits (x fastest) on the section nearest y = 0 into a PNG at `path`.
@@ -93,5 +93,5 @@ pub fn write_density_png(
     image
         .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
         .map_err(|err| Error::io(path.display(), err))?;
-    write_bytes_atomic(path, &png)
+    write_bytes_atomic(path, &png).map_err(Error::from)
 }

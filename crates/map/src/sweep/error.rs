@@ -2,7 +2,7 @@
 
 use thiserror::Error;
 
-use crate::{Error, MapError};
+use crate::{MapError, WriteError};
 use deltaspace_model::GeometryError;
 
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -73,11 +73,11 @@ impl SweepError {
         }
     }
 
-    /// An error of [`crate::write_atomic`], which only fails on I/O.
-    pub fn from_output(path: &std::path::Path, err: Error) -> Self {
-        match err {
-            Error::Io { path, message } => SweepError::Write { path, message },
-            other => SweepError::write(path, other),
+    /// An error of [`crate::write_atomic`] (it only fails on I/O), for `path`.
+    pub fn from_output(_path: &std::path::Path, err: WriteError) -> Self {
+        SweepError::Write {
+            path: err.path,
+            message: err.message,
         }
     }
 }

@@ -11,6 +11,7 @@
 //! combines shards.
 
 pub mod bounds;
+pub mod criteria;
 mod error;
 pub mod fields;
 pub mod finish;

@@ -7,10 +7,11 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
 
+use super::criteria::Direction;
 use super::error::SweepError;
 use super::fields::{self, FIELDS};
 use super::params::unit;
-use super::rank::{self, Direction};
+use super::rank;
 use super::results::Row;
 use super::spec::SweepSpec;
 use crate::font::{ensure_registered, FAMILY};

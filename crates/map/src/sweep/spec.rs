@@ -6,10 +6,10 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use super::criteria::{Constraint, Objective};
 use super::error::SweepError;
 use super::fields;
 use super::params::{self, Param};
-use super::rank::{Constraint, Objective};
 use super::toml_read::{self, Ordered};
 use crate::Thresholds;
 use deltaspace_model::BoxMm;

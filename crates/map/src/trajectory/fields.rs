@@ -3,19 +3,7 @@
 
 use glam::DVec3;
 
-use super::spec::{Mode, MODES};
 use super::TrajectoryError;
-
-/// The per-segment keys as found in one table (top level or one [[segments]] entry).
-#[derive(Debug, Clone, Default)]
-pub(super) struct SegmentFields {
-    pub mode: Option<Mode>,
-    pub v_max: Option<[f64; 3]>,
-    pub a_max: Option<[f64; 3]>,
-    pub j_max: Option<[f64; 3]>,
-    pub dwell: Option<f64>,
-    pub blend: Option<bool>,
-}
 
 /// Field readers that turn every mistake into an error naming the field.
 pub(super) struct Reader<'a> {
@@ -184,44 +172,6 @@ impl Reader<'_> {
                 )?))
             })
             .collect()
-    }
-
-    pub(super) fn segment_fields(
-        &self,
-        table: &toml::Table,
-        prefix: &str,
-    ) -> Result<SegmentFields, TrajectoryError> {
-        let field = |key: &str| format!("{prefix}{key}");
-        let mut fields = SegmentFields::default();
-        if let Some(value) = table.get("mode") {
-            let name = self.string(value, &field("mode"))?;
-            fields.mode =
-                Some(Mode::parse(name).ok_or_else(|| self.choice(&field("mode"), name, MODES))?);
-        }
-        if let Some(value) = table.get("v_max") {
-            fields.v_max = Some(self.limits(value, &field("v_max"), "mm/s")?);
-        }
-        if let Some(value) = table.get("a_max") {
-            fields.a_max = Some(self.limits(value, &field("a_max"), "mm/s²")?);
-        }
-        if let Some(value) = table.get("j_max") {
-            fields.j_max = Some(self.limits(value, &field("j_max"), "mm/s³")?);
-        }
-        if let Some(value) = table.get("dwell") {
-            let dwell = self.number(value, &field("dwell"))?;
-            if dwell < 0.0 {
-                return Err(self.out_of_range(&field("dwell"), dwell, "a time >= 0 s"));
-            }
-            fields.dwell = Some(dwell);
-        }
-        if let Some(value) = table.get("blend") {
-            fields.blend = Some(
-                value
-                    .as_bool()
-                    .ok_or_else(|| self.wrong_type(&field("blend"), "true or false", value))?,
-            );
-        }
-        Ok(fields)
     }
 }
 

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use crate::errors::Error;
+use crate::Error;
 
 pub type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
 pub type DrawResult = Result<(), Box<dyn std::error::Error>>;
@@ -16,5 +16,5 @@ pub fn save_png(path: &Path, width: u32, height: u32, pixels: Vec<u8>) -> Result
     image::codecs::png::PngEncoder::new(&mut bytes)
         .write_image(&pixels, width, height, image::ExtendedColorType::Rgb8)
         .map_err(|err| Error::io(path.display(), err))?;
-    crate::write_bytes_atomic(path, &bytes)
+    crate::write_bytes_atomic(path, &bytes).map_err(Error::from)
 }

@@ -12,9 +12,9 @@ use plotters::prelude::*;
 use super::figure::{save_png, Area, DrawResult};
 use super::plot_velocity::FigureLabels;
 use super::sample::{Reach, TrajSample};
-use super::workspace_scan::{scan, search_box, SCAN_CELLS};
-use crate::errors::Error;
+use super::workspace_scan::{scan, SCAN_CELLS};
 use crate::font::{ensure_registered, FAMILY};
+use crate::Error;
 use deltaspace_model::{evaluate, Model};
 
 const WIDTH: u32 = 1900;
@@ -38,7 +38,7 @@ pub fn draw(
         .iter()
         .filter_map(|s| s.p.map(|p| (p, matches!(s.reach, Reach::Reachable { .. }))))
         .collect();
-    let (search_min, search_max) = search_box(model);
+    let (search_min, search_max) = deltaspace_model::reach_box(model);
     let coarse = scan(model, search_min, search_max, SCAN_CELLS);
     let workspace = coarse.and_then(|c| scan(model, c.min, c.max, SCAN_CELLS));
     let mut lo = DVec3::splat(f64::INFINITY);

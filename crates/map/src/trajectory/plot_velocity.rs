@@ -10,8 +10,8 @@ use super::figure::{save_png, Area, DrawResult};
 use super::plan::Plan;
 use super::sample::TrajSample;
 use super::validate::{DriveLimits, Validation};
-use crate::errors::Error;
 use crate::font::{ensure_registered, FAMILY};
+use crate::Error;
 
 const WIDTH: u32 = 1600;
 const HEIGHT: u32 = 1000;

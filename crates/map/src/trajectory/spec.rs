@@ -20,7 +20,7 @@
 
 use glam::DVec3;
 
-use super::fields::{Reader, SegmentFields};
+use super::fields::Reader;
 use super::TrajectoryError;
 
 /// Which space a segment is planned in.
@@ -198,7 +198,7 @@ impl Waypoints {
         };
         let points = reader.points(&table)?;
 
-        let defaults = reader.segment_fields(&table, "")?;
+        let defaults = segment_fields(&reader, &table, "")?;
         let count = points.len() - 1;
         let overrides_per_segment = match table.get("segments") {
             None => vec![SegmentFields::default(); count],
@@ -222,7 +222,7 @@ impl Waypoints {
                         ));
                     };
                     reader.reject_unknown(segment, &prefix, &SEGMENT_KEYS)?;
-                    parsed.push(reader.segment_fields(segment, &prefix)?);
+                    parsed.push(segment_fields(&reader, segment, &prefix)?);
                 }
                 parsed
             }
@@ -353,4 +353,53 @@ impl Waypoints {
             joint_a_max,
         })
     }
+}
+
+/// The per-segment keys as found in one table (top level or one [[segments]] entry).
+#[derive(Debug, Clone, Default)]
+struct SegmentFields {
+    pub mode: Option<Mode>,
+    pub v_max: Option<[f64; 3]>,
+    pub a_max: Option<[f64; 3]>,
+    pub j_max: Option<[f64; 3]>,
+    pub dwell: Option<f64>,
+    pub blend: Option<bool>,
+}
+
+fn segment_fields(
+    reader: &Reader,
+    table: &toml::Table,
+    prefix: &str,
+) -> Result<SegmentFields, TrajectoryError> {
+    let field = |key: &str| format!("{prefix}{key}");
+    let mut fields = SegmentFields::default();
+    if let Some(value) = table.get("mode") {
+        let name = reader.string(value, &field("mode"))?;
+        fields.mode =
+            Some(Mode::parse(name).ok_or_else(|| reader.choice(&field("mode"), name, MODES))?);
+    }
+    if let Some(value) = table.get("v_max") {
+        fields.v_max = Some(reader.limits(value, &field("v_max"), "mm/s")?);
+    }
+    if let Some(value) = table.get("a_max") {
+        fields.a_max = Some(reader.limits(value, &field("a_max"), "mm/s²")?);
+    }
+    if let Some(value) = table.get("j_max") {
+        fields.j_max = Some(reader.limits(value, &field("j_max"), "mm/s³")?);
+    }
+    if let Some(value) = table.get("dwell") {
+        let dwell = reader.number(value, &field("dwell"))?;
+        if dwell < 0.0 {
+            return Err(reader.out_of_range(&field("dwell"), dwell, "a time >= 0 s"));
+        }
+        fields.dwell = Some(dwell);
+    }
+    if let Some(value) = table.get("blend") {
+        fields.blend = Some(
+            value
+                .as_bool()
+                .ok_or_else(|| reader.wrong_type(&field("blend"), "true or false", value))?,
+        );
+    }
+    Ok(fields)
 }

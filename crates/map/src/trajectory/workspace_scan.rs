@@ -1,9 +1,9 @@
-//! A coarse scan of the workspace for the path figure: its bounding box and boundary cells.
-//! The CPU reference on a modest grid; the GPU map will supersede it.
+//! A coarse scan of the workspace for the path figure: its bounding box and boundary cells,
+//! from the one coarse scan of the model layer ([`ReachScan`]).
 
 use glam::DVec3;
 
-use deltaspace_model::{evaluate, Model};
+use deltaspace_model::{Model, ReachScan};
 
 /// Cells per axis of the 3D scan: enough to show the shape around a path.
 pub const SCAN_CELLS: usize = 44;
@@ -15,66 +15,16 @@ pub struct Workspace {
     pub boundary: Vec<DVec3>,
 }
 
-/// Scans a box in `cells`³ steps; returns the reachable cell centres' box and boundary.
+/// Scans the box [min, max] in `cells`³ cells; returns the reachable cell centres' box,
+/// grown by a cell, and the boundary cells.
 pub fn scan(model: &Model, min: DVec3, max: DVec3, cells: usize) -> Option<Workspace> {
-    let step = (max - min) / cells as f64;
-    let at = |i: usize, j: usize, k: usize| {
-        min + step * DVec3::new(i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5)
-    };
-    let index = |i: usize, j: usize, k: usize| (k * cells + j) * cells + i;
-    let mut reachable = vec![false; cells * cells * cells];
-    for k in 0..cells {
-        for j in 0..cells {
-            for i in 0..cells {
-                reachable[index(i, j, k)] = evaluate(model, at(i, j, k)).reachable;
-            }
-        }
-    }
-    let mut lo = DVec3::splat(f64::INFINITY);
-    let mut hi = DVec3::splat(f64::NEG_INFINITY);
-    let mut boundary = Vec::new();
-    for k in 0..cells {
-        for j in 0..cells {
-            for i in 0..cells {
-                if !reachable[index(i, j, k)] {
-                    continue;
-                }
-                let p = at(i, j, k);
-                lo = lo.min(p);
-                hi = hi.max(p);
-                let edge = [i, j, k].iter().any(|&c| c == 0 || c + 1 == cells);
-                let open = edge
-                    || !reachable[index(i - 1, j, k)]
-                    || !reachable[index(i + 1, j, k)]
-                    || !reachable[index(i, j - 1, k)]
-                    || !reachable[index(i, j + 1, k)]
-                    || !reachable[index(i, j, k - 1)]
-                    || !reachable[index(i, j, k + 1)];
-                if open {
-                    boundary.push(p);
-                }
-            }
-        }
-    }
-    (lo.x <= hi.x).then_some(Workspace {
-        min: lo - step,
-        max: hi + step,
-        boundary,
+    let scan = ReachScan::cells(model, min, max, cells);
+    let bounds = scan.reachable_bounds()?;
+    let lo = DVec3::new(bounds[0], bounds[2], bounds[4]);
+    let hi = DVec3::new(bounds[1], bounds[3], bounds[5]);
+    Some(Workspace {
+        min: lo - scan.step,
+        max: hi + scan.step,
+        boundary: scan.boundary(),
     })
-}
-
-/// Where the platform centre can possibly be: within a rod length of any sphere centre.
-pub fn search_box(model: &Model) -> (DVec3, DVec3) {
-    let (stroke_min, stroke_max) = model.stroke();
-    let rod = model.geometry.rod_length;
-    let mut lo = DVec3::splat(f64::INFINITY);
-    let mut hi = DVec3::splat(f64::NEG_INFINITY);
-    for leg in 0..3 {
-        for q in [stroke_min, stroke_max] {
-            let centre = model.sphere_centre(leg, q);
-            lo = lo.min(centre - DVec3::splat(rod));
-            hi = hi.max(centre + DVec3::splat(rod));
-        }
-    }
-    (lo, hi)
 }

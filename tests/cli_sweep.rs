@@ -144,7 +144,8 @@ fn best_reproduces_its_row(backend: &str) {
         );
         compared += 1;
     }
-    assert_eq!(compared, 19);
+    assert_eq!(compared, deltaspace_map::sweep::fields::FIELDS.len());
+    assert!(compared >= 19, "the fixed fields alone are 19");
     // The comparison can fail: another design's row differs from this map.
     let other = row(&out.join("results.csv"), (design + 1) % 6);
     assert!(other.iter().zip(&cells).skip(3).any(|(a, b)| a != b));

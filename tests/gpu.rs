@@ -188,6 +188,22 @@ fn gpu_and_cpu_summaries_agree() {
             a.reductions.near_type2,
             b.reductions.near_type2
         );
+        // Every metric extreme of the contract (σmin's smallest, …): the GPU's f32 minimum
+        // over the same samples, up to the metrics' own tolerance and a sample or two that
+        // changes class at the boundary (which moves an extreme by at most a step's worth).
+        for ((name, on_gpu), (_, on_cpu)) in a
+            .reductions
+            .extremes
+            .values
+            .iter()
+            .zip(&b.reductions.extremes.values)
+        {
+            let (g, c) = (on_gpu.unwrap(), on_cpu.unwrap());
+            assert!(
+                (g - c).abs() <= 1e-3 * c.abs().max(1.0),
+                "{name}: gpu {g} vs cpu {c}"
+            );
+        }
         // Per-layer reductions computed on the GPU equal the CPU's layer by layer.
         for (k, (g, c)) in on_gpu.layers.iter().zip(&on_cpu.layers).enumerate() {
             assert!(

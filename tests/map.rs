@@ -4,7 +4,7 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-use deltaspace_map::contract::metric_index;
+use deltaspace_map::contract::{metric_index, METRICS};
 use deltaspace_map::export::{read_npy, read_vti, OwnedArray};
 use deltaspace_map::write_map_folder;
 use deltaspace_map::{compute_map, CpuEvaluator, MapOptions, NoProgress, Thresholds};
@@ -49,30 +49,20 @@ fn exports_round_trip_the_in_memory_map() {
     no_partial_files(dir.path());
     let arrays = map.arrays.as_ref().unwrap();
     let nzyx = vec![grid.nz() as usize, grid.ny() as usize, grid.nx() as usize];
-    let expected = [
+    // Every array of the contract's export list, from the in-memory map.
+    let mut expected = vec![
         ("reachable", OwnedArray::U8(arrays.reachable())),
         ("reasons", OwnedArray::U16(arrays.reasons.clone())),
-        (
-            "lci",
-            OwnedArray::F32(arrays.metric(metric_index("lci")).to_vec()),
-        ),
-        (
-            "sigma_max",
-            OwnedArray::F32(arrays.metric(metric_index("sigma_max")).to_vec()),
-        ),
-        (
-            "t1",
-            OwnedArray::F32(arrays.metric(metric_index("t1")).to_vec()),
-        ),
-        (
-            "t2",
-            OwnedArray::F32(arrays.metric(metric_index("t2")).to_vec()),
-        ),
-        (
-            "ball_joint_deg",
-            OwnedArray::F32(arrays.metric(metric_index("ball_joint_deg")).to_vec()),
-        ),
     ];
+    for (index, metric) in METRICS.iter().enumerate() {
+        if metric.export {
+            expected.push((metric.name, OwnedArray::F32(arrays.metric(index).to_vec())));
+        }
+    }
+    let names: Vec<&str> = expected.iter().map(|(name, _)| *name).collect();
+    for documented in ["lci", "sigma_max", "t1", "t2", "ball_joint_deg"] {
+        assert!(names.contains(&documented), "{documented} is not exported");
+    }
     for (name, data) in &expected {
         let npy = read_npy(&dir.path().join(format!("{name}.npy"))).unwrap();
         assert_eq!(npy.shape, nzyx, "{name}");
@@ -156,6 +146,43 @@ fn map_json_has_every_design_field() {
     for name in ["workspace.vti", "lci.npy", "reachable.npy", "layers.csv"] {
         assert!(dir.path().join(name).exists(), "{name}");
     }
+}
+
+/// σmin, which the contract declares once as an exported, drawn metric with a summary
+/// minimum: its array is written, figures can take it, and `sigma_min_min` is the smallest
+/// value of that array over reachable samples (the f64 reference's, in f32).
+#[test]
+fn sigma_min_is_exported_drawn_and_summarised() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("map");
+    let output = deltaspace(&[
+        "map",
+        "--step",
+        "8",
+        "--backend",
+        "cpu",
+        "--no-render",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let sigma_min = read_npy(&out.join("sigma_min.npy")).unwrap();
+    let reasons = read_npy(&out.join("reasons.npy")).unwrap();
+    let (OwnedArray::F32(values), OwnedArray::U16(reasons)) = (sigma_min.data, reasons.data) else {
+        panic!("sigma_min.npy is float32 and reasons.npy uint16");
+    };
+    let smallest = values
+        .iter()
+        .zip(&reasons)
+        .filter(|(_, &r)| r == 0)
+        .map(|(&v, _)| v)
+        .fold(f32::INFINITY, f32::min);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let reported = summary["sigma_min_min"].as_f64().unwrap();
+    assert_eq!(reported as f32, smallest);
+    assert!(smallest > 0.0 && smallest < 2.0, "{smallest}");
+    assert!(deltaspace_map::figures::Metric::from_name("sigma_min").is_some());
 }
 
 #[test]

@@ -48,8 +48,8 @@ pub const METRICS: &[MetricDecl] = &[
         label: "σmin of J (joint mm per mm)",
         unit: "mm/mm",
         of: |s| s.sigma_min,
-        export: false,
-        figure: false,
+        export: true,
+        figure: true,
         check: Check::RelativeToSigmaMax(1e-3),
     },
     MetricDecl {
@@ -125,6 +125,12 @@ pub const LAYER_REDUCTIONS: &[LayerReduction] = &[
         name: "assembly_mode",
         op: LayerOp::CountUnreachableWith {
             bits: REASON_ASSEMBLY_MODE_BIT as u32,
+        },
+    },
+    LayerReduction {
+        name: "sigma_min_min",
+        op: LayerOp::MinReachable {
+            metric: metric_index("sigma_min"),
         },
     },
 ];

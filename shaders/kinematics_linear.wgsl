@@ -36,6 +36,7 @@ struct Sample {
     t1: f32,
     t2: f32,
     ball_joint_deg: f32,
+    stroke_margin: f32,
 }
 
 fn reason_bit(leg: u32, kind: u32) -> u32 {
@@ -187,6 +188,8 @@ fn prepare_roots(robot: Robot, p: vec3<f32>, roots: array<vec2<f32>, 3>, full: b
     }
     s.t1 = t1;
     s.t2 = abs(det);
+    let margins = min(s.q - vec3<f32>(robot.stroke_min), vec3<f32>(robot.stroke_max) - s.q);
+    s.stroke_margin = min(margins.x, min(margins.y, margins.z));
     if (full) {
         s.ball_joint_deg = angle_deg(units[worst_leg], robot.home_dir[worst_leg].xyz);
     }

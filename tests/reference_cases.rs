@@ -46,6 +46,39 @@ fn igus_home_pose_is_mid_stroke_on_every_rail() {
 /// On the axis P = (0, 0, z): d = −R·u, b = d·w = (R + z)c, |d|² = R² + z², so
 /// D = (R + z)²/2 − R² − z² + L²; at z = L = 400, D = 580.247²/2 − 180.247² = 135854.3094955
 /// and q = 580.247c − √D = 410.296 − 368.584 = 41.7123925248278 mm on every leg.
+/// The stroke margin: half the stroke at home (every carriage at mid-stroke), and off home
+/// the nearest limit of the leg nearest one, from IK's joint values; 0 where unreachable.
+#[test]
+fn stroke_margin_is_the_nearest_joint_limit() {
+    let model = igus();
+    let home = evaluate(&model, model.home);
+    assert_close(
+        home.stroke_margin,
+        0.5 * 146.8,
+        1e-9,
+        "stroke margin at home",
+    );
+    for p in [
+        Point::new(40.0, -25.0, 420.0),
+        Point::new(-90.0, 60.0, 450.0),
+        Point::new(0.0, 120.0, 400.0),
+    ] {
+        let q = ik(&model, p).unwrap();
+        let nearest = q
+            .iter()
+            .map(|&q| q.min(146.8 - q))
+            .fold(f64::INFINITY, f64::min);
+        let sample = evaluate(&model, p);
+        assert!(sample.reachable, "{p}");
+        assert_close(sample.stroke_margin, nearest, 1e-9, "stroke margin");
+        assert!(sample.stroke_margin > 0.0 && sample.stroke_margin < 73.4);
+    }
+    assert_eq!(
+        evaluate(&model, Point::new(0.0, 0.0, 100.0)).stroke_margin,
+        0.0
+    );
+}
+
 #[test]
 fn igus_point_on_the_axis() {
     let model = igus();

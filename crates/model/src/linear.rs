@@ -229,6 +229,11 @@ pub(crate) fn evaluate(model: &Model, p: Point) -> Sample {
         .fold(f64::INFINITY, f64::min);
     sample.t2 = unit[0].dot(unit[1].cross(unit[2])).abs();
     sample.ball_joint_deg = ball_joint_angle_deg(model, widest.1, rods[widest.1]);
+    sample.stroke_margin = sample
+        .q
+        .iter()
+        .map(|&q| (q - stroke_min).min(stroke_max - q))
+        .fold(f64::INFINITY, f64::min);
     sample
 }
 

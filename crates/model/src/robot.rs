@@ -76,4 +76,6 @@ pub struct Sample {
     pub t2: f64,
     /// Largest angle between a rod and its home direction, degrees.
     pub ball_joint_deg: f64,
+    /// The smallest distance of any joint value to its limits (mm on a linear delta).
+    pub stroke_margin: f64,
 }

@@ -79,6 +79,15 @@ pub const METRICS: &[MetricDecl] = &[
         figure: true,
         check: Check::Report,
     },
+    MetricDecl {
+        name: "stroke_margin",
+        label: "stroke margin: nearest joint limit (mm)",
+        unit: "mm",
+        of: |s| s.stroke_margin,
+        export: true,
+        figure: true,
+        check: Check::Absolute(1e-3),
+    },
 ];
 
 /// Every leg's ball-joint reason bit.

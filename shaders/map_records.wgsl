@@ -23,9 +23,11 @@ override NULL_KINEMATICS: bool = false;
 // singular values. A lane's fixed-point sums (SUM_SCALE) stay below 2^32.
 override LANES: u32 = 256u;
 override ROWS: u32 = 1u;
-// With one sample per invocation (a GPU) each sample is evaluated at once (`evaluate`, whose
-// branches skip the singular values of an unreachable sample there).
-override SPLIT: bool = ROWS > 1u;
+// Several samples per invocation (a CPU adapter): a first pass over the rows, then the
+// reachable ones two at a time (`evaluate_pair`), as PAIRED does in map_summary.wgsl. With one
+// sample per invocation (a GPU) each sample is evaluated at once (`evaluate`, whose branches
+// skip the singular values of an unreachable sample there).
+override PAIRED: bool = ROWS > 1u;
 
 @group(0) @binding(0) var<uniform> robot: Robot;
 @group(0) @binding(2) var<storage, read_write> samples: array<SampleRecord>;
@@ -78,7 +80,7 @@ fn main(
             write_record(layer, index, s, p, false);
             continue;
         }
-        if (!SPLIT) {
+        if (!PAIRED) {
             let s = evaluate(robot, p, true);
             add_sample(&sums, s, p, grid.near_type1, grid.near_type2);
             write_record(layer, index, s, p, true);

@@ -1,7 +1,7 @@
 // Shared by the figure shaders (render_slice.wgsl, render_view3d.wgsl): composed in front
 // of each by src/render/shaders.rs. Binding 1 of group 0 is always the colour tables.
 
-// Keep in sync with `Colours` in src/render/shaders.rs.
+// `Colours` in crates/gpu/src/render/shaders.rs (layout-tested).
 struct Colours {
     // matplotlib's viridis, 16 evenly spaced entries (src/render/colormap.rs VIRIDIS).
     viridis: array<vec4<f32>, 16>,

@@ -3,7 +3,7 @@
 // Drawn as one full-screen triangle over exactly the plot area of the figure.
 #import render_common
 
-// Keep in sync with SliceParams in src/render/slice.rs.
+// SliceParams in crates/gpu/src/render/slice.rs (layout-tested).
 struct SliceParams {
     // Target size, px.
     size_px: vec2<f32>,

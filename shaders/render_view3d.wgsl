@@ -4,7 +4,7 @@
 // through faintly ("ghost"), so the platform inside the workspace stays visible.
 #import render_common
 
-// Keep in sync with Primitive in src/render/view3d.rs.
+// Primitive in crates/gpu/src/render/robot.rs (layout-tested).
 struct Primitive {
     // Capsule, cylinder: end a (xyz), radius (w). Box: centre (xyz), half extent along w.
     p0: vec4<f32>,
@@ -16,7 +16,7 @@ struct Primitive {
     colour: vec4<f32>,
 }
 
-// Keep in sync with ViewParams in src/render/view3d.rs.
+// ViewParams in crates/gpu/src/render/view3d.rs (layout-tested).
 struct ViewParams {
     size_px: vec2<f32>,
     px_per_mm: f32,
@@ -89,35 +89,20 @@ fn hit_sphere(ro: vec3<f32>, rd: vec3<f32>, centre: vec3<f32>, radius: f32) -> H
     return Hit(t, normalize(oc + t * rd));
 }
 
-fn hit_capsule(ro: vec3<f32>, rd: vec3<f32>, pa: vec3<f32>, pb: vec3<f32>, radius: f32) -> Hit {
-    var best = nearer(hit_sphere(ro, rd, pa, radius), hit_sphere(ro, rd, pb, radius));
-    let ba = pb - pa;
-    let length_ba = length(ba);
-    if (length_ba < 1e-4) {
-        return best;
-    }
-    let axis = ba / length_ba;
-    let oa = ro - pa;
-    let along_rd = dot(axis, rd);
-    let along_oa = dot(axis, oa);
-    let k2 = 1.0 - along_rd * along_rd;
-    if (k2 > 1e-6) {
-        let k1 = dot(oa, rd) - along_oa * along_rd;
-        let k0 = dot(oa, oa) - along_oa * along_oa - radius * radius;
-        let h = k1 * k1 - k2 * k0;
-        if (h >= 0.0) {
-            let t = (-k1 - sqrt(h)) / k2;
-            let y = along_oa + t * along_rd;
-            if (y > 0.0 && y < length_ba) {
-                best = nearer(best, Hit(t, normalize(oa + t * rd - axis * y)));
-            }
-        }
-    }
-    return best;
-}
-
-fn hit_cylinder(ro: vec3<f32>, rd: vec3<f32>, pa: vec3<f32>, pb: vec3<f32>, radius: f32) -> Hit {
+// A rod of `radius` around pa..pb: a capsule (its ends rounded by spheres, so its side stops
+// short of them) or, with `flat_ends`, a cylinder closed by two discs (its side reaching them).
+fn hit_rod(
+    ro: vec3<f32>,
+    rd: vec3<f32>,
+    pa: vec3<f32>,
+    pb: vec3<f32>,
+    radius: f32,
+    flat_ends: bool,
+) -> Hit {
     var best = miss();
+    if (!flat_ends) {
+        best = nearer(hit_sphere(ro, rd, pa, radius), hit_sphere(ro, rd, pb, radius));
+    }
     let ba = pb - pa;
     let length_ba = length(ba);
     if (length_ba < 1e-4) {
@@ -135,12 +120,16 @@ fn hit_cylinder(ro: vec3<f32>, rd: vec3<f32>, pa: vec3<f32>, pb: vec3<f32>, radi
         if (h >= 0.0) {
             let t = (-k1 - sqrt(h)) / k2;
             let y = along_oa + t * along_rd;
-            if (y >= 0.0 && y <= length_ba) {
+            // A capsule's side stops short of its ends, where the spheres are; a cylinder's
+            // reaches them.
+            let short_of_ends = y > 0.0 && y < length_ba;
+            let to_ends = y >= 0.0 && y <= length_ba;
+            if (select(short_of_ends, to_ends, flat_ends)) {
                 best = nearer(best, Hit(t, normalize(oa + t * rd - axis * y)));
             }
         }
     }
-    if (abs(along_rd) > 1e-6) {
+    if (flat_ends && abs(along_rd) > 1e-6) {
         for (var cap = 0; cap < 2; cap++) {
             let height = f32(cap) * length_ba;
             let t = (height - along_oa) / along_rd;
@@ -191,10 +180,9 @@ fn hit_primitive(ro: vec3<f32>, rd: vec3<f32>, shape: Primitive) -> Hit {
     let shift = dot(centre - ro, rd);
     let local_origin = ro + shift * rd;
     var hit = miss();
-    if (kind == 0u) {
-        hit = hit_capsule(local_origin, rd, shape.p0.xyz, shape.p1.xyz, shape.p0.w);
-    } else if (kind == 1u) {
-        hit = hit_cylinder(local_origin, rd, shape.p0.xyz, shape.p1.xyz, shape.p0.w);
+    if (kind < 2u) {
+        // 0: a capsule, 1: a cylinder.
+        hit = hit_rod(local_origin, rd, shape.p0.xyz, shape.p1.xyz, shape.p0.w, kind == 1u);
     } else {
         hit = hit_box(local_origin, rd, shape);
     }

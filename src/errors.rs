@@ -70,15 +70,17 @@ fn flag_of(parameter: &str) -> Option<&'static str> {
 
 /// A library error in the command line's words.
 fn describe(err: &LibraryError) -> String {
+    // `say` words the message for the flag that sets `name`; a name no flag sets keeps the
+    // library's message.
+    let for_flag = |name: &str, say: &dyn Fn(&str) -> String| {
+        flag_of(name).map_or_else(|| err.to_string(), say)
+    };
     match err {
         LibraryError::Map(MapError::BadParameter {
             parameter,
             value,
             accepted,
-        }) => match flag_of(parameter) {
-            Some(flag) => format!("{flag} {value}: accepted {accepted}"),
-            None => err.to_string(),
-        },
+        }) => for_flag(parameter, &|flag| format!("{flag} {value}: accepted {accepted}")),
         LibraryError::Map(MapError::Grid(GridError::BadStep { step })) => {
             format!("--step {step}: the grid step must be a finite length > 0 mm")
         }
@@ -94,18 +96,16 @@ fn describe(err: &LibraryError) -> String {
              the {limit_mib} MiB limit (--max-memory-mib); use --summary-only (per-layer \
              reductions only), a coarser --step or a smaller --box"
         ),
-        LibraryError::Input { origin, message } => match flag_of(origin) {
-            Some(flag) => format!("{flag}: {message}"),
-            None => err.to_string(),
-        },
+        LibraryError::Input { origin, message } => {
+            for_flag(origin, &|flag| format!("{flag}: {message}"))
+        }
         LibraryError::Trajectory(TrajectoryError::BadOption {
             option,
             value,
             accepted,
-        }) => match flag_of(option) {
-            Some(flag) => format!("{flag} = {value} is out of range: accepted {accepted}"),
-            None => err.to_string(),
-        },
+        }) => for_flag(option, &|flag| {
+            format!("{flag} = {value} is out of range: accepted {accepted}")
+        }),
         other => other.to_string(),
     }
 }

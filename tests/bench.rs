@@ -1,20 +1,18 @@
 //! `deltaspace bench --size` smoke test: every field present and positive; no timing asserted.
 
-use std::process::Command;
+mod common;
 
 #[test]
 fn bench_smoke() {
-    let output = Command::new(env!("CARGO_BIN_EXE_deltaspace"))
-        .args(["bench", "--size", "16", "--repeats", "1", "--json"])
-        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    let stdout = common::ok(&common::deltaspace(&[
+        "bench",
+        "--size",
+        "16",
+        "--repeats",
+        "1",
+        "--json",
+    ]));
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     let runs = json["runs"].as_array().unwrap();
     let kinds: Vec<&str> = runs.iter().map(|r| r["kind"].as_str().unwrap()).collect();
     assert!(kinds.contains(&"cpu"), "{kinds:?}");

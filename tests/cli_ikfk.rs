@@ -157,23 +157,8 @@ fn unreachable_points_exit_nonzero_naming_leg_and_reason() {
         assert_eq!(value["reason"], reason, "{value}");
         assert!(value["error"].as_str().unwrap().contains(text), "{value}");
     }
-    let run = deltaspace(dir.path(), &["fk", "0", "200", "-1"], "");
-    assert_eq!(run.code, Some(1));
-    assert!(
-        run.stderr
-            .contains("q2 = 200 mm is outside the stroke [0, 146.8] mm"),
-        "{}",
-        run.stderr
-    );
-    let run = deltaspace(
-        dir.path(),
-        &["ik", "--robot", "no-such-robot", "0", "0", "400"],
-        "",
-    );
-    assert_eq!(run.code, Some(1));
-    assert!(
-        run.stderr.contains("no-such-robot") && run.stderr.contains("igus-delta-360"),
-        "{}",
-        run.stderr
-    );
+    deltaspace(dir.path(), &["fk", "0", "200", "-1"], "")
+        .assert_exit(1, &["q2 = 200 mm is outside the stroke [0, 146.8] mm"]);
+    let args = ["ik", "--robot", "no-such-robot", "0", "0", "400"];
+    deltaspace(dir.path(), &args, "").assert_exit(1, &["no-such-robot", "igus-delta-360"]);
 }

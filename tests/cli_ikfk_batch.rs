@@ -5,7 +5,7 @@
 use deltaspace_model::{fk, ik, Point};
 
 mod common;
-use common::{igus, run_cli as deltaspace};
+use common::{igus, parse_csv, run_cli as deltaspace};
 
 /// serde_json (without its float_roundtrip feature) may parse a float 1 ulp off what was printed.
 fn assert_json_close(found: &[f64], expected: &[f64]) {
@@ -15,24 +15,6 @@ fn assert_json_close(found: &[f64], expected: &[f64]) {
             "{found:?} vs {expected:?}"
         );
     }
-}
-
-/// Parses CSV output into its header and rows.
-fn parse_csv(text: &str) -> (Vec<String>, Vec<Vec<String>>) {
-    let mut reader = csv::ReaderBuilder::new()
-        .flexible(true)
-        .from_reader(text.as_bytes());
-    let header = reader
-        .headers()
-        .unwrap()
-        .iter()
-        .map(str::to_string)
-        .collect();
-    let rows = reader
-        .records()
-        .map(|record| record.unwrap().iter().map(str::to_string).collect())
-        .collect();
-    (header, rows)
 }
 
 /// Rows `id,z,note,x,y`, columns deliberately out of order; every 7th is unreachable and
@@ -240,10 +222,7 @@ fn a_header_without_the_needed_columns_is_a_clear_error() {
     let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
     assert_eq!(leftovers.len(), 1, "only in.csv: {leftovers:?}");
 
-    let run = deltaspace(dir.path(), &["fk", "--input", "-"], "x,y,z\n0,0,400\n");
-    assert_eq!(run.code, Some(1));
-    assert!(run.stderr.contains("no column 'q1'"), "{}", run.stderr);
-    let run = deltaspace(dir.path(), &["ik", "--input", "missing.csv"], "");
-    assert_eq!(run.code, Some(1));
-    assert!(run.stderr.contains("missing.csv"), "{}", run.stderr);
+    deltaspace(dir.path(), &["fk", "--input", "-"], "x,y,z\n0,0,400\n")
+        .assert_exit(1, &["no column 'q1'"]);
+    deltaspace(dir.path(), &["ik", "--input", "missing.csv"], "").assert_exit(1, &["missing.csv"]);
 }

@@ -5,36 +5,19 @@
 mod common;
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
-const SPEC: &str = r#"
-robot = "igus-delta-360"
-step = 12.0
-cylinder_diameter = 250.0
-[params]
-rod_length = [380, 420]
-base_radius = { start = 200, stop = 240, step = 20 }
-[objective]
-maximise = "cylinder_at_diameter.height_mm"
-then_maximise = "gci"
-[constraints]
-gci = ">= 0.15"
-"#;
+use common::{deltaspace, ok};
 
-fn deltaspace(args: &[&str]) -> Output {
-    let xdg = std::env::temp_dir().join("deltaspace-xdg");
-    std::fs::create_dir_all(&xdg).unwrap();
-    Command::new(env!("CARGO_BIN_EXE_deltaspace"))
-        .args(args)
-        .env("XDG_RUNTIME_DIR", xdg)
-        .output()
-        .expect("the binary runs")
+/// The sweep tests' spec with the default batch size.
+fn spec_text() -> String {
+    common::SWEEP_SPEC.replace("batch = 2\n", "")
 }
 
-fn ok(output: &Output) -> String {
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "failed: {stderr}");
-    String::from_utf8(output.stdout.clone()).unwrap()
+/// `deltaspace sweep --spec SPEC --out OUT --backend cpu` and `extra`.
+fn cpu_sweep(spec: &str, out: &str, extra: &[&str]) -> Output {
+    let args = ["sweep", "--spec", spec, "--out", out, "--backend", "cpu"];
+    deltaspace(&[&args[..], extra].concat())
 }
 
 fn refused(output: &Output) -> String {
@@ -50,22 +33,12 @@ fn write_spec(dir: &Path, text: &str) -> String {
 
 /// The row of `design` in results.csv, by column name.
 fn row(csv_path: &Path, design: u64) -> Vec<(String, String)> {
-    let mut reader = csv::Reader::from_path(csv_path).unwrap();
-    let header: Vec<String> = reader
-        .headers()
-        .unwrap()
-        .iter()
-        .map(str::to_string)
-        .collect();
-    let record = reader
-        .records()
-        .map(Result::unwrap)
+    let (header, rows) = common::parse_csv(&std::fs::read_to_string(csv_path).unwrap());
+    let record = rows
+        .into_iter()
         .find(|r| r[0].parse::<u64>().unwrap() == design)
         .unwrap();
-    header
-        .into_iter()
-        .zip(record.iter().map(str::to_string))
-        .collect()
+    header.into_iter().zip(record).collect()
 }
 
 /// A summary field of `map --json` by its results.csv path (`a.b`, `z_range_mm[1]`).
@@ -87,7 +60,7 @@ fn json_field(json: &serde_json::Value, path: &str) -> Option<f64> {
 /// sweep prints; every summary field of the map equals the best design's row.
 fn best_reproduces_its_row(backend: &str) {
     let dir = tempfile::tempdir().unwrap();
-    let spec = write_spec(dir.path(), SPEC);
+    let spec = write_spec(dir.path(), &spec_text());
     let out = dir.path().join("out");
     let stdout = ok(&deltaspace(&[
         "sweep",
@@ -170,23 +143,15 @@ fn bad_input_is_refused_with_the_field_and_exit_code_1() {
     let out = dir.path().join("out");
     let out = out.to_str().unwrap();
     let bad = |from: &str, to: &str| {
-        let spec = write_spec(dir.path(), &SPEC.replace(from, to));
-        refused(&deltaspace(&[
-            "sweep",
-            "--spec",
-            &spec,
-            "--out",
-            out,
-            "--backend",
-            "cpu",
-        ]))
+        let spec = write_spec(dir.path(), &spec_text().replace(from, to));
+        refused(&cpu_sweep(&spec, out, &[]))
     };
     assert!(bad("rod_length = [380", "rod_lenght = [380").contains("rod_lenght"));
     assert!(bad("step = 20 }", "step = 0 }").contains("step = 0"));
     assert!(bad("start = 200, stop = 240", "start = 240, stop = 200")
         .contains("stop = 200 < start = 240"));
     assert!(bad("\"gci\"", "\"dexterity\"").contains("dexterity"));
-    let spec = write_spec(dir.path(), SPEC);
+    let spec = write_spec(dir.path(), &spec_text());
     let many = refused(&deltaspace(&[
         "sweep",
         "--spec",
@@ -205,70 +170,31 @@ fn bad_input_is_refused_with_the_field_and_exit_code_1() {
     ]));
     assert!(shard.contains("--shard 0/4"), "{shard}");
     // The same spec runs; then a changed one is refused until --restart.
-    ok(&deltaspace(&[
-        "sweep",
-        "--spec",
-        &spec,
-        "--out",
-        out,
-        "--backend",
-        "cpu",
-    ]));
-    let rerun = deltaspace(&["sweep", "--spec", &spec, "--out", out, "--backend", "cpu"]);
+    ok(&cpu_sweep(&spec, out, &[]));
+    let rerun = cpu_sweep(&spec, out, &[]);
     assert!(String::from_utf8_lossy(&rerun.stderr).contains("skipping 6 designs already done"));
-    let changed = write_spec(dir.path(), &SPEC.replace("[380, 420]", "[380, 400]"));
-    let message = refused(&deltaspace(&[
-        "sweep",
-        "--spec",
-        &changed,
-        "--out",
-        out,
-        "--backend",
-        "cpu",
-    ]));
+    let changed = write_spec(dir.path(), &spec_text().replace("[380, 420]", "[380, 400]"));
+    let message = refused(&cpu_sweep(&changed, out, &[]));
     assert!(
         message.contains("params") && message.contains("--restart"),
         "{message}"
     );
-    ok(&deltaspace(&[
-        "sweep",
-        "--spec",
-        &changed,
-        "--out",
-        out,
-        "--backend",
-        "cpu",
-        "--restart",
-    ]));
+    ok(&cpu_sweep(&changed, out, &["--restart"]));
 }
 
 #[test]
 fn sweep_merge_combines_shards_into_the_single_run_outputs() {
     let dir = tempfile::tempdir().unwrap();
-    let spec = write_spec(dir.path(), SPEC);
+    let spec = write_spec(dir.path(), &spec_text());
     let path = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
-    ok(&deltaspace(&[
-        "sweep",
-        "--spec",
-        &spec,
-        "--out",
-        &path("single"),
-        "--backend",
-        "cpu",
-    ]));
+    ok(&cpu_sweep(&spec, &path("single"), &[]));
     for k in 1..=3 {
         let shard = format!("{k}/3");
-        let stdout = ok(&deltaspace(&[
-            "sweep",
-            "--spec",
+        let stdout = ok(&cpu_sweep(
             &spec,
-            "--out",
             &path(&format!("s{k}")),
-            "--backend",
-            "cpu",
-            "--shard",
-            &shard,
-        ]));
+            &["--shard", &shard],
+        ));
         assert!(
             stdout.contains(&format!("shard {shard} complete")),
             "{stdout}"
@@ -307,36 +233,25 @@ fn sweep_merge_combines_shards_into_the_single_run_outputs() {
 #[test]
 fn a_killed_sweep_resumes_to_the_uninterrupted_table() {
     let dir = tempfile::tempdir().unwrap();
-    let text = SPEC
+    let text = spec_text()
         .replace("step = 12.0", "step = 8.0\nbatch = 1")
         .replace("[380, 420]", "{ start = 370, stop = 430, step = 10 }");
     let spec = write_spec(dir.path(), &text);
     let path = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
-    ok(&deltaspace(&[
+    ok(&cpu_sweep(&spec, &path("whole"), &[]));
+    let expected = std::fs::read(dir.path().join("whole/results.csv")).unwrap();
+    let mut child = common::command(&[
         "sweep",
         "--spec",
         &spec,
         "--out",
-        &path("whole"),
+        &path("killed"),
         "--backend",
         "cpu",
-    ]));
-    let expected = std::fs::read(dir.path().join("whole/results.csv")).unwrap();
-    let xdg = std::env::temp_dir().join("deltaspace-xdg");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_deltaspace"))
-        .args([
-            "sweep",
-            "--spec",
-            &spec,
-            "--out",
-            &path("killed"),
-            "--backend",
-            "cpu",
-        ])
-        .env("XDG_RUNTIME_DIR", xdg)
-        .stdout(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
+    ])
+    .stdout(std::process::Stdio::null())
+    .spawn()
+    .unwrap();
     let csv = dir.path().join("killed/results.csv");
     let rows = || std::fs::read_to_string(&csv).map_or(0, |t| t.lines().count().saturating_sub(1));
     let start = std::time::Instant::now();
@@ -351,15 +266,7 @@ fn a_killed_sweep_resumes_to_the_uninterrupted_table() {
         complete_rows < 21,
         "the run finished before it was killed; nothing was tested"
     );
-    let rerun = deltaspace(&[
-        "sweep",
-        "--spec",
-        &spec,
-        "--out",
-        &path("killed"),
-        "--backend",
-        "cpu",
-    ]);
+    let rerun = cpu_sweep(&spec, &path("killed"), &[]);
     ok(&rerun);
     let note = String::from_utf8_lossy(&rerun.stderr);
     assert!(

@@ -1,35 +1,24 @@
 //! The built `deltaspace traj`: the seed's example end to end (text, --json, files), the
 //! exit code for violations, and bad input.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-struct Run {
-    code: Option<i32>,
-    stdout: String,
-    stderr: String,
+use common::Run;
+
+/// Runs `deltaspace traj` with `args` in `dir` (also its XDG_RUNTIME_DIR).
+fn traj(dir: &Path, args: &[&str]) -> Run {
+    common::run_cli(dir, &[&["traj"], args].concat(), "")
 }
 
-/// Runs the binary with `args` in `dir` (also its XDG_RUNTIME_DIR).
-fn deltaspace(dir: &Path, args: &[&str]) -> Run {
-    let output = Command::new(env!("CARGO_BIN_EXE_deltaspace"))
-        .args(args)
-        .current_dir(dir)
-        .env("XDG_RUNTIME_DIR", dir)
-        .output()
-        .expect("the binary runs");
-    Run {
-        code: output.status.code(),
-        stdout: String::from_utf8(output.stdout).unwrap(),
-        stderr: String::from_utf8(output.stderr).unwrap(),
-    }
-}
-
-fn seed_pick() -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+/// [`traj`] of the seed's example waypoints (examples/seed-pick.toml), with `args`.
+fn traj_seed(dir: &Path, args: &[&str]) -> Run {
+    let waypoints = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("examples/seed-pick.toml")
         .display()
-        .to_string()
+        .to_string();
+    traj(dir, &[&["--waypoints", waypoints.as_str()], args].concat())
 }
 
 fn number(value: &serde_json::Value) -> f64 {
@@ -56,17 +45,7 @@ fn check_png(path: &Path) {
 #[test]
 fn seed_example_prints_the_report_and_writes_every_file() {
     let dir = tempfile::tempdir().unwrap();
-    let waypoints = seed_pick();
-    let run = deltaspace(
-        dir.path(),
-        &[
-            "traj",
-            "--robot",
-            "igus-delta-360",
-            "--waypoints",
-            &waypoints,
-        ],
-    );
+    let run = traj_seed(dir.path(), &["--robot", "igus-delta-360"]);
     assert_eq!(run.code, Some(0), "{}{}", run.stdout, run.stderr);
     for expected in [
         "t_accel = 7.000000000 s",
@@ -113,20 +92,7 @@ fn json_prints_what_report_json_holds() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     let out_arg = out.display().to_string();
-    let waypoints = seed_pick();
-    let run = deltaspace(
-        dir.path(),
-        &[
-            "traj",
-            "--waypoints",
-            &waypoints,
-            "--out",
-            &out_arg,
-            "--json",
-            "--dt",
-            "0.01",
-        ],
-    );
+    let run = traj_seed(dir.path(), &["--out", &out_arg, "--json", "--dt", "0.01"]);
     assert_eq!(run.code, Some(0), "{}", run.stderr);
     let printed: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
     let written: serde_json::Value =
@@ -139,20 +105,7 @@ fn json_prints_what_report_json_holds() {
 #[test]
 fn the_seeds_move_j_breaks_its_own_limit_and_exits_4() {
     let dir = tempfile::tempdir().unwrap();
-    let waypoints = seed_pick();
-    let run = deltaspace(
-        dir.path(),
-        &[
-            "traj",
-            "--waypoints",
-            &waypoints,
-            "--mode",
-            "joint",
-            "--out",
-            "o",
-            "--json",
-        ],
-    );
+    let run = traj_seed(dir.path(), &["--mode", "joint", "--out", "o", "--json"]);
     assert_eq!(run.code, Some(4), "{}", run.stderr);
     let report: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
     let first = &report["violations"]["first"];
@@ -167,19 +120,9 @@ fn the_seeds_move_j_breaks_its_own_limit_and_exits_4() {
         "moveJ curves"
     );
     // The corrected planner keeps the limits: exit 0.
-    let fixed = deltaspace(
+    let fixed = traj_seed(
         dir.path(),
-        &[
-            "traj",
-            "--waypoints",
-            &waypoints,
-            "--mode",
-            "joint",
-            "--planner",
-            "trapezoid",
-            "--out",
-            "o",
-        ],
+        &["--mode", "joint", "--planner", "trapezoid", "--out", "o"],
     );
     assert_eq!(fixed.code, Some(0), "{}{}", fixed.stdout, fixed.stderr);
 }
@@ -195,13 +138,12 @@ fn drive_limits_and_min_lci_are_checked() {
     )
     .unwrap();
     let path = file.display().to_string();
-    let run = deltaspace(dir.path(), &["traj", "--waypoints", &path, "--out", "o"]);
+    let run = traj(dir.path(), &["--waypoints", &path, "--out", "o"]);
     assert_eq!(run.code, Some(4), "{}{}", run.stdout, run.stderr);
     assert!(run.stdout.contains("joint_v_max"), "{}", run.stdout);
-    let run = deltaspace(
+    let run = traj(
         dir.path(),
         &[
-            "traj",
             "--waypoints",
             &path,
             "--out",
@@ -253,25 +195,12 @@ fn bad_input_exits_1_naming_the_field() {
         let file = dir.path().join(format!("bad{index}.toml"));
         std::fs::write(&file, text).unwrap();
         let path = file.display().to_string();
-        let run = deltaspace(dir.path(), &["traj", "--waypoints", &path, "--out", "o"]);
-        assert_eq!(run.code, Some(1), "{text}");
-        assert!(run.stderr.contains(field), "{field}: {}", run.stderr);
+        let run = traj(dir.path(), &["--waypoints", &path, "--out", "o"]);
+        run.assert_exit(1, &[field]);
         assert!(!run.stderr.contains("panicked"), "{}", run.stderr);
     }
-    let missing = deltaspace(dir.path(), &["traj", "--waypoints", "nowhere.toml"]);
-    assert_eq!(missing.code, Some(1));
-    assert!(
-        missing.stderr.contains("nowhere.toml"),
-        "{}",
-        missing.stderr
-    );
-    let waypoints = seed_pick();
-    let dt = deltaspace(
-        dir.path(),
-        &["traj", "--waypoints", &waypoints, "--dt", "0"],
-    );
-    assert_eq!(dt.code, Some(1));
-    assert!(dt.stderr.contains("--dt"), "{}", dt.stderr);
+    traj(dir.path(), &["--waypoints", "nowhere.toml"]).assert_exit(1, &["nowhere.toml"]);
+    traj_seed(dir.path(), &["--dt", "0"]).assert_exit(1, &["--dt"]);
     let seed_zero = dir.path().join("still.toml");
     std::fs::write(
         &seed_zero,
@@ -279,15 +208,13 @@ fn bad_input_exits_1_naming_the_field() {
     )
     .unwrap();
     let path = seed_zero.display().to_string();
-    let run = deltaspace(dir.path(), &["traj", "--waypoints", &path, "--out", "o"]);
-    assert_eq!(run.code, Some(1));
-    assert!(run.stderr.contains("0/0"), "{}", run.stderr);
+    traj(dir.path(), &["--waypoints", &path, "--out", "o"]).assert_exit(1, &["0/0"]);
 }
 
 #[test]
 fn help_documents_the_exit_codes() {
     let dir = tempfile::tempdir().unwrap();
-    let run = deltaspace(dir.path(), &["traj", "--help"]);
+    let run = traj(dir.path(), &["--help"]);
     assert_eq!(run.code, Some(0));
     assert!(
         run.stdout

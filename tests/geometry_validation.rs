@@ -5,7 +5,8 @@
 use deltaspace_model::Model;
 use deltaspace_model::PRESET_NAMES;
 use deltaspace_model::{Geometry, GeometryError};
-use std::process::Command;
+
+mod common;
 
 fn with(edit: impl FnOnce(&mut Geometry)) -> Geometry {
     let mut geometry = Geometry::igus_delta_360();
@@ -281,24 +282,13 @@ fn every_preset_round_trips_through_toml() {
     );
 }
 
-fn deltaspace(runtime: &tempfile::TempDir) -> Command {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_deltaspace"));
-    command.env("XDG_RUNTIME_DIR", runtime.path());
-    command
-}
-
 #[test]
 fn robots_name_output_is_accepted_by_robot() {
     let dir = tempfile::tempdir().unwrap();
     for name in PRESET_NAMES {
-        let output = deltaspace(&dir).args(["robots", name]).output().unwrap();
-        assert!(
-            output.status.success(),
-            "{}",
-            String::from_utf8_lossy(&output.stderr)
-        );
+        let toml = common::ok(&common::deltaspace(&["robots", name]));
         let path = dir.path().join(format!("my-{name}.toml"));
-        std::fs::write(&path, &output.stdout).unwrap();
+        std::fs::write(&path, toml).unwrap();
         let path_text = path.to_str().unwrap();
         assert_eq!(
             deltaspace_map::resolve_robot(path_text).unwrap(),
@@ -306,25 +296,16 @@ fn robots_name_output_is_accepted_by_robot() {
         );
         // The binary takes the file, and answers as it does for the preset.
         let ik = |robot: &str| {
-            let out = deltaspace(&dir)
-                .args(["ik", "--robot", robot, "0", "0", "400", "--json"])
-                .output()
-                .unwrap();
-            assert!(
-                out.status.success(),
-                "{robot}: {}",
-                String::from_utf8_lossy(&out.stderr)
-            );
-            let mut value: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+            let out = common::ok(&common::deltaspace(&[
+                "ik", "--robot", robot, "0", "0", "400", "--json",
+            ]));
+            let mut value: serde_json::Value = serde_json::from_str(&out).unwrap();
             value.as_object_mut().unwrap().remove("robot");
             value
         };
         assert_eq!(ik(path_text), ik(name));
     }
-    let unknown = deltaspace(&dir)
-        .args(["robots", "igus-delta-999"])
-        .output()
-        .unwrap();
+    let unknown = common::deltaspace(&["robots", "igus-delta-999"]);
     assert_eq!(unknown.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&unknown.stderr);
     assert!(

@@ -59,36 +59,6 @@ fn assert_within(report: &CheckReport, what: &str) {
     assert!(report.passes(&tol));
 }
 
-/// A skipped GPU test is named and counted once, and the binary's total names the reason —
-/// checked on a log of its own, without a GPU (the binary's log prints what it records).
-#[test]
-fn skipped_gpu_tests_are_named_counted_and_summed_up() {
-    let log = common::SkipLog::new();
-    assert_eq!(log.summary(), None);
-    assert_eq!(
-        log.record("first", "no GPU adapter (adapters found: none)")
-            .as_deref(),
-        Some("deltaspace: skipped GPU test 1 of this binary: first (no GPU adapter (adapters found: none))\n")
-    );
-    assert_eq!(log.record("first", "again"), None, "one skip per test");
-    let second = log.record("second", "device lost").unwrap();
-    assert!(
-        second.contains("GPU test 2 of this binary: second (device lost)"),
-        "{second}"
-    );
-    assert_eq!(log.count(), 2);
-    assert_eq!(
-        log.summary().as_deref(),
-        Some("deltaspace: 2 GPU tests of this binary did not run: no GPU adapter (adapters found: none)\n")
-    );
-    let one = common::SkipLog::new();
-    one.record("only", "why");
-    assert_eq!(
-        one.summary().as_deref(),
-        Some("deltaspace: 1 GPU test of this binary did not run: why\n")
-    );
-}
-
 #[test]
 fn igus_million_samples_agree() {
     let Some(mut gpu) = common::gpu() else { return };
@@ -106,14 +76,9 @@ fn igus_million_samples_agree() {
 #[test]
 fn random_geometries_agree() {
     let Some(mut gpu) = common::gpu() else { return };
-    let mut rng = common::rng(7);
     let mut with_reach = 0;
     let mut total = 0;
-    for index in 0..24 {
-        let geometry = common::random_geometry(&mut rng, index);
-        let Ok(model) = Model::new(&geometry) else {
-            continue;
-        };
+    for (geometry, model) in common::random_robots(7, 24) {
         let grid = grid_with_samples(&model, 60_000);
         let report = check(&mut gpu, &model, &model, &grid);
         total += report.samples;
@@ -153,12 +118,7 @@ fn gpu_and_cpu_summaries_agree() {
     for geometry in [Geometry::igus_delta_360(), Geometry::kossel_mini()] {
         let model = Model::new(&geometry).unwrap();
         let grid = grid_with_samples(&model, 400_000);
-        let options = MapOptions {
-            thresholds: Thresholds::default(),
-            full: false,
-            memory_limit_bytes: u64::MAX,
-            roundtrip: false,
-        };
+        let options = MapOptions::unlimited(Thresholds::default(), false);
         let on_gpu = compute_map(&mut gpu, &model, &grid, &options, &NoProgress).unwrap();
         let on_cpu = compute_map(&mut CpuEvaluator, &model, &grid, &options, &NoProgress).unwrap();
         let a = on_gpu.summary(&model, options.thresholds, Some(200.0));
@@ -313,10 +273,9 @@ fn map_kernel_shapes_agree_bit_for_bit() {
     use deltaspace_gpu::GpuEvaluator;
     use deltaspace_map::{Evaluator, Slab};
     let Some(gpu) = common::gpu() else { return };
-    let mut rng = common::rng(11);
-    let models: Vec<Model> = (0..6)
-        .map(|i| common::random_geometry(&mut rng, i))
-        .filter_map(|g| Model::new(&g).ok())
+    let models: Vec<Model> = common::random_robots(11, 6)
+        .into_iter()
+        .map(|(_, model)| model)
         .chain([common::igus()])
         .collect();
     let grid = GridSpec::from_box([-420.0, 420.0, -420.0, 420.0, -150.0, 700.0], 13.0).unwrap();

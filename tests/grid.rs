@@ -10,12 +10,7 @@ use deltaspace_model::{Geometry, Model};
 
 fn reachable_on_faces(model: &Model, bounds: [f64; 6], step: f64) -> (u64, u64) {
     let grid = GridSpec::from_box(bounds, step).unwrap();
-    let options = MapOptions {
-        thresholds: Thresholds::default(),
-        full: true,
-        memory_limit_bytes: u64::MAX,
-        roundtrip: false,
-    };
+    let options = MapOptions::unlimited(Thresholds::default(), true);
     let map = compute_map(&mut CpuEvaluator, model, &grid, &options, &NoProgress).unwrap();
     let arrays = map.arrays.unwrap();
     let [nx, ny, nz] = grid.dims;
@@ -83,15 +78,11 @@ fn presets_fit_their_default_box() {
 
 #[test]
 fn random_geometries_fit_their_default_box() {
-    let mut rng = common::rng(11);
-    let mut checked = 0;
-    for index in 0..12 {
-        let geometry = common::random_geometry(&mut rng, index);
-        if Model::new(&geometry).is_ok() {
-            assert_contains(&geometry);
-            checked += 1;
-        }
+    let robots = common::random_robots(11, 12);
+    for (geometry, _) in &robots {
+        assert_contains(geometry);
     }
+    let checked = robots.len();
     assert!(checked >= 10, "{checked}");
 }
 

@@ -118,13 +118,8 @@ fn coverage_grows_to_one_and_nothing_lies_outside_the_ik_map() {
 #[test]
 fn random_geometries_have_nothing_outside_the_ik_map() {
     let Some(ctx) = common::gpu_ctx() else { return };
-    let mut rng = common::rng(23);
     let mut checked = 0;
-    for index in 0..14 {
-        let geometry = common::random_geometry(&mut rng, index);
-        let Ok(model) = Model::new(&geometry) else {
-            continue;
-        };
+    for (geometry, model) in common::random_robots(23, 14) {
         let bounds = snapped_default_box(&model, 1.0);
         let extent = (0..3)
             .map(|a| bounds[2 * a + 1] - bounds[2 * a])
@@ -169,10 +164,8 @@ fn round_trip_maps_bound_the_f32_error() {
     let model = Model::new(&Geometry::igus_delta_360()).unwrap();
     let grid = GridSpec::from_box(snapped_default_box(&model, 4.0), 4.0).unwrap();
     let options = MapOptions {
-        thresholds: Thresholds::default(),
-        full: true,
-        memory_limit_bytes: u64::MAX,
         roundtrip: true,
+        ..MapOptions::unlimited(Thresholds::default(), true)
     };
     let cpu = compute_map(&mut CpuEvaluator, &model, &grid, &options, &NoProgress).unwrap();
     let cpu_trip = cpu

@@ -91,29 +91,31 @@ fn a_planted_cycle_is_found() {
             .map(|(path, text)| (path.to_string(), text.to_string()));
         cycles("lib.rs", &files)
     };
+    // `found` is one circle, through `files` along `edges`.
+    let one_cycle = |found: Vec<Cycle>, files: [&str; 2], edges: [&str; 2]| {
+        assert_eq!(found.len(), 1, "{found:?}");
+        assert_eq!(found[0].files, files);
+        assert_eq!(found[0].edges, edges);
+    };
 
-    let found = cycles_of(lib, b_back);
-    assert_eq!(found.len(), 1, "{found:?}");
-    assert_eq!(found[0].files, ["a.rs", "b.rs"]);
-    assert_eq!(
-        found[0].edges,
+    one_cycle(
+        cycles_of(lib, b_back),
+        ["a.rs", "b.rs"],
         [
             "a.rs:6 -> b.rs: other::twice() + LIMIT",
             "b.rs:4 -> a.rs: 2 * super::a::a()",
-        ]
+        ],
     );
     let found = cycles_of(lib, b_leaf);
     assert!(found.is_empty(), "{found:?}");
     // A re-export the file uses itself is an import like any other.
-    let found = cycles_of(&format!("{lib}pub fn make() -> A {{\n    A\n}}\n"), b_leaf);
-    assert_eq!(found.len(), 1, "{found:?}");
-    assert_eq!(found[0].files, ["lib.rs", "a.rs"]);
-    assert_eq!(
-        found[0].edges,
+    one_cycle(
+        cycles_of(&format!("{lib}pub fn make() -> A {{\n    A\n}}\n"), b_leaf),
+        ["lib.rs", "a.rs"],
         [
             "lib.rs:4 -> a.rs: pub use a::{a, A};",
             "a.rs:1 -> lib.rs: use crate::{b::{self as other}, LIMIT};",
-        ]
+        ],
     );
 }
 

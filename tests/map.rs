@@ -1,8 +1,10 @@
 //! `deltaspace map`: exports round-trip against the in-memory map, bad input is refused with a
 //! clear message and a non-zero exit, and nothing half-written is left behind.
 
+mod common;
+
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use deltaspace_map::contract::{metric_index, METRICS};
 use deltaspace_map::export::{read_npy, read_vti, OwnedArray};
@@ -11,18 +13,21 @@ use deltaspace_map::{compute_map, CpuEvaluator, MapOptions, NoProgress, Threshol
 use deltaspace_model::{default_box, GridSpec};
 use deltaspace_model::{Geometry, Model};
 
-fn deltaspace(args: &[&str]) -> Output {
-    let xdg = std::env::temp_dir().join("deltaspace-xdg");
-    std::fs::create_dir_all(&xdg).unwrap();
-    Command::new(env!("CARGO_BIN_EXE_deltaspace"))
-        .args(args)
-        .env("XDG_RUNTIME_DIR", xdg)
-        .output()
-        .expect("the binary runs")
+use common::{ok, stderr};
+
+/// `deltaspace map --backend cpu` with `args`: the f64 reference, the same on every machine.
+fn cpu_map(args: &[&str]) -> Output {
+    common::deltaspace(&[&["map", "--backend", "cpu"], args].concat())
 }
 
-fn stderr(output: &Output) -> String {
-    String::from_utf8_lossy(&output.stderr).into_owned()
+/// A [`cpu_map`] with `args` into a new temporary folder, which must succeed: the folder and
+/// what the run printed.
+fn cpu_map_ok(args: &[&str]) -> (tempfile::TempDir, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let stdout = ok(&cpu_map(
+        &[args, &["--out", dir.path().to_str().unwrap()]].concat(),
+    ));
+    (dir, stdout)
 }
 
 fn no_partial_files(dir: &Path) {
@@ -36,12 +41,7 @@ fn no_partial_files(dir: &Path) {
 fn exports_round_trip_the_in_memory_map() {
     let model = Model::new(&Geometry::igus_delta_360()).unwrap();
     let grid = GridSpec::from_box(default_box(&model), 12.0).unwrap();
-    let options = MapOptions {
-        thresholds: Thresholds::default(),
-        full: true,
-        memory_limit_bytes: u64::MAX,
-        roundtrip: false,
-    };
+    let options = MapOptions::unlimited(Thresholds::default(), true);
     let map = compute_map(&mut CpuEvaluator, &model, &grid, &options, &NoProgress).unwrap();
     let summary = map.summary(&model, options.thresholds, None);
     let dir = tempfile::tempdir().unwrap();
@@ -94,22 +94,8 @@ fn exports_round_trip_the_in_memory_map() {
 
 #[test]
 fn map_json_has_every_design_field() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().to_str().unwrap();
-    let output = deltaspace(&[
-        "map",
-        "--robot",
-        "igus-delta-360",
-        "--step",
-        "8",
-        "--backend",
-        "cpu",
-        "--json",
-        "--out",
-        out,
-    ]);
-    assert!(output.status.success(), "{}", stderr(&output));
-    let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    let (dir, stdout) = cpu_map_ok(&["--robot", "igus-delta-360", "--step", "8", "--json"]);
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     for field in [
         "robot",
         "backend",
@@ -153,19 +139,8 @@ fn map_json_has_every_design_field() {
 /// value of that array over reachable samples (the f64 reference's, in f32).
 #[test]
 fn sigma_min_is_exported_drawn_and_summarised() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("map");
-    let output = deltaspace(&[
-        "map",
-        "--step",
-        "8",
-        "--backend",
-        "cpu",
-        "--no-render",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(output.status.success(), "{}", stderr(&output));
+    let (dir, _) = cpu_map_ok(&["--step", "8", "--no-render"]);
+    let out = dir.path();
     let sigma_min = read_npy(&out.join("sigma_min.npy")).unwrap();
     let reasons = read_npy(&out.join("reasons.npy")).unwrap();
     let (OwnedArray::F32(values), OwnedArray::U16(reasons)) = (sigma_min.data, reasons.data) else {
@@ -187,28 +162,16 @@ fn sigma_min_is_exported_drawn_and_summarised() {
 
 #[test]
 fn summary_only_writes_no_arrays() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().to_str().unwrap();
-    let output = deltaspace(&[
-        "map",
-        "--step",
-        "8",
-        "--backend",
-        "cpu",
-        "--summary-only",
-        "--out",
-        out,
-    ]);
-    assert!(output.status.success(), "{}", stderr(&output));
+    let (dir, text) = cpu_map_ok(&["--step", "8", "--summary-only"]);
     assert!(dir.path().join("summary.json").exists());
     assert!(!dir.path().join("workspace.vti").exists());
     assert!(!dir.path().join("lci.npy").exists());
-    let text = String::from_utf8_lossy(&output.stdout);
     assert!(text.contains("Ø360 mm cylinder"), "{text}");
 }
 
+/// `cpu_map(args)` fails, and its message holds every one of `needles`.
 fn refused(args: &[&str], needles: &[&str]) {
-    let output = deltaspace(args);
+    let output = cpu_map(args);
     assert!(!output.status.success(), "{args:?} was accepted");
     let message = stderr(&output);
     for needle in needles {
@@ -221,39 +184,23 @@ fn refused(args: &[&str], needles: &[&str]) {
 
 #[test]
 fn bad_steps_and_boxes_are_refused() {
-    refused(
-        &["map", "--step", "0", "--backend", "cpu"],
-        &["--step 0", "> 0"],
-    );
-    refused(&["map", "--step", "-2", "--backend", "cpu"], &["--step -2"]);
-    refused(
-        &["map", "--step", "NaN", "--backend", "cpu"],
-        &["--step NaN"],
-    );
-    refused(
-        &["map", "--step", "inf", "--backend", "cpu"],
-        &["--step inf"],
-    );
-    refused(
-        &["map", "--backend", "cpu", "--box", "10,-10,-10,10,300,400"],
-        &["x range [10, -10]", "x0 < x1"],
-    );
-    refused(
-        &["map", "--backend", "cpu", "--box", "-10,10,5,5,300,400"],
-        &["y range [5, 5]"],
-    );
-    refused(
-        &["map", "--backend", "cpu", "--box", "1,2,3"],
-        &["expected 6 values"],
-    );
-    refused(
-        &["map", "--backend", "cpu", "--cylinder-diameter", "-5"],
-        &["--cylinder-diameter -5"],
-    );
-    refused(
-        &["map", "--backend", "cpu", "--near-type1", "2"],
-        &["--near-type1 2", "[0, 1]"],
-    );
+    let cases: [(&[&str], &[&str]); 9] = [
+        (&["--step", "0"], &["--step 0", "> 0"]),
+        (&["--step", "-2"], &["--step -2"]),
+        (&["--step", "NaN"], &["--step NaN"]),
+        (&["--step", "inf"], &["--step inf"]),
+        (
+            &["--box", "10,-10,-10,10,300,400"],
+            &["x range [10, -10]", "x0 < x1"],
+        ),
+        (&["--box", "-10,10,5,5,300,400"], &["y range [5, 5]"]),
+        (&["--box", "1,2,3"], &["expected 6 values"]),
+        (&["--cylinder-diameter", "-5"], &["--cylinder-diameter -5"]),
+        (&["--near-type1", "2"], &["--near-type1 2", "[0, 1]"]),
+    ];
+    for (args, needles) in cases {
+        refused(args, needles);
+    }
 }
 
 #[test]
@@ -262,15 +209,7 @@ fn a_full_map_too_large_is_refused_up_front() {
     let out = dir.path().join("big");
     let start = std::time::Instant::now();
     refused(
-        &[
-            "map",
-            "--step",
-            "0.05",
-            "--backend",
-            "cpu",
-            "--out",
-            out.to_str().unwrap(),
-        ],
+        &["--step", "0.05", "--out", out.to_str().unwrap()],
         &["MiB", "--summary-only"],
     );
     assert!(
@@ -282,22 +221,9 @@ fn a_full_map_too_large_is_refused_up_front() {
 
 #[test]
 fn an_empty_workspace_is_reported_without_nan() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().to_str().unwrap();
     // A box above the base plane (z < 0): nothing there is reachable.
-    let output = deltaspace(&[
-        "map",
-        "--backend",
-        "cpu",
-        "--step",
-        "10",
-        "--box",
-        "-100,100,-100,100,-300,-100",
-        "--out",
-        out,
-    ]);
-    assert!(output.status.success(), "{}", stderr(&output));
-    assert!(String::from_utf8_lossy(&output.stdout).contains("EMPTY"));
+    let (dir, stdout) = cpu_map_ok(&["--step", "10", "--box", "-100,100,-100,100,-300,-100"]);
+    assert!(stdout.contains("EMPTY"));
     let text = std::fs::read_to_string(dir.path().join("summary.json")).unwrap();
     assert!(!text.to_lowercase().contains("nan"), "{text}");
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -311,13 +237,7 @@ fn an_empty_workspace_is_reported_without_nan() {
         .replace("rod_length = 400.0", "rod_length = 50.0");
     std::fs::write(&robot, toml).unwrap();
     refused(
-        &[
-            "map",
-            "--backend",
-            "cpu",
-            "--robot",
-            robot.to_str().unwrap(),
-        ],
+        &["--robot", robot.to_str().unwrap()],
         &["rod_length", "cannot be assembled"],
     );
 }
@@ -329,35 +249,23 @@ fn an_unwritable_out_is_an_error() {
     std::fs::write(&file, "not a folder").unwrap();
     let inside = file.join("out");
     refused(
-        &[
-            "map",
-            "--backend",
-            "cpu",
-            "--step",
-            "10",
-            "--out",
-            inside.to_str().unwrap(),
-        ],
+        &["--step", "10", "--out", inside.to_str().unwrap()],
         &["a-file"],
     );
 }
 
 #[test]
 fn explicit_gpu_without_adapter_is_an_error() {
-    let output = Command::new(env!("CARGO_BIN_EXE_deltaspace"))
-        .args([
-            "map",
-            "--backend",
-            "gpu",
-            "--adapter",
-            "no-such-adapter-xyz",
-            "--step",
-            "10",
-            "--summary-only",
-        ])
-        .env("XDG_RUNTIME_DIR", std::env::temp_dir())
-        .output()
-        .unwrap();
+    let output = common::deltaspace(&[
+        "map",
+        "--backend",
+        "gpu",
+        "--adapter",
+        "no-such-adapter-xyz",
+        "--step",
+        "10",
+        "--summary-only",
+    ]);
     assert!(!output.status.success());
     let message = stderr(&output);
     assert!(
@@ -372,7 +280,7 @@ fn explicit_gpu_without_adapter_is_an_error() {
 fn summary_only_1024_cubed_stays_under_1_gib() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().to_str().unwrap();
-    let output = deltaspace(&[
+    let stdout = ok(&common::deltaspace(&[
         "map",
         "--summary-only",
         "--json",
@@ -382,9 +290,8 @@ fn summary_only_1024_cubed_stays_under_1_gib() {
         "-256,255.5,-256,255.5,250,761.5",
         "--out",
         out,
-    ]);
-    assert!(output.status.success(), "{}", stderr(&output));
-    let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    ]));
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(json["dims"], serde_json::json!([1024, 1024, 1024]));
     assert_eq!(json["samples"].as_u64(), Some(1 << 30));
     let peak = json["peak_rss_mib"]
@@ -405,24 +312,20 @@ fn summary_only_1024_cubed_stays_under_1_gib() {
 fn a_kill_in_mid_write_leaves_no_half_file() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().to_str().unwrap();
-    let xdg = std::env::temp_dir().join("deltaspace-xdg");
-    std::fs::create_dir_all(&xdg).unwrap();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_deltaspace"))
-        .args([
-            "map",
-            "--backend",
-            "cpu",
-            "--step",
-            "1.5",
-            "--no-render",
-            "--out",
-            out,
-        ])
-        .env("XDG_RUNTIME_DIR", &xdg)
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut child = common::command(&[
+        "map",
+        "--backend",
+        "cpu",
+        "--step",
+        "1.5",
+        "--no-render",
+        "--out",
+        out,
+    ])
+    .stdout(std::process::Stdio::null())
+    .stderr(std::process::Stdio::null())
+    .spawn()
+    .unwrap();
     let partial_seen = (0..6000).any(|_| {
         std::thread::sleep(std::time::Duration::from_millis(5));
         std::fs::read_dir(dir.path())
@@ -455,16 +358,6 @@ fn a_kill_in_mid_write_leaves_no_half_file() {
         }
     }
     // The next run removes what the killed one left.
-    let output = deltaspace(&[
-        "map",
-        "--backend",
-        "cpu",
-        "--step",
-        "10",
-        "--no-render",
-        "--out",
-        out,
-    ]);
-    assert!(output.status.success(), "{}", stderr(&output));
+    ok(&cpu_map(&["--step", "10", "--no-render", "--out", out]));
     no_partial_files(dir.path());
 }

@@ -10,7 +10,7 @@ use std::process::{Command, Output};
 /// Whether the GPU tests run here (an adapter exists); `false` has reported the skip, and
 /// under DELTASPACE_REQUIRE_GPU=1 a missing adapter fails the test instead.
 fn has_gpu() -> bool {
-    common::or_skip(deltaspace_gpu::render::Renderer::new(None)).is_some()
+    common::or_skip(deltaspace_gpu::Renderer::new(None)).is_some()
 }
 
 fn deltaspace(args: &[&str], env: &[(&str, &str)]) -> Output {

@@ -18,43 +18,40 @@ use common::{run, sweep_options as options, sweep_spec as spec, SWEEP_SPEC as SP
 #[test]
 fn bad_specs_are_refused_up_front_with_the_field() {
     let with = |from: &str, to: &str| spec(&SPEC.replace(from, to)).unwrap_err().to_string();
-    let unknown = with("rod_length = [380, 420]", "rod_lenght = [380, 420]");
-    assert!(
-        unknown.contains("rod_lenght") && unknown.contains("rod_length"),
-        "{unknown}"
+    // The spec with `from` replaced by `to` is refused with a message holding every needle.
+    let refused = |from: &str, to: &str, needles: &[&str]| {
+        let message = with(from, to);
+        for needle in needles {
+            assert!(message.contains(needle), "{needle}: {message}");
+        }
+    };
+    let rods = "rod_length = [380, 420]";
+    refused(
+        rods,
+        "rod_lenght = [380, 420]",
+        &["rod_lenght", "rod_length"],
     );
-    let empty = with("rod_length = [380, 420]", "rod_length = []");
-    assert!(
-        empty.contains("rod_length") && empty.contains("empty"),
-        "{empty}"
-    );
+    refused(rods, "rod_length = []", &["rod_length", "empty"]);
     for step in ["0", "-20"] {
-        let message = with(
-            "stop = 240, step = 20",
-            &format!("stop = 240, step = {step}"),
-        );
-        assert!(
-            message.contains("base_radius") && message.contains("step"),
-            "{message}"
-        );
+        let to = format!("stop = 240, step = {step}");
+        refused("stop = 240, step = 20", &to, &["base_radius", "step"]);
     }
-    let inverted = with("start = 200, stop = 240", "start = 240, stop = 200");
-    assert!(inverted.contains("stop = 200 < start = 240"), "{inverted}");
-    let objective = with(
+    refused(
+        "start = 200, stop = 240",
+        "start = 240, stop = 200",
+        &["stop = 200 < start = 240"],
+    );
+    refused(
         "\"cylinder_at_diameter.height_mm\"",
         "\"cylinder.heigth_mm\"",
+        &["cylinder.heigth_mm", "cylinder.height_mm"],
     );
-    assert!(
-        objective.contains("cylinder.heigth_mm") && objective.contains("cylinder.height_mm"),
-        "{objective}"
+    refused(
+        "gci = \">= 0.15\"",
+        "gci = \"at least 0.15\"",
+        &["gci", ">="],
     );
-    let constraint = with("gci = \">= 0.15\"", "gci = \"at least 0.15\"");
-    assert!(
-        constraint.contains("gci") && constraint.contains(">="),
-        "{constraint}"
-    );
-    let diameter = with("cylinder_diameter = 250.0\n", "");
-    assert!(diameter.contains("cylinder_diameter"), "{diameter}");
+    refused("cylinder_diameter = 250.0\n", "", &["cylinder_diameter"]);
     let big = "rod_length = { start = 300, stop = 500, step = 0.5 }";
     let too_many = SweepSpec::from_toml_str(
         &SPEC.replace("rod_length = [380, 420]", big),
@@ -69,8 +66,7 @@ fn bad_specs_are_refused_up_front_with_the_field() {
         too_many.contains("1203 designs") && too_many.contains("1000"),
         "{too_many}"
     );
-    let stray = with("batch = 2", "batches = 2");
-    assert!(stray.contains("batches"), "{stray}");
+    refused("batch = 2", "batches = 2", &["batches"]);
     // The unchanged spec is accepted: the checks above are not refusing everything.
     let good = spec(SPEC).unwrap();
     assert_eq!(good.design_count(), 6);
@@ -85,12 +81,7 @@ fn map_fields(
     index: u64,
 ) -> Vec<Option<f64>> {
     let model = Model::new(&spec.design_geometry(index)).unwrap();
-    let options = MapOptions {
-        thresholds: spec.thresholds(),
-        full: false,
-        memory_limit_bytes: u64::MAX,
-        roundtrip: false,
-    };
+    let options = MapOptions::unlimited(spec.thresholds(), false);
     let map = compute_map(evaluator, &model, grid, &options, &NoProgress).unwrap();
     fields::values(&reduce(
         &map.layers,
@@ -229,12 +220,7 @@ fn the_common_box_holds_every_workspace() {
             continue;
         };
         let grid = GridSpec::from_box(bounds, step).unwrap();
-        let options = MapOptions {
-            thresholds: Default::default(),
-            full: true,
-            memory_limit_bytes: u64::MAX,
-            roundtrip: false,
-        };
+        let options = MapOptions::unlimited(Default::default(), true);
         let map = compute_map(&mut CpuEvaluator, model, &grid, &options, &NoProgress).unwrap();
         let reasons = &map.arrays.unwrap().reasons;
         let [nx, ny, nz] = grid.dims;

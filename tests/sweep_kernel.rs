@@ -17,21 +17,15 @@ use deltaspace_model::{Geometry, Model};
 #[test]
 fn gpu_sweep_layers_equal_the_map_kernel_on_random_robots() {
     let Some(mut map) = common::gpu() else { return };
-    let mut rng = common::rng(7);
-    let models: Vec<Model> = (0..6)
-        .map(|i| common::random_geometry(&mut rng, i))
-        .filter_map(|g| Model::new(&g).ok())
+    let models: Vec<Model> = common::random_robots(7, 6)
+        .into_iter()
+        .map(|(_, model)| model)
         .collect();
     let refs: Vec<&Model> = models.iter().collect();
     let grid = GridSpec::from_box([-420.0, 420.0, -420.0, 420.0, -150.0, 700.0], 14.0).unwrap();
     let thresholds = Default::default();
     // A full map runs the map kernel (workspace.wgsl); summary-only maps would run this one.
-    let options = MapOptions {
-        thresholds,
-        full: true,
-        memory_limit_bytes: u64::MAX,
-        roundtrip: false,
-    };
+    let options = MapOptions::unlimited(thresholds, true);
     let expected: Vec<_> = models
         .iter()
         .map(|m| {
@@ -139,12 +133,7 @@ fn workgroup_lci_sums_carry_past_32_bits() {
             tile.lanes_y * tile.rows
         )
     );
-    let options = MapOptions {
-        thresholds: Default::default(),
-        full: true,
-        memory_limit_bytes: u64::MAX,
-        roundtrip: false,
-    };
+    let options = MapOptions::unlimited(Default::default(), true);
     let expected = compute_map(&mut map, &isotropic, &grid, &options, &NoProgress)
         .unwrap()
         .layers;

@@ -61,23 +61,14 @@ fn a_resumed_run_gives_the_uninterrupted_table() {
         .unwrap_err()
         .to_string();
     assert!(refused.contains("--rerank"), "{refused}");
-    let kept = run(
-        &reranked,
-        &RunOptions {
-            rerank: true,
-            ..options(dir.path(), Backend::Cpu)
-        },
-    )
-    .unwrap();
+    let cpu_with = |restart: bool, rerank: bool| RunOptions {
+        restart,
+        rerank,
+        ..options(dir.path(), Backend::Cpu)
+    };
+    let kept = run(&reranked, &cpu_with(false, true)).unwrap();
     assert_eq!((kept.skipped, kept.computed), (6, 0));
-    let restarted = run(
-        &changed,
-        &RunOptions {
-            restart: true,
-            ..options(dir.path(), Backend::Cpu)
-        },
-    )
-    .unwrap();
+    let restarted = run(&changed, &cpu_with(true, false)).unwrap();
     assert_eq!((restarted.skipped, restarted.computed), (0, 6));
 }
 

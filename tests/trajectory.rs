@@ -223,18 +223,14 @@ fn zero_length_segment_is_an_error_under_seed_and_takes_no_time_otherwise() {
 fn single_moving_axis_and_triangular_profiles_by_hand() {
     let model = igus();
     let a = DVec3::new(10.0, -20.0, 410.0);
+    // A straight move from `a` to `b` at v_max = 5, a_max = 2.
+    let linear = |planner: &str, b: DVec3| {
+        let limits = "v_max = 5\na_max = 2";
+        let text = two_points(planner, "linear", a, b, limits);
+        planned(&model, &text, Overrides::default())
+    };
     // Long move on z: trapezoid with Ta = v/a = 2.5 s, T = d/v + v/a = 6 + 2.5 s.
-    let plan = planned(
-        &model,
-        &two_points(
-            "trapezoid",
-            "linear",
-            a,
-            a + DVec3::Z * 30.0,
-            "v_max = 5\na_max = 2",
-        ),
-        Overrides::default(),
-    );
+    let plan = linear("trapezoid", a + DVec3::Z * 30.0);
     let segment = &plan.segments[0];
     close(segment.profile.t_accel, 2.5, 1e-12, "Ta");
     close(segment.profile.t_total, 8.5, 1e-12, "T");
@@ -244,17 +240,7 @@ fn single_moving_axis_and_triangular_profiles_by_hand() {
         assert_eq!((p.x, p.y), (a.x, a.y), "still axes stay exactly still");
     }
     // Short move: 4 < v²/a = 12.5, a triangle with Ta = √(d/a) = √2, peak v = √(d·a).
-    let plan = planned(
-        &model,
-        &two_points(
-            "trapezoid",
-            "linear",
-            a,
-            a - DVec3::Y * 4.0,
-            "v_max = 5\na_max = 2",
-        ),
-        Overrides::default(),
-    );
+    let plan = linear("trapezoid", a - DVec3::Y * 4.0);
     let segment = &plan.segments[0];
     close(segment.profile.t_accel, 2f64.sqrt(), 1e-12, "triangle Ta");
     close(
@@ -270,17 +256,7 @@ fn single_moving_axis_and_triangular_profiles_by_hand() {
         "triangle peak",
     );
     // The seed's short-move branch is the same triangle.
-    let seed = planned(
-        &model,
-        &two_points(
-            "seed",
-            "linear",
-            a,
-            a - DVec3::Y * 4.0,
-            "v_max = 5\na_max = 2",
-        ),
-        Overrides::default(),
-    );
+    let seed = linear("seed", a - DVec3::Y * 4.0);
     close(
         seed.segments[0].profile.t_total,
         2.0 * 2f64.sqrt(),

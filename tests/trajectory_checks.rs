@@ -130,6 +130,32 @@ fn blends_are_velocity_continuous_keep_limits_and_do_not_stop() {
     }
 }
 
+/// Bisects `[lo, hi]`, where `before` holds at `lo` and not at `hi`, for where it stops
+/// holding: the upper end of the bracket after 100 halvings.
+fn boundary(mut lo: f64, mut hi: f64, before: impl Fn(f64) -> bool) -> f64 {
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if before(mid) {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    hi
+}
+
+/// Asserts that `first`, found on samples `dt` apart, is the first sample at or after the
+/// time `plan`'s first segment passes fraction `u` of its path.
+fn assert_caught_where_it_crosses(plan: &Plan, u: f64, first: &Violation, dt: f64) {
+    let profile = plan.segments[0].profile;
+    let t_hi = boundary(0.0, profile.t_total, |t| profile.eval(t).position < u);
+    assert!(
+        first.t >= t_hi - 1e-9 && first.t < t_hi + dt,
+        "caught at {} s, crossing at {t_hi} s",
+        first.t
+    );
+}
+
 #[test]
 fn linear_move_through_an_unreachable_region_is_caught_at_the_right_time() {
     let model = igus();
@@ -144,30 +170,12 @@ fn linear_move_through_an_unreachable_region_is_caught_at_the_right_time() {
         "the middle is above the stroke end: q1 = {}",
         q1(0.5)
     );
-    let (mut lo, mut hi) = (0.0, 0.5);
-    for _ in 0..100 {
-        let mid = 0.5 * (lo + hi);
-        if q1(mid) >= 0.0 {
-            lo = mid
-        } else {
-            hi = mid
-        }
-    }
+    let crossing = boundary(0.0, 0.5, |u| q1(u) >= 0.0);
     let plan = planned(
         &model,
         &two_points("trapezoid", "linear", a, b, "v_max = 20\na_max = 50"),
         Overrides::default(),
     );
-    let profile = plan.segments[0].profile;
-    let (mut t_lo, mut t_hi) = (0.0, profile.t_total);
-    for _ in 0..100 {
-        let mid = 0.5 * (t_lo + t_hi);
-        if profile.eval(mid).position < hi {
-            t_lo = mid
-        } else {
-            t_hi = mid
-        }
-    }
     let dt = 1e-3;
     let samples = sample_plan(&model, &plan, dt).unwrap();
     let validation = validate(&plan, &samples, &DriveLimits::default());
@@ -187,11 +195,7 @@ fn linear_move_through_an_unreachable_region_is_caught_at_the_right_time() {
         group.worst,
         q1(0.5)
     );
-    assert!(
-        first.t >= t_hi - 1e-9 && first.t < t_hi + dt,
-        "caught at {} s, crossing at {t_hi} s",
-        first.t
-    );
+    assert_caught_where_it_crosses(&plan, crossing, &first, dt);
 }
 
 #[test]
@@ -235,31 +239,10 @@ fn joint_move_whose_curved_path_leaves_the_workspace_is_caught() {
         rod_vector(&model, 0, p, q[0]).dot(model.rail[0])
     };
     // Rod 1 is back on the IK side further on (u ≈ 0.85), so bracket the first crossing only.
-    let (mut lo, mut hi) = (0.0, 0.825);
+    let (lo, hi) = (0.0, 0.825);
     assert!(along_rail(lo) > 0.0 && along_rail(hi) < 0.0);
-    for _ in 0..100 {
-        let mid = 0.5 * (lo + hi);
-        if along_rail(mid) > 0.0 {
-            lo = mid
-        } else {
-            hi = mid
-        }
-    }
-    let profile = plan.segments[0].profile;
-    let (mut t_lo, mut t_hi) = (0.0, profile.t_total);
-    for _ in 0..100 {
-        let mid = 0.5 * (t_lo + t_hi);
-        if profile.eval(mid).position < hi {
-            t_lo = mid
-        } else {
-            t_hi = mid
-        }
-    }
-    assert!(
-        first.t >= t_hi - 1e-9 && first.t < t_hi + dt,
-        "caught at {} s, crossing at {t_hi} s",
-        first.t
-    );
+    let crossing = boundary(lo, hi, |u| along_rail(u) > 0.0);
+    assert_caught_where_it_crosses(&plan, crossing, &first, dt);
 }
 
 #[test]

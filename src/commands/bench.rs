@@ -6,6 +6,7 @@ use serde_json::json;
 
 use deltaspace_gpu::bench;
 
+use super::print_json;
 use crate::errors::CommandError;
 
 #[derive(Debug, clap::Args)]
@@ -30,13 +31,7 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CommandError> {
     let (grid, runs) = bench::run_igus(args.size, args.repeats)?;
     let step = grid.step;
     if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(
-                &json!({ "grid": { "dims": grid.dims, "step_mm": step }, "runs": runs })
-            )
-            .expect("plain JSON")
-        );
+        print_json(&json!({ "grid": { "dims": grid.dims, "step_mm": step }, "runs": runs }));
         return Ok(ExitCode::SUCCESS);
     }
     println!(

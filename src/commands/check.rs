@@ -8,6 +8,7 @@ use deltaspace_map::contract::{Check, METRICS};
 use deltaspace_map::jobs::{run_check, CheckRequest};
 use deltaspace_map::Tolerances;
 
+use super::print_json;
 use crate::args::{AdapterArg, RobotArg};
 use crate::errors::CommandError;
 
@@ -90,10 +91,7 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, CommandError> {
             "tolerances": tol, "report": report, "pass": pass,
             "fk": fk.map(|(summary, comparison)| json!({"jointmap": summary, "gpu_vs_cpu": comparison})),
         });
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&value).expect("plain JSON")
-        );
+        print_json(&value);
     } else {
         println!(
             "{} on {adapter}: {} samples (step {step:.4} mm), GPU f32 vs CPU f64",

@@ -1,15 +1,16 @@
 //! `deltaspace ik` and `deltaspace fk`, for one point or a CSV batch.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use serde_json::json;
 
 use deltaspace_map::contract::METRICS;
-use deltaspace_map::jobs::{run_batch, BatchCounts, BatchSpec};
-use deltaspace_map::resolve_robot;
+use deltaspace_map::jobs::{run_batch, BatchSpec};
+use deltaspace_map::resolve_model;
 use deltaspace_model::{evaluate, fk, ik, IkFailure, Model, Point};
 
+use super::print_json;
 use crate::args::RobotArg;
 use crate::errors::CommandError;
 
@@ -54,18 +55,33 @@ pub struct FkArgs {
 }
 
 fn model_for(robot: &str) -> Result<Model, CommandError> {
-    Ok(Model::new(&resolve_robot(robot)?)?)
+    Ok(resolve_model(robot)?.1)
 }
 
-fn batch_exit(counts: BatchCounts) -> ExitCode {
-    if counts.failed > 0 {
-        eprintln!(
-            "{} of {} rows failed; see the error column",
-            counts.failed, counts.rows
-        );
-        ExitCode::from(EXIT_PARTIAL_BATCH)
-    } else {
-        ExitCode::SUCCESS
+impl BatchArgs {
+    /// Converts every row of `input` with `convert`, from `columns.0` to `columns.1`, and
+    /// writes the results; the exit code says whether some rows failed.
+    fn run(
+        &self,
+        input: &Path,
+        columns: ([&'static str; 3], [&'static str; 3]),
+        convert: &dyn Fn([f64; 3]) -> Result<[f64; 3], String>,
+    ) -> Result<ExitCode, CommandError> {
+        let spec = BatchSpec {
+            input_columns: columns.0,
+            output_columns: columns.1,
+            convert,
+        };
+        let counts = run_batch(&spec, input, self.output.as_deref(), self.json)?;
+        if counts.failed > 0 {
+            eprintln!(
+                "{} of {} rows failed; see the error column",
+                counts.failed, counts.rows
+            );
+            Ok(ExitCode::from(EXIT_PARTIAL_BATCH))
+        } else {
+            Ok(ExitCode::SUCCESS)
+        }
     }
 }
 
@@ -73,13 +89,9 @@ pub fn run_ik(args: IkArgs) -> Result<ExitCode, CommandError> {
     let model = model_for(&args.robot.robot)?;
     if let Some(input) = &args.batch.input {
         let convert = |p: [f64; 3]| ik(&model, Point::from_array(p)).map_err(|err| err.to_string());
-        let spec = BatchSpec {
-            input_columns: ["x", "y", "z"],
-            output_columns: ["q1", "q2", "q3"],
-            convert: &convert,
-        };
-        let counts = run_batch(&spec, input, args.batch.output.as_deref(), args.batch.json)?;
-        return Ok(batch_exit(counts));
+        return args
+            .batch
+            .run(input, (["x", "y", "z"], ["q1", "q2", "q3"]), &convert);
     }
     let p = Point::new(args.point[0], args.point[1], args.point[2]);
     match ik(&model, p) {
@@ -97,10 +109,7 @@ pub fn run_ik(args: IkArgs) -> Result<ExitCode, CommandError> {
                 for (name, metric) in metrics {
                     value[name] = json!(metric);
                 }
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&value).expect("plain JSON")
-                );
+                print_json(&value);
             } else {
                 println!(
                     "q1 = {:.6} mm\nq2 = {:.6} mm\nq3 = {:.6} mm",
@@ -122,10 +131,7 @@ pub fn run_ik(args: IkArgs) -> Result<ExitCode, CommandError> {
                     "leg": err.leg,
                     "reason": failure_name(&err.failure),
                 });
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&value).expect("plain JSON")
-                );
+                print_json(&value);
             }
             Err(CommandError::from(err))
         }
@@ -140,13 +146,9 @@ pub fn run_fk(args: FkArgs) -> Result<ExitCode, CommandError> {
                 .map(|p| p.to_array())
                 .map_err(|err| err.to_string())
         };
-        let spec = BatchSpec {
-            input_columns: ["q1", "q2", "q3"],
-            output_columns: ["x", "y", "z"],
-            convert: &convert,
-        };
-        let counts = run_batch(&spec, input, args.batch.output.as_deref(), args.batch.json)?;
-        return Ok(batch_exit(counts));
+        return args
+            .batch
+            .run(input, (["q1", "q2", "q3"], ["x", "y", "z"]), &convert);
     }
     let q = [args.joints[0], args.joints[1], args.joints[2]];
     match fk(&model, q) {
@@ -154,10 +156,7 @@ pub fn run_fk(args: FkArgs) -> Result<ExitCode, CommandError> {
             if args.batch.json {
                 let value =
                     json!({ "robot": model.geometry.name, "q_mm": q, "point_mm": p.to_array() });
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&value).expect("plain JSON")
-                );
+                print_json(&value);
             } else {
                 println!("x = {:.6} mm\ny = {:.6} mm\nz = {:.6} mm", p.x, p.y, p.z);
             }
@@ -167,10 +166,7 @@ pub fn run_fk(args: FkArgs) -> Result<ExitCode, CommandError> {
             if args.batch.json {
                 let value =
                     json!({ "robot": model.geometry.name, "q_mm": q, "error": err.to_string() });
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&value).expect("plain JSON")
-                );
+                print_json(&value);
             }
             Err(CommandError::from(err))
         }

@@ -6,6 +6,7 @@ use serde_json::json;
 
 use deltaspace_gpu::{list_adapters, GpuContext};
 
+use super::print_json;
 use crate::args::AdapterArg;
 use crate::errors::CommandError;
 
@@ -30,10 +31,7 @@ pub fn run(args: InfoArgs) -> Result<ExitCode, CommandError> {
             "map_backend": chosen_label,
             "cpu_threads": rayon::current_num_threads(),
         });
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&value).expect("plain JSON")
-        );
+        print_json(&value);
         return Ok(ExitCode::SUCCESS);
     }
     if adapters.is_empty() {

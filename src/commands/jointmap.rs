@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use deltaspace_map::jobs::{run_jointmap, JointMapRequest, JointSpacing};
 
+use super::print_json;
 use crate::args::{AdapterArg, RobotArg};
 use crate::errors::CommandError;
 
@@ -52,7 +53,7 @@ pub fn run(args: JointMapArgs) -> Result<ExitCode, CommandError> {
     let outcome = run_jointmap(&request, &deltaspace_gpu::Wgpu)?;
     let s = &outcome.summary;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(s).expect("plain JSON"));
+        print_json(s);
     } else {
         println!(
             "{} on {}: {}³ = {} joint triples (joint step {:.4} mm) into {}×{}×{} voxels of {} mm",

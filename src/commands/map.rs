@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use deltaspace_map::jobs::{run_map, MapRequest};
 use deltaspace_map::{Backend, Summary, Thresholds};
 
+use super::print_json;
 use crate::args::{parse_backend, parse_box, AdapterArg, FigureArgs, RobotArg};
 use crate::errors::CommandError;
 use crate::progress::Bar;
@@ -95,10 +96,7 @@ pub fn run(args: MapArgs) -> Result<ExitCode, CommandError> {
         eprintln!("note: {note}");
     }
     if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&outcome.summary).expect("plain JSON")
-        );
+        print_json(&outcome.summary);
     } else {
         for figure in &outcome.figures {
             println!("wrote {}", figure.display());

@@ -11,3 +11,13 @@ pub mod render;
 pub mod robots;
 pub mod sweep;
 pub mod traj;
+
+/// Every `--json` answer is printed the same way: pretty JSON, one value per run.
+/// The values are built from plain data (no maps with non-string keys), so
+/// serialising cannot fail.
+pub(crate) fn print_json<T: serde::Serialize + ?Sized>(value: &T) {
+    println!(
+        "{}",
+        serde_json::to_string_pretty(value).expect("plain JSON")
+    );
+}

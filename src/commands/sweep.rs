@@ -11,6 +11,7 @@ use deltaspace_map::sweep::{
 };
 use deltaspace_map::Backend;
 
+use super::print_json;
 use crate::args::{parse_backend, AdapterArg};
 use crate::errors::CommandError;
 use crate::progress::Bar;
@@ -140,10 +141,7 @@ pub fn run(args: SweepArgs) -> Result<ExitCode, CommandError> {
     if !report.complete {
         let done = report.skipped + report.computed;
         if args.json {
-            println!(
-                "{}",
-                serde_json::to_string_pretty(&counts).expect("plain JSON")
-            );
+            print_json(&counts);
         } else {
             println!(
                 "stopped after {} batch(es): {done} of {} designs done in {}; rerun the same command to continue",
@@ -156,10 +154,7 @@ pub fn run(args: SweepArgs) -> Result<ExitCode, CommandError> {
     }
     let Some(finished) = &outcome.finished else {
         if args.json {
-            println!(
-                "{}",
-                serde_json::to_string_pretty(&counts).expect("plain JSON")
-            );
+            print_json(&counts);
         } else {
             println!(
                 "shard {shard} complete in {}; when every shard is done: deltaspace sweep-merge <the {} shard folders> --out DIR",
@@ -205,10 +200,7 @@ fn report_outputs(
 ) {
     if as_json {
         let value = finish::json(state, finished, extra);
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&value).expect("plain JSON")
-        );
+        print_json(&value);
         return;
     }
     let spec = &state.spec;

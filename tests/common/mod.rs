@@ -1,4 +1,5 @@
-//! Shared by the integration tests: the adapter gate and random geometries.
+//! Shared by the integration tests: the adapter gate, random geometries, runs of the binary
+//! and the small sweep.
 #![allow(
     dead_code,
     reason = "each test binary uses a different part of this module"
@@ -6,7 +7,7 @@
 
 use std::io::Write;
 use std::path::Path;
-use std::process::{Command, Stdio};
+use std::process::{Command, Output, Stdio};
 
 use deltaspace_gpu::{GpuContext, GpuEvaluator};
 use deltaspace_map::sweep::{RunReport, Shard, SweepError, SweepSpec};
@@ -15,9 +16,14 @@ use deltaspace_model::{Geometry, Model};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+/// The adapter gate every GPU test goes through, shared with deltaspace-gpu's unit tests:
+/// `or_skip(Ok(gpu))` is the GPU; an `Err` fails the test under DELTASPACE_REQUIRE_GPU=1, else
+/// reports the skip (named and counted on stderr) and gives `None`.
+pub use deltaspace_gpu::test_gpu::or_skip;
+
 /// A GPU evaluator on the adapter WGPU_BACKEND / WGPU_ADAPTER_NAME select, or `None`: the
-/// calling test is skipped and says so (see [`skip`]) — except under DELTASPACE_REQUIRE_GPU=1,
-/// where a missing adapter fails the test.
+/// calling test is skipped and says so (see [`or_skip`]) — except under
+/// DELTASPACE_REQUIRE_GPU=1, where a missing adapter fails the test.
 #[track_caller]
 pub fn gpu() -> Option<GpuEvaluator> {
     let gpu = or_skip(GpuContext::new(None).and_then(GpuEvaluator::new))?;
@@ -39,106 +45,6 @@ pub fn gpu_ctx() -> Option<GpuContext> {
 #[track_caller]
 pub fn has_gpu() -> bool {
     gpu_ctx().is_some()
-}
-
-/// The adapter gate every GPU test goes through: `Ok` is the GPU; `Err` fails the test under
-/// DELTASPACE_REQUIRE_GPU=1, else reports the skip and gives `None`.
-#[track_caller]
-pub fn or_skip<T, E: std::fmt::Display>(opened: Result<T, E>) -> Option<T> {
-    match opened {
-        Ok(gpu) => Some(gpu),
-        Err(err) => {
-            skip(&err.to_string());
-            None
-        }
-    }
-}
-
-/// Skips the calling GPU test, visibly: libtest captures the print macros, so the line is
-/// written to the process's stderr itself, naming the test (libtest names each test's thread
-/// after it) and counting it; the binary's total is printed once at exit. Under
-/// DELTASPACE_REQUIRE_GPU=1 it fails the test instead.
-#[track_caller]
-pub fn skip(reason: &str) {
-    if std::env::var("DELTASPACE_REQUIRE_GPU").as_deref() == Ok("1") {
-        panic!("DELTASPACE_REQUIRE_GPU=1 but no GPU: {reason}");
-    }
-    static AT_EXIT: std::sync::Once = std::sync::Once::new();
-    AT_EXIT.call_once(|| {
-        // SAFETY: `print_skip_summary` is a plain `extern "C"` function that never unwinds.
-        unsafe { libc::atexit(print_skip_summary) };
-    });
-    let thread = std::thread::current();
-    let test = thread.name().unwrap_or("<an unnamed thread>");
-    if let Some(line) = SKIPS.record(test, reason) {
-        let _ = std::io::stderr().lock().write_all(line.as_bytes());
-    }
-}
-
-static SKIPS: SkipLog = SkipLog::new();
-
-extern "C" fn print_skip_summary() {
-    if let Some(line) = SKIPS.summary() {
-        let _ = std::io::stderr().lock().write_all(line.as_bytes());
-    }
-}
-
-/// The GPU tests one binary skipped: each test once, in order, with the first reason given.
-pub struct SkipLog {
-    state: std::sync::Mutex<SkipState>,
-}
-
-struct SkipState {
-    tests: Vec<String>,
-    reason: Option<String>,
-}
-
-impl SkipLog {
-    pub const fn new() -> Self {
-        Self {
-            state: std::sync::Mutex::new(SkipState {
-                tests: Vec::new(),
-                reason: None,
-            }),
-        }
-    }
-
-    fn state(&self) -> std::sync::MutexGuard<'_, SkipState> {
-        self.state
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner)
-    }
-
-    /// Records that `test` was skipped for `reason`: the line to print, or `None` when `test`
-    /// was recorded already (a test that asks for the GPU twice is one skip).
-    pub fn record(&self, test: &str, reason: &str) -> Option<String> {
-        let mut state = self.state();
-        if state.tests.iter().any(|seen| seen == test) {
-            return None;
-        }
-        state.tests.push(test.to_string());
-        state.reason.get_or_insert_with(|| reason.to_string());
-        Some(format!(
-            "deltaspace: skipped GPU test {} of this binary: {test} ({reason})\n",
-            state.tests.len()
-        ))
-    }
-
-    /// How many tests were skipped.
-    pub fn count(&self) -> usize {
-        self.state().tests.len()
-    }
-
-    /// The line printed at exit, or `None` when no test was skipped.
-    pub fn summary(&self) -> Option<String> {
-        let state = self.state();
-        let reason = state.reason.as_deref()?;
-        let count = state.tests.len();
-        let tests = if count == 1 { "test" } else { "tests" };
-        Some(format!(
-            "deltaspace: {count} GPU {tests} of this binary did not run: {reason}\n"
-        ))
-    }
 }
 
 /// A random valid linear delta: rail angle 0–90°, radii, rod and stroke in proportion.
@@ -168,6 +74,16 @@ pub fn random_geometry(rng: &mut ChaCha8Rng, index: usize) -> Geometry {
     }
 }
 
+/// The random geometries `0..count` of `seed` (see [`random_geometry`]) that assemble into a
+/// robot, each with its model; the others are passed over.
+pub fn random_robots(seed: u64, count: usize) -> Vec<(Geometry, Model)> {
+    let mut rng = rng(seed);
+    (0..count)
+        .map(|index| random_geometry(&mut rng, index))
+        .filter_map(|geometry| Model::new(&geometry).ok().map(|model| (geometry, model)))
+        .collect()
+}
+
 pub fn rng(seed: u64) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(seed)
 }
@@ -176,11 +92,48 @@ pub fn igus() -> Model {
     Model::new(&Geometry::igus_delta_360()).unwrap()
 }
 
+/// The binary with `args`, its XDG_RUNTIME_DIR a folder the tests share (Mesa wants one).
+pub fn command(args: &[&str]) -> Command {
+    let xdg = std::env::temp_dir().join("deltaspace-xdg");
+    std::fs::create_dir_all(&xdg).unwrap();
+    let mut command = Command::new(env!("CARGO_BIN_EXE_deltaspace"));
+    command.args(args).env("XDG_RUNTIME_DIR", xdg);
+    command
+}
+
+/// Runs the binary with `args` (see [`command`]) to its end.
+pub fn deltaspace(args: &[&str]) -> Output {
+    command(args).output().expect("the binary runs")
+}
+
+/// What a run wrote to stderr, for messages.
+pub fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+/// The stdout of a run that must have succeeded; a failed one fails the test with its stderr.
+#[track_caller]
+pub fn ok(output: &Output) -> String {
+    assert!(output.status.success(), "failed: {}", stderr(output));
+    String::from_utf8(output.stdout.clone()).unwrap()
+}
+
 /// What the binary printed and its exit code.
 pub struct Run {
     pub code: Option<i32>,
     pub stdout: String,
     pub stderr: String,
+}
+
+impl Run {
+    /// Asserts that the run exited with `code` and that its stderr holds each of `needles`.
+    #[track_caller]
+    pub fn assert_exit(&self, code: i32, needles: &[&str]) {
+        assert_eq!(self.code, Some(code), "{}", self.stderr);
+        for needle in needles {
+            assert!(self.stderr.contains(needle), "{needle}: {}", self.stderr);
+        }
+    }
 }
 
 /// Runs the binary with `args` in `dir` (also its XDG_RUNTIME_DIR), feeding `stdin`.
@@ -206,6 +159,24 @@ pub fn run_cli(dir: &Path, args: &[&str], stdin: &str) -> Run {
         stdout: String::from_utf8(output.stdout).unwrap(),
         stderr: String::from_utf8(output.stderr).unwrap(),
     }
+}
+
+/// Parses CSV text into its header and rows (rows may be shorter or longer than the header).
+pub fn parse_csv(text: &str) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut reader = csv::ReaderBuilder::new()
+        .flexible(true)
+        .from_reader(text.as_bytes());
+    let header = reader
+        .headers()
+        .unwrap()
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let rows = reader
+        .records()
+        .map(|record| record.unwrap().iter().map(str::to_string).collect())
+        .collect();
+    (header, rows)
 }
 
 /// The small sweep the sweep tests share: 2 rod lengths × 3 base radii at 12 mm.

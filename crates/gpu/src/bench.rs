@@ -207,12 +207,7 @@ fn map_run(
     grid: &GridSpec,
     full: bool,
 ) -> Result<(f64, PathCounts), MapError> {
-    let options = MapOptions {
-        thresholds: Thresholds::default(),
-        full,
-        memory_limit_bytes: u64::MAX,
-        roundtrip: false,
-    };
+    let options = MapOptions::unlimited(Thresholds::default(), full);
     let map = compute_map(evaluator, model, grid, &options, &NoProgress)?;
     let counts = PathCounts {
         samples: grid.len(),

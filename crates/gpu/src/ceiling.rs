@@ -4,7 +4,7 @@ use std::time::Instant;
 
 use deltaspace_model::Architecture;
 
-use super::context::GpuContext;
+use super::context::{buffer_bind_group, compute_pass, GpuContext};
 use super::shaders::CEILING_ITERATIONS;
 use deltaspace_map::GpuError;
 
@@ -63,28 +63,20 @@ impl Ceiling {
     /// A ceiling kernel chaining `op`.
     pub fn with_op(ctx: GpuContext, workgroups: u32, op: CeilingOp) -> Result<Self, GpuError> {
         let device = &ctx.device;
-        let module = ctx.compute_module(
+        let pipeline = ctx.compute_pipeline(
             super::shaders::ComputeKernel::Ceiling,
             Architecture::default(),
+            "ceiling",
+            None,
+            &[("OP", op as u32 as f64)],
         );
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("ceiling"),
-            layout: None,
-            module: &module,
-            entry_point: Some("main"),
-            compilation_options: wgpu::PipelineCompilationOptions {
-                constants: &[("OP", op as u32 as f64)],
-                ..Default::default()
-            },
-            cache: None,
-        });
         let sink = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("ceiling sink"),
             size: workgroups as u64 * WORKGROUP * 16,
             usage: wgpu::BufferUsages::STORAGE,
             mapped_at_creation: false,
         });
-        let bind_group = super::context::buffer_bind_group(
+        let bind_group = buffer_bind_group(
             device,
             "ceiling",
             &pipeline.get_bind_group_layout(0),
@@ -114,12 +106,13 @@ impl Ceiling {
     pub fn run(&self) -> Result<f64, GpuError> {
         let start = Instant::now();
         let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
-        {
-            let mut pass = encoder.begin_compute_pass(&Default::default());
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &self.bind_group, &[]);
-            pass.dispatch_workgroups(self.workgroups, 1, 1);
-        }
+        compute_pass(
+            &mut encoder,
+            None,
+            &self.pipeline,
+            &self.bind_group,
+            (self.workgroups, 1, 1),
+        );
         self.ctx.queue.submit([encoder.finish()]);
         self.ctx.wait()?;
         let _ = &self.sink;

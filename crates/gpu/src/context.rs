@@ -203,6 +203,32 @@ impl GpuContext {
         unsafe { self.device.create_shader_module_trusted(desc, checks) }
     }
 
+    /// A compute pipeline of `kernel`'s `main`, with `constants` for its pipeline-overridable
+    /// constants (the variants and workgroup shapes of one kernel), in `layout` (`None`: the
+    /// layout wgpu derives from the shader).
+    pub(crate) fn compute_pipeline(
+        &self,
+        kernel: ComputeKernel,
+        architecture: Architecture,
+        label: &str,
+        layout: Option<&wgpu::PipelineLayout>,
+        constants: &[(&str, f64)],
+    ) -> wgpu::ComputePipeline {
+        let module = self.compute_module(kernel, architecture);
+        self.device
+            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(label),
+                layout,
+                module: &module,
+                entry_point: Some("main"),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants,
+                    ..Default::default()
+                },
+                cache: None,
+            })
+    }
+
     /// Fails if the device was lost or raised an uncaptured error since it was made.
     pub fn check(&self) -> Result<(), GpuError> {
         match self.fault.lock().ok().and_then(|slot| slot.clone()) {
@@ -385,20 +411,20 @@ pub fn bind_group_layout(
     })
 }
 
-/// A bind group whose binding `i` is the whole of `buffers[i]` (every compute kernel here
-/// binds whole buffers in order).
-pub fn buffer_bind_group(
+/// A bind group whose binding `i` is `resources[i]` (every kernel and figure shader here binds
+/// its resources in order).
+pub fn bind_group(
     device: &wgpu::Device,
     label: &str,
     layout: &wgpu::BindGroupLayout,
-    buffers: &[&wgpu::Buffer],
+    resources: &[wgpu::BindingResource],
 ) -> wgpu::BindGroup {
-    let entries: Vec<wgpu::BindGroupEntry> = buffers
+    let entries: Vec<wgpu::BindGroupEntry> = resources
         .iter()
         .enumerate()
-        .map(|(binding, buffer)| wgpu::BindGroupEntry {
+        .map(|(binding, resource)| wgpu::BindGroupEntry {
             binding: binding as u32,
-            resource: buffer.as_entire_binding(),
+            resource: resource.clone(),
         })
         .collect();
     device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -406,4 +432,81 @@ pub fn buffer_bind_group(
         layout,
         entries: &entries,
     })
+}
+
+/// A bind group whose binding `i` is the whole of `buffers[i]`, as the compute kernels bind.
+pub fn buffer_bind_group(
+    device: &wgpu::Device,
+    label: &str,
+    layout: &wgpu::BindGroupLayout,
+    buffers: &[&wgpu::Buffer],
+) -> wgpu::BindGroup {
+    let resources: Vec<wgpu::BindingResource> = buffers
+        .iter()
+        .map(|buffer| buffer.as_entire_binding())
+        .collect();
+    bind_group(device, label, layout, &resources)
+}
+
+/// The pipeline layout of a kernel with the one bind group `layout` (every compute kernel
+/// here binds group 0 only).
+pub fn pipeline_layout(
+    device: &wgpu::Device,
+    label: &str,
+    layout: &wgpu::BindGroupLayout,
+) -> wgpu::PipelineLayout {
+    device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some(label),
+        bind_group_layouts: &[Some(layout)],
+        immediate_size: 0,
+    })
+}
+
+/// Read-write storage that the host clears or fills (COPY_DST) and copies out (COPY_SRC).
+pub const STORAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE
+    .union(wgpu::BufferUsages::COPY_SRC)
+    .union(wgpu::BufferUsages::COPY_DST);
+/// A host-readable copy of a storage buffer.
+pub const STAGING: wgpu::BufferUsages =
+    wgpu::BufferUsages::MAP_READ.union(wgpu::BufferUsages::COPY_DST);
+/// Parameters the host writes before each dispatch.
+pub const UNIFORM: wgpu::BufferUsages =
+    wgpu::BufferUsages::UNIFORM.union(wgpu::BufferUsages::COPY_DST);
+
+/// A kernel buffer of at least `size` bytes: never under 64, so that an empty grid or slab
+/// still binds a valid buffer, and a whole number of 4-byte words, as copies and clears need.
+pub fn buffer(
+    device: &wgpu::Device,
+    label: &str,
+    size: u64,
+    usage: wgpu::BufferUsages,
+) -> wgpu::Buffer {
+    device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size: size.max(64).next_multiple_of(4),
+        usage,
+        mapped_at_creation: false,
+    })
+}
+
+/// A [`UNIFORM`] buffer for one `T`, a parameter block the host writes before each dispatch.
+pub fn uniform_for<T>(device: &wgpu::Device, label: &str) -> wgpu::Buffer {
+    buffer(device, label, size_of::<T>() as u64, UNIFORM)
+}
+
+/// Records one compute pass into `encoder`: `pipeline` with bind group 0 over `workgroups`.
+pub fn compute_pass(
+    encoder: &mut wgpu::CommandEncoder,
+    label: Option<&str>,
+    pipeline: &wgpu::ComputePipeline,
+    bind_group: &wgpu::BindGroup,
+    (x, y, z): (u32, u32, u32),
+) {
+    let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+        label,
+        timestamp_writes: None,
+    });
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, bind_group, &[]);
+    pass.dispatch_workgroups(x, y, z);
 }

@@ -3,9 +3,12 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use super::context::{bind_group_layout, GpuContext, Pipelines};
+use super::context::{
+    bind_group_layout, buffer, buffer_bind_group, compute_pass, pipeline_layout, uniform_for,
+    GpuContext, Pipelines, STAGING, STORAGE, UNIFORM,
+};
 use super::params::{robot_block, ROBOT_BYTES};
-use super::shaders::{self, FORWARD_WORKGROUP};
+use super::shaders::{ComputeKernel, FORWARD_WORKGROUP};
 use deltaspace_map::jointmap::{FkCounts, FkRecord, ForwardEvaluator, ForwardRun, JointGrid};
 use deltaspace_map::GpuError;
 use deltaspace_model::{Architecture, GridSpec, Model};
@@ -13,7 +16,7 @@ use deltaspace_model::{Architecture, GridSpec, Model};
 /// Triples per dispatch, well under a driver's watchdog.
 const MAX_DISPATCH_TRIPLES: u64 = 1 << 24;
 
-/// WGSL `JointGrid`. Keep in sync with shaders/forward.wgsl.
+/// WGSL `JointGrid` of shaders/joint_forward.wgsl (layout-tested).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
 pub struct JointGridParams {
@@ -44,41 +47,6 @@ pub struct GpuForward {
     params: wgpu::Buffer,
 }
 
-fn buffer(
-    device: &wgpu::Device,
-    label: &str,
-    size: u64,
-    usage: wgpu::BufferUsages,
-) -> wgpu::Buffer {
-    device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some(label),
-        size: size.max(64).next_multiple_of(4),
-        usage,
-        mapped_at_creation: false,
-    })
-}
-
-fn forward_pipeline(
-    ctx: &GpuContext,
-    layout: &wgpu::PipelineLayout,
-    (architecture, write_points): (Architecture, bool),
-) -> wgpu::ComputePipeline {
-    let module = ctx.compute_module(shaders::ComputeKernel::Forward, architecture);
-    let constants = [("WRITE_POINTS", write_points as u32 as f64)];
-    ctx.device
-        .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("forward"),
-            layout: Some(layout),
-            module: &module,
-            entry_point: Some("main"),
-            compilation_options: wgpu::PipelineCompilationOptions {
-                constants: &constants,
-                ..Default::default()
-            },
-            cache: None,
-        })
-}
-
 impl GpuForward {
     pub fn new(ctx: GpuContext) -> Result<Self, GpuError> {
         let device = &ctx.device;
@@ -89,22 +57,11 @@ impl GpuForward {
             "forward",
             &[uniform_binding, uniform_binding, rw, rw, rw, rw],
         );
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("forward"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
-        let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
         let evaluator = GpuForward {
-            pipeline_layout,
+            pipeline_layout: pipeline_layout(device, "forward", &layout),
             pipelines: Pipelines::new(),
-            robot: buffer(device, "robot", ROBOT_BYTES as u64, uniform),
-            params: buffer(
-                device,
-                "joint grid",
-                size_of::<JointGridParams>() as u64,
-                uniform,
-            ),
+            robot: buffer(device, "robot", ROBOT_BYTES as u64, UNIFORM),
+            params: uniform_for::<JointGridParams>(device, "joint grid"),
             layout,
             ctx,
         };
@@ -163,18 +120,14 @@ impl ForwardEvaluator for GpuForward {
         };
         let voxel_layers = self.max_voxel_layers(voxels);
         let hit_bytes = voxel_layers as u64 * voxels.layer_len() * 4;
-        let storage = wgpu::BufferUsages::STORAGE
-            | wgpu::BufferUsages::COPY_SRC
-            | wgpu::BufferUsages::COPY_DST;
-        let staging = wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST;
-        let point_buffer = buffer(device, "points", point_bytes, storage);
-        let point_staging = buffer(device, "points staging", point_bytes, staging);
-        let count_buffer = buffer(device, "counts", 32, storage);
-        let count_staging = buffer(device, "counts staging", 32, staging);
-        let hit_buffer = buffer(device, "hits", hit_bytes, storage);
-        let interior_buffer = buffer(device, "interior hits", hit_bytes, storage);
-        let hit_staging = buffer(device, "hits staging", hit_bytes, staging);
-        let bind_group = super::context::buffer_bind_group(
+        let point_buffer = buffer(device, "points", point_bytes, STORAGE);
+        let point_staging = buffer(device, "points staging", point_bytes, STAGING);
+        let count_buffer = buffer(device, "counts", 32, STORAGE);
+        let count_staging = buffer(device, "counts staging", 32, STAGING);
+        let hit_buffer = buffer(device, "hits", hit_bytes, STORAGE);
+        let interior_buffer = buffer(device, "interior hits", hit_bytes, STORAGE);
+        let hit_staging = buffer(device, "hits staging", hit_bytes, STAGING);
+        let bind_group = buffer_bind_group(
             device,
             "forward",
             &self.layout,
@@ -225,20 +178,18 @@ impl ForwardEvaluator for GpuForward {
                 queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
                 let mut encoder = device.create_command_encoder(&Default::default());
                 encoder.clear_buffer(&count_buffer, 0, None);
-                {
-                    let mut pass = encoder.begin_compute_pass(&Default::default());
-                    let write_points = first_pass && points.is_some();
-                    let key = (model.geometry.architecture, write_points);
-                    let (ctx, layout) = (&self.ctx, &self.pipeline_layout);
-                    pass.set_pipeline(
-                        self.pipelines
-                            .get(key, || forward_pipeline(ctx, layout, key)),
-                    );
-                    pass.set_bind_group(0, &bind_group, &[]);
-                    let chunks = layer_len.div_ceil(FORWARD_WORKGROUP);
-                    let x = chunks.min(max_dim);
-                    pass.dispatch_workgroups(x as u32, layers, chunks.div_ceil(x) as u32);
-                }
+                let write_points = first_pass && points.is_some();
+                let key = (model.geometry.architecture, write_points);
+                let (ctx, layout) = (&self.ctx, &self.pipeline_layout);
+                let pipeline = self.pipelines.get(key, || {
+                    let constants = [("WRITE_POINTS", write_points as u32 as f64)];
+                    let kernel = ComputeKernel::Forward;
+                    ctx.compute_pipeline(kernel, key.0, "forward", Some(layout), &constants)
+                });
+                let chunks = layer_len.div_ceil(FORWARD_WORKGROUP);
+                let x = chunks.min(max_dim);
+                let workgroups = (x as u32, layers, chunks.div_ceil(x) as u32);
+                compute_pass(&mut encoder, None, pipeline, &bind_group, workgroups);
                 queue.submit([encoder.finish()]);
                 if first_pass {
                     let raw: Vec<u32> = self.ctx.read_buffer(

@@ -8,7 +8,10 @@ use deltaspace_map::{
 };
 use deltaspace_model::{Architecture, GridSpec, Model};
 
-use crate::context::{bind_group_layout, GpuContext, PendingRead, Pipelines};
+use crate::context::{
+    bind_group_layout, buffer, buffer_bind_group, compute_pass, pipeline_layout, uniform_for,
+    GpuContext, PendingRead, Pipelines, STAGING, STORAGE, UNIFORM,
+};
 use crate::params::{robot_block, LayerAccum, MapGridParams, ROBOT_BYTES};
 use crate::shaders;
 use crate::summary_kernel::PendingLayers;
@@ -73,67 +76,6 @@ pub struct GpuEvaluator {
     buffers: Option<Buffers>,
 }
 
-fn storage(device: &wgpu::Device, label: &str, size: u64) -> wgpu::Buffer {
-    device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some(label),
-        size: size.max(64),
-        usage: wgpu::BufferUsages::STORAGE
-            | wgpu::BufferUsages::COPY_SRC
-            | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    })
-}
-
-fn staging(device: &wgpu::Device, label: &str, size: u64) -> wgpu::Buffer {
-    device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some(label),
-        size: size.max(64),
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    })
-}
-
-fn uniform(device: &wgpu::Device, label: &str, size: u64) -> wgpu::Buffer {
-    device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some(label),
-        size,
-        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    })
-}
-
-fn make_pipeline(
-    ctx: &GpuContext,
-    layout: &wgpu::PipelineLayout,
-    (architecture, roundtrip): (Architecture, bool),
-    null_kinematics: bool,
-    (lanes, rows): (u32, u32),
-) -> wgpu::ComputePipeline {
-    let module = ctx.compute_module(shaders::ComputeKernel::Records, architecture);
-    let constants = [
-        ("ROUNDTRIP", roundtrip as u32 as f64),
-        ("NULL_KINEMATICS", null_kinematics as u32 as f64),
-        ("LANES", lanes as f64),
-        ("ROWS", rows as f64),
-    ];
-    ctx.device
-        .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some(if roundtrip {
-                "records + round trip"
-            } else {
-                "records"
-            }),
-            layout: Some(layout),
-            module: &module,
-            entry_point: Some("main"),
-            compilation_options: wgpu::PipelineCompilationOptions {
-                constants: &constants,
-                ..Default::default()
-            },
-            cache: None,
-        })
-}
-
 impl GpuEvaluator {
     pub fn new(ctx: GpuContext) -> Result<Self, GpuError> {
         let lanes = lanes_for_adapter(&ctx.adapter.device_type);
@@ -167,20 +109,14 @@ impl GpuEvaluator {
             "records",
             &[uniform_binding, uniform_binding, storage_rw, storage_rw],
         );
-        let pipeline_layout = ctx
-            .device
-            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some("workspace"),
-                bind_group_layouts: &[Some(&layout)],
-                immediate_size: 0,
-            });
+        let pipeline_layout = pipeline_layout(&ctx.device, "workspace", &layout);
         let summary = if null_kinematics {
             crate::summary_kernel::SummaryKernel::memory_floor(ctx.clone())?
         } else {
             crate::summary_kernel::SummaryKernel::new(ctx.clone())?
         };
-        let robot = uniform(&ctx.device, "robot", ROBOT_BYTES as u64);
-        let grid = uniform(&ctx.device, "grid", size_of::<MapGridParams>() as u64);
+        let robot = buffer(&ctx.device, "robot", ROBOT_BYTES as u64, UNIFORM);
+        let grid = uniform_for::<MapGridParams>(&ctx.device, "grid");
         ctx.check()?;
         Ok(GpuEvaluator {
             ctx,
@@ -220,9 +156,9 @@ impl GpuEvaluator {
         let samples_capacity = sample_bytes.max(old_samples).max(64);
         let layers_capacity = layer_bytes.max(old_layers).max(64);
         let device = &self.ctx.device;
-        let samples = storage(device, "samples", samples_capacity);
-        let layers = storage(device, "layers", layers_capacity);
-        let bind_group = super::context::buffer_bind_group(
+        let samples = buffer(device, "samples", samples_capacity, STORAGE);
+        let layers = buffer(device, "layers", layers_capacity, STORAGE);
+        let bind_group = buffer_bind_group(
             device,
             "workspace",
             &self.layout,
@@ -231,8 +167,10 @@ impl GpuEvaluator {
         self.buffers = Some(Buffers {
             samples_capacity,
             layers_capacity,
-            samples_staging: [0, 1].map(|_| staging(device, "samples staging", samples_capacity)),
-            layers_staging: [0, 1].map(|_| staging(device, "layers staging", layers_capacity)),
+            samples_staging: [0, 1]
+                .map(|_| buffer(device, "samples staging", samples_capacity, STAGING)),
+            layers_staging: [0, 1]
+                .map(|_| buffer(device, "layers staging", layers_capacity, STAGING)),
             samples,
             layers,
             bind_group,
@@ -374,11 +312,25 @@ impl GpuEvaluator {
         let sample_bytes = layer_len * slab.layers as u64 * size_of::<SampleRecord>() as u64;
         let layer_bytes = slab.layers as u64 * size_of::<LayerAccum>() as u64;
         self.ensure_buffers(sample_bytes, layer_bytes);
+        let workgroups = self.dispatch_shape(layer_len, slab.layers);
         let key = (slab.model.geometry.architecture, slab.roundtrip);
         let (ctx, layout) = (&self.ctx, &self.pipeline_layout);
-        let (null_kinematics, lanes) = (self.null_kinematics, self.lanes);
+        let (null_kinematics, (lanes, rows)) = (self.null_kinematics, self.lanes);
         let pipeline = self.pipelines.get(key, || {
-            make_pipeline(ctx, layout, key, null_kinematics, lanes)
+            let (architecture, roundtrip) = key;
+            let constants = [
+                ("ROUNDTRIP", roundtrip as u32 as f64),
+                ("NULL_KINEMATICS", null_kinematics as u32 as f64),
+                ("LANES", lanes as f64),
+                ("ROWS", rows as f64),
+            ];
+            let label = if roundtrip {
+                "records + round trip"
+            } else {
+                "records"
+            };
+            let kernel = shaders::ComputeKernel::Records;
+            ctx.compute_pipeline(kernel, architecture, label, Some(layout), &constants)
         });
         let buffers = self.buffers.as_ref().expect("ensured above");
         let queue = &self.ctx.queue;
@@ -394,16 +346,13 @@ impl GpuEvaluator {
             label: Some("workspace"),
         });
         encoder.clear_buffer(&buffers.layers, 0, Some(layer_bytes));
-        {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("workspace"),
-                timestamp_writes: None,
-            });
-            pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, &buffers.bind_group, &[]);
-            let (x, y, z) = self.dispatch_shape(layer_len, slab.layers);
-            pass.dispatch_workgroups(x, y, z);
-        }
+        compute_pass(
+            &mut encoder,
+            Some("workspace"),
+            pipeline,
+            &buffers.bind_group,
+            workgroups,
+        );
         let samples_staging = &buffers.samples_staging[slot];
         let layers_staging = &buffers.layers_staging[slot];
         encoder.copy_buffer_to_buffer(&buffers.samples, 0, samples_staging, 0, sample_bytes);

@@ -126,6 +126,7 @@ pub enum ComputeKernel {
 }
 
 impl ComputeKernel {
+    #[cfg(test)]
     pub const ALL: [ComputeKernel; 4] =
         [Self::Records, Self::Summary, Self::Forward, Self::Ceiling];
 
@@ -167,6 +168,7 @@ pub fn render_sources() -> [(&'static str, String); 2] {
     ]
 }
 
+#[cfg(test)]
 /// Every kernel the crate builds, by name, for every architecture (for validation).
 pub fn all_kernels() -> Vec<(String, String)> {
     let mut kernels: Vec<(String, String)> = Architecture::ALL

@@ -5,7 +5,10 @@
 use deltaspace_map::{GpuError, LayerStats, Thresholds};
 use deltaspace_model::{Architecture, GridSpec, Model};
 
-use crate::context::{bind_group_layout, GpuContext, PendingRead, Pipelines};
+use crate::context::{
+    bind_group_layout, buffer, buffer_bind_group, compute_pass, pipeline_layout, uniform_for,
+    GpuContext, PendingRead, Pipelines, STAGING, STORAGE,
+};
 use crate::dispatch::pieces;
 use crate::params::{robot_block, LayerAccum, MapGridParams, ROBOT_BYTES};
 use crate::shaders;
@@ -112,49 +115,6 @@ pub struct SummaryKernel {
     evaluated: u64,
 }
 
-fn buffer(
-    device: &wgpu::Device,
-    label: &str,
-    size: u64,
-    usage: wgpu::BufferUsages,
-) -> wgpu::Buffer {
-    device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some(label),
-        size: size.max(64),
-        usage,
-        mapped_at_creation: false,
-    })
-}
-
-fn summary_pipeline(
-    ctx: &GpuContext,
-    layout: &wgpu::PipelineLayout,
-    tile: TileShape,
-    null_kinematics: bool,
-    architecture: Architecture,
-) -> wgpu::ComputePipeline {
-    let module = ctx.compute_module(shaders::ComputeKernel::Summary, architecture);
-    ctx.device
-        .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("summary"),
-            layout: Some(layout),
-            module: &module,
-            entry_point: Some("main"),
-            compilation_options: wgpu::PipelineCompilationOptions {
-                constants: &[
-                    ("TILE_X", tile.lanes_x as f64),
-                    ("LANES_Y", tile.lanes_y as f64),
-                    ("ROWS_PER_LANE", tile.rows as f64),
-                    ("TILES_PER_GROUP", tile.tiles_per_group as f64),
-                    ("PAIRED", tile.paired as u32 as f64),
-                    ("NULL_KINEMATICS", null_kinematics as u32 as f64),
-                ],
-                ..Default::default()
-            },
-            cache: None,
-        })
-}
-
 impl SummaryKernel {
     pub fn new(ctx: GpuContext) -> Result<Self, GpuError> {
         let tile = TileShape::for_adapter(&ctx.adapter.device_type);
@@ -190,19 +150,8 @@ impl SummaryKernel {
                 wgpu::BufferBindingType::Storage { read_only: false },
             ],
         );
-        let pipeline_layout = ctx
-            .device
-            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some("summary"),
-                bind_group_layouts: &[Some(&layout)],
-                immediate_size: 0,
-            });
-        let grid = buffer(
-            &ctx.device,
-            "sweep grid",
-            size_of::<MapGridParams>() as u64,
-            wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-        );
+        let pipeline_layout = pipeline_layout(&ctx.device, "summary", &layout);
+        let grid = uniform_for::<MapGridParams>(&ctx.device, "sweep grid");
         ctx.check()?;
         Ok(SummaryKernel {
             ctx,
@@ -248,28 +197,16 @@ impl SummaryKernel {
             return;
         }
         let device = &self.ctx.device;
-        let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
+        // The robots are only written, never copied out.
         let robots = buffer(
             device,
             "sweep robots",
             designs * ROBOT_BYTES as u64,
-            storage,
+            wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
         );
-        let layers = buffer(
-            device,
-            "sweep layers",
-            layers_bytes,
-            storage | wgpu::BufferUsages::COPY_SRC,
-        );
-        let staging = || {
-            buffer(
-                device,
-                "sweep layers staging",
-                layers_bytes,
-                wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            )
-        };
-        let bind_group = super::context::buffer_bind_group(
+        let layers = buffer(device, "sweep layers", layers_bytes, STORAGE);
+        let staging = || buffer(device, "sweep layers staging", layers_bytes, STAGING);
+        let bind_group = buffer_bind_group(
             device,
             "sweep",
             &self.layout,
@@ -295,28 +232,18 @@ impl SummaryKernel {
         let per_readback = self.designs_per_readback(grid) as usize;
         let mut out = Vec::with_capacity(models.len());
         for part in models.chunks(per_readback) {
-            out.extend(self.evaluate_layers(part, grid, 0..grid.nz(), thresholds)?);
+            let pending = self.start_layers(part, grid, 0..grid.nz(), thresholds, 0)?;
+            out.extend(self.finish_layers(pending)?);
         }
         Ok(out)
     }
 
-    /// The reductions of layers `layers` of `grid` for every model (one `Vec` per model, one
-    /// entry per layer of the range).
-    pub fn evaluate_layers(
-        &mut self,
-        models: &[&Model],
-        grid: &GridSpec,
-        layers: std::ops::Range<u32>,
-        thresholds: Thresholds,
-    ) -> Result<Vec<Vec<LayerStats>>, GpuError> {
-        let pending = self.start_layers(models, grid, layers, thresholds, 0)?;
-        self.finish_layers(pending)
-    }
-
-    /// Queues the dispatches of [`Self::evaluate_layers`] and the copy of their reductions
-    /// into staging buffer `slot` (0 or 1) without waiting: a summary-only map starts its next
-    /// slab in the other slot before it reads this one back. The queue runs the two in order,
-    /// so they may share the robots, grid and layers buffers.
+    /// Queues the dispatches that reduce layers `layers` of `grid` for every model, and the
+    /// copy of their reductions into staging buffer `slot` (0 or 1), without waiting
+    /// ([`Self::finish_layers`] waits: one `Vec` per model, one entry per layer of the range).
+    /// A summary-only map starts its next slab in the other slot before it reads this one
+    /// back. The queue runs the two in order, so they may share the robots, grid and layers
+    /// buffers.
     pub fn start_layers(
         &mut self,
         models: &[&Model],
@@ -347,7 +274,16 @@ impl SummaryKernel {
             self.null_kinematics,
         );
         let pipeline = self.pipelines.get(architecture, || {
-            summary_pipeline(ctx, layout, tile, null_kinematics, architecture)
+            let constants = [
+                ("TILE_X", tile.lanes_x as f64),
+                ("LANES_Y", tile.lanes_y as f64),
+                ("ROWS_PER_LANE", tile.rows as f64),
+                ("TILES_PER_GROUP", tile.tiles_per_group as f64),
+                ("PAIRED", tile.paired as u32 as f64),
+                ("NULL_KINEMATICS", null_kinematics as u32 as f64),
+            ];
+            let kernel = shaders::ComputeKernel::Summary;
+            ctx.compute_pipeline(kernel, architecture, "summary", Some(layout), &constants)
         });
         let buffers = self.buffers.as_ref().expect("ensured above");
         let robots: Vec<u8> = models.iter().flat_map(|m| robot_block(m)).collect();
@@ -381,19 +317,17 @@ impl SummaryKernel {
             if index == 0 {
                 encoder.clear_buffer(&buffers.layers, 0, Some(layers_bytes));
             }
-            {
-                let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                    label: Some("sweep"),
-                    timestamp_writes: None,
-                });
-                pass.set_pipeline(pipeline);
-                pass.set_bind_group(0, &buffers.bind_group, &[]);
-                pass.dispatch_workgroups(
+            compute_pass(
+                &mut encoder,
+                Some("sweep"),
+                pipeline,
+                &buffers.bind_group,
+                (
                     piece.chunk.1 as u32,
                     piece.layer.1 as u32,
                     piece.design.1 as u32,
-                );
-            }
+                ),
+            );
             if index == last {
                 encoder.copy_buffer_to_buffer(
                     &buffers.layers,

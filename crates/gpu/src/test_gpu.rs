@@ -1,6 +1,7 @@
-//! The adapter gate of this crate's GPU unit tests (tests/common/mod.rs has the integration
-//! tests' twin): a test without an adapter is skipped visibly, named and counted, except under
-//! DELTASPACE_REQUIRE_GPU=1, where a missing adapter fails it.
+//! The adapter gate of every GPU test in the workspace, this crate's unit tests and the
+//! integration tests (through tests/common/mod.rs) alike: a test without an adapter is skipped
+//! visibly, named and counted, except under DELTASPACE_REQUIRE_GPU=1, where a missing adapter
+//! fails it. Public only for those tests (hidden from the docs); no command uses it.
 //!
 //! libtest captures the print macros of a passing test, so the skip line is written to the
 //! process's stderr itself; the binary's total is printed once at exit.
@@ -12,7 +13,7 @@ use std::sync::{Mutex, MutexGuard, Once, PoisonError};
 /// `Ok` is the GPU; `Err` fails the calling test under DELTASPACE_REQUIRE_GPU=1, else reports
 /// its skip (see [`skip`]) and gives `None`.
 #[track_caller]
-pub(crate) fn or_skip<T, E: Display>(opened: Result<T, E>) -> Option<T> {
+pub fn or_skip<T, E: Display>(opened: Result<T, E>) -> Option<T> {
     match opened {
         Ok(gpu) => Some(gpu),
         Err(err) => {
@@ -25,7 +26,7 @@ pub(crate) fn or_skip<T, E: Display>(opened: Result<T, E>) -> Option<T> {
 /// Skips the calling GPU test for `reason`: one line on stderr naming the test (libtest names
 /// each test's thread after it) and its number among this binary's skips, once per test.
 #[track_caller]
-pub(crate) fn skip(reason: &str) {
+pub fn skip(reason: &str) {
     if std::env::var("DELTASPACE_REQUIRE_GPU").as_deref() == Ok("1") {
         panic!("DELTASPACE_REQUIRE_GPU=1 but no GPU: {reason}");
     }
@@ -55,8 +56,14 @@ extern "C" fn print_summary() {
 }
 
 /// The GPU tests one binary skipped: each test once, in order, with the first reason given.
-pub(crate) struct SkipLog {
+pub struct SkipLog {
     state: Mutex<SkipState>,
+}
+
+impl Default for SkipLog {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
 struct SkipState {
@@ -65,7 +72,7 @@ struct SkipState {
 }
 
 impl SkipLog {
-    pub(crate) const fn new() -> Self {
+    pub const fn new() -> Self {
         Self {
             state: Mutex::new(SkipState {
                 tests: Vec::new(),
@@ -80,7 +87,7 @@ impl SkipLog {
 
     /// Records that `test` was skipped for `reason`: the line to print, or `None` when `test`
     /// was recorded already (a test that asks for the GPU twice is one skip).
-    pub(crate) fn record(&self, test: &str, reason: &str) -> Option<String> {
+    pub fn record(&self, test: &str, reason: &str) -> Option<String> {
         let mut state = self.state();
         if state.tests.iter().any(|seen| seen == test) {
             return None;
@@ -93,8 +100,13 @@ impl SkipLog {
         ))
     }
 
+    /// How many tests were skipped.
+    pub fn count(&self) -> usize {
+        self.state().tests.len()
+    }
+
     /// The line printed at exit, or `None` when no test was skipped.
-    pub(crate) fn summary(&self) -> Option<String> {
+    pub fn summary(&self) -> Option<String> {
         let state = self.state();
         let reason = state.reason.as_deref()?;
         let count = state.tests.len();
@@ -127,6 +139,7 @@ fn skipped_gpu_tests_are_named_counted_and_summed_up() {
         second.contains("GPU test 2 of this binary: render::tests::b (device lost)"),
         "{second}"
     );
+    assert_eq!(log.count(), 2);
     assert_eq!(
         log.summary().as_deref(),
         Some(

@@ -120,8 +120,7 @@ pub fn load(dir: &Path) -> Result<SavedMap, Error> {
         ));
     }
     let robot_path = dir.join("robot.toml");
-    let geometry = crate::resolve_robot(&robot_path.display().to_string())?;
-    let model = Model::new(&geometry)?;
+    let (_, model) = crate::resolve_model(&robot_path.display().to_string())?;
     let arrays = if dir.join("reasons.npy").exists() {
         read_npy_arrays(dir, &grid)?
     } else if dir.join("workspace.vti").exists() {

@@ -35,7 +35,7 @@ pub use evaluator::{Evaluator, Slab, SlabSink};
 pub use folder::{load as load_map_folder, write as write_map_folder, SavedMap};
 pub use output::{remove_stale_partials, write_atomic, write_bytes_atomic, WriteError};
 pub use progress::{NoProgress, Progress};
-pub use robot_file::resolve_robot;
+pub use robot_file::{resolve_model, resolve_robot};
 pub use roundtrip::{round_trip, ErrorStats, RoundTrip};
 pub use summary::{
     cylinder_at_diameter, disc_radius, largest_cylinder, peak_rss_mib, reduce, Cylinder,

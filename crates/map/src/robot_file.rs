@@ -2,7 +2,15 @@
 
 use std::path::Path;
 
-use deltaspace_model::{Geometry, GeometryError, PRESET_NAMES};
+use deltaspace_model::{Geometry, GeometryError, Model, PRESET_NAMES};
+
+/// The robot `spec` names (see [`resolve_robot`]) and its kinematic model; an error when it
+/// cannot be assembled.
+pub fn resolve_model(spec: &str) -> Result<(Geometry, Model), GeometryError> {
+    let geometry = resolve_robot(spec)?;
+    let model = Model::new(&geometry)?;
+    Ok((geometry, model))
+}
 
 /// A preset name, or a path to a robot TOML file.
 pub fn resolve_robot(spec: &str) -> Result<Geometry, GeometryError> {

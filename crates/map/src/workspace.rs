@@ -25,6 +25,19 @@ pub struct MapOptions {
     pub roundtrip: bool,
 }
 
+impl MapOptions {
+    /// A map with no host-memory limit and no round trip, as the benchmark and the tests run
+    /// them; `full` keeps the per-sample arrays.
+    pub fn unlimited(thresholds: Thresholds, full: bool) -> Self {
+        MapOptions {
+            thresholds,
+            full,
+            memory_limit_bytes: u64::MAX,
+            roundtrip: false,
+        }
+    }
+}
+
 /// A computed map.
 #[derive(Debug, Clone)]
 pub struct WorkspaceMap {

@@ -91,6 +91,7 @@ pub fn rgba(rgb: [u8; 3]) -> [f32; 4] {
     ]
 }
 
+#[cfg(test)]
 /// True when `pixel` is (within `tolerance` per channel) some colour of the viridis ramp.
 pub fn is_viridis(pixel: [u8; 3], tolerance: u8) -> bool {
     (0..=1020).any(|step| {

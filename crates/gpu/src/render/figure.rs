@@ -66,6 +66,7 @@ impl Canvas {
         }
     }
 
+    #[cfg(test)]
     pub fn pixel(&self, x: u32, y: u32) -> [u8; 3] {
         let at = ((y * self.width + x) * 3) as usize;
         [self.rgb[at], self.rgb[at + 1], self.rgb[at + 2]]

@@ -4,6 +4,8 @@
 
 use std::sync::{Arc, Mutex};
 
+use super::shaders::{uniform_entry, Colours};
+use crate::context::bind_group;
 use crate::GpuContext;
 use deltaspace_map::{Error, GpuError, MapError};
 
@@ -122,6 +124,81 @@ impl Renderer {
         });
         self.queue().write_buffer(&buffer, 0, bytes);
         buffer
+    }
+
+    /// A texture the figure shaders read, `dims` texels (width, height, depth: 1 for 2-D)
+    /// holding `bytes` in `format`, rows tightly packed.
+    pub fn data_texture(
+        &self,
+        label: &str,
+        dimension: wgpu::TextureDimension,
+        dims: [u32; 3],
+        format: wgpu::TextureFormat,
+        bytes: &[u8],
+    ) -> wgpu::Texture {
+        let size = wgpu::Extent3d {
+            width: dims[0],
+            height: dims[1],
+            depth_or_array_layers: dims[2],
+        };
+        let texture = self.device().create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size,
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension,
+            format,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        let texel_bytes = (bytes.len() / (dims[0] * dims[1] * dims[2]) as usize) as u32;
+        self.queue().write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: &texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            bytes,
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(dims[0] * texel_bytes),
+                rows_per_image: Some(dims[1]),
+            },
+            size,
+        );
+        texture
+    }
+
+    /// The bind group layout of a figure shader: the uniform blocks every one reads, its own
+    /// parameters (binding 0) and the colour tables (binding 1), then `entries`.
+    pub fn figure_layout(
+        &self,
+        label: &str,
+        entries: &[wgpu::BindGroupLayoutEntry],
+    ) -> wgpu::BindGroupLayout {
+        let mut all = vec![uniform_entry(0), uniform_entry(1)];
+        all.extend_from_slice(entries);
+        self.device()
+            .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some(label),
+                entries: &all,
+            })
+    }
+
+    /// A bind group of a [`Self::figure_layout`]: `params` at binding 0, the colour tables at
+    /// 1, then `resources`.
+    pub fn figure_bind_group(
+        &self,
+        label: &str,
+        layout: &wgpu::BindGroupLayout,
+        params: &wgpu::Buffer,
+        resources: &[wgpu::BindingResource],
+    ) -> wgpu::BindGroup {
+        let colours = self.uniform_buffer("colours", bytemuck::bytes_of(&Colours::new()));
+        let mut all = vec![params.as_entire_binding(), colours.as_entire_binding()];
+        all.extend_from_slice(resources);
+        bind_group(self.device(), label, layout, &all)
     }
 
     /// Draws `pipeline` over a `width`×`height` target and returns its RGBA8 pixels, rows

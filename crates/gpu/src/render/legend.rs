@@ -8,10 +8,38 @@ use super::colormap::{viridis_rgb, CATEGORIES};
 use super::figure::{
     format_significant, format_tick, nice_ticks, Area, DrawResult, Fonts, Rect, INK,
 };
+use super::scene::MapScene;
+
+/// The colour key of `scene` beside a plot or view whose top-right corner is `corner`: the
+/// colorbar drawn in `colorbar` for a continuous metric; otherwise the categories' swatches,
+/// from `categories_dy` px (at the base font size) below the corner; or, when no sample is
+/// reachable, why nothing is coloured.
+pub fn draw_colour_key(
+    root: &Area,
+    fonts: &Fonts,
+    scene: &MapScene,
+    colorbar: Option<Rect>,
+    corner: (i32, i32),
+    categories_dy: f64,
+) -> DrawResult {
+    let (right, top) = corner;
+    match colorbar {
+        Some(bar) => draw_colorbar(root, fonts, bar, scene.range, scene.metric.label()),
+        None if !scene.any_reachable => draw_no_data(root, fonts, corner),
+        None => draw_categories(
+            root,
+            fonts,
+            (
+                right + fonts.px(36.0) as i32,
+                top + fonts.px(categories_dy) as i32,
+            ),
+        ),
+    }
+}
 
 /// A vertical colorbar in `bar` for `range`, labelled with nice ticks and with its exact
 /// minimum and maximum at the ends, and the metric's name beside it.
-pub fn draw_colorbar(
+fn draw_colorbar(
     root: &Area,
     fonts: &Fonts,
     bar: Rect,
@@ -89,7 +117,7 @@ pub fn draw_colorbar(
 }
 
 /// In place of the colorbar when no sample is reachable: there is no range to show.
-pub fn draw_no_data(root: &Area, fonts: &Fonts, top_left: (i32, i32)) -> DrawResult {
+fn draw_no_data(root: &Area, fonts: &Fonts, top_left: (i32, i32)) -> DrawResult {
     let style = fonts.style(15.0, INK);
     let x = top_left.0 + fonts.px(30.0) as i32;
     for (index, line) in ["no reachable sample", "in this map: nothing", "to colour"]
@@ -103,7 +131,7 @@ pub fn draw_no_data(root: &Area, fonts: &Fonts, top_left: (i32, i32)) -> DrawRes
 }
 
 /// The `reasons` categories as swatches with names, from `origin` down.
-pub fn draw_categories(root: &Area, fonts: &Fonts, origin: (i32, i32)) -> DrawResult {
+fn draw_categories(root: &Area, fonts: &Fonts, origin: (i32, i32)) -> DrawResult {
     let size = fonts.px(18.0) as i32;
     let gap = fonts.px(30.0) as i32;
     let style = fonts
@@ -140,14 +168,11 @@ pub enum Mark {
     ScaleBar(i32),
 }
 
-/// Legend entries left to right from `origin`, wrapping at `max_x`.
-pub fn draw_legend(
-    root: &Area,
-    fonts: &Fonts,
-    origin: (i32, i32),
-    max_x: i32,
-    items: &[(Mark, String)],
-) -> DrawResult {
+/// Legend entries left to right in rows from `top`, between the figure's left and right
+/// margins.
+pub fn draw_legend(root: &Area, fonts: &Fonts, top: i32, items: &[(Mark, String)]) -> DrawResult {
+    let origin = (fonts.px(18.0) as i32, top);
+    let max_x = root.dim_in_pixel().0 as i32 - fonts.px(12.0) as i32;
     let style = fonts
         .style(14.0, INK)
         .pos(Pos::new(HPos::Left, VPos::Center));
@@ -169,6 +194,8 @@ pub fn draw_legend(
             y += row_h;
         }
         let half = fonts.px(7.0) as i32;
+        // Where a swatch's box goes: the mark's width, centred on the row.
+        let mark_box = [(x, y - half), (x + mark_w, y + half)];
         match mark {
             Mark::Line(colour) => {
                 root.draw(&PathElement::new(
@@ -191,20 +218,11 @@ pub fn draw_legend(
                 }
             }
             Mark::Swatch(colour) => {
-                root.draw(&Rectangle::new(
-                    [(x, y - half), (x + mark_w, y + half)],
-                    colour.filled(),
-                ))?;
-                root.draw(&Rectangle::new(
-                    [(x, y - half), (x + mark_w, y + half)],
-                    INK.stroke_width(1),
-                ))?;
+                root.draw(&Rectangle::new(mark_box, colour.filled()))?;
+                root.draw(&Rectangle::new(mark_box, INK.stroke_width(1)))?;
             }
             Mark::Hatched(base, hatch, outline) => {
-                root.draw(&Rectangle::new(
-                    [(x, y - half), (x + mark_w, y + half)],
-                    base.filled(),
-                ))?;
+                root.draw(&Rectangle::new(mark_box, base.filled()))?;
                 for offset in (0..mark_w + 2 * half).step_by(6) {
                     let (x0, y0) = (x + offset - 2 * half, y + half);
                     let (x1, y1) = (x0 + 2 * half, y - half);
@@ -218,10 +236,7 @@ pub fn draw_legend(
                         ))?;
                     }
                 }
-                root.draw(&Rectangle::new(
-                    [(x, y - half), (x + mark_w, y + half)],
-                    outline.stroke_width(2),
-                ))?;
+                root.draw(&Rectangle::new(mark_box, outline.stroke_width(2)))?;
             }
             Mark::ScaleBar(px) => {
                 root.draw(&PathElement::new(

@@ -25,10 +25,11 @@ mod tests;
 use std::path::{Path, PathBuf};
 
 use deltaspace_map::figures::{
-    centre_index, resolve_pose, xy_layers, FigureRenderer, FigureSettings, Pose, ViewOptions,
+    centre_index, resolve_pose, xy_layers, FigureRenderer, FigureSettings, MapToDraw, Pose,
+    ViewOptions,
 };
-use deltaspace_map::{write_bytes_atomic, Error, MapArrays, Summary};
-use deltaspace_model::{GridSpec, Model};
+use deltaspace_map::{write_bytes_atomic, Error};
+use deltaspace_model::Model;
 
 pub use facts::MapFacts;
 pub use gpu::Renderer;
@@ -39,13 +40,10 @@ impl FigureRenderer for Renderer {
     fn map_figures(
         &self,
         out: &Path,
-        grid: &GridSpec,
-        arrays: &MapArrays,
-        summary: &Summary,
-        model: &Model,
+        map: MapToDraw,
         settings: &FigureSettings,
     ) -> Result<Vec<PathBuf>, Error> {
-        write_map_figures(self, out, grid, arrays, summary, model, settings)
+        write_map_figures(self, out, map, settings)
     }
 
     fn pose_figure(
@@ -67,12 +65,15 @@ impl FigureRenderer for Renderer {
 pub fn write_map_figures(
     renderer: &Renderer,
     out: &Path,
-    grid: &GridSpec,
-    arrays: &MapArrays,
-    summary: &Summary,
-    model: &Model,
+    map: MapToDraw,
     settings: &FigureSettings,
 ) -> Result<Vec<PathBuf>, Error> {
+    let MapToDraw {
+        grid,
+        arrays,
+        summary,
+        model,
+    } = map;
     let layers = xy_layers(grid, summary, settings.z)?;
     let pose = resolve_pose(model, settings.pose, "pose")?;
     let facts = MapFacts::from(summary);

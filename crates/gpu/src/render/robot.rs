@@ -8,7 +8,7 @@ use super::colormap::VIOLATION;
 use deltaspace_map::figures::Pose;
 use deltaspace_model::Model;
 
-/// One drawn shape. Keep in sync with `Primitive` in render_view3d.wgsl.
+/// One drawn shape, WGSL `Primitive` in render_view3d.wgsl (layout-tested).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct Primitive {

@@ -15,7 +15,7 @@ pub fn view3d_source() -> String {
     crate::shaders::render_sources()[1].1.clone()
 }
 
-/// Binding 1 of every figure shader. Keep in sync with `Colours` in render_common.wgsl.
+/// Binding 1 of every figure shader, WGSL `Colours` in render_common.wgsl (layout-tested).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
 pub struct Colours {

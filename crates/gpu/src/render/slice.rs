@@ -5,7 +5,7 @@ use bytemuck::{Pod, Zeroable};
 
 use super::colormap::{rgba, BOUNDARY, NEAR_SINGULAR, UNREACHABLE};
 use super::gpu::{gpu_error, Renderer};
-use super::shaders::{slice_source, texture_entry, uniform_entry, Colours};
+use super::shaders::{slice_source, texture_entry};
 use deltaspace_map::contract::metric_index;
 use deltaspace_map::figures::{category, Metric};
 use deltaspace_map::Error;
@@ -125,7 +125,7 @@ pub fn extract(
     }
 }
 
-/// The slice shader's uniform block. Keep in sync with `SliceParams` in render_slice.wgsl.
+/// The slice shader's uniform block, WGSL `SliceParams` in render_slice.wgsl (layout-tested).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
 pub struct SliceParams {
@@ -151,7 +151,6 @@ pub fn draw(
     width: u32,
     height: u32,
 ) -> Result<Vec<u8>, Error> {
-    let device = renderer.device();
     let limit = renderer.max_texture_2d();
     if slice.columns > limit || slice.rows > limit || width > limit || height > limit {
         return Err(Error::input(
@@ -163,46 +162,19 @@ pub fn draw(
             ),
         ));
     }
-    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("slice"),
-        entries: &[
-            uniform_entry(0),
-            uniform_entry(1),
-            texture_entry(2, wgpu::TextureViewDimension::D2, false),
-        ],
-    });
+    let layout = renderer.figure_layout(
+        "slice",
+        &[texture_entry(2, wgpu::TextureViewDimension::D2, false)],
+    );
     let pipeline = renderer
         .fullscreen_pipeline("render_slice.wgsl", &slice_source(), &layout)
         .map_err(gpu_error)?;
-    let size = wgpu::Extent3d {
-        width: slice.columns,
-        height: slice.rows,
-        depth_or_array_layers: 1,
-    };
-    let texture = device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("slice data"),
-        size,
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Rgba32Float,
-        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-        view_formats: &[],
-    });
-    renderer.queue().write_texture(
-        wgpu::TexelCopyTextureInfo {
-            texture: &texture,
-            mip_level: 0,
-            origin: wgpu::Origin3d::ZERO,
-            aspect: wgpu::TextureAspect::All,
-        },
+    let texture = renderer.data_texture(
+        "slice data",
+        wgpu::TextureDimension::D2,
+        [slice.columns, slice.rows, 1],
+        wgpu::TextureFormat::Rgba32Float,
         bytemuck::cast_slice(&slice.texels),
-        wgpu::TexelCopyBufferLayout {
-            offset: 0,
-            bytes_per_row: Some(slice.columns * 16),
-            rows_per_image: Some(slice.rows),
-        },
-        size,
     );
     let span = range.1 - range.0;
     let params = SliceParams {
@@ -219,26 +191,13 @@ pub fn draw(
         near_outline: rgba(NEAR_SINGULAR),
     };
     let params = renderer.uniform_buffer("slice params", bytemuck::bytes_of(&params));
-    let colours = renderer.uniform_buffer("colours", bytemuck::bytes_of(&Colours::new()));
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("slice"),
-        layout: &layout,
-        entries: &[
-            wgpu::BindGroupEntry {
-                binding: 0,
-                resource: params.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 1,
-                resource: colours.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 2,
-                resource: wgpu::BindingResource::TextureView(&view),
-            },
-        ],
-    });
+    let bind_group = renderer.figure_bind_group(
+        "slice",
+        &layout,
+        &params,
+        &[wgpu::BindingResource::TextureView(&view)],
+    );
     renderer
         .draw_fullscreen(&pipeline, &bind_group, width, height)
         .map_err(gpu_error)

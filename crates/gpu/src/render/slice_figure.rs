@@ -8,7 +8,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use super::colormap::{viridis_rgb, BOUNDARY, CYLINDER, NEAR_SINGULAR, UNREACHABLE};
 use super::figure::{draw_title, nice_length, Area, Canvas, DrawResult, Fonts, Rect, INK};
 use super::gpu::Renderer;
-use super::legend::{draw_categories, draw_colorbar, draw_legend, draw_no_data, Mark};
+use super::legend::{draw_colour_key, draw_legend, Mark};
 use super::scene::MapScene;
 use super::slice::{draw, extract, Plane, SliceTexels};
 use deltaspace_map::Error;
@@ -32,6 +32,7 @@ pub struct Figure {
 }
 
 impl Figure {
+    #[cfg(test)]
     /// The pixel of the data layer that holds the point (`u`, `v`) mm of the plot plane.
     pub fn pixel_at(&self, u: f64, v: f64) -> Option<(u32, u32)> {
         let fx = (u - self.horizontal_mm.0) / (self.horizontal_mm.1 - self.horizontal_mm.0);
@@ -284,27 +285,9 @@ fn decorate(root: &Area, fonts: &Fonts, scene: &MapScene, furniture: &Furniture)
             format!("{bar_mm} mm"),
         ));
     }
-    draw_legend(
-        root,
-        fonts,
-        (fonts.px(18.0) as i32, plot.bottom() + fonts.px(70.0) as i32),
-        root.dim_in_pixel().0 as i32 - fonts.px(12.0) as i32,
-        &legend,
-    )?;
-
-    match furniture.colorbar {
-        Some(bar) => draw_colorbar(root, fonts, bar, scene.range, scene.metric.label())?,
-        None if !scene.any_reachable => draw_no_data(root, fonts, (plot.right(), plot.y))?,
-        None => draw_categories(
-            root,
-            fonts,
-            (
-                plot.right() + fonts.px(36.0) as i32,
-                plot.y + fonts.px(8.0) as i32,
-            ),
-        )?,
-    }
-    Ok(())
+    draw_legend(root, fonts, plot.bottom() + fonts.px(70.0) as i32, &legend)?;
+    let corner = (plot.right(), plot.y);
+    draw_colour_key(root, fonts, scene, furniture.colorbar, corner, 8.0)
 }
 
 fn outline_missing(c: &deltaspace_map::Cylinder, z: f64) -> bool {

@@ -9,7 +9,7 @@ use super::camera::Camera;
 use super::field::Field;
 use super::gpu::{gpu_error, Renderer};
 use super::robot::Primitive;
-use super::shaders::{texture_entry, uniform_entry, view3d_source, Colours};
+use super::shaders::{texture_entry, view3d_source};
 use deltaspace_map::Error;
 
 /// Samples per pixel side (2: four rays per pixel), where the adapter's texture limit allows.
@@ -17,7 +17,7 @@ pub const SUPERSAMPLE: u32 = 2;
 /// The most shapes a view draws (the length of the shader's array).
 pub const MAX_PRIMITIVES: usize = 48;
 
-/// The 3D view's uniform block. Keep in sync with `ViewParams` in render_view3d.wgsl.
+/// The 3D view's uniform block, WGSL `ViewParams` in render_view3d.wgsl (layout-tested).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
 pub struct ViewParams {
@@ -79,11 +79,9 @@ pub fn draw(
     };
     let fine = camera.scaled(factor);
     let device = renderer.device();
-    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("view3d"),
-        entries: &[
-            uniform_entry(0),
-            uniform_entry(1),
+    let layout = renderer.figure_layout(
+        "view3d",
+        &[
             texture_entry(2, wgpu::TextureViewDimension::D3, true),
             wgpu::BindGroupLayoutEntry {
                 binding: 3,
@@ -93,7 +91,7 @@ pub fn draw(
             },
             texture_entry(4, wgpu::TextureViewDimension::D3, true),
         ],
-    });
+    );
     let pipeline = renderer
         .fullscreen_pipeline("render_view3d.wgsl", &view3d_source(), &layout)
         .map_err(gpu_error)?;
@@ -108,20 +106,20 @@ pub fn draw(
     };
     let volume = field.unwrap_or(&empty);
     let draws_volume = field.is_some_and(|f| f.occupied.0.cmple(f.occupied.1).all());
-    let texture = volume_texture(
-        renderer,
-        "volume",
-        volume.dims,
-        wgpu::TextureFormat::Rgba16Float,
-        bytemuck::cast_slice(&volume.texels),
-    );
-    let shading = volume_texture(
-        renderer,
-        "shading",
-        volume.dims,
-        wgpu::TextureFormat::R16Float,
-        bytemuck::cast_slice(&volume.shading),
-    );
+    // The volume's two 3-D textures, its texels and their shading, of the same dims.
+    let volume_texture = |label: &str, format: wgpu::TextureFormat, bytes: &[u8]| {
+        renderer.data_texture(
+            label,
+            wgpu::TextureDimension::D3,
+            volume.dims,
+            format,
+            bytes,
+        )
+    };
+    let texel_bytes = bytemuck::cast_slice(&volume.texels);
+    let texture = volume_texture("volume", wgpu::TextureFormat::Rgba16Float, texel_bytes);
+    let shading_bytes = bytemuck::cast_slice(&volume.shading);
+    let shading = volume_texture("shading", wgpu::TextureFormat::R16Float, shading_bytes);
     let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
         label: Some("volume"),
         mag_filter: wgpu::FilterMode::Linear,
@@ -156,81 +154,22 @@ pub fn draw(
         primitives,
     };
     let params = renderer.uniform_buffer("view params", bytemuck::bytes_of(&params));
-    let colours = renderer.uniform_buffer("colours", bytemuck::bytes_of(&Colours::new()));
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
     let shading_view = shading.create_view(&wgpu::TextureViewDescriptor::default());
-    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("view3d"),
-        layout: &layout,
-        entries: &[
-            wgpu::BindGroupEntry {
-                binding: 0,
-                resource: params.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 1,
-                resource: colours.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 2,
-                resource: wgpu::BindingResource::TextureView(&view),
-            },
-            wgpu::BindGroupEntry {
-                binding: 3,
-                resource: wgpu::BindingResource::Sampler(&sampler),
-            },
-            wgpu::BindGroupEntry {
-                binding: 4,
-                resource: wgpu::BindingResource::TextureView(&shading_view),
-            },
+    let bind_group = renderer.figure_bind_group(
+        "view3d",
+        &layout,
+        &params,
+        &[
+            wgpu::BindingResource::TextureView(&view),
+            wgpu::BindingResource::Sampler(&sampler),
+            wgpu::BindingResource::TextureView(&shading_view),
         ],
-    });
+    );
     let pixels = renderer
         .draw_fullscreen(&pipeline, &bind_group, fine.width, fine.height)
         .map_err(gpu_error)?;
     Ok(downsample(&pixels, fine.width, fine.height, factor))
-}
-
-/// A 3-D texture of `dims` texels holding `bytes` in `format`.
-fn volume_texture(
-    renderer: &Renderer,
-    label: &str,
-    dims: [u32; 3],
-    format: wgpu::TextureFormat,
-    bytes: &[u8],
-) -> wgpu::Texture {
-    let size = wgpu::Extent3d {
-        width: dims[0],
-        height: dims[1],
-        depth_or_array_layers: dims[2],
-    };
-    let texture = renderer.device().create_texture(&wgpu::TextureDescriptor {
-        label: Some(label),
-        size,
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D3,
-        format,
-        usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-        view_formats: &[],
-    });
-    let texel_bytes = (bytes.len() / (dims[0] * dims[1] * dims[2]) as usize) as u32;
-    renderer.queue().write_texture(
-        wgpu::TexelCopyTextureInfo {
-            texture: &texture,
-            mip_level: 0,
-            origin: wgpu::Origin3d::ZERO,
-            aspect: wgpu::TextureAspect::All,
-        },
-        bytes,
-        wgpu::TexelCopyBufferLayout {
-            offset: 0,
-            bytes_per_row: Some(dims[0] * texel_bytes),
-            rows_per_image: Some(dims[1]),
-        },
-        size,
-    );
-    texture
 }
 
 /// Averages `factor`×`factor` blocks of RGBA8 pixels (rounding half up: deterministic).

@@ -14,7 +14,7 @@ use super::figure::{
     FACT_SEPARATOR, INK, MUTED,
 };
 use super::gpu::Renderer;
-use super::legend::{draw_categories, draw_colorbar, draw_legend, draw_no_data, Mark};
+use super::legend::{draw_colour_key, draw_legend, Mark};
 use super::robot::{robot_shapes, shapes_bounds};
 use super::scene::MapScene;
 use super::view3d::draw;
@@ -190,27 +190,10 @@ fn decorate(
         Mark::ScaleBar((bar_mm * camera.px_per_mm).round() as i32),
         format!("{bar_mm} mm in the view plane"),
     ));
-    draw_legend(
-        root,
-        fonts,
-        (fonts.px(18.0) as i32, view.bottom() + fonts.px(18.0) as i32),
-        root.dim_in_pixel().0 as i32 - fonts.px(12.0) as i32,
-        &legend,
-    )?;
-
+    draw_legend(root, fonts, view.bottom() + fonts.px(18.0) as i32, &legend)?;
     if let Some(scene) = labels.scene {
-        match labels.colorbar {
-            Some(bar) => draw_colorbar(root, fonts, bar, scene.range, scene.metric.label())?,
-            None if !scene.any_reachable => draw_no_data(root, fonts, (view.right(), view.y))?,
-            None => draw_categories(
-                root,
-                fonts,
-                (
-                    view.right() + fonts.px(36.0) as i32,
-                    view.y + fonts.px(40.0) as i32,
-                ),
-            )?,
-        }
+        let corner = (view.right(), view.y);
+        draw_colour_key(root, fonts, scene, labels.colorbar, corner, 40.0)?;
     }
     Ok(())
 }

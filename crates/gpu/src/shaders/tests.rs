@@ -53,6 +53,14 @@ fn layout(module: &naga::Module, name: &str) -> (usize, Vec<(String, usize)>) {
         .unwrap_or_else(|| panic!("no struct {name} in the shader"))
 }
 
+/// `(name, offset)` of each listed field of a Rust struct, for [`assert_layout`]: the WGSL
+/// struct names its members as the Rust one does.
+macro_rules! offsets {
+    ($ty:ty: $($field:ident),+) => {
+        [$((stringify!($field), offset_of!($ty, $field))),+]
+    };
+}
+
 /// Every member named in `rust` is at the same offset on both sides, and the sizes agree.
 fn assert_layout(module: &naga::Module, wgsl: &str, rust_size: usize, rust: &[(&str, usize)]) {
     let (span, members) = layout(module, wgsl);
@@ -200,17 +208,8 @@ fn robot_params_layout_matches_wgsl() {
             &self::kernel(kernel),
             "Robot",
             size_of::<RobotParams>(),
-            &[
-                ("radial", offset_of!(RobotParams, radial)),
-                ("rail", offset_of!(RobotParams, rail)),
-                ("home_dir", offset_of!(RobotParams, home_dir)),
-                ("pivot_offset", offset_of!(RobotParams, pivot_offset)),
-                ("rod_length", offset_of!(RobotParams, rod_length)),
-                ("stroke_min", offset_of!(RobotParams, stroke_min)),
-                ("stroke_max", offset_of!(RobotParams, stroke_max)),
-                ("cone_limit_deg", offset_of!(RobotParams, cone_limit_deg)),
-                ("cone_cos", offset_of!(RobotParams, cone_cos)),
-            ],
+            &offsets!(RobotParams: radial, rail, home_dir, pivot_offset, rod_length, stroke_min,
+                stroke_max, cone_limit_deg, cone_cos),
         );
     }
     assert_eq!(size_of::<RobotParams>(), 176);
@@ -225,21 +224,8 @@ fn map_grid_layout_matches_wgsl() {
             &self::kernel(kernel),
             "MapGrid",
             size_of::<MapGridParams>(),
-            &[
-                ("origin", offset_of!(MapGridParams, origin)),
-                ("step", offset_of!(MapGridParams, step)),
-                ("nx", offset_of!(MapGridParams, nx)),
-                ("ny", offset_of!(MapGridParams, ny)),
-                ("nz", offset_of!(MapGridParams, nz)),
-                ("z_begin", offset_of!(MapGridParams, z_begin)),
-                ("group_begin", offset_of!(MapGridParams, group_begin)),
-                ("design_begin", offset_of!(MapGridParams, design_begin)),
-                ("tiles_x", offset_of!(MapGridParams, tiles_x)),
-                ("near_type1", offset_of!(MapGridParams, near_type1)),
-                ("near_type2", offset_of!(MapGridParams, near_type2)),
-                ("layer_base", offset_of!(MapGridParams, layer_base)),
-                ("layer_count", offset_of!(MapGridParams, layer_count)),
-            ],
+            &offsets!(MapGridParams: origin, step, nx, ny, nz, z_begin, group_begin, design_begin,
+                tiles_x, near_type1, near_type2, layer_base, layer_count),
         );
     }
 }
@@ -307,22 +293,8 @@ fn joint_grid_and_fk_record_layouts_match_wgsl() {
         &module,
         "JointGrid",
         size_of::<JointGridParams>(),
-        &[
-            ("origin", offset_of!(JointGridParams, origin)),
-            ("step", offset_of!(JointGridParams, step)),
-            ("nx", offset_of!(JointGridParams, nx)),
-            ("ny", offset_of!(JointGridParams, ny)),
-            ("nz", offset_of!(JointGridParams, nz)),
-            ("q_min", offset_of!(JointGridParams, q_min)),
-            ("q_step", offset_of!(JointGridParams, q_step)),
-            ("n", offset_of!(JointGridParams, n)),
-            ("k_begin", offset_of!(JointGridParams, k_begin)),
-            ("vz_begin", offset_of!(JointGridParams, vz_begin)),
-            ("vz_end", offset_of!(JointGridParams, vz_end)),
-            ("count_classes", offset_of!(JointGridParams, count_classes)),
-            ("near_type2", offset_of!(JointGridParams, near_type2)),
-            ("q_band", offset_of!(JointGridParams, q_band)),
-        ],
+        &offsets!(JointGridParams: origin, step, nx, ny, nz, q_min, q_step, n, k_begin, vz_begin,
+            vz_end, count_classes, near_type2, q_band),
     );
     assert_layout(
         &module,
@@ -345,47 +317,28 @@ fn figure_uniforms_match_wgsl() {
         &slice,
         "SliceParams",
         size_of::<SliceParams>(),
-        &[
-            ("texels", offset_of!(SliceParams, texels)),
-            ("value_min", offset_of!(SliceParams, value_min)),
-            ("categorical", offset_of!(SliceParams, categorical)),
-            ("line_px", offset_of!(SliceParams, line_px)),
-            ("unreachable", offset_of!(SliceParams, unreachable)),
-            ("boundary", offset_of!(SliceParams, boundary)),
-            ("near_outline", offset_of!(SliceParams, near_outline)),
-        ],
+        &offsets!(SliceParams: texels, value_min, categorical, line_px, unreachable, boundary,
+            near_outline),
     );
     assert_layout(
         &slice,
         "Colours",
         size_of::<Colours>(),
-        &[("palette", offset_of!(Colours, palette))],
+        &offsets!(Colours: palette),
     );
     let view = validate(view_name, &view).unwrap();
     assert_layout(
         &view,
         "ViewParams",
         size_of::<ViewParams>(),
-        &[
-            ("flags", offset_of!(ViewParams, flags)),
-            ("look_at", offset_of!(ViewParams, look_at)),
-            ("light", offset_of!(ViewParams, light)),
-            ("volume_dims", offset_of!(ViewParams, volume_dims)),
-            ("march_max", offset_of!(ViewParams, march_max)),
-            ("background", offset_of!(ViewParams, background)),
-            ("ghost", offset_of!(ViewParams, ghost)),
-            ("primitive_count", offset_of!(ViewParams, primitive_count)),
-            ("primitives", offset_of!(ViewParams, primitives)),
-        ],
+        &offsets!(ViewParams: flags, look_at, light, volume_dims, march_max, background, ghost,
+            primitive_count, primitives),
     );
     assert_layout(
         &view,
         "Primitive",
         size_of::<Primitive>(),
-        &[
-            ("p2", offset_of!(Primitive, p2)),
-            ("colour", offset_of!(Primitive, colour)),
-        ],
+        &offsets!(Primitive: p2, colour),
     );
 }
 

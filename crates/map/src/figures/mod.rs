@@ -33,6 +33,16 @@ pub struct FigureSettings {
     pub view: ViewOptions,
 }
 
+/// A full map as its figures draw it: the grid and per-sample arrays, the summary (the layers
+/// the slices show and the facts their legends print) and the robot it was computed for.
+#[derive(Debug, Clone, Copy)]
+pub struct MapToDraw<'a> {
+    pub grid: &'a GridSpec,
+    pub arrays: &'a MapArrays,
+    pub summary: &'a Summary,
+    pub model: &'a Model,
+}
+
 /// Draws figures off-screen (deltaspace-gpu implements it on any wgpu adapter).
 pub trait FigureRenderer {
     /// Every map figure of `settings` into `out` (slice_xy/xz/yz.png, view3d.png, and
@@ -41,10 +51,7 @@ pub trait FigureRenderer {
     fn map_figures(
         &self,
         out: &Path,
-        grid: &GridSpec,
-        arrays: &MapArrays,
-        summary: &Summary,
-        model: &Model,
+        map: MapToDraw,
         settings: &FigureSettings,
     ) -> Result<Vec<PathBuf>, Error>;
     /// The robot alone at `pose` into the PNG `path`.

@@ -1,13 +1,11 @@
 //! `deltaspace check`: the GPU (f32) against the f64 reference on the same grid, and with
 //! `fk` the FK route too.
 
-use deltaspace_model::{
-    check_step, default_box, snapped_default_box, step_for_samples, GridSpec, Model,
-};
+use deltaspace_model::{check_step, default_box, snapped_default_box, step_for_samples, GridSpec};
 
 use crate::jointmap::{compare_forward, joint_grid, run_routes, FkComparison, JointMapSummary};
 use crate::{
-    check_grid, choose, resolve_robot, Accelerator, Backend, CheckReport, Error, Tolerances,
+    check_grid, choose, resolve_model, Accelerator, Backend, CheckReport, Error, Tolerances,
 };
 
 /// What to check.
@@ -47,8 +45,7 @@ pub fn run_check(
     request: &CheckRequest,
     accelerator: &dyn Accelerator,
 ) -> Result<CheckOutcome, Error> {
-    let geometry = resolve_robot(&request.robot)?;
-    let model = Model::new(&geometry)?;
+    let (geometry, model) = resolve_model(&request.robot)?;
     let tol = &request.tolerances;
     let step = match request.step {
         Some(step) => step,

@@ -10,7 +10,7 @@ use std::time::Instant;
 use deltaspace_model::{check_step, snapped_default_box, Geometry, GridSpec, Model};
 
 use super::{renderer, run_sweep, run_traj, SweepRequest, TrajRequest};
-use crate::figures::{resolve_pose, FigureSettings, Metric, PoseRequest, ViewOptions};
+use crate::figures::{resolve_pose, FigureSettings, MapToDraw, Metric, PoseRequest, ViewOptions};
 use crate::sweep::DEFAULT_MAX_DESIGNS;
 use crate::trajectory::Overrides;
 use crate::{
@@ -65,6 +65,12 @@ pub fn run_demo(
         .arrays
         .as_ref()
         .ok_or_else(|| Error::input("demo", "the map kept no per-sample arrays"))?;
+    let map_to_draw = MapToDraw {
+        grid: &grid,
+        arrays,
+        summary: &summary,
+        model: &model,
+    };
     std::fs::create_dir_all(&request.out).map_err(|err| Error::io(request.out.display(), err))?;
     let json = serde_json::to_string_pretty(&summary).expect("plain JSON");
     write_atomic(&request.out.join("summary.json"), |w| writeln!(w, "{json}"))?;
@@ -86,7 +92,7 @@ pub fn run_demo(
             view,
         };
         let out = request.out.join(metric.name());
-        for path in renderer.map_figures(&out, &grid, arrays, &summary, &model, &settings)? {
+        for path in renderer.map_figures(&out, map_to_draw, &settings)? {
             log(format!("wrote {}", path.display()));
         }
         log(format!(

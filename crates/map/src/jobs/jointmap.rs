@@ -3,14 +3,14 @@
 
 use std::path::{Path, PathBuf};
 
-use deltaspace_model::{check_step, snapped_default_box, GridSpec, Model};
+use deltaspace_model::{check_step, snapped_default_box, GridSpec};
 
 use crate::export::{write_npy, write_vti, ArrayData, GridFrame, NamedArray};
 use crate::jointmap::{
     joint_grid, joint_grid_with_step, plot, run_routes, JointMapSummary, Routes,
 };
 use crate::{
-    check_memory, choose, remove_stale_partials, resolve_robot, write_atomic, Accelerator, Backend,
+    check_memory, choose, remove_stale_partials, resolve_model, write_atomic, Accelerator, Backend,
     Error,
 };
 
@@ -44,8 +44,7 @@ pub fn run_jointmap(
     request: &JointMapRequest,
     accelerator: &dyn Accelerator,
 ) -> Result<JointMapOutcome, Error> {
-    let geometry = resolve_robot(&request.robot)?;
-    let model = Model::new(&geometry)?;
+    let (geometry, model) = resolve_model(&request.robot)?;
     let joints = match request.joints {
         JointSpacing::Step(step) => joint_grid_with_step(&model, step)?,
         JointSpacing::Steps(n) => joint_grid(&model, n)?,

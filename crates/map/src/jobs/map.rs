@@ -2,11 +2,11 @@
 
 use std::path::PathBuf;
 
-use deltaspace_model::{check_step, snapped_default_box, BoxMm, GridSpec, Model};
+use deltaspace_model::{check_step, snapped_default_box, BoxMm, GridSpec};
 
-use crate::figures::{resolve_pose, xy_layers, FigureSettings};
+use crate::figures::{resolve_pose, xy_layers, FigureSettings, MapToDraw};
 use crate::{
-    check_memory, choose, compute_map, remove_stale_partials, resolve_robot, write_map_folder,
+    check_memory, choose, compute_map, remove_stale_partials, resolve_model, write_map_folder,
     Accelerator, Backend, Error, MapError, MapOptions, Progress, Summary, Thresholds,
 };
 
@@ -65,8 +65,7 @@ pub fn run_map(
     accelerator: &dyn Accelerator,
     progress: &dyn Progress,
 ) -> Result<MapOutcome, Error> {
-    let geometry = resolve_robot(&request.robot)?;
-    let model = Model::new(&geometry)?;
+    let (geometry, model) = resolve_model(&request.robot)?;
     validate_thresholds(request.thresholds)?;
     if let Some(value) = request.cylinder_diameter {
         if !(value.is_finite() && value > 0.0) {
@@ -139,8 +138,13 @@ pub fn run_map(
                 };
                 match renderer {
                     Ok(renderer) => {
-                        figures = renderer
-                            .map_figures(&out, &grid, arrays, &summary, &model, settings)?;
+                        let map = MapToDraw {
+                            grid: &grid,
+                            arrays,
+                            summary: &summary,
+                            model: &model,
+                        };
+                        figures = renderer.map_figures(&out, map, settings)?;
                     }
                     Err(err) => notes.push(format!(
                         "figures skipped (they are drawn on the GPU): {err}"

@@ -3,12 +3,13 @@
 
 use std::path::{Path, PathBuf};
 
-use deltaspace_model::{Geometry, Model};
+use deltaspace_model::Geometry;
 
 use crate::figures::{
-    resolve_pose, xy_layers, FigureRenderer, FigureSettings, Pose, PoseRequest, ViewOptions,
+    resolve_pose, xy_layers, FigureRenderer, FigureSettings, MapToDraw, Pose, PoseRequest,
+    ViewOptions,
 };
-use crate::{choose, load_map_folder, resolve_robot, Accelerator, Backend, Error, GpuError};
+use crate::{choose, load_map_folder, resolve_model, Accelerator, Backend, Error, GpuError};
 
 /// The figures are drawn on the GPU: a missing adapter is an error here.
 pub(crate) fn renderer(
@@ -38,14 +39,13 @@ pub fn render_folder(
     xy_layers(&saved.grid, &saved.summary, settings.z)?;
     resolve_pose(&saved.model, settings.pose, "pose")?;
     let renderer = renderer(adapter, accelerator, "render")?;
-    renderer.map_figures(
-        out.unwrap_or(dir),
-        &saved.grid,
-        &saved.arrays,
-        &saved.summary,
-        &saved.model,
-        settings,
-    )
+    let map = MapToDraw {
+        grid: &saved.grid,
+        arrays: &saved.arrays,
+        summary: &saved.summary,
+        model: &saved.model,
+    };
+    renderer.map_figures(out.unwrap_or(dir), map, settings)
 }
 
 /// What `pose` drew.
@@ -65,8 +65,7 @@ pub fn draw_pose(
     adapter: Option<&str>,
     accelerator: &dyn Accelerator,
 ) -> Result<PoseOutcome, Error> {
-    let geometry = resolve_robot(robot)?;
-    let model = Model::new(&geometry)?;
+    let (geometry, model) = resolve_model(robot)?;
     let pose = resolve_pose(&model, request, origin)?;
     let renderer = renderer(adapter, accelerator, "pose")?;
     let path = out.map(Path::to_path_buf).unwrap_or_else(|| {

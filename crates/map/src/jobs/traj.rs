@@ -3,15 +3,13 @@
 
 use std::path::{Path, PathBuf};
 
-use deltaspace_model::Model;
-
 use crate::trajectory::plot_velocity::FigureLabels;
 use crate::trajectory::report::Report;
 use crate::trajectory::{
     plan, plot_path, plot_velocity, report, sample_plan, samples_csv, validate, DriveLimits,
     Overrides, TrajectoryError, Waypoints,
 };
-use crate::{resolve_robot, write_atomic, write_bytes_atomic, Error};
+use crate::{resolve_model, write_atomic, write_bytes_atomic, Error};
 
 /// What to plan.
 #[derive(Debug, Clone)]
@@ -64,8 +62,7 @@ pub fn run_traj(request: &TrajRequest) -> Result<TrajOutcome, Error> {
         }
         .into());
     }
-    let geometry = resolve_robot(&request.robot)?;
-    let model = Model::new(&geometry)?;
+    let (geometry, model) = resolve_model(&request.robot)?;
     let waypoints = Waypoints::from_file(&request.waypoints, request.overrides)?;
     let plan = plan(&model, &waypoints)?;
     let samples = sample_plan(&model, &plan, request.dt)?;

@@ -9,7 +9,7 @@ use std::path::Path;
 use glam::DVec3;
 use plotters::prelude::*;
 
-use super::figure::{save_png, Area, DrawResult};
+use super::figure::{draw_series_key, save_png, Area, DrawResult};
 use super::plot_velocity::FigureLabels;
 use super::sample::{Reach, TrajSample};
 use super::workspace_scan::{scan, SCAN_CELLS};
@@ -251,14 +251,7 @@ fn slice_panel(
         )?
         .label("waypoints (offset applied)")
         .legend(|(x, y)| Circle::new((x + 11, y), 5, BLACK.stroke_width(2)));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(160, 160, 160))
-        .label_font((FAMILY, 15).into_font())
-        .draw()?;
-    Ok(())
+    draw_series_key(&mut chart, SeriesLabelPosition::LowerLeft, 15)
 }
 
 fn view_3d(area: &Area, scene: &Scene) -> DrawResult {
@@ -337,14 +330,7 @@ fn view_3d(area: &Area, scene: &Scene) -> DrawResult {
             .iter()
             .map(|p| Circle::new((p.x, -p.z, p.y), 5, BLACK.stroke_width(2))),
     )?;
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(160, 160, 160))
-        .label_font((FAMILY, 15).into_font())
-        .draw()?;
-    Ok(())
+    draw_series_key(&mut chart, SeriesLabelPosition::LowerLeft, 15)
 }
 
 /// The lci scale, drawn in pixels: plotters' own y labels would sit under so narrow a bar.

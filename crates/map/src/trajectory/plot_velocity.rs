@@ -6,7 +6,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::figure::{save_png, Area, DrawResult};
+use super::figure::{draw_series_key, save_png, Area, DrawResult};
 use super::plan::Plan;
 use super::sample::TrajSample;
 use super::validate::{DriveLimits, Validation};
@@ -219,12 +219,5 @@ fn panel(
             ))
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], marker.stroke_width(3)));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerRight)
-        .background_style(WHITE.mix(0.85))
-        .border_style(RGBColor(160, 160, 160))
-        .label_font((FAMILY, 17).into_font())
-        .draw()?;
-    Ok(())
+    draw_series_key(&mut chart, SeriesLabelPosition::LowerRight, 17)
 }

@@ -3,6 +3,9 @@
 
 use super::{SampleRecord, METRICS};
 
+/// Records taken column by column at a time: 4096 × 48 bytes stay in a core's L2 cache.
+const COLUMN_CHUNK: usize = 4096;
+
 /// The per-sample arrays of a full map, x fastest, then y, then z.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct MapArrays {
@@ -30,11 +33,13 @@ impl MapArrays {
     /// Appends `records`; with `roundtrip`, their round-trip errors too.
     pub fn push(&mut self, records: &[SampleRecord], roundtrip: bool) {
         self.metrics.resize_with(METRICS.len(), Vec::new);
-        for record in records {
-            self.reasons.push(record.reasons() as u16);
-        }
-        for (index, array) in self.metrics.iter_mut().enumerate() {
-            array.extend(records.iter().map(|record| record.metric(index)));
+        self.reasons
+            .extend(records.iter().map(|record| record.reasons() as u16));
+        // Column by column over chunks that stay in cache: one pass over the records' memory.
+        for chunk in records.chunks(COLUMN_CHUNK) {
+            for (index, array) in self.metrics.iter_mut().enumerate() {
+                array.extend(chunk.iter().map(|record| record.metric(index)));
+            }
         }
         if roundtrip {
             self.roundtrip_mm

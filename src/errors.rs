@@ -64,6 +64,13 @@ fn flag_of(parameter: &str) -> Option<&'static str> {
         "size" => "--size",
         "azimuth" => "--azimuth",
         "elevation" => "--elevation",
+        "samples" => "--samples",
+        "band_mm" => "--band-mm",
+        "tol_q" => "--tol-q",
+        "lci" => "--tol-lci",
+        "sigma_max" | "sigma_min" => "--tol-sigma",
+        "fk_steps" => "--fk-steps",
+        "tol_fk" => "--tol-fk",
         _ => return None,
     })
 }
@@ -92,9 +99,10 @@ fn describe(err: &LibraryError) -> String {
             needed_mib,
             limit_mib,
         }) => format!(
-            "a full map of {samples} samples needs about {needed_mib} MiB of host memory, over \
-             the {limit_mib} MiB limit (--max-memory-mib); use --summary-only (per-layer \
-             reductions only), a coarser --step or a smaller --box"
+            "a map of {samples} samples needs an estimated peak of {needed_mib} MiB of host \
+             memory (the process, the per-sample arrays, the evaluator's slabs and the \
+             figures), over the {limit_mib} MiB limit (--max-memory-mib); use --summary-only \
+             (per-layer reductions only), a coarser --step or a smaller --box"
         ),
         LibraryError::Input { origin, message } => {
             for_flag(origin, &|flag| format!("{flag}: {message}"))

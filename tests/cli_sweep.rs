@@ -103,7 +103,12 @@ fn best_reproduces_its_row(backend: &str) {
         (Some(a), Some(b)) => (a - b).abs() <= 1e-15 * a.abs().max(b.abs()),
         (a, b) => a == b,
     };
-    for (column, cell) in cells.iter().skip_while(|(c, _)| c != "error").skip(1) {
+    let summary_cells = cells
+        .iter()
+        .skip_while(|(c, _)| c != "error")
+        .skip(1)
+        .filter(|(c, _)| c != "row_digest");
+    for (column, cell) in summary_cells {
         let expected: Option<f64> = (!cell.is_empty()).then(|| cell.parse().unwrap());
         let map_value = json_field(&map, column);
         assert!(
@@ -274,4 +279,78 @@ fn a_killed_sweep_resumes_to_the_uninterrupted_table() {
         "{note}"
     );
     assert_eq!(std::fs::read(&csv).unwrap(), expected);
+}
+
+/// Hardening item 5 through the binary, the layout that failed: the first run's spec saved
+/// again under another file name with only `batch`, a comment or `341` → `341.0` changed was
+/// refused, blamed on "[objective], [constraints] or [plot]". It resumes now (noting the new
+/// name); an edited results.csv row is refused naming the line; a real change names its key.
+#[test]
+fn a_spec_saved_under_another_name_resumes_and_edits_are_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let base = spec_text().replace("cylinder_diameter = 250.0", "cylinder_diameter = 341");
+    let write = |name: &str, text: &str| {
+        let path = dir.path().join(name);
+        std::fs::write(&path, text).unwrap();
+        path.to_str().unwrap().to_string()
+    };
+    let first = write("spec.toml", &format!("batch = 2\n{base}"));
+    let out = dir.path().join("out");
+    let out = out.to_str().unwrap();
+    let whole = dir.path().join("whole");
+    ok(&cpu_sweep(&first, whole.to_str().unwrap(), &[]));
+    let expected = std::fs::read(whole.join("results.csv")).unwrap();
+    ok(&cpu_sweep(&first, out, &["--max-batches", "1"]));
+    let variants = [
+        ("batch.toml", format!("batch = 3\n{base}")),
+        ("comment.toml", format!("batch = 2\n# again\n{base}")),
+        (
+            "float.toml",
+            format!("batch = 2\n{}", base.replace("= 341", "= 341.0")),
+        ),
+    ];
+    for (name, text) in &variants {
+        let spec = write(name, text);
+        let run = cpu_sweep(&spec, out, &["--max-batches", "1"]);
+        let stderr = String::from_utf8_lossy(&run.stderr).into_owned();
+        assert!(run.status.success(), "{name}: {stderr}");
+        let stem = name.trim_end_matches(".toml");
+        assert!(
+            stderr.contains(&format!("now named {stem}")),
+            "{name}: {stderr}"
+        );
+    }
+    ok(&cpu_sweep(&first, out, &[]));
+    assert_eq!(
+        std::fs::read(dir.path().join("out/results.csv")).unwrap(),
+        expected
+    );
+
+    // An edited row: reachable of design 2 (line 4) plus 1.
+    let csv_path = dir.path().join("out/results.csv");
+    let text = std::fs::read_to_string(&csv_path).unwrap();
+    let (header, rows) = common::parse_csv(&text);
+    let reachable = header.iter().position(|h| h == "reachable").unwrap();
+    let cell = &rows[2][reachable];
+    let line = text.lines().nth(3).unwrap();
+    let edited_line = line.replacen(
+        &format!(",{cell},"),
+        &format!(",{},", cell.parse::<u64>().unwrap() + 1),
+        1,
+    );
+    std::fs::write(&csv_path, text.replacen(line, &edited_line, 1)).unwrap();
+    let message = refused(&cpu_sweep(&first, out, &[]));
+    assert!(
+        message.contains("line 4: design 2") && message.contains("row_digest"),
+        "{message}"
+    );
+    // After --restart, a real change is refused, named with its values.
+    ok(&cpu_sweep(&first, out, &["--restart"]));
+    let changed = base.replace("= 341", "= 300");
+    let changed = write("changed.toml", &format!("batch = 2\n{changed}"));
+    let message = refused(&cpu_sweep(&changed, out, &[]));
+    assert!(
+        message.contains("cylinder_diameter: 341.0 → 300.0"),
+        "{message}"
+    );
 }

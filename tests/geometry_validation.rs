@@ -48,11 +48,11 @@ fn assert_out_of_range(geometry: &Geometry, field: &str, value: f64, accepted: &
     }
 }
 
-const BAD_LENGTHS: [f64; 5] = [0.0, -0.0, -1.0, f64::NAN, f64::INFINITY];
+const BAD_LENGTHS: [f64; 6] = [0.0, -0.0, -1.0, f64::NAN, f64::INFINITY, 2e6];
 
 #[test]
 fn lengths_must_be_finite_and_positive() {
-    const ACCEPTED: &str = "a finite length > 0 mm";
+    const ACCEPTED: &str = "a length in (0, 1e6] mm";
     for value in BAD_LENGTHS {
         assert_out_of_range(
             &with(|g| g.base_radius = value),
@@ -112,7 +112,7 @@ fn stroke_must_be_finite_and_not_empty() {
             "{message}"
         );
     }
-    let accepted = "a finite travel in mm";
+    let accepted = "a travel in [−1e6, 1e6] mm";
     assert_out_of_range(
         &with(|g| g.stroke_min = f64::NAN),
         "stroke_min",
@@ -182,7 +182,7 @@ fn ball_joint_cone_must_lie_in_0_to_180_degrees() {
 
 #[test]
 fn optional_spacing_and_masses_are_checked() {
-    let accepted = "a finite length >= 0 mm";
+    let accepted = "a length in [0, 1e6] mm";
     assert_out_of_range(
         &with(|g| g.rod_pair_spacing = Some(-1.0)),
         "rod_pair_spacing",
@@ -251,7 +251,7 @@ fn toml_typos_and_missing_fields_are_errors() {
     let err = Geometry::from_toml_str(&bad, "robot.toml").unwrap_err();
     assert_eq!(
         err.to_string(),
-        "rod_length = -400 is out of range: accepted a finite length > 0 mm"
+        "rod_length = -400 is out of range: accepted a length in (0, 1e6] mm"
     );
     let nan = good.replace("rail_angle_deg = 45.0", "rail_angle_deg = nan");
     let err = Geometry::from_toml_str(&nan, "robot.toml").unwrap_err();
@@ -290,10 +290,17 @@ fn robots_name_output_is_accepted_by_robot() {
         let path = dir.path().join(format!("my-{name}.toml"));
         std::fs::write(&path, toml).unwrap();
         let path_text = path.to_str().unwrap();
+        // The file is named after its stem (no `name` key), and is the preset otherwise.
+        let read = deltaspace_map::resolve_robot(path_text).unwrap();
+        assert_eq!(read.name, format!("my-{name}"));
         assert_eq!(
-            deltaspace_map::resolve_robot(path_text).unwrap(),
+            Geometry {
+                name: name.to_string(),
+                ..read.clone()
+            },
             Geometry::preset(name).unwrap()
         );
+        assert_eq!(read.preset_facts().unwrap().name, name);
         // The binary takes the file, and answers as it does for the preset.
         let ik = |robot: &str| {
             let out = common::ok(&common::deltaspace(&[

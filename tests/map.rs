@@ -269,7 +269,7 @@ fn explicit_gpu_without_adapter_is_an_error() {
     assert!(!output.status.success());
     let message = stderr(&output);
     assert!(
-        message.contains("no GPU adapter matching 'no-such-adapter-xyz'"),
+        message.contains("no GPU adapter matches --adapter = 'no-such-adapter-xyz'"),
         "{message}"
     );
     assert!(!message.contains("panicked"), "{message}");
@@ -294,7 +294,7 @@ fn summary_only_1024_cubed_stays_under_1_gib() {
     let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(json["dims"], serde_json::json!([1024, 1024, 1024]));
     assert_eq!(json["samples"].as_u64(), Some(1 << 30));
-    let peak = json["peak_rss_mib"]
+    let peak = json["run"]["peak_rss_mib"]
         .as_f64()
         .expect("peak RSS is known on Linux");
     eprintln!(
@@ -305,13 +305,14 @@ fn summary_only_1024_cubed_stays_under_1_gib() {
     assert!(json["reachable"].as_u64().unwrap() > 1_000_000);
 }
 
-/// Writes go to a temporary file and are renamed: a run killed in mid-write leaves every
-/// finished file whole and no file under a final name half-written; the next run clears the
-/// temporaries.
+/// The new folder is built beside the old one and swapped in: a run killed in mid-write
+/// leaves no file in the folder half-written (the folder is as it was, or whole), its
+/// temporaries beside it; the next run clears them.
 #[test]
 fn a_kill_in_mid_write_leaves_no_half_file() {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().to_str().unwrap();
+    let out_path = dir.path().join("out");
+    let out = out_path.to_str().unwrap();
     let mut child = common::command(&[
         "map",
         "--backend",
@@ -339,7 +340,7 @@ fn a_kill_in_mid_write_leaves_no_half_file() {
         partial_seen,
         "the run finished before a temporary file was seen"
     );
-    for entry in std::fs::read_dir(dir.path()).unwrap().flatten() {
+    for entry in std::fs::read_dir(&out_path).unwrap().flatten() {
         let name = entry.file_name().to_string_lossy().into_owned();
         if name.ends_with(".npy") {
             read_npy(&entry.path()).unwrap_or_else(|err| panic!("{name} is not whole: {err}"));
@@ -352,7 +353,7 @@ fn a_kill_in_mid_write_leaves_no_half_file() {
             read_vti(&entry.path()).unwrap_or_else(|err| panic!("{name} is not whole: {err}"));
         } else {
             assert!(
-                name.ends_with(".partial") || name.ends_with(".csv"),
+                name.ends_with(".csv") || name.ends_with(".toml") || name == deltaspace_map::MARKER,
                 "unexpected {name}"
             );
         }
@@ -360,4 +361,5 @@ fn a_kill_in_mid_write_leaves_no_half_file() {
     // The next run removes what the killed one left.
     ok(&cpu_map(&["--step", "10", "--no-render", "--out", out]));
     no_partial_files(dir.path());
+    no_partial_files(&out_path);
 }

@@ -135,6 +135,7 @@ fn failure_value(failure: IkFailure) -> (&'static str, f64) {
         IkFailure::BelowStroke { q, .. } => ("below stroke", q),
         IkFailure::AboveStroke { q, .. } => ("above stroke", q),
         IkFailure::BallJointCone { angle_deg, .. } => ("ball joint", angle_deg),
+        IkFailure::PointOutOfRange { .. } => ("point out of range", f64::NAN),
     }
 }
 

@@ -5,7 +5,7 @@ mod common;
 
 use std::path::Path;
 
-use deltaspace_map::sweep::{merge, Shard};
+use deltaspace_map::sweep::{merge, Shard, SweepSpec};
 use deltaspace_map::Backend;
 
 use common::{run, sweep_options as options, sweep_spec as spec, RunOptions, SWEEP_SPEC as SPEC};
@@ -53,7 +53,7 @@ fn a_resumed_run_gives_the_uninterrupted_table() {
         .unwrap_err()
         .to_string();
     assert!(
-        refused.contains("step_mm") && refused.contains("--restart"),
+        refused.contains("step: 12.0 → 14.0") && refused.contains("--restart"),
         "{refused}"
     );
     let reranked = self::spec(&SPEC.replace(">= 0.15", ">= 0.2")).unwrap();
@@ -158,4 +158,180 @@ fn the_state_file_keeps_every_number_exactly() {
     assert_eq!(back.spec, spec);
     assert_eq!(back.box_mm, state.box_mm);
     assert_eq!(back.spec.table_hash(), state.table_hash);
+}
+
+/// The spec of `text` as if read from a file with stem `name`.
+fn named(text: &str, name: &str) -> SweepSpec {
+    SweepSpec::from_toml_str(text, "spec.toml", name, Path::new("."), 100_000).unwrap()
+}
+
+/// A folder with the first batch (2 designs) of `spec` done.
+fn first_batch(spec: &SweepSpec) -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    let options = RunOptions {
+        max_batches: Some(1),
+        ..options(dir.path(), Backend::Cpu)
+    };
+    assert_eq!(run(spec, &options).unwrap().computed, 2);
+    dir
+}
+
+/// Line `line` (0 = the header) of results.csv with cell `column` replaced by `value`.
+fn edit_cell(dir: &Path, line: usize, column: &str, value: &str) {
+    let path = dir.join("results.csv");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    let at = lines[0].split(',').position(|c| c == column).unwrap();
+    let mut cells: Vec<String> = lines[line].split(',').map(str::to_string).collect();
+    assert_ne!(cells[at], value, "the edit must change the cell");
+    cells[at] = value.to_string();
+    lines[line] = cells.join(",");
+    std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+}
+
+/// Hardening item 5: a row whose swept value is not the design list's (rod_length 999), and
+/// a row whose `reachable` was altered, were resumed as if computed; both are refused, and
+/// the message says which line, which design and what is wrong.
+#[test]
+fn an_edited_row_is_refused_with_what_is_wrong() {
+    let spec = spec(SPEC).unwrap();
+    let dir = first_batch(&spec);
+    edit_cell(dir.path(), 1, "rod_length", "999");
+    let refused = run(&spec, &options(dir.path(), Backend::Cpu))
+        .unwrap_err()
+        .to_string();
+    for part in [
+        "results.csv: line 2: design 0",
+        "design 0 has rod_length = 999",
+        "design 0 of this spec has rod_length = 380",
+        "--restart",
+    ] {
+        assert!(refused.contains(part), "{part}: {refused}");
+    }
+
+    let dir = first_batch(&spec);
+    let csv = std::fs::read_to_string(dir.path().join("results.csv")).unwrap();
+    let reachable = common::parse_csv(&csv).1[1][4].clone();
+    let altered = (reachable.parse::<u64>().unwrap() + 1000).to_string();
+    edit_cell(dir.path(), 2, "reachable", &altered);
+    let refused = run(&spec, &options(dir.path(), Backend::Cpu))
+        .unwrap_err()
+        .to_string();
+    for part in ["results.csv: line 3: design 1", "row_digest", "reachable"] {
+        assert!(refused.contains(part), "{part}: {refused}");
+    }
+    // The same check guards sweep-merge.
+    let merged = merge::merge(&[dir.path().to_path_buf()], &dir.path().join("merged"))
+        .unwrap_err()
+        .to_string();
+    assert!(merged.contains("row_digest"), "{merged}");
+    // Untouched, the folder resumes.
+    let dir = first_batch(&spec);
+    let resumed = run(&spec, &options(dir.path(), Backend::Cpu)).unwrap();
+    assert_eq!((resumed.skipped, resumed.computed), (2, 4));
+}
+
+/// Hardening item 5, the layout that failed: a spec whose only change was `batch`, a comment
+/// or `341` written as `341.0` resumed when edited in place, but was refused, blamed on
+/// "[objective], [constraints] or [plot]", when saved under another file name (the file's
+/// stem, the sweep's name, was part of the digest the refusal compared). Each resumes now,
+/// in place and renamed, to the table of one uninterrupted run.
+#[test]
+fn a_spec_changed_only_in_batch_a_comment_or_a_number_format_resumes() {
+    let base = SPEC.replace("cylinder_diameter = 250.0", "cylinder_diameter = 341");
+    let whole = tempfile::tempdir().unwrap();
+    run(&named(&base, "test"), &options(whole.path(), Backend::Cpu)).unwrap();
+    let expected = read(whole.path(), "results.csv");
+    let variants = [
+        ("batch", base.replace("batch = 2", "batch = 3")),
+        ("comment", format!("# tried again on Monday\n{base}")),
+        ("341.0", base.replace("= 341", "= 341.0")),
+    ];
+    for (what, text) in &variants {
+        assert_ne!(text, &base);
+        for name in ["test", "test-edited"] {
+            let dir = first_batch(&named(&base, "test"));
+            let resumed = run(&named(text, name), &options(dir.path(), Backend::Cpu))
+                .unwrap_or_else(|err| panic!("{what}, named {name}: {err}"));
+            assert_eq!(
+                (resumed.skipped, resumed.computed),
+                (2, 4),
+                "{what}, {name}"
+            );
+            assert_eq!(read(dir.path(), "results.csv"), expected, "{what}, {name}");
+            let renamed = resumed
+                .notes
+                .iter()
+                .any(|n| n.contains("now named test-edited"));
+            assert_eq!(
+                renamed,
+                name != "test",
+                "{what}, {name}: {:?}",
+                resumed.notes
+            );
+        }
+    }
+}
+
+/// Hardening item 5: a refused spec names the keys that changed, with their values before
+/// and after, instead of a fixed list of sections.
+#[test]
+fn a_refused_spec_names_what_changed() {
+    let spec = spec(SPEC).unwrap();
+    let dir = first_batch(&spec);
+    let changed = self::spec(
+        &SPEC
+            .replace("step = 12.0", "step = 14.0")
+            .replace("[380, 420]", "[380, 400]"),
+    )
+    .unwrap();
+    let refused = run(&changed, &options(dir.path(), Backend::Cpu))
+        .unwrap_err()
+        .to_string();
+    for part in [
+        "step: 12.0 → 14.0",
+        "[params] rod_length: [380.0,420.0] → [380.0,400.0]",
+    ] {
+        assert!(refused.contains(part), "{part}: {refused}");
+    }
+    assert!(!refused.contains("base_radius"), "{refused}");
+    let robot = self::spec(&SPEC.replace("[params]", "[params]\nstroke_max = [146.8]")).unwrap();
+    let refused = run(&robot, &options(dir.path(), Backend::Cpu))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        refused.contains("[params]: rod_length, base_radius → stroke_max, rod_length, base_radius"),
+        "{refused}"
+    );
+    let ranking = [
+        (
+            SPEC.replace(">= 0.15", ">= 0.2"),
+            "[constraints]: gci >= 0.15 → gci >= 0.2",
+        ),
+        (
+            SPEC.replace("then_maximise = \"gci\"", "then_minimise = \"gci\""),
+            "[objective]: maximise cylinder_at_diameter.height_mm (ties: maximise gci) → \
+             maximise cylinder_at_diameter.height_mm (ties: minimise gci)",
+        ),
+        (
+            format!("{SPEC}[plot]\nx = \"base_radius\"\n"),
+            "[plot]: none → {\"x\":\"base_radius\",\"y\":null}",
+        ),
+    ];
+    for (text, part) in ranking {
+        let refused = run(
+            &self::spec(&text).unwrap(),
+            &options(dir.path(), Backend::Cpu),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            refused.contains(part) && refused.contains("--rerank"),
+            "{part}: {refused}"
+        );
+        assert!(
+            !refused.contains("[objective], [constraints] or [plot]"),
+            "{refused}"
+        );
+    }
 }

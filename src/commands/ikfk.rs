@@ -19,7 +19,10 @@ pub const EXIT_PARTIAL_BATCH: u8 = 3;
 
 #[derive(Debug, clap::Args)]
 pub struct BatchArgs {
-    /// Batch mode: a CSV file with a header ('-' = stdin). One output row per input row.
+    /// Batch mode: a CSV file with a header ('-' = stdin), streamed row by row. One output row
+    /// per input line: a blank line, a line with more fields than the header, one over 64 KiB
+    /// or one that is not UTF-8 is an error row (exit 3); a header that names a column twice
+    /// is refused (exit 1).
     #[arg(long)]
     pub input: Option<PathBuf>,
     /// Where batch results go ('-' = stdout, the default). Written atomically.
@@ -128,7 +131,7 @@ pub fn run_ik(args: IkArgs) -> Result<ExitCode, CommandError> {
                     "robot": model.geometry.name,
                     "point_mm": p.to_array(),
                     "error": err.to_string(),
-                    "leg": err.leg,
+                    "leg": (err.leg > 0).then_some(err.leg),
                     "reason": failure_name(&err.failure),
                 });
                 print_json(&value);
@@ -179,5 +182,6 @@ fn failure_name(failure: &IkFailure) -> &'static str {
         IkFailure::BelowStroke { .. } => "below_stroke_min",
         IkFailure::AboveStroke { .. } => "above_stroke_max",
         IkFailure::BallJointCone { .. } => "ball_joint_cone",
+        IkFailure::PointOutOfRange { .. } => "point_out_of_range",
     }
 }

@@ -5,6 +5,7 @@ use std::process::ExitCode;
 use serde_json::json;
 
 use deltaspace_gpu::{list_adapters, GpuContext};
+use deltaspace_map::MapError;
 
 use super::print_json;
 use crate::args::AdapterArg;
@@ -19,8 +20,13 @@ pub struct InfoArgs {
 }
 
 pub fn run(args: InfoArgs) -> Result<ExitCode, CommandError> {
-    let adapters = list_adapters();
+    let adapters = list_adapters().map_err(MapError::from)?;
     let chosen = GpuContext::new(args.adapter.adapter.as_deref());
+    if let Err(err) = &chosen {
+        if err.is_unmet_request() {
+            return Err(MapError::from(err.clone()).into());
+        }
+    }
     let chosen_label = match &chosen {
         Ok(ctx) => format!("gpu: {}", ctx.adapter.label()),
         Err(err) => format!("cpu (f64 reference): {err}"),

@@ -27,7 +27,7 @@ pub struct JointMapArgs {
     /// Poses with |det[ρ̂₁ ρ̂₂ ρ̂₃]| below this count as near a type-2 singularity.
     #[arg(long, default_value_t = 0.1)]
     pub near_type2: f64,
-    /// Output folder; default deltaspace-out/<robot>/jointmap.
+    /// Output folder; default deltaspace-out/<robot>/jointmap (the name made file-safe).
     #[arg(long)]
     pub out: Option<PathBuf>,
     #[arg(long)]

@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use deltaspace_map::jobs::{run_map, MapRequest};
 use deltaspace_map::{Backend, Summary, Thresholds};
+use deltaspace_model::PresetFacts;
 
 use super::print_json;
 use crate::args::{parse_backend, parse_box, AdapterArg, FigureArgs, RobotArg};
@@ -121,6 +122,12 @@ fn print_report(s: &Summary, out: &Path) {
         "reachable: {} samples = {:.3} L, z {z_min} … {z_max} mm (z down from the base plane)",
         r.reachable, r.volume_l
     );
+    if !s.clipped_faces.is_empty() {
+        println!(
+            "CLIPPED: the box cuts the workspace at {}; the volume, sections and cylinders below are of the part inside the box, not of the whole workspace",
+            s.clipped_faces.join(", ")
+        );
+    }
     if let Some(z) = r.max_disc_z_mm {
         println!(
             "widest centred disc: Ø{:.1} mm at z = {z} mm",
@@ -147,11 +154,20 @@ fn print_report(s: &Summary, out: &Path) {
                 c.diameter_mm
             ),
         }
-        if s.robot == "igus-delta-360" {
-            println!(
-                "igus's \"360 mm working diameter\": the widest reachable section is Ø{:.1} mm; a Ø360 mm cylinder is usable over {:.1} mm of height",
-                r.max_disc_diameter_mm, c.height_mm
-            );
+        // A maker's claim is held up only against the map of that very geometry, and only
+        // by the cylinder of the claimed diameter.
+        let facts = s.preset.as_deref().and_then(PresetFacts::of);
+        if let Some((maker, claimed)) =
+            facts.and_then(|facts| Some((facts.maker, facts.advertised_working_diameter_mm?)))
+        {
+            if c.diameter_mm == claimed {
+                println!(
+                    "{maker}'s \"{claimed} mm working diameter\": the widest reachable section is Ø{:.1} mm; a Ø{claimed} mm cylinder is usable over {:.1} mm of height{}",
+                    r.max_disc_diameter_mm,
+                    c.height_mm,
+                    if s.clipped_faces.is_empty() { "" } else { " (inside the clipping box)" }
+                );
+            }
         }
     }
     println!(
@@ -179,9 +195,15 @@ fn print_report(s: &Summary, out: &Path) {
         );
     }
     println!(
-        "{:.3} s, {:.2} M samples/s",
+        "{:.3} s, {:.2} M samples/s ({:.1} s in all)",
         s.seconds,
-        s.samples_per_s / 1e6
+        s.samples_per_s / 1e6,
+        s.run.total_seconds
     );
+    if let (Some(estimate), Some(peak)) = (s.run.estimated_peak_mib, s.run.peak_rss_mib) {
+        println!(
+            "memory: peak {peak:.0} MiB resident (estimated before the run: {estimate:.0} MiB)"
+        );
+    }
     println!("wrote {}", out.display());
 }

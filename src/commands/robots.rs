@@ -2,7 +2,7 @@
 
 use std::process::ExitCode;
 
-use deltaspace_model::{Geometry, GeometryError, PRESET_NAMES};
+use deltaspace_model::{excerpt, Geometry, EXCERPT_CHARS, PRESET_NAMES};
 
 use crate::errors::CommandError;
 
@@ -32,11 +32,20 @@ pub fn run(args: RobotsArgs) -> Result<ExitCode, CommandError> {
             );
         }
         Some(name) => {
-            let robot = Geometry::preset(&name).ok_or_else(|| GeometryError::UnknownRobot {
-                spec: name.clone(),
-                presets: PRESET_NAMES.join(", "),
-            })?;
-            print!("# deltaspace robot file: lengths in mm, angles in degrees, z down from the base plane.\n{}", robot.to_toml());
+            let Some(mut robot) = Geometry::preset(&name) else {
+                return Err(CommandError::flag(
+                    "robots",
+                    excerpt(&name, EXCERPT_CHARS),
+                    format!(
+                        "a preset name ({}); a robot file is used with --robot FILE",
+                        PRESET_NAMES.join(", ")
+                    ),
+                ));
+            };
+            // No `name` key: a file made from this is named after its own stem, and an
+            // edited copy does not pass for the preset (its facts follow the geometry).
+            robot.name.clear();
+            print!("# deltaspace robot file, from the preset {name}: lengths in mm, angles in degrees, z down from the base plane.\n{}", robot.to_toml());
         }
     }
     Ok(ExitCode::SUCCESS)

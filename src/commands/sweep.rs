@@ -26,11 +26,16 @@ maximise = \"FIELD\" or minimise = \"FIELD\" (optionally then_maximise / then_mi
 e.g. cylinder_at_diameter.height_mm, cylinder.diameter_mm, volume_l, gci. See \
 examples/sweep-igus.toml.
 
-Outputs in --out: results.csv (one row per design: its parameters, error, every summary field), \
-sweep.json (the normalised spec and the common grid), best.toml (a robot file --robot accepts), \
-sweep_<objective>.png. Rerunning with the same --out skips the designs already done; a changed \
-spec is refused unless --restart (or --rerank, when only the objective, constraints or plot \
-changed). --shard K/N computes part K of N; combine the parts with sweep-merge.";
+The spec is read up to 1 MiB (a larger file is refused).
+
+Outputs in --out: results.csv (one row per design: its parameters, error, every summary field, \
+and row_digest, a digest of the row), sweep.json (the normalised spec and the common grid), \
+best.toml (a robot file --robot accepts), sweep_<objective>.png. Rerunning with the same --out \
+skips the designs already done, after checking each row's swept values against the design list \
+and its row_digest against its cells; a spec whose rows or ranking changed is refused, naming \
+the keys that changed, unless --restart (or --rerank, when only the objective, constraints or \
+plot changed). The spec's file name, batch, comments and number formatting (341 or 341.0) do \
+not count as changes. --shard K/N computes part K of N; combine the parts with sweep-merge.";
 
 #[derive(Debug, clap::Args)]
 #[command(after_help = AFTER_HELP)]

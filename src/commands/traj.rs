@@ -34,7 +34,8 @@ pub struct TrajArgs {
     /// The waypoint file (TOML).
     #[arg(long)]
     pub waypoints: PathBuf,
-    /// Output folder [default: deltaspace-out/ROBOT/traj, ROBOT the robot's name].
+    /// Output folder [default: deltaspace-out/ROBOT/traj, ROBOT the robot's name made
+    /// file-safe].
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Sampling step, s.

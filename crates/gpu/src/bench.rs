@@ -258,7 +258,7 @@ pub fn run(model: &Model, grid: &GridSpec, repeats: usize) -> Result<Vec<BenchRu
         Ok(map_run(&mut CpuEvaluator, model, grid, false)?.0)
     })?;
     let cpu_rate = cpu.samples_per_s;
-    for ctx in GpuContext::all() {
+    for ctx in GpuContext::all().map_err(MapError::from)? {
         let ctx = ctx.map_err(MapError::from)?;
         let label = ctx.adapter.name.clone();
         let backend = ctx.adapter.backend.clone();

@@ -52,14 +52,51 @@ fn instance() -> wgpu::Instance {
     wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env())
 }
 
+/// The backends WGPU_BACKEND names (all when it is unset or empty). wgpu itself skips a
+/// name it does not know and searches nothing; here that is an error naming the variable.
+pub fn env_backends() -> Result<wgpu::Backends, GpuError> {
+    let Some(value) = std::env::var("WGPU_BACKEND")
+        .ok()
+        .filter(|v| !v.trim().is_empty())
+    else {
+        return Ok(wgpu::Backends::all());
+    };
+    const NAMES: [&str; 10] = [
+        "vulkan", "vk", "gl", "gles", "opengl", "metal", "mtl", "dx12", "d3d12", "webgpu",
+    ];
+    let known = value
+        .to_lowercase()
+        .split(',')
+        .all(|name| NAMES.contains(&name.trim()));
+    if !known {
+        return Err(GpuError::BadEnvironment {
+            variable: "WGPU_BACKEND",
+            value: deltaspace_model::excerpt(&value, deltaspace_model::EXCERPT_CHARS),
+            accepted: "a comma-separated list of vulkan, gl, metal, dx12 (aliases vk, gles, \
+                       opengl, mtl, d3d12), or unset for all",
+        });
+    }
+    Ok(wgpu::Backends::from_comma_list(&value))
+}
+
+fn adapters(instance: &wgpu::Instance) -> Result<Vec<wgpu::Adapter>, GpuError> {
+    Ok(pollster::block_on(
+        instance.enumerate_adapters(env_backends()?),
+    ))
+}
+
 /// Every adapter of the backends WGPU_BACKEND allows (all when unset).
-pub fn list_adapters() -> Vec<AdapterSummary> {
-    let instance = instance();
-    let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all());
-    pollster::block_on(instance.enumerate_adapters(backends))
+pub fn list_adapters() -> Result<Vec<AdapterSummary>, GpuError> {
+    Ok(adapters(&instance())?
         .iter()
         .map(AdapterSummary::new)
-        .collect()
+        .collect())
+}
+
+/// Whether the adapter labelled `label` ("name (Backend)") is the one `wanted` names: its
+/// label contains `wanted`, case-insensitive, so `gl` and `vulkan` pick a backend.
+fn label_matches(label: &str, wanted: &str) -> bool {
+    label.to_lowercase().contains(&wanted.to_lowercase())
 }
 
 /// A device and queue with the adapter they came from. Clones share the device.
@@ -75,41 +112,37 @@ pub struct GpuContext {
 }
 
 impl GpuContext {
-    /// Opens the adapter whose name contains `name` (case-insensitive), else WGPU_ADAPTER_NAME,
-    /// else wgpu's default choice for WGPU_POWER_PREF. Never panics on a missing adapter.
+    /// Opens the adapter whose label ("name (Backend)") contains `name` (case-insensitive),
+    /// else WGPU_ADAPTER_NAME's, else wgpu's default choice for WGPU_POWER_PREF. A named
+    /// adapter that is not there is [`GpuError::NoNamedAdapter`]. Never panics.
     pub fn new(name: Option<&str>) -> Result<Self, GpuError> {
         let instance = instance();
-        let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all());
-        let adapters = pollster::block_on(instance.enumerate_adapters(backends));
-        let wanted = name
-            .map(str::to_string)
-            .or_else(|| std::env::var("WGPU_ADAPTER_NAME").ok())
-            .filter(|wanted| !wanted.is_empty());
-        let available = || {
-            let names: Vec<String> = adapters
-                .iter()
-                .map(|adapter| AdapterSummary::new(adapter).label())
-                .collect();
-            if names.is_empty() {
-                "none".to_string()
-            } else {
-                names.join(", ")
-            }
+        let adapters = adapters(&instance)?;
+        let wanted = match name {
+            Some(name) => Some(("--adapter", name.to_string())),
+            None => std::env::var("WGPU_ADAPTER_NAME")
+                .ok()
+                .map(|name| ("WGPU_ADAPTER_NAME", name)),
+        }
+        .filter(|(_, wanted)| !wanted.is_empty());
+        let labels: Vec<String> = adapters
+            .iter()
+            .map(|adapter| AdapterSummary::new(adapter).label())
+            .collect();
+        let available = if labels.is_empty() {
+            "none".to_string()
+        } else {
+            labels.join(", ")
         };
-        let adapter = match &wanted {
-            Some(wanted) => adapters
+        let adapter = match wanted {
+            Some((source_name, wanted)) => labels
                 .iter()
-                .find(|adapter| {
-                    adapter
-                        .get_info()
-                        .name
-                        .to_lowercase()
-                        .contains(&wanted.to_lowercase())
-                })
-                .cloned()
-                .ok_or_else(|| GpuError::NoAdapter {
-                    requested: format!(" matching '{wanted}'"),
-                    available: available(),
+                .position(|label| label_matches(label, &wanted))
+                .map(|index| adapters[index].clone())
+                .ok_or_else(|| GpuError::NoNamedAdapter {
+                    source_name,
+                    wanted: deltaspace_model::excerpt(&wanted, deltaspace_model::EXCERPT_CHARS),
+                    available,
                 })?,
             None => pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
                 power_preference: wgpu::PowerPreference::from_env().unwrap_or_default(),
@@ -119,19 +152,15 @@ impl GpuContext {
             }))
             .map_err(|_| GpuError::NoAdapter {
                 requested: String::new(),
-                available: available(),
+                available,
             })?,
         };
         Self::open(&adapter)
     }
 
     /// Opens every adapter WGPU_BACKEND allows, one context each (`deltaspace bench`).
-    pub fn all() -> Vec<Result<Self, GpuError>> {
-        let backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all());
-        pollster::block_on(instance().enumerate_adapters(backends))
-            .iter()
-            .map(Self::open)
-            .collect()
+    pub fn all() -> Result<Vec<Result<Self, GpuError>>, GpuError> {
+        Ok(adapters(&instance())?.iter().map(Self::open).collect())
     }
 
     fn open(adapter: &wgpu::Adapter) -> Result<Self, GpuError> {

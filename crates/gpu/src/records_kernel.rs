@@ -4,7 +4,8 @@
 //! read back, into the other of two staging buffers.
 
 use deltaspace_map::{
-    Evaluator, GpuError, LayerStats, MapError, SampleRecord, Slab, SlabSink, Thresholds,
+    Evaluator, EvaluatorMemory, GpuError, LayerStats, MapError, SampleRecord, Slab, SlabSink,
+    Thresholds,
 };
 use deltaspace_model::{Architecture, GridSpec, Model};
 
@@ -224,6 +225,29 @@ impl Evaluator for GpuEvaluator {
             layers = layers.min(binding / (layer_len * size_of::<SampleRecord>() as u64));
         }
         layers.max(1) as u32
+    }
+
+    /// A full map: the records buffer, two staging buffers (slabs N and N + 1 in flight)
+    /// and the host copy of one slab, each a slab's records. The records buffer is host
+    /// memory only on a CPU adapter (llvmpipe, lavapipe). A driver may keep the largest
+    /// buffer pooled after the evaluator is dropped (Mesa's GL does). A summary-only map
+    /// holds a few kilobytes of per-layer sums.
+    fn host_memory(&self, grid: &GridSpec, with_samples: bool) -> EvaluatorMemory {
+        if !with_samples {
+            return EvaluatorMemory::default();
+        }
+        let slab = self.max_slab_layers(grid, true) as u64
+            * grid.layer_len()
+            * size_of::<SampleRecord>() as u64;
+        let on_host = if self.ctx.adapter.device_type == "Cpu" {
+            4
+        } else {
+            3
+        };
+        EvaluatorMemory {
+            during: on_host * slab,
+            after: slab,
+        }
     }
 
     fn evaluate_slab(

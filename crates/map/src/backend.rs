@@ -79,7 +79,9 @@ impl Chosen {
 }
 
 /// The one backend chooser: `cpu` opens no device; `gpu` requires one; `auto` takes one
-/// when it opens, else falls back to the CPU and says why.
+/// when it opens, else falls back to the CPU and says why, unless the user asked for what
+/// is missing (an adapter by name, a WGPU_BACKEND value): that is an error on any backend
+/// that opens a device.
 pub fn choose(
     backend: Backend,
     adapter: Option<&str>,
@@ -91,6 +93,7 @@ pub fn choose(
         Backend::Gpu => Ok(chosen(Some(accelerator.open(adapter)?), None)),
         Backend::Auto => Ok(match accelerator.open(adapter) {
             Ok(device) => chosen(Some(device), None),
+            Err(err) if err.is_unmet_request() => return Err(err),
             Err(err) => chosen(None, Some(err)),
         }),
     }

@@ -47,6 +47,33 @@ impl Default for Tolerances {
 }
 
 impl Tolerances {
+    /// Checks every bound: the band and the bounds finite and ≥ 0, `near_type1` in [0, 1].
+    /// A NaN bound would make every comparison pass; a negative one every comparison fail.
+    pub fn validate(&self) -> Result<(), MapError> {
+        let bound = |parameter, value: f64, accepted| {
+            if value.is_finite() && value >= 0.0 {
+                Ok(())
+            } else {
+                Err(MapError::bad_parameter(parameter, value, accepted))
+            }
+        };
+        bound("band_mm", self.band_mm, "a finite half-width >= 0 mm")?;
+        bound("tol_q", self.q_mm, "a finite bound >= 0 mm")?;
+        if !(self.near_type1.is_finite() && (0.0..=1.0).contains(&self.near_type1)) {
+            return Err(MapError::bad_parameter(
+                "near_type1",
+                self.near_type1,
+                "[0, 1]",
+            ));
+        }
+        for (metric, check) in METRICS.iter().zip(&self.metrics) {
+            if let Check::Absolute(value) | Check::RelativeToSigmaMax(value) = *check {
+                bound(metric.name, value, "a finite bound >= 0")?;
+            }
+        }
+        Ok(())
+    }
+
     /// Holds metric `name` to `check`; false when there is no such metric.
     pub fn set(&mut self, name: &str, check: Check) -> bool {
         match METRICS.iter().position(|metric| metric.name == name) {

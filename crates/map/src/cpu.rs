@@ -4,7 +4,7 @@ use rayon::prelude::*;
 
 use deltaspace_model::{evaluate, sphere_intersection, GridSpec, Point};
 
-use crate::{Evaluator, LayerStats, MapError, SampleRecord, Slab};
+use crate::{Evaluator, EvaluatorMemory, LayerStats, MapError, SampleRecord, Slab};
 
 /// Most samples one CPU slab holds, to bound host memory.
 const MAX_SLAB_SAMPLES: u64 = 1 << 24;
@@ -32,6 +32,15 @@ impl Evaluator for CpuEvaluator {
 
     fn max_slab_layers(&self, grid: &GridSpec, _with_samples: bool) -> u32 {
         (MAX_SLAB_SAMPLES / grid.layer_len().max(1)).clamp(1, grid.nz() as u64) as u32
+    }
+
+    /// One slab's records (a summary-only map keeps none).
+    fn host_memory(&self, grid: &GridSpec, with_samples: bool) -> EvaluatorMemory {
+        let slab = self.max_slab_layers(grid, with_samples) as u64 * grid.layer_len();
+        EvaluatorMemory {
+            during: with_samples as u64 * slab * size_of::<SampleRecord>() as u64,
+            after: 0,
+        }
     }
 
     fn evaluate_slab(

@@ -21,6 +21,12 @@ pub enum MapError {
         needed_mib: u64,
         limit_mib: u64,
     },
+    /// The allocator refused memory the estimate allowed (other processes hold it).
+    #[error(
+        "could not allocate {mib} MiB for {what}: the machine has less free memory than the \
+         limit allows; use a coarser step, a smaller box or a summary-only map"
+    )]
+    OutOfMemory { what: &'static str, mib: u64 },
     /// A parameter of a map, a check or a joint map outside its accepted range.
     #[error("{parameter} = {value}: accepted {accepted}")]
     BadParameter {
@@ -55,6 +61,21 @@ pub enum GpuError {
         requested: String,
         available: String,
     },
+    /// An adapter asked for by name (`--adapter` or WGPU_ADAPTER_NAME) is not there: a
+    /// requirement, so `auto` does not fall back to the CPU.
+    #[error("no GPU adapter matches {source_name} = '{wanted}' (by name or backend, case-insensitive; adapters found: {available})")]
+    NoNamedAdapter {
+        source_name: &'static str,
+        wanted: String,
+        available: String,
+    },
+    /// An environment variable wgpu reads holds a value it does not know.
+    #[error("{variable} = '{value}': accepted {accepted}")]
+    BadEnvironment {
+        variable: &'static str,
+        value: String,
+        accepted: &'static str,
+    },
     #[error("the adapter {adapter} refused a device: {message}")]
     RequestDevice { adapter: String, message: String },
     #[error("the GPU device was lost or failed: {message}")]
@@ -65,4 +86,15 @@ pub enum GpuError {
     Rejected { message: String },
     #[error("reading GPU results back failed: {message}")]
     Readback { message: String },
+}
+
+impl GpuError {
+    /// Whether the user asked for what is missing (a named adapter, a valid WGPU_BACKEND):
+    /// `auto` then fails instead of falling back to the CPU.
+    pub fn is_unmet_request(&self) -> bool {
+        matches!(
+            self,
+            GpuError::NoNamedAdapter { .. } | GpuError::BadEnvironment { .. }
+        )
+    }
 }

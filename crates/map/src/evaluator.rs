@@ -45,6 +45,15 @@ impl<'a> Slab<'a> {
     }
 }
 
+/// Host bytes an evaluator holds for one map (records in flight, staging buffers).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct EvaluatorMemory {
+    /// The most at once while it evaluates.
+    pub during: u64,
+    /// Still held after the evaluator is dropped (a driver's buffer pool keeps the largest).
+    pub after: u64,
+}
+
 pub trait Evaluator {
     /// "gpu" or "cpu".
     fn backend_name(&self) -> &'static str;
@@ -52,6 +61,9 @@ pub trait Evaluator {
     fn adapter(&self) -> String;
     /// The most layers one slab may hold for this grid.
     fn max_slab_layers(&self, grid: &GridSpec, with_samples: bool) -> u32;
+    /// The host memory this evaluator holds for a map of `grid`: at most while it
+    /// evaluates, and what it still holds afterwards (see [`crate::MemoryEstimate`]).
+    fn host_memory(&self, grid: &GridSpec, with_samples: bool) -> EvaluatorMemory;
     /// Evaluates a slab. When `samples` is given it is filled with `layers × nx × ny` records
     /// in x-fastest order.
     fn evaluate_slab(

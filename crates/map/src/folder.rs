@@ -1,7 +1,8 @@
 //! The map folder: what `deltaspace map` writes (summary.json, layers.csv, robot.toml and,
 //! for a full map, workspace.vti and one .npy per array), and its reader for `deltaspace
 //! render`: the summary, the robot and the arrays (from the .npy files or, without them,
-//! from workspace.vti).
+//! from workspace.vti). The folder is built beside the old one and swapped in as a whole
+//! (`crate::swap`); [`owns`] names the entries a new map replaces.
 
 use std::path::Path;
 
@@ -11,10 +12,31 @@ use crate::contract::{layer_reduction_index, ArrayDecl, ArraySource, ARRAYS};
 use crate::export::{
     read_npy, read_vti, write_npy, write_vti, ArrayData, GridFrame, NamedArray, OwnedArray,
 };
+use crate::input::{read_capped, TOML_CAP};
 use crate::{write_atomic, Error, MapArrays, Summary, WorkspaceMap};
 
 const NEAR_TYPE1: usize = layer_reduction_index("near_type1");
 const NEAR_TYPE2: usize = layer_reduction_index("near_type2");
+
+/// The figures a map draws into its folder (`FigureRenderer::map_figures`).
+pub const FIGURES: [&str; 5] = [
+    "slice_xy.png",
+    "slice_xy_mid.png",
+    "slice_xz.png",
+    "slice_yz.png",
+    "view3d.png",
+];
+
+/// Whether the top-level entry `name` of a map folder is the map's own: summary.json,
+/// layers.csv, robot.toml, the arrays (every `.npy` and `.vti`, of this version or an
+/// older one) and the [`FIGURES`]. A new map drops the old folder's own entries and keeps
+/// the others (`traj/`, `jointmap/`, `pose.png`, a user's notes).
+pub fn owns(name: &str) -> bool {
+    matches!(name, "summary.json" | "layers.csv" | "robot.toml")
+        || name.ends_with(".npy")
+        || name.ends_with(".vti")
+        || FIGURES.contains(&name)
+}
 
 /// A saved map, ready to draw.
 pub struct SavedMap {
@@ -31,8 +53,7 @@ pub fn write(
     summary: &Summary,
     geometry: &Geometry,
 ) -> Result<(), Error> {
-    let json = serde_json::to_string_pretty(summary).expect("plain JSON");
-    write_atomic(&out.join("summary.json"), |w| writeln!(w, "{json}"))?;
+    write_summary(out, summary)?;
     let grid = &map.grid;
     write_atomic(&out.join("layers.csv"), |w| {
         writeln!(
@@ -64,6 +85,13 @@ pub fn write(
         w.write_all(geometry.to_toml().as_bytes())
     })
     .map_err(Error::from)
+}
+
+/// summary.json alone (`map` writes it again once its figures are drawn, with the run's
+/// final time and memory).
+pub fn write_summary(out: &Path, summary: &Summary) -> Result<(), Error> {
+    let json = serde_json::to_string_pretty(summary).expect("plain JSON");
+    write_atomic(&out.join("summary.json"), |w| writeln!(w, "{json}")).map_err(Error::from)
 }
 
 /// workspace.vti and one .npy per array of [`ARRAYS`] (`roundtrip_mm` in round-trip maps).
@@ -101,7 +129,7 @@ fn write_arrays(out: &Path, grid: &GridSpec, arrays: &MapArrays) -> Result<(), E
 pub fn load(dir: &Path) -> Result<SavedMap, Error> {
     let summary_path = dir.join("summary.json");
     let origin = summary_path.display().to_string();
-    let text = std::fs::read_to_string(&summary_path).map_err(|err| {
+    let text = read_capped(&summary_path, TOML_CAP, "map summary").map_err(|err| {
         Error::input(
             &origin,
             format!("{err}; expected a folder written by `deltaspace map --out DIR`"),
@@ -119,7 +147,15 @@ pub fn load(dir: &Path) -> Result<SavedMap, Error> {
             ),
         ));
     }
+    // The folder's own robot, never a preset or a `--robot` the user did not type.
     let robot_path = dir.join("robot.toml");
+    if !robot_path.is_file() {
+        return Err(Error::input(
+            robot_path.display(),
+            "not found: a map folder holds the robot it was made for; expected a folder \
+             written by `deltaspace map --out DIR`",
+        ));
+    }
     let (_, model) = crate::resolve_model(&robot_path.display().to_string())?;
     let arrays = if dir.join("reasons.npy").exists() {
         read_npy_arrays(dir, &grid)?

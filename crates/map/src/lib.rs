@@ -13,6 +13,7 @@ pub mod export;
 pub mod figures;
 mod folder;
 pub mod font;
+pub mod input;
 pub mod jobs;
 pub mod jointmap;
 mod output;
@@ -20,6 +21,7 @@ mod progress;
 mod robot_file;
 mod roundtrip;
 mod summary;
+mod swap;
 pub mod sweep;
 pub mod trajectory;
 mod workspace;
@@ -31,19 +33,25 @@ pub use compare::{
 pub use contract::{LayerStats, MapArrays, SampleRecord, Thresholds};
 pub use cpu::CpuEvaluator;
 pub use errors::{GpuError, MapError};
+pub use evaluator::EvaluatorMemory;
 pub use evaluator::{Evaluator, Slab, SlabSink};
+pub use folder::write_summary as write_map_summary;
 pub use folder::{load as load_map_folder, write as write_map_folder, SavedMap};
+pub use folder::{owns as map_folder_owns, FIGURES as MAP_FIGURES};
 pub use output::{remove_stale_partials, write_atomic, write_bytes_atomic, WriteError};
 pub use progress::{NoProgress, Progress};
 pub use robot_file::{resolve_model, resolve_robot};
 pub use roundtrip::{round_trip, ErrorStats, RoundTrip};
+pub use summary::{clipped_faces, RunStats, FACES};
 pub use summary::{
     cylinder_at_diameter, disc_radius, largest_cylinder, peak_rss_mib, reduce, Cylinder,
     CylinderAtDiameter, Reductions, Summary,
 };
+pub use swap::{lock_folder, FolderLock, InsideFolder, LockMode, MapFolder, Staging, MARKER};
 pub use workspace::{
     check_memory, compute_map, MapOptions, WorkspaceMap, FULL_MAP_BYTES_PER_SAMPLE,
 };
+pub use workspace::{current_rss_bytes, MemoryEstimate};
 
 use deltaspace_model::{FkError, GeometryError, GridError, IkError};
 use thiserror::Error;
@@ -68,6 +76,9 @@ pub enum Error {
     Io { path: String, message: String },
     #[error("{origin}: {message}")]
     Input { origin: String, message: String },
+    /// Another run holds the lock of the folder `dir` (see `swap`'s rules).
+    #[error("another deltaspace run is writing {dir}")]
+    Busy { dir: String },
 }
 
 impl From<GridError> for Error {

@@ -1,8 +1,25 @@
-//! Atomic file output: every file is written to a temporary file in the target folder and
-//! renamed into place, so a killed run never leaves a half-written file behind.
+//! The one write path of every output file, and the temporaries it leaves when killed.
+//!
+//! [`write_atomic`] writes what a path names:
+//! - a regular file, or nothing yet: a temporary file beside it, renamed over it when whole,
+//!   so that a killed run never leaves a half-written file under the final name;
+//! - a symlink: followed (a chain of them too, dangling or not), so that its target is
+//!   replaced and the link stays a link;
+//! - a device, a FIFO or a socket: written in place, as a stream (`/dev/null` stays a
+//!   device, a FIFO stays a FIFO);
+//! - a folder: refused.
+//!
+//! Every temporary deltaspace makes (these files, and the half-built map folders of
+//! `crate::swap`) is named `.deltaspace-<pid>-….partial`, `<pid>` the writer's process id.
+//! [`remove_stale_partials`] removes those of writers that are no longer running, and
+//! [`write_atomic`] calls it once per process for each folder it writes into: a killed run's
+//! leftovers go with the next run that writes there. A temporary of a live writer, or one
+//! whose name holds no process id, is never touched.
 
+use std::collections::HashSet;
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 /// A file that could not be written: its path and why.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -21,60 +38,258 @@ impl WriteError {
     }
 }
 
-/// Writes `path` atomically with whatever `fill` writes.
+/// The start of every temporary's name.
+const TEMP_PREFIX: &str = ".deltaspace-";
+/// The end of every temporary's name.
+const TEMP_SUFFIX: &str = ".partial";
+/// Symlinks followed before giving up, as the kernel does (its MAXSYMLINKS).
+const MAX_LINKS: usize = 40;
+
+/// The prefix of this process's temporaries: `.deltaspace-<pid>-`.
+pub(crate) fn temp_prefix() -> String {
+    format!("{TEMP_PREFIX}{}-", std::process::id())
+}
+
+/// Whether `name` is a temporary of [`temp_prefix`]'s form: the writer's pid, if so.
+fn temp_writer(name: &str) -> Option<u32> {
+    let rest = name.strip_prefix(TEMP_PREFIX)?.strip_suffix(TEMP_SUFFIX)?;
+    let (pid, _) = rest.split_once('-')?;
+    pid.parse().ok()
+}
+
+/// Whether `name` is any deltaspace temporary (this format or an older one without a pid).
+pub(crate) fn is_temporary(name: &str) -> bool {
+    name.starts_with(TEMP_PREFIX) && name.ends_with(TEMP_SUFFIX)
+}
+
+/// Whether the process `pid` has ended (`false` when unsure: it may be running).
+fn writer_is_dead(pid: u32) -> bool {
+    if pid == std::process::id() {
+        return false;
+    }
+    #[cfg(unix)]
+    {
+        let Ok(pid) = libc::pid_t::try_from(pid) else {
+            return false;
+        };
+        if pid <= 0 {
+            return false;
+        }
+        // SAFETY: signal 0 sends nothing; it only asks whether the process exists.
+        let sent = unsafe { libc::kill(pid, 0) };
+        sent == -1 && std::io::Error::last_os_error().raw_os_error() == Some(libc::ESRCH)
+    }
+    #[cfg(not(unix))]
+    {
+        false
+    }
+}
+
+/// Writes `path` with whatever `fill` writes: atomically for a file, in place for a device
+/// or FIFO, through symlinks to their target (see the module's documentation).
 pub fn write_atomic(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), WriteError> {
-    let parent = match path.parent() {
+    let display = path.display();
+    match std::fs::metadata(path) {
+        Ok(meta) if meta.is_dir() => Err(WriteError::new(
+            &display,
+            "is a folder; expected a file path",
+        )),
+        Ok(meta) if meta.is_file() => {
+            let is_link = std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink());
+            let target = if is_link {
+                std::fs::canonicalize(path).map_err(|err| WriteError::new(&display, err))?
+            } else {
+                path.to_path_buf()
+            };
+            replace(&target, Some(meta.permissions()), &display, fill)
+        }
+        // A device, a FIFO or a socket: the kernel follows any links on the way.
+        Ok(_) => write_in_place(path, &display, fill),
+        Err(err) if err.kind() == std::io::ErrorKind::NotFound => {
+            let target = follow_dangling(path).map_err(|err| WriteError::new(&display, err))?;
+            replace(&target, None, &display, fill)
+        }
+        Err(err) => Err(WriteError::new(&display, err)),
+    }
+}
+
+/// Where a path that does not exist will be created: itself, or the end of the chain of
+/// (dangling) symlinks it names.
+pub(crate) fn follow_dangling(path: &Path) -> std::io::Result<PathBuf> {
+    let mut current = path.to_path_buf();
+    for _ in 0..MAX_LINKS {
+        match std::fs::symlink_metadata(&current) {
+            Ok(meta) if meta.file_type().is_symlink() => {
+                let link = std::fs::read_link(&current)?;
+                current = if link.is_absolute() {
+                    link
+                } else {
+                    parent_of(&current).join(link)
+                };
+            }
+            _ => return Ok(current),
+        }
+    }
+    Err(std::io::Error::other(format!(
+        "more than {MAX_LINKS} symbolic links in a chain"
+    )))
+}
+
+/// The folder `path` sits in (`.` for a bare name).
+pub(crate) fn parent_of(path: &Path) -> &Path {
+    match path.parent() {
         Some(parent) if !parent.as_os_str().is_empty() => parent,
         _ => Path::new("."),
-    };
-    let display = path.display();
+    }
+}
+
+/// Streams into an existing device, FIFO or socket.
+fn write_in_place(
+    path: &Path,
+    display: &std::path::Display,
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), WriteError> {
+    let file = std::fs::OpenOptions::new()
+        .write(true)
+        .open(path)
+        .map_err(|err| WriteError::new(display, err))?;
+    let mut writer = std::io::BufWriter::new(file);
+    fill(&mut writer).map_err(|err| WriteError::new(display, err))?;
+    writer.flush().map_err(|err| WriteError::new(display, err))
+}
+
+/// Writes a temporary beside the regular file (or free name) `target` and renames it over.
+fn replace(
+    target: &Path,
+    permissions: Option<std::fs::Permissions>,
+    display: &std::path::Display,
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), WriteError> {
+    let parent = parent_of(target);
+    clean_once(parent);
     let mut temp = tempfile::Builder::new()
-        .prefix(".deltaspace-")
-        .suffix(".partial")
+        .prefix(&temp_prefix())
+        .suffix(TEMP_SUFFIX)
         .tempfile_in(parent)
-        .map_err(|err| WriteError::new(&display, err))?;
+        .map_err(|err| WriteError::new(display, err))?;
     {
         let mut writer = std::io::BufWriter::new(temp.as_file_mut());
-        fill(&mut writer).map_err(|err| WriteError::new(&display, err))?;
+        fill(&mut writer).map_err(|err| WriteError::new(display, err))?;
         writer
             .flush()
-            .map_err(|err| WriteError::new(&display, err))?;
+            .map_err(|err| WriteError::new(display, err))?;
     }
-    // tempfile creates 0600; outputs are ordinary files others may read.
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
+    // tempfile creates 0600: a new output is an ordinary file others may read, and a
+    // replaced one keeps its mode.
+    let permissions = match permissions {
+        Some(permissions) => Some(permissions),
+        #[cfg(unix)]
+        None => {
+            use std::os::unix::fs::PermissionsExt;
+            Some(std::fs::Permissions::from_mode(0o644))
+        }
+        #[cfg(not(unix))]
+        None => None,
+    };
+    if let Some(permissions) = permissions {
         temp.as_file()
-            .set_permissions(std::fs::Permissions::from_mode(0o644))
-            .map_err(|err| WriteError::new(&display, err))?;
+            .set_permissions(permissions)
+            .map_err(|err| WriteError::new(display, err))?;
     }
     temp.as_file()
         .sync_all()
-        .map_err(|err| WriteError::new(&display, err))?;
-    temp.persist(path)
-        .map_err(|err| WriteError::new(&display, err.error))?;
+        .map_err(|err| WriteError::new(display, err))?;
+    temp.persist(target)
+        .map_err(|err| WriteError::new(display, err.error))?;
     Ok(())
 }
 
-/// Writes `bytes` to `path` atomically.
+/// Runs [`remove_stale_partials`] on `dir` the first time this process writes there.
+fn clean_once(dir: &Path) {
+    static CLEANED: Mutex<Option<HashSet<PathBuf>>> = Mutex::new(None);
+    let first = match CLEANED.lock() {
+        Ok(mut cleaned) => cleaned
+            .get_or_insert_with(HashSet::new)
+            .insert(dir.to_path_buf()),
+        Err(_) => false,
+    };
+    if first {
+        remove_stale_partials(dir);
+    }
+}
+
+/// Writes `bytes` to `path` atomically (see [`write_atomic`]).
 pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
     write_atomic(path, |writer| writer.write_all(bytes))
 }
 
-/// Removes temporary files a killed earlier run left in `dir` (the `.deltaspace-*.partial`
-/// names [`write_atomic`] uses); finished files are never touched.
+/// Removes the temporaries in `dir` (files, and half-built folders) whose writer is no
+/// longer running; finished files and live writers' temporaries are never touched.
 pub fn remove_stale_partials(dir: &Path) {
     let Ok(entries) = std::fs::read_dir(dir) else {
         return;
     };
     for entry in entries.flatten() {
         let name = entry.file_name();
-        let name = name.to_string_lossy();
-        if name.starts_with(".deltaspace-") && name.ends_with(".partial") {
-            let _ = std::fs::remove_file(entry.path());
+        let Some(pid) = name.to_str().and_then(temp_writer) else {
+            continue;
+        };
+        if !writer_is_dead(pid) {
+            continue;
         }
+        let path = entry.path();
+        let is_dir = entry.file_type().is_ok_and(|kind| kind.is_dir());
+        let _ = if is_dir {
+            std::fs::remove_dir_all(&path)
+        } else {
+            std::fs::remove_file(&path)
+        };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn temporaries_name_their_writer() {
+        let name = format!("{}abc123{TEMP_SUFFIX}", temp_prefix());
+        assert_eq!(temp_writer(&name), Some(std::process::id()));
+        assert!(is_temporary(&name));
+        assert_eq!(temp_writer(".deltaspace-XyZ12.partial"), None);
+        assert!(is_temporary(".deltaspace-XyZ12.partial"));
+        assert_eq!(temp_writer("summary.json"), None);
+        assert!(!writer_is_dead(std::process::id()));
+    }
+
+    #[test]
+    fn only_dead_writers_temporaries_are_removed() {
+        let dir = tempfile::tempdir().unwrap();
+        // A child that has exited and been waited for: its pid names a dead writer.
+        let mut child = std::process::Command::new("true").spawn().unwrap();
+        let dead = child.id();
+        child.wait().unwrap();
+        let dead_file = dir.path().join(format!(".deltaspace-{dead}-a.partial"));
+        let dead_dir = dir.path().join(format!(".deltaspace-{dead}-b.partial"));
+        let live = dir.path().join(format!("{}c.partial", temp_prefix()));
+        let legacy = dir.path().join(".deltaspace-AbC.partial");
+        std::fs::write(&dead_file, "x").unwrap();
+        std::fs::create_dir(&dead_dir).unwrap();
+        std::fs::write(dead_dir.join("inside"), "x").unwrap();
+        std::fs::write(&live, "x").unwrap();
+        std::fs::write(&legacy, "x").unwrap();
+        remove_stale_partials(dir.path());
+        assert!(!dead_file.exists() && !dead_dir.exists());
+        assert!(live.exists() && legacy.exists());
+    }
+
+    #[test]
+    fn a_folder_is_not_a_file_to_write() {
+        let dir = tempfile::tempdir().unwrap();
+        let err = write_bytes_atomic(dir.path(), b"x").unwrap_err();
+        assert!(err.message.contains("is a folder"), "{err}");
     }
 }

@@ -2,7 +2,9 @@
 
 use std::path::Path;
 
-use deltaspace_model::{Geometry, GeometryError, Model, PRESET_NAMES};
+use deltaspace_model::{excerpt, Geometry, GeometryError, Model, EXCERPT_CHARS, PRESET_NAMES};
+
+use crate::input::{read_capped, TOML_CAP};
 
 /// The robot `spec` names (see [`resolve_robot`]) and its kinematic model; an error when it
 /// cannot be assembled.
@@ -12,7 +14,8 @@ pub fn resolve_model(spec: &str) -> Result<(Geometry, Model), GeometryError> {
     Ok((geometry, model))
 }
 
-/// A preset name, or a path to a robot TOML file.
+/// A preset name, or a path to a robot TOML file (read up to [`TOML_CAP`] bytes: a larger
+/// file, or an endless one such as /dev/zero, is refused).
 pub fn resolve_robot(spec: &str) -> Result<Geometry, GeometryError> {
     if let Some(preset) = Geometry::preset(spec) {
         return Ok(preset);
@@ -20,11 +23,11 @@ pub fn resolve_robot(spec: &str) -> Result<Geometry, GeometryError> {
     let path = Path::new(spec);
     if !path.exists() {
         return Err(GeometryError::UnknownRobot {
-            spec: spec.to_string(),
+            spec: excerpt(spec, 2 * EXCERPT_CHARS),
             presets: PRESET_NAMES.join(", "),
         });
     }
-    let text = std::fs::read_to_string(path).map_err(|err| GeometryError::Read {
+    let text = read_capped(path, TOML_CAP, "robot file").map_err(|err| GeometryError::Read {
         path: spec.to_string(),
         message: err.to_string(),
     })?;

@@ -63,10 +63,10 @@ pub fn round_trip(grid: &GridSpec, arrays: &MapArrays, near: (f64, f64)) -> Opti
         )
     };
     let reachable: Vec<usize> = (0..arrays.reasons.len())
-        .filter(|&i| arrays.reasons[i] == 0 && arrays.roundtrip_mm[i] >= 0.0)
+        .filter(|&i| arrays.reasons[i] == 0 && !arrays.roundtrip_mm[i].is_nan())
         .collect();
     let fk_failed = (0..arrays.reasons.len())
-        .filter(|&i| arrays.reasons[i] == 0 && arrays.roundtrip_mm[i] < 0.0)
+        .filter(|&i| arrays.reasons[i] == 0 && arrays.roundtrip_mm[i].is_nan())
         .count() as u64;
     let radius = |i: usize| {
         let p = position(i);

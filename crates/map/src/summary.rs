@@ -4,7 +4,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use deltaspace_model::GridSpec;
+use deltaspace_model::{evaluate, GridSpec, Model};
+use glam::DVec3;
 
 use crate::contract::LAYER_REDUCTIONS;
 use crate::{LayerStats, Thresholds};
@@ -38,17 +39,83 @@ pub struct Summary {
     pub adapter: String,
     pub step_mm: f64,
     pub box_mm: [f64; 6],
+    /// The faces of `box_mm` that reachable samples touch, from [`FACES`]: the box cuts the
+    /// workspace there, so the volume, sections and cylinders are those of the clipped part.
+    /// Empty when the box holds the whole workspace (the default box always does).
+    #[serde(default)]
+    pub clipped_faces: Vec<String>,
     pub dims: [u32; 3],
     pub samples: u64,
+    /// The preset this robot is, field for field (its name aside), whose published facts the
+    /// report holds up against the map; absent for any other robot.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub preset: Option<String>,
     #[serde(flatten)]
     pub reductions: Reductions,
+    /// Evaluation time, s (DESIGN §5); also in `run`.
     pub seconds: f64,
     pub samples_per_s: f64,
-    /// Peak resident memory of this process so far, MiB (Linux; `None` elsewhere).
-    pub peak_rss_mib: Option<f64>,
+    /// What differs between identical runs: their timing and memory.
+    pub run: RunStats,
     /// |FK(IK(p)) − p| statistics of a `--roundtrip` map.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub roundtrip: Option<super::roundtrip::RoundTrip>,
+}
+
+/// The run of a map, the part of summary.json that differs between identical maps.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RunStats {
+    /// Evaluation and reduction time, s (no export, no set-up), as top-level `seconds`.
+    pub seconds: f64,
+    pub samples_per_s: f64,
+    /// Peak resident memory of the process when the summary was written (after the arrays
+    /// and figures), MiB; `None` where the platform does not say (Linux does).
+    pub peak_rss_mib: Option<f64>,
+    /// The whole command until the summary was written, s: set-up, evaluation, exports and
+    /// figures.
+    pub total_seconds: f64,
+    /// What [`crate::MemoryEstimate`] said the peak would be, MiB, before the map ran
+    /// (`--max-memory-mib` is held against it); `None` where no estimate was made.
+    #[serde(default)]
+    pub estimated_peak_mib: Option<f64>,
+}
+
+/// The six faces of a box, as `clipped_faces` names them.
+pub const FACES: [&str; 6] = ["x_min", "x_max", "y_min", "y_max", "z_min", "z_max"];
+
+/// The faces of `grid`'s box that reachable samples touch. The z faces come from the
+/// layers' own counts (the first and last layer); the x and y faces from the f64 reference
+/// over the side faces' nodes (2·(nx + ny)·nz points, a small fraction of the map).
+pub fn clipped_faces(model: &Model, grid: &GridSpec, layers: &[LayerStats]) -> Vec<String> {
+    use rayon::prelude::*;
+    let [nx, ny, nz] = grid.dims;
+    let reachable = |i, j, k| evaluate(model, DVec3::from_array(grid.position(i, j, k))).reachable;
+    let side = |face: usize| -> bool {
+        (0..nz).into_par_iter().any(|k| match face {
+            0 | 1 => {
+                let i = if face == 0 { 0 } else { nx - 1 };
+                (0..ny).any(|j| reachable(i, j, k))
+            }
+            _ => {
+                let j = if face == 2 { 0 } else { ny - 1 };
+                (0..nx).any(|i| reachable(i, j, k))
+            }
+        })
+    };
+    let touched = [
+        side(0),
+        side(1),
+        side(2),
+        side(3),
+        layers.first().is_some_and(|layer| layer.reachable() > 0),
+        layers.last().is_some_and(|layer| layer.reachable() > 0),
+    ];
+    FACES
+        .iter()
+        .zip(touched)
+        .filter(|(_, touched)| *touched)
+        .map(|(face, _)| face.to_string())
+        .collect()
 }
 
 /// VmHWM of /proc/self/status: the process's peak resident set, MiB.

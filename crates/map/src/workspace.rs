@@ -6,8 +6,10 @@ use std::time::Instant;
 use deltaspace_model::{GridSpec, Model};
 
 use crate::progress::Progress;
-use crate::summary::{self, Summary};
-use crate::{roundtrip, Evaluator, LayerStats, MapArrays, MapError, Slab, Thresholds};
+use crate::summary::{self, RunStats, Summary};
+use crate::{
+    roundtrip, Evaluator, EvaluatorMemory, LayerStats, MapArrays, MapError, Slab, Thresholds,
+};
 
 /// Host bytes a full map keeps per sample: reasons (u16) and one f32 per metric.
 pub const FULL_MAP_BYTES_PER_SAMPLE: u64 = 2 + 4 * crate::contract::METRICS.len() as u64;
@@ -50,12 +52,83 @@ pub struct WorkspaceMap {
     pub adapter: String,
 }
 
-/// Refuses, before any work, a full map that would not fit in `limit` bytes of host memory.
-pub fn check_memory(grid: &GridSpec, full: bool, limit: u64) -> Result<(), MapError> {
-    if !full {
-        return Ok(());
+/// The peak host memory of a map, before it runs: what the process holds now (its devices
+/// open) and what each phase will add. The phases follow one another, so the peak is the
+/// base, the arrays and the largest phase. [`MemoryEstimate::peak_bytes`] adds 5 % and
+/// 16 MiB for what no one declares (the allocator, the progress bar, pipelines); the memory
+/// test of `map` holds peak RSS ≤ estimate ≤ 1.25 × peak RSS on the CPU, Vulkan and GL
+/// backends at 2 mm and 1 mm, figures included.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct MemoryEstimate {
+    pub samples: u64,
+    /// Resident now (Linux; 0 where the platform does not say).
+    pub base: u64,
+    /// The per-sample arrays ([`FULL_MAP_BYTES_PER_SAMPLE`], 4 more with the round trip).
+    pub arrays: u64,
+    /// The evaluator's slabs while it runs, and what it leaves behind.
+    pub evaluation: EvaluatorMemory,
+    /// Writing the folder: the `reachable` array (a byte a sample).
+    pub export: u64,
+    /// Drawing the figures ([`crate::figures::FigureRenderer::host_memory`]); 0 without.
+    pub figures: u64,
+}
+
+impl MemoryEstimate {
+    /// The estimate of a map of `grid` with `options` on `evaluator`, with `figures` bytes
+    /// of figures; call it with every device the map uses already open.
+    pub fn new(
+        grid: &GridSpec,
+        options: &MapOptions,
+        evaluator: &dyn Evaluator,
+        figures: u64,
+    ) -> Self {
+        let samples = grid.len();
+        let per_sample = FULL_MAP_BYTES_PER_SAMPLE + 4 * options.roundtrip as u64;
+        MemoryEstimate {
+            samples,
+            base: current_rss_bytes().unwrap_or(0),
+            arrays: options.full as u64 * samples.saturating_mul(per_sample),
+            evaluation: evaluator.host_memory(grid, options.full),
+            export: options.full as u64 * samples,
+            figures,
+        }
     }
-    let needed = grid.len().saturating_mul(FULL_MAP_BYTES_PER_SAMPLE);
+
+    /// The estimated peak resident memory, bytes.
+    pub fn peak_bytes(&self) -> u64 {
+        let phase = self
+            .evaluation
+            .during
+            .max(self.export)
+            .max(self.figures.saturating_add(self.evaluation.after));
+        let declared = self.base.saturating_add(self.arrays).saturating_add(phase);
+        declared
+            .saturating_add(declared / 20)
+            .saturating_add(16 << 20)
+    }
+
+    /// The estimated peak, MiB.
+    pub fn peak_mib(&self) -> f64 {
+        self.peak_bytes() as f64 / (1u64 << 20) as f64
+    }
+
+    /// Refuses, before any work, a map whose estimated peak is over `limit` bytes.
+    pub fn check(&self, limit: u64) -> Result<(), MapError> {
+        if self.peak_bytes() > limit {
+            return Err(MapError::TooLargeForMemory {
+                samples: self.samples,
+                needed_mib: self.peak_bytes().div_ceil(1 << 20),
+                limit_mib: limit >> 20,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Refuses, before any work, a full map whose arrays alone would not fit in `limit` bytes
+/// (before a device is open; [`MemoryEstimate`] then holds the whole run to the limit).
+pub fn check_memory(grid: &GridSpec, full: bool, limit: u64) -> Result<(), MapError> {
+    let needed = (full as u64) * grid.len().saturating_mul(FULL_MAP_BYTES_PER_SAMPLE);
     if needed > limit {
         return Err(MapError::TooLargeForMemory {
             samples: grid.len(),
@@ -64,6 +137,14 @@ pub fn check_memory(grid: &GridSpec, full: bool, limit: u64) -> Result<(), MapEr
         });
     }
     Ok(())
+}
+
+/// VmRSS of /proc/self/status: what the process holds resident now, bytes.
+pub fn current_rss_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|line| line.starts_with("VmRSS:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib << 10)
 }
 
 /// Streams `grid` through `evaluator` in z slabs, reporting the layers done to `progress`.
@@ -75,16 +156,27 @@ pub fn compute_map(
     progress: &dyn Progress,
 ) -> Result<WorkspaceMap, MapError> {
     let roundtrip = options.roundtrip && options.full;
-    check_memory(grid, options.full, options.memory_limit_bytes)?;
+    MemoryEstimate::new(grid, options, evaluator, 0).check(options.memory_limit_bytes)?;
     let slab_layers = evaluator.max_slab_layers(grid, options.full);
     progress.start(
         &format!("{} map", evaluator.backend_name()),
         "layers",
         grid.nz() as u64,
     );
-    let mut arrays = options
-        .full
-        .then(|| MapArrays::with_capacity(grid.len() as usize));
+    let mut arrays = match options.full {
+        false => None,
+        true => Some(
+            MapArrays::try_with_capacity(grid.len() as usize).map_err(|_| {
+                MapError::OutOfMemory {
+                    what: "the per-sample arrays",
+                    mib: grid
+                        .len()
+                        .saturating_mul(FULL_MAP_BYTES_PER_SAMPLE)
+                        .div_ceil(1 << 20),
+                }
+            })?,
+        ),
+    };
     let slabs = Slab::cover(model, grid, slab_layers, options.thresholds, roundtrip);
     let mut layers = Vec::with_capacity(grid.nz() as usize);
     let start = Instant::now();
@@ -113,22 +205,34 @@ impl WorkspaceMap {
     /// The summary of DESIGN §5.
     pub fn summary(&self, model: &Model, thresholds: Thresholds, diameter: Option<f64>) -> Summary {
         let samples = self.grid.len();
+        let samples_per_s = if self.seconds > 0.0 {
+            samples as f64 / self.seconds
+        } else {
+            0.0
+        };
         Summary {
             robot: model.geometry.name.clone(),
             backend: self.backend.clone(),
             adapter: self.adapter.clone(),
             step_mm: self.grid.step,
             box_mm: self.grid.bounds(),
+            clipped_faces: summary::clipped_faces(model, &self.grid, &self.layers),
             dims: self.grid.dims,
             samples,
+            preset: model
+                .geometry
+                .preset_facts()
+                .map(|facts| facts.name.to_string()),
             reductions: summary::reduce(&self.layers, &self.grid, thresholds, diameter),
             seconds: self.seconds,
-            samples_per_s: if self.seconds > 0.0 {
-                samples as f64 / self.seconds
-            } else {
-                0.0
+            samples_per_s,
+            run: RunStats {
+                seconds: self.seconds,
+                samples_per_s,
+                peak_rss_mib: summary::peak_rss_mib(),
+                total_seconds: self.seconds,
+                estimated_peak_mib: None,
             },
-            peak_rss_mib: summary::peak_rss_mib(),
             roundtrip: self.arrays.as_ref().and_then(|arrays| {
                 roundtrip::round_trip(
                     &self.grid,

@@ -35,7 +35,7 @@ pub enum GeometryError {
     UnknownRobot { spec: String, presets: String },
     #[error(
         "the robot cannot be assembled at its home pose (every carriage at mid-stroke, \
-         {mid_stroke} mm): {reason}; its workspace is empty there — is rod_length too short?"
+         {mid_stroke} mm): {reason}"
     )]
     NoHomePose { mid_stroke: f64, reason: FkError },
 }
@@ -54,14 +54,34 @@ pub enum IkFailure {
     AboveStroke { q: f64, stroke_max: f64 },
     #[error("ball-joint angle {angle_deg:.6}° exceeds ball_joint_cone_deg = {limit_deg}°")]
     BallJointCone { angle_deg: f64, limit_deg: f64 },
+    /// The point itself, before any leg: a coordinate not finite or beyond `limit_mm`.
+    #[error(
+        "the point ({x:?}, {y:?}, {z:?}) mm is out of range: accepted finite coordinates with \
+         |x|, |y|, |z| <= {limit_mm:e} mm"
+    )]
+    PointOutOfRange {
+        x: f64,
+        y: f64,
+        z: f64,
+        limit_mm: f64,
+    },
 }
 
-/// Inverse kinematics failed for one leg (the first failing leg, 1-based).
+/// Inverse kinematics failed for one leg (the first failing leg, 1-based), or for the point
+/// itself (`leg` 0, [`IkFailure::PointOutOfRange`]).
 #[derive(Debug, Clone, Copy, PartialEq, Error)]
-#[error("leg {leg}: {failure}")]
 pub struct IkError {
     pub leg: usize,
     pub failure: IkFailure,
+}
+
+impl std::fmt::Display for IkError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.failure {
+            IkFailure::PointOutOfRange { .. } => write!(f, "{}", self.failure),
+            _ => write!(f, "leg {}: {}", self.leg, self.failure),
+        }
+    }
 }
 
 /// Forward kinematics has no platform position for these joint values (exhaustive, like

@@ -40,8 +40,9 @@ pub struct Masses {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Geometry {
-    /// Free-form name; a preset's name, or the file stem of a robot file.
-    #[serde(default)]
+    /// A label: a preset's name, or the file stem of a robot file. Never a path: output
+    /// folders are named after a sanitised copy. Not written when empty.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
     pub name: String,
     #[serde(default)]
     pub architecture: Architecture,
@@ -53,7 +54,8 @@ pub struct Geometry {
     pub rod_length: f64,
     /// α: rail angle from horizontal, degrees in [0, 90].
     pub rail_angle_deg: f64,
-    /// θ₁, θ₂, θ₃: leg azimuths about +z, degrees (0° = +x).
+    /// θ₁, θ₂, θ₃: leg azimuths about +z, degrees (0° = +x); exactly three.
+    #[serde(deserialize_with = "three_azimuths")]
     pub azimuths_deg: [f64; 3],
     /// Lowest carriage travel along the rail, mm.
     pub stroke_min: f64,
@@ -69,75 +71,12 @@ pub struct Geometry {
     pub masses: Option<Masses>,
 }
 
-/// The names `--robot` accepts besides a file path.
-pub const PRESET_NAMES: [&str; 2] = ["igus-delta-360", "kossel-mini"];
-
 impl Geometry {
-    /// The igus Delta 360 (DLE-DR-0001) exactly as DESIGN §2 gives it.
-    pub fn igus_delta_360() -> Self {
-        Geometry {
-            name: "igus-delta-360".into(),
-            architecture: Architecture::LinearDelta,
-            // The seed author's constants.m (liamjosephnolan/Delta-Manipulator).
-            base_radius: 222.247,
-            effector_radius: 42.0,
-            rod_length: 400.0,
-            // The seed's kinematics code: 45° rails, legs at 90°, 330°, 210°.
-            rail_angle_deg: 45.0,
-            azimuths_deg: [90.0, 330.0, 210.0],
-            // glowbuzzer's CAD-derived DLE_DR_0001 parameters: pivot radius 221.3 → 117.5 mm.
-            stroke_min: 0.0,
-            stroke_max: 146.8,
-            ball_joint_cone_deg: None,
-            rod_pair_spacing: Some(79.0),
-            // The seed's Simscape model data.
-            masses: Some(Masses {
-                slider_kg: 0.169,
-                rod_kg: 0.022,
-                platform_kg: 0.077,
-            }),
-        }
-    }
-
-    /// A vertical-rail printer delta. Numbers from Marlin's example configuration
-    /// `Marlin/example_configurations/delta/kossel_mini/Configuration.h` (MarlinFirmware/Marlin):
-    /// DELTA_DIAGONAL_ROD 215.0, DELTA_SMOOTH_ROD_OFFSET 145.0, DELTA_EFFECTOR_OFFSET 19.9,
-    /// DELTA_CARRIAGE_OFFSET 19.5, DELTA_PRINTABLE_RADIUS 90.0, MANUAL_Z_HOME_POS 250; towers
-    /// A, B, C at 210°, 330°, 90°. base_radius = SMOOTH_ROD_OFFSET − CARRIAGE_OFFSET, so that
-    /// base_radius − effector_radius is Marlin's DELTA_RADIUS (105.6). s = 0 is the top endstop.
-    /// The stroke is our derivation: with the bed 250 mm below the homed nozzle, the carriage
-    /// farthest from a nozzle at the printable radius sits 348 mm down the tower; 350 covers it.
-    pub fn kossel_mini() -> Self {
-        Geometry {
-            name: "kossel-mini".into(),
-            architecture: Architecture::LinearDelta,
-            base_radius: 125.5,
-            effector_radius: 19.9,
-            rod_length: 215.0,
-            rail_angle_deg: 90.0,
-            azimuths_deg: [210.0, 330.0, 90.0],
-            stroke_min: 0.0,
-            stroke_max: 350.0,
-            ball_joint_cone_deg: None,
-            rod_pair_spacing: None,
-            masses: None,
-        }
-    }
-
-    /// A preset by name, or `None`.
-    pub fn preset(name: &str) -> Option<Self> {
-        match name {
-            "igus-delta-360" => Some(Self::igus_delta_360()),
-            "kossel-mini" => Some(Self::kossel_mini()),
-            _ => None,
-        }
-    }
-
     /// Parses a robot TOML text and validates it. Unknown keys and missing fields are errors.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self, GeometryError> {
         let geometry: Geometry = toml::from_str(text).map_err(|err| GeometryError::Parse {
             origin: origin.to_string(),
-            message: parse_message(text, &err),
+            message: crate::excerpt::toml_message(text, &err),
         })?;
         geometry.validate()?;
         Ok(geometry)
@@ -156,8 +95,12 @@ impl Geometry {
             ("rod_length", self.rod_length),
         ];
         for (field, value) in positive {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(out_of_range(field, value, "a finite length > 0 mm"));
+            if !(value.is_finite() && value > 0.0 && value <= MAX_LENGTH_MM) {
+                return Err(out_of_range(
+                    field,
+                    value,
+                    &format!("a length in (0, {MAX_LENGTH_MM:e}] mm"),
+                ));
             }
         }
         if !(self.rail_angle_deg.is_finite() && (0.0..=90.0).contains(&self.rail_angle_deg)) {
@@ -193,8 +136,12 @@ impl Geometry {
             ("stroke_min", self.stroke_min),
             ("stroke_max", self.stroke_max),
         ] {
-            if !value.is_finite() {
-                return Err(out_of_range(field, value, "a finite travel in mm"));
+            if !(value.is_finite() && value.abs() <= MAX_LENGTH_MM) {
+                return Err(out_of_range(
+                    field,
+                    value,
+                    &format!("a travel in [−{MAX_LENGTH_MM:e}, {MAX_LENGTH_MM:e}] mm"),
+                ));
             }
         }
         if self.stroke_min >= self.stroke_max {
@@ -213,11 +160,11 @@ impl Geometry {
             }
         }
         if let Some(spacing) = self.rod_pair_spacing {
-            if !(spacing.is_finite() && spacing >= 0.0) {
+            if !(spacing.is_finite() && (0.0..=MAX_LENGTH_MM).contains(&spacing)) {
                 return Err(out_of_range(
                     "rod_pair_spacing",
                     spacing,
-                    "a finite length >= 0 mm",
+                    &format!("a length in [0, {MAX_LENGTH_MM:e}] mm"),
                 ));
             }
         }
@@ -239,36 +186,27 @@ impl Geometry {
 /// Two legs closer than this in azimuth are the same leg twice, and FK is degenerate.
 pub const MIN_AZIMUTH_GAP_DEG: f64 = 1e-6;
 
+/// The largest length or travel a robot file may hold, mm (a kilometre): beyond it f64
+/// squares of lengths lose the millimetre, and nothing built is that large.
+pub const MAX_LENGTH_MM: f64 = 1e6;
+
+/// `azimuths_deg` must hold exactly one azimuth per leg (a longer list is not cut short).
+fn three_azimuths<'de, D: serde::Deserializer<'de>>(input: D) -> Result<[f64; 3], D::Error> {
+    let values = Vec::<f64>::deserialize(input)?;
+    let count = values.len();
+    values.try_into().map_err(|_| {
+        serde::de::Error::custom(format!(
+            "azimuths_deg holds {count} value(s): accepted exactly 3, one per leg"
+        ))
+    })
+}
+
 fn out_of_range(field: &str, value: f64, accepted: &str) -> GeometryError {
     GeometryError::OutOfRange {
         field: field.to_string(),
         value,
         accepted: accepted.to_string(),
     }
-}
-
-/// toml's message alone does not name the key of a badly typed value ("invalid type: string
-/// \"wide\", expected f64"); the line it points at does, so it is appended. A span over a whole
-/// table (a missing field) is located only by its `[table]` header line.
-fn parse_message(text: &str, err: &toml::de::Error) -> String {
-    let message = err.message().to_string();
-    let Some(span) = err.span() else {
-        return message;
-    };
-    let start = span.start.min(text.len());
-    let end = span.end.clamp(start, text.len());
-    if !(text.is_char_boundary(start) && text.is_char_boundary(end)) {
-        return message;
-    }
-    let line_start = text[..start].rfind('\n').map_or(0, |at| at + 1);
-    let line_end = text[start..].find('\n').map_or(text.len(), |at| start + at);
-    let line = text[line_start..line_end].trim();
-    let whole_table = text[start..end].trim_end().contains('\n');
-    if line.is_empty() || (whole_table && !line.starts_with('[')) {
-        return message;
-    }
-    let number = text[..line_start].matches('\n').count() + 1;
-    format!("{message} (line {number}: {line})")
 }
 
 /// The smallest angle between two azimuths, degrees in [0, 180].

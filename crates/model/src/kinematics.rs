@@ -4,8 +4,8 @@
 
 use glam::DVec3;
 
-use crate::errors::{FkError, GeometryError, IkError};
-use crate::geometry::{Architecture, Geometry};
+use crate::errors::{FkError, GeometryError, IkError, IkFailure};
+use crate::geometry::{Architecture, Geometry, MAX_LENGTH_MM};
 use crate::linear;
 use crate::robot::{Joints, Model, Point, Sample};
 
@@ -45,8 +45,20 @@ pub fn evaluate(model: &Model, p: Point) -> Sample {
     }
 }
 
-/// Inverse kinematics with every limit checked; the first failing leg is reported.
+/// Inverse kinematics with every limit checked; the first failing leg is reported. A point
+/// with a coordinate that is not finite or beyond [`MAX_LENGTH_MM`] is refused first.
 pub fn ik(model: &Model, p: Point) -> Result<Joints, IkError> {
+    if !p.to_array().iter().all(|c| c.abs() <= MAX_LENGTH_MM) {
+        return Err(IkError {
+            leg: 0,
+            failure: IkFailure::PointOutOfRange {
+                x: p.x,
+                y: p.y,
+                z: p.z,
+                limit_mm: MAX_LENGTH_MM,
+            },
+        });
+    }
     match model.geometry.architecture {
         Architecture::LinearDelta => linear::ik(model, p),
     }

@@ -3,20 +3,24 @@
 //! metrics), the 3×3 singular values, and the sample grid. No GPU, no command line, no I/O.
 
 mod errors;
+mod excerpt;
 mod geometry;
 mod grid;
 mod kinematics;
 mod linalg;
 mod linear;
+mod presets;
 mod robot;
 mod scan;
 
 pub use errors::{FkError, GeometryError, GridError, IkError, IkFailure};
-pub use geometry::{Architecture, Geometry, Masses, MIN_AZIMUTH_GAP_DEG, PRESET_NAMES};
+pub use excerpt::{excerpt, toml_message, EXCERPT_CHARS};
+pub use geometry::{Architecture, Geometry, Masses, MAX_LENGTH_MM, MIN_AZIMUTH_GAP_DEG};
 pub use grid::{check_step, BoxMm, GridSpec, MAX_LAYER_SAMPLES};
 pub use kinematics::{evaluate, fk, ik, jacobian, sphere_intersection};
 pub use linalg::singular_values3;
 pub use linear::{ball_joint_angle_deg, leg_root, rod_vector, LegRoot};
+pub use presets::{PresetFacts, PRESET_NAMES};
 pub use robot::{
     reason_bit, Joints, Model, Point, Sample, REASON_ABOVE_STROKE, REASON_ASSEMBLY_MODE_BIT,
     REASON_BALL_JOINT, REASON_BELOW_STROKE, REASON_NO_SOLUTION,

@@ -28,16 +28,16 @@ pub struct Field {
     pub occupied: (DVec3, DVec3),
 }
 
-/// Builds the volume texture from a map; `values` is the metric, mapped through `range`.
-pub fn build_field(
-    grid: &GridSpec,
-    arrays: &MapArrays,
-    values: &[f32],
-    metric: Metric,
-    range: (f64, f64),
-    max_side: u32,
-) -> Field {
-    let dims = grid.dims;
+/// Host bytes one texel of the volume costs at most while the 3D view is drawn, a bound
+/// checked by the memory test of `map` (measured: 50 on llvmpipe). Its build holds the
+/// occupancy, metric sum, count and category (13), the distance transforms' seeds and f64
+/// field (10) and the smoothed and shading fields (8); the result is 10, and the driver's
+/// texture and its upload copy 10 each.
+pub const BYTES_PER_TEXEL: u64 = 56;
+
+/// The block of samples one texel averages, and the texture's dimensions: the smallest block
+/// that keeps every side within `max_side` and the texels within [`MAX_FIELD_TEXELS`].
+pub fn field_dims(dims: [u32; 3], max_side: u32) -> (u32, [u32; 3]) {
     let mut block = 1u32;
     while dims.iter().any(|&n| n.div_ceil(block) > max_side)
         || dims
@@ -48,7 +48,20 @@ pub fn build_field(
     {
         block += 1;
     }
-    let reduced = dims.map(|n| n.div_ceil(block));
+    (block, dims.map(|n| n.div_ceil(block)))
+}
+
+/// Builds the volume texture from a map; `values` is the metric, mapped through `range`.
+pub fn build_field(
+    grid: &GridSpec,
+    arrays: &MapArrays,
+    values: &[f32],
+    metric: Metric,
+    range: (f64, f64),
+    max_side: u32,
+) -> Field {
+    let dims = grid.dims;
+    let (block, reduced) = field_dims(dims, max_side);
     let [tx, ty, tz] = reduced.map(|n| n as usize);
     let mut occupancy = vec![0f32; tx * ty * tz];
     let mut weighted = vec![0f32; tx * ty * tz];

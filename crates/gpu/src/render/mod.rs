@@ -29,7 +29,7 @@ use deltaspace_map::figures::{
     ViewOptions,
 };
 use deltaspace_map::{write_bytes_atomic, Error};
-use deltaspace_model::Model;
+use deltaspace_model::{GridSpec, Model};
 
 pub use facts::MapFacts;
 pub use gpu::Renderer;
@@ -44,6 +44,22 @@ impl FigureRenderer for Renderer {
         settings: &FigureSettings,
     ) -> Result<Vec<PathBuf>, Error> {
         write_map_figures(self, out, map, settings)
+    }
+
+    /// The metric's copy (4 bytes a sample), the 3D view's volume ([`field::BYTES_PER_TEXEL`]
+    /// a texel: its build, its texture and the upload) and the canvases (RGBA, the view
+    /// supersampled, a few at once).
+    fn host_memory(&self, grid: &GridSpec, settings: &FigureSettings) -> u64 {
+        let (width, height) = settings.view.size;
+        let texels: u64 = field::field_dims(grid.dims, self.max_texture_3d())
+            .1
+            .iter()
+            .map(|&n| n as u64)
+            .product();
+        let pixels = width as u64 * height as u64;
+        4 * grid.len()
+            + field::BYTES_PER_TEXEL * texels
+            + pixels * 4 * (view3d::SUPERSAMPLE as u64).pow(2) * 2
     }
 
     fn pose_figure(

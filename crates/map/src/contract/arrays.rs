@@ -6,19 +6,41 @@ use super::{SampleRecord, METRICS};
 /// Records taken column by column at a time: 4096 × 48 bytes stay in a core's L2 cache.
 const COLUMN_CHUNK: usize = 4096;
 
-/// The per-sample arrays of a full map, x fastest, then y, then z.
-#[derive(Debug, Clone, Default, PartialEq)]
+/// The per-sample arrays of a full map, x fastest, then y, then z. A float array holds NaN
+/// where it has no value: every metric at an unreachable sample (`reasons` says why), and
+/// `roundtrip_mm` there and where FK of a reachable sample's joints failed. Equality compares
+/// the floats' bits, so that two maps with NaN in the same places are equal.
+#[derive(Debug, Clone, Default)]
 pub struct MapArrays {
     /// Reason bits; a sample is reachable exactly when its reasons are 0.
     pub reasons: Vec<u16>,
-    /// One array per metric of [`METRICS`], in order (empty where a saved folder lacks it).
+    /// One array per metric of [`METRICS`], in order (empty where a saved folder lacks it);
+    /// NaN at unreachable samples.
     pub metrics: Vec<Vec<f32>>,
-    /// |FK(IK(p)) − p| in mm (−1 where FK failed); empty unless the map is a round trip.
+    /// |FK(IK(p)) − p| in mm, NaN where unreachable or where FK failed; empty unless the map
+    /// is a round trip.
     pub roundtrip_mm: Vec<f32>,
 }
 
+impl PartialEq for MapArrays {
+    fn eq(&self, other: &Self) -> bool {
+        let bits = |a: &[f32], b: &[f32]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        self.reasons == other.reasons
+            && self.metrics.len() == other.metrics.len()
+            && self
+                .metrics
+                .iter()
+                .zip(&other.metrics)
+                .all(|(a, b)| bits(a, b))
+            && bits(&self.roundtrip_mm, &other.roundtrip_mm)
+    }
+}
+
 impl MapArrays {
-    /// Arrays with room for `samples` samples.
+    /// Empty arrays with room for `samples` samples (aborts where that memory cannot be had:
+    /// for small or already-checked sizes; see [`MapArrays::try_with_capacity`]).
     pub fn with_capacity(samples: usize) -> Self {
         MapArrays {
             reasons: Vec::with_capacity(samples),
@@ -30,7 +52,23 @@ impl MapArrays {
         }
     }
 
-    /// Appends `records`; with `roundtrip`, their round-trip errors too.
+    /// Arrays with room for `samples` samples, or the allocator's refusal: an allocation
+    /// that can fail is an error, not an abort.
+    pub fn try_with_capacity(samples: usize) -> Result<Self, std::collections::TryReserveError> {
+        let mut arrays = MapArrays {
+            reasons: Vec::new(),
+            metrics: vec![Vec::new(); METRICS.len()],
+            roundtrip_mm: Vec::new(),
+        };
+        arrays.reasons.try_reserve_exact(samples)?;
+        for array in &mut arrays.metrics {
+            array.try_reserve_exact(samples)?;
+        }
+        Ok(arrays)
+    }
+
+    /// Appends `records`; with `roundtrip`, their round-trip errors too. NaN replaces the
+    /// records' 0 (metrics) and −1 (round trip) where they hold no value.
     pub fn push(&mut self, records: &[SampleRecord], roundtrip: bool) {
         self.metrics.resize_with(METRICS.len(), Vec::new);
         self.reasons
@@ -38,12 +76,24 @@ impl MapArrays {
         // Column by column over chunks that stay in cache: one pass over the records' memory.
         for chunk in records.chunks(COLUMN_CHUNK) {
             for (index, array) in self.metrics.iter_mut().enumerate() {
-                array.extend(chunk.iter().map(|record| record.metric(index)));
+                array.extend(chunk.iter().map(|record| {
+                    if record.reasons() == 0 {
+                        record.metric(index)
+                    } else {
+                        f32::NAN
+                    }
+                }));
             }
         }
         if roundtrip {
-            self.roundtrip_mm
-                .extend(records.iter().map(SampleRecord::roundtrip_mm));
+            self.roundtrip_mm.extend(records.iter().map(|record| {
+                let value = record.roundtrip_mm();
+                if record.reasons() == 0 && value >= 0.0 {
+                    value
+                } else {
+                    f32::NAN
+                }
+            }));
         }
     }
 

@@ -25,13 +25,28 @@ pub enum ArrayData<'a> {
     F32(&'a [f32]),
 }
 
-/// An array read back from a file, in the same sample order as [`ArrayData`].
-#[derive(Debug, Clone, PartialEq)]
+/// An array read back from a file, in the same sample order as [`ArrayData`]. Equality is
+/// the files' equality: floats compare by their bits, so NaN (no value) equals NaN.
+#[derive(Debug, Clone)]
 pub enum OwnedArray {
     U8(Vec<u8>),
     U16(Vec<u16>),
     U32(Vec<u32>),
     F32(Vec<f32>),
+}
+
+impl PartialEq for OwnedArray {
+    fn eq(&self, other: &Self) -> bool {
+        match (self, other) {
+            (OwnedArray::U8(a), OwnedArray::U8(b)) => a == b,
+            (OwnedArray::U16(a), OwnedArray::U16(b)) => a == b,
+            (OwnedArray::U32(a), OwnedArray::U32(b)) => a == b,
+            (OwnedArray::F32(a), OwnedArray::F32(b)) => {
+                a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+            }
+            _ => false,
+        }
+    }
 }
 
 /// A point array of a .vti file: its name (shown by ParaView) and its samples.

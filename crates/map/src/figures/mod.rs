@@ -54,6 +54,9 @@ pub trait FigureRenderer {
         map: MapToDraw,
         settings: &FigureSettings,
     ) -> Result<Vec<PathBuf>, Error>;
+    /// The most host memory [`FigureRenderer::map_figures`] adds while it draws a map of
+    /// `grid` (see [`crate::MemoryEstimate`]).
+    fn host_memory(&self, grid: &GridSpec, settings: &FigureSettings) -> u64;
     /// The robot alone at `pose` into the PNG `path`.
     fn pose_figure(
         &self,

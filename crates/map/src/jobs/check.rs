@@ -5,7 +5,8 @@ use deltaspace_model::{check_step, default_box, snapped_default_box, step_for_sa
 
 use crate::jointmap::{compare_forward, joint_grid, run_routes, FkComparison, JointMapSummary};
 use crate::{
-    check_grid, choose, resolve_model, Accelerator, Backend, CheckReport, Error, Tolerances,
+    check_grid, choose, resolve_model, Accelerator, Backend, CheckReport, Error, MapError,
+    Tolerances,
 };
 
 /// What to check.
@@ -47,6 +48,23 @@ pub fn run_check(
 ) -> Result<CheckOutcome, Error> {
     let (geometry, model) = resolve_model(&request.robot)?;
     let tol = &request.tolerances;
+    tol.validate()?;
+    if request.step.is_none() && request.samples == 0 {
+        return Err(MapError::bad_parameter("samples", 0, "a number of samples >= 1").into());
+    }
+    if let Some((steps, tol_fk)) = request.fk {
+        if steps < 2 {
+            return Err(MapError::bad_parameter(
+                "fk_steps",
+                steps,
+                "2 ≤ N ≤ 2048 joint values per rail",
+            )
+            .into());
+        }
+        if !(tol_fk.is_finite() && tol_fk >= 0.0) {
+            return Err(MapError::bad_parameter("tol_fk", tol_fk, "a finite bound >= 0 mm").into());
+        }
+    }
     let step = match request.step {
         Some(step) => step,
         None => step_for_samples(&default_box(&model), request.samples),

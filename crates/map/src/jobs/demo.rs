@@ -14,8 +14,8 @@ use crate::figures::{resolve_pose, FigureSettings, MapToDraw, Metric, PoseReques
 use crate::sweep::DEFAULT_MAX_DESIGNS;
 use crate::trajectory::Overrides;
 use crate::{
-    choose, compute_map, write_atomic, write_bytes_atomic, Accelerator, Backend, Error, MapOptions,
-    NoProgress, Thresholds,
+    choose, compute_map, peak_rss_mib, write_bytes_atomic, write_map_summary, Accelerator, Backend,
+    Error, MapOptions, NoProgress, Thresholds,
 };
 
 /// The metrics of the gallery: dexterity, speed amplification, and why space is unreachable.
@@ -60,7 +60,11 @@ pub fn run_demo(
     };
     let mut evaluator = choose(Backend::Auto, adapter, accelerator)?.evaluator()?;
     let map = compute_map(evaluator.as_mut(), &model, &grid, &options, &NoProgress)?;
-    let summary = map.summary(&model, thresholds, Some(360.0));
+    let diameter = geometry
+        .preset_facts()
+        .and_then(|facts| facts.advertised_working_diameter_mm);
+    drop(evaluator);
+    let mut summary = map.summary(&model, thresholds, diameter);
     let arrays = map
         .arrays
         .as_ref()
@@ -72,8 +76,6 @@ pub fn run_demo(
         model: &model,
     };
     std::fs::create_dir_all(&request.out).map_err(|err| Error::io(request.out.display(), err))?;
-    let json = serde_json::to_string_pretty(&summary).expect("plain JSON");
-    write_atomic(&request.out.join("summary.json"), |w| writeln!(w, "{json}"))?;
     log(format!(
         "map: {} samples on {} in {:.2} s",
         summary.samples, summary.adapter, summary.seconds
@@ -101,6 +103,14 @@ pub fn run_demo(
             figures_start.elapsed().as_secs_f64()
         ));
     }
+    // The summary after its figures, as `map` writes it: the run's time and peak hold them.
+    summary.run.total_seconds = start.elapsed().as_secs_f64();
+    summary.run.peak_rss_mib = peak_rss_mib();
+    write_map_summary(&request.out, &summary)?;
+    log(format!(
+        "wrote {}",
+        request.out.join("summary.json").display()
+    ));
     let pose_path = request.out.join("pose_home.png");
     let pose = resolve_pose(&model, PoseRequest::Home, "demo")?;
     renderer.pose_figure(&pose_path, &model, &pose, &view)?;

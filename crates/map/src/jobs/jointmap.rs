@@ -5,13 +5,15 @@ use std::path::{Path, PathBuf};
 
 use deltaspace_model::{check_step, snapped_default_box, GridSpec};
 
+use super::file_safe;
 use crate::export::{write_npy, write_vti, ArrayData, GridFrame, NamedArray};
 use crate::jointmap::{
     joint_grid, joint_grid_with_step, plot, run_routes, JointMapSummary, Routes,
 };
+use crate::output::parent_of;
 use crate::{
-    check_memory, choose, remove_stale_partials, resolve_model, write_atomic, Accelerator, Backend,
-    Error,
+    check_memory, choose, resolve_model, write_atomic, Accelerator, Backend, Error, InsideFolder,
+    LockMode, MapError,
 };
 
 /// The joint grid: N values per rail, or a spacing in mm.
@@ -44,6 +46,10 @@ pub fn run_jointmap(
     request: &JointMapRequest,
     accelerator: &dyn Accelerator,
 ) -> Result<JointMapOutcome, Error> {
+    let near_type2 = request.near_type2;
+    if !(near_type2.is_finite() && (0.0..=1.0).contains(&near_type2)) {
+        return Err(MapError::bad_parameter("near_type2", near_type2, "[0, 1]").into());
+    }
     let (geometry, model) = resolve_model(&request.robot)?;
     let joints = match request.joints {
         JointSpacing::Step(step) => joint_grid_with_step(&model, step)?,
@@ -57,11 +63,11 @@ pub fn run_jointmap(
     check_memory(&grid, true, memory_limit_bytes)?;
     let out = request.out.clone().unwrap_or_else(|| {
         PathBuf::from("deltaspace-out")
-            .join(&geometry.name)
+            .join(file_safe(&geometry.name))
             .join("jointmap")
     });
-    std::fs::create_dir_all(&out).map_err(|err| Error::io(out.display(), err))?;
-    remove_stale_partials(&out);
+    // The folder `out` sits in is the robot's: a map run may be replacing it.
+    let folder = InsideFolder::open(&out, parent_of(&out), LockMode::Shared)?;
     let chosen = choose(Backend::Gpu, request.adapter.as_deref(), accelerator)?;
     let device = chosen.gpu()?;
     let mut evaluator = device.evaluator()?;
@@ -76,6 +82,7 @@ pub fn run_jointmap(
         memory_limit_bytes,
     )?;
     write_outputs(&out, &routes)?;
+    folder.finish();
     Ok(JointMapOutcome {
         summary: routes.summary,
         out,

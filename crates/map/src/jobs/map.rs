@@ -1,13 +1,16 @@
 //! `deltaspace map`: a robot's workspace map, its folder and its figures.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use deltaspace_model::{check_step, snapped_default_box, BoxMm, GridSpec};
 
+use super::file_safe;
 use crate::figures::{resolve_pose, xy_layers, FigureSettings, MapToDraw};
 use crate::{
-    check_memory, choose, compute_map, remove_stale_partials, resolve_model, write_map_folder,
-    Accelerator, Backend, Error, MapError, MapOptions, Progress, Summary, Thresholds,
+    check_memory, choose, compute_map, peak_rss_mib, resolve_model, write_map_folder,
+    write_map_summary, Accelerator, Backend, Error, MapError, MapFolder, MapOptions,
+    MemoryEstimate, Progress, Summary, Thresholds,
 };
 
 /// What to map, as the command line gives it.
@@ -23,7 +26,8 @@ pub struct MapRequest {
     pub adapter: Option<String>,
     /// Also the tallest centred cylinder of this diameter, mm.
     pub cylinder_diameter: Option<f64>,
-    /// Output folder; default deltaspace-out/<robot>.
+    /// Output folder; default deltaspace-out/<robot> (the name sanitised by [`file_safe`]).
+    /// Replaced as a whole (see `crate::swap`): absent, empty or a deltaspace folder only.
     pub out: Option<PathBuf>,
     /// Only per-layer reductions: no arrays, no figures.
     pub summary_only: bool,
@@ -58,8 +62,9 @@ pub fn validate_thresholds(thresholds: Thresholds) -> Result<(), MapError> {
     Ok(())
 }
 
-/// Runs a map: validates everything before any work, evaluates on the chosen backend,
-/// writes the folder and draws the figures.
+/// Runs a map: validates everything before any work, locks the output folder, evaluates on
+/// the chosen backend, writes the new folder and its figures beside the old one and swaps
+/// them (`crate::swap`): a reader sees the old map or the new one, never a mix.
 pub fn run_map(
     request: &MapRequest,
     accelerator: &dyn Accelerator,
@@ -82,16 +87,20 @@ pub fn run_map(
         None => snapped_default_box(&model, check_step(request.step)?),
     };
     let grid = GridSpec::from_box(bounds, request.step)?;
+    let started = Instant::now();
     let full = !request.summary_only;
     let memory_limit_bytes = request.max_memory_mib.saturating_mul(1 << 20);
+    // The arrays alone over the limit: refused before any device opens (the whole run is
+    // held to it below, once they have).
     check_memory(&grid, full, memory_limit_bytes)?;
     let out = request
         .out
         .clone()
-        .unwrap_or_else(|| PathBuf::from("deltaspace-out").join(&geometry.name));
-    let diameter = request
-        .cylinder_diameter
-        .or((geometry.name == "igus-delta-360").then_some(360.0));
+        .unwrap_or_else(|| PathBuf::from("deltaspace-out").join(file_safe(&geometry.name)));
+    // A preset's advertised working diameter, for the preset's very geometry only.
+    let diameter = request.cylinder_diameter.or(geometry
+        .preset_facts()
+        .and_then(|facts| facts.advertised_working_diameter_mm));
     // Figure options fail before any work: a bad pose, or a z off the grid.
     if let Some(settings) = &request.figures {
         resolve_pose(&model, settings.pose, "pose")?;
@@ -105,8 +114,8 @@ pub fn run_map(
             }
         }
     }
-    std::fs::create_dir_all(&out).map_err(|err| Error::io(out.display(), err))?;
-    remove_stale_partials(&out);
+    // From here until the swap no other run writes `out`; a failure removes what it made.
+    let folder = MapFolder::open(&out)?;
     let mut notes = Vec::new();
     let chosen = choose(request.backend, request.adapter.as_deref(), accelerator)?;
     if let Some(err) = &chosen.fallback {
@@ -119,44 +128,79 @@ pub fn run_map(
         memory_limit_bytes,
         roundtrip: request.roundtrip,
     };
-    let mut evaluator = chosen.evaluator()?;
-    let map = compute_map(evaluator.as_mut(), &model, &grid, &options, progress)?;
-    let summary = map.summary(&model, request.thresholds, diameter);
-    write_map_folder(&out, &map, &summary, &geometry)?;
-    let mut figures = Vec::new();
-    if let Some(settings) = &request.figures {
-        xy_layers(&grid, &summary, settings.z)?;
-        match &map.arrays {
-            None => notes.push(
+    // The figures' renderer opens before the estimate, so that its device counts in it.
+    let drawing = match (&request.figures, full) {
+        (Some(settings), true) => Some((
+            settings,
+            match &chosen.device {
+                Some(device) => device.renderer(),
+                None => choose(Backend::Gpu, request.adapter.as_deref(), accelerator)
+                    .and_then(|gpu| gpu.gpu()?.renderer()),
+            },
+        )),
+        (Some(_), false) => {
+            notes.push(
                 "figures skipped: a summary-only map has no per-sample arrays to draw".into(),
-            ),
-            Some(arrays) => {
-                let renderer = match &chosen.device {
-                    Some(device) => device.renderer(),
-                    None => choose(Backend::Gpu, request.adapter.as_deref(), accelerator)
-                        .and_then(|gpu| gpu.gpu()?.renderer()),
+            );
+            None
+        }
+        (None, _) => None,
+    };
+    let mut evaluator = chosen.evaluator()?;
+    let figure_bytes = match &drawing {
+        Some((settings, Ok(renderer))) => renderer.host_memory(&grid, settings),
+        _ => 0,
+    };
+    let estimate = MemoryEstimate::new(&grid, &options, evaluator.as_ref(), figure_bytes);
+    estimate.check(memory_limit_bytes)?;
+    let map = compute_map(evaluator.as_mut(), &model, &grid, &options, progress)?;
+    // The evaluator's slabs go before the figures' volume comes.
+    drop(evaluator);
+    let mut summary = map.summary(&model, request.thresholds, diameter);
+    let staging = folder.stage()?;
+    let new = staging.path().to_path_buf();
+    write_map_folder(&new, &map, &summary, &geometry)?;
+    let mut figures = Vec::new();
+    if let (Some((settings, renderer)), Some(arrays)) = (drawing, &map.arrays) {
+        xy_layers(&grid, &summary, settings.z)?;
+        match renderer {
+            Ok(renderer) => {
+                let map = MapToDraw {
+                    grid: &grid,
+                    arrays,
+                    summary: &summary,
+                    model: &model,
                 };
-                match renderer {
-                    Ok(renderer) => {
-                        let map = MapToDraw {
-                            grid: &grid,
-                            arrays,
-                            summary: &summary,
-                            model: &model,
-                        };
-                        figures = renderer.map_figures(&out, map, settings)?;
-                    }
-                    Err(err) => notes.push(format!(
-                        "figures skipped (they are drawn on the GPU): {err}"
-                    )),
-                }
+                figures = renderer.map_figures(&new, map, settings)?;
             }
+            Err(err) => notes.push(format!(
+                "figures skipped (they are drawn on the GPU): {err}"
+            )),
         }
     }
+    // The run's whole time and memory, arrays and figures included, and the estimate.
+    summary.run.total_seconds = started.elapsed().as_secs_f64();
+    summary.run.peak_rss_mib = peak_rss_mib();
+    summary.run.estimated_peak_mib = Some(estimate.peak_mib());
+    write_map_summary(&new, &summary)?;
+    folder.replace(staging)?;
+    // The figures' paths in the folder as it is now.
+    let figures = figures
+        .iter()
+        .map(|path| renamed(path, &new, &out))
+        .collect();
     Ok(MapOutcome {
         summary,
         out,
         figures,
         notes,
     })
+}
+
+/// `path`, written under `from`, as it is named under `to`.
+fn renamed(path: &Path, from: &Path, to: &Path) -> PathBuf {
+    match path.strip_prefix(from) {
+        Ok(rest) => to.join(rest),
+        Err(_) => path.to_path_buf(),
+    }
 }

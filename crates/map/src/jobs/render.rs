@@ -5,11 +5,16 @@ use std::path::{Path, PathBuf};
 
 use deltaspace_model::Geometry;
 
+use super::file_safe;
 use crate::figures::{
     resolve_pose, xy_layers, FigureRenderer, FigureSettings, MapToDraw, Pose, PoseRequest,
     ViewOptions,
 };
-use crate::{choose, load_map_folder, resolve_model, Accelerator, Backend, Error, GpuError};
+use crate::output::parent_of;
+use crate::{
+    choose, load_map_folder, lock_folder, resolve_model, Accelerator, Backend, Error, GpuError,
+    InsideFolder, LockMode,
+};
 
 /// The figures are drawn on the GPU: a missing adapter is an error here.
 pub(crate) fn renderer(
@@ -27,7 +32,9 @@ pub(crate) fn renderer(
         })
 }
 
-/// Redraws the figures of the map folder `dir` into `out` (default `dir`).
+/// Redraws the figures of the map folder `dir` into `out` (default `dir`), each file
+/// atomically, under the folder locks of `crate::swap` (`dir` exclusively when the figures
+/// go into it, else shared, and `out` exclusively): no map replaces `dir` meanwhile.
 pub fn render_folder(
     dir: &Path,
     out: Option<&Path>,
@@ -35,6 +42,25 @@ pub fn render_folder(
     adapter: Option<&str>,
     accelerator: &dyn Accelerator,
 ) -> Result<Vec<PathBuf>, Error> {
+    let into_dir = match out {
+        None => true,
+        Some(out) => match (std::fs::canonicalize(dir), std::fs::canonicalize(out)) {
+            (Ok(dir), Ok(out)) => dir == out,
+            _ => false,
+        },
+    };
+    // A folder that is not there has no lock; loading it says what is wrong.
+    let _dir_lock = match std::fs::metadata(dir) {
+        Ok(meta) if meta.is_dir() => {
+            let mode = if into_dir {
+                LockMode::Exclusive
+            } else {
+                LockMode::Shared
+            };
+            Some(lock_folder(dir, dir, mode)?)
+        }
+        _ => None,
+    };
     let saved = load_map_folder(dir)?;
     xy_layers(&saved.grid, &saved.summary, settings.z)?;
     resolve_pose(&saved.model, settings.pose, "pose")?;
@@ -45,7 +71,15 @@ pub fn render_folder(
         summary: &saved.summary,
         model: &saved.model,
     };
-    renderer.map_figures(out.unwrap_or(dir), map, settings)
+    match out {
+        Some(out) if !into_dir => {
+            let folder = InsideFolder::open(out, out, LockMode::Exclusive)?;
+            let written = renderer.map_figures(out, map, settings)?;
+            folder.finish();
+            Ok(written)
+        }
+        _ => renderer.map_figures(dir, map, settings),
+    }
 }
 
 /// What `pose` drew.
@@ -55,7 +89,8 @@ pub struct PoseOutcome {
     pub path: PathBuf,
 }
 
-/// Draws `robot` at `request` into `out` (default deltaspace-out/<robot>/pose.png).
+/// Draws `robot` at `request` into `out` (default deltaspace-out/<robot>/pose.png, the
+/// name sanitised by [`file_safe`]), holding a shared lock of the folder the PNG sits in.
 pub fn draw_pose(
     robot: &str,
     request: PoseRequest,
@@ -70,10 +105,13 @@ pub fn draw_pose(
     let renderer = renderer(adapter, accelerator, "pose")?;
     let path = out.map(Path::to_path_buf).unwrap_or_else(|| {
         PathBuf::from("deltaspace-out")
-            .join(&geometry.name)
+            .join(file_safe(&geometry.name))
             .join("pose.png")
     });
+    let holder = parent_of(&path);
+    let folder = InsideFolder::open(holder, holder, LockMode::Shared)?;
     renderer.pose_figure(&path, &model, &pose, view)?;
+    folder.finish();
     Ok(PoseOutcome {
         geometry,
         pose,

@@ -3,13 +3,14 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::output::parent_of;
 use crate::trajectory::plot_velocity::FigureLabels;
 use crate::trajectory::report::Report;
 use crate::trajectory::{
     plan, plot_path, plot_velocity, report, sample_plan, samples_csv, validate, DriveLimits,
     Overrides, TrajectoryError, Waypoints,
 };
-use crate::{resolve_model, write_atomic, write_bytes_atomic, Error};
+use crate::{resolve_model, write_atomic, write_bytes_atomic, Error, InsideFolder, LockMode};
 
 /// What to plan.
 #[derive(Debug, Clone)]
@@ -34,23 +35,27 @@ pub struct TrajOutcome {
     pub clean: bool,
 }
 
-/// A robot name as one path component.
+/// The longest name [`file_safe`] gives, in bytes: far under any file system's limit.
+const MAX_NAME: usize = 100;
+
+/// A robot name as one path component: the one sanitiser of every default output path
+/// (`deltaspace-out/<name>/…`). A name is a label: letters, digits, `-`, `_` and `.` are
+/// kept, anything else (`/`, `\`, spaces, …) becomes `_`; a leading `.` becomes `_` (no
+/// hidden folder, no `..`); an empty name, or one of dots only, is `robot`; the result is
+/// at most 100 bytes.
 pub fn file_safe(name: &str) -> String {
-    let cleaned: String = name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    if cleaned.is_empty() || cleaned.chars().all(|c| c == '.') {
-        "robot".into()
-    } else {
-        cleaned
+    if name.is_empty() || name.chars().all(|c| c == '.') {
+        return "robot".into();
     }
+    let mut cleaned = String::new();
+    for (i, c) in name.chars().enumerate() {
+        let keep = c.is_ascii_alphanumeric() || c == '-' || c == '_' || (c == '.' && i > 0);
+        if cleaned.len() >= MAX_NAME {
+            break;
+        }
+        cleaned.push(if keep { c } else { '_' });
+    }
+    cleaned
 }
 
 pub fn run_traj(request: &TrajRequest) -> Result<TrajOutcome, Error> {
@@ -86,7 +91,8 @@ pub fn run_traj(request: &TrajRequest) -> Result<TrajOutcome, Error> {
             .join(file_safe(&geometry.name))
             .join("traj")
     });
-    std::fs::create_dir_all(&out).map_err(|err| Error::io(out.display(), err))?;
+    // The folder `out` sits in is the robot's: a map run may be replacing it.
+    let folder = InsideFolder::open(&out, parent_of(&out), LockMode::Shared)?;
     let csv_path = out.join("samples.csv");
     write_atomic(&csv_path, |writer| {
         samples_csv::write(writer, &samples, &validation)
@@ -113,9 +119,32 @@ pub fn run_traj(request: &TrajRequest) -> Result<TrajOutcome, Error> {
         .collect();
     let json = serde_json::to_string_pretty(&report).expect("the report is plain data");
     write_bytes_atomic(&report_path, format!("{json}\n").as_bytes())?;
+    folder.finish();
     Ok(TrajOutcome {
         report,
         json,
         clean: validation.is_clean(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::file_safe;
+
+    #[test]
+    fn a_robot_name_is_one_harmless_path_component() {
+        for (name, safe) in [
+            ("igus-delta-360", "igus-delta-360"),
+            ("..", "robot"),
+            ("", "robot"),
+            ("../../etc/x", "_._.._etc_x"),
+            ("/abs/y", "_abs_y"),
+            (".hidden", "_hidden"),
+            ("a b\\c", "a_b_c"),
+        ] {
+            assert_eq!(file_safe(name), safe, "{name:?}");
+        }
+        assert_eq!(file_safe(&"x".repeat(300)).len(), 100);
+        assert_eq!(file_safe(&"é".repeat(300)).len(), 100);
+    }
 }

@@ -5,6 +5,7 @@ use std::cmp::Ordering;
 use serde::{Deserialize, Serialize};
 
 use super::error::SweepError;
+use deltaspace_model::{excerpt, EXCERPT_CHARS};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -54,11 +55,16 @@ impl Objective {
         let mut primary = None;
         let mut then = None;
         for (key, value) in table {
-            let (is_then, direction) =
-                direction_key(key).ok_or_else(|| bad(format!("unknown key `{key}`")))?;
+            let (is_then, direction) = direction_key(key)
+                .ok_or_else(|| bad(format!("unknown key `{}`", excerpt(key, EXCERPT_CHARS))))?;
             let field = value
                 .as_str()
-                .ok_or_else(|| bad(format!("{key} = {value}: give a field name as a string")))?
+                .ok_or_else(|| {
+                    bad(format!(
+                        "{key} = {}: give a field name as a string",
+                        excerpt(&value.to_string(), EXCERPT_CHARS)
+                    ))
+                })?
                 .to_string();
             let slot = if is_then { &mut then } else { &mut primary };
             if slot.replace((field, direction)).is_some() {

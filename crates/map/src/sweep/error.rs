@@ -1,9 +1,13 @@
-//! What a sweep can fail with. Every variant names the field, the value and what is accepted.
+//! What a sweep can fail with. Every variant names the field, the value and what is accepted;
+//! a key or value taken from the spec is quoted as a short excerpt, however long it is.
 
 use thiserror::Error;
 
 use crate::{MapError, WriteError};
-use deltaspace_model::GeometryError;
+use deltaspace_model::{excerpt, GeometryError, EXCERPT_CHARS};
+
+/// The characters of a key (a parameter or field name) a message quotes: every real one fits.
+const KEY_CHARS: usize = 40;
 
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
@@ -16,9 +20,12 @@ pub enum SweepError {
     Parse { origin: String, message: String },
     #[error("sweep spec: base robot: {0}")]
     Robot(GeometryError),
-    #[error("[params] {name}: not a geometry field that can be swept; accepted: {accepted}")]
+    #[error(
+        "[params] {}: not a geometry field that can be swept; accepted: {accepted}",
+        excerpt(.name, KEY_CHARS)
+    )]
     UnknownParam { name: String, accepted: String },
-    #[error("[params] {name}: {message}")]
+    #[error("[params] {}: {message}", excerpt(.name, KEY_CHARS))]
     BadParam { name: String, message: String },
     #[error("[params] is empty: give at least one parameter, e.g. rod_length = [380, 400, 420]")]
     NoParams,
@@ -31,7 +38,10 @@ pub enum SweepError {
         counts: String,
         limit: u64,
     },
-    #[error("{role} {field}: not a summary field; accepted: {accepted}")]
+    #[error(
+        "{role} {}: not a summary field; accepted: {accepted}",
+        excerpt(.field, KEY_CHARS)
+    )]
     UnknownField {
         role: &'static str,
         field: String,
@@ -41,7 +51,7 @@ pub enum SweepError {
     NeedsDiameter { role: &'static str, field: String },
     #[error("[objective]: {message}; accepted: maximise = \"FIELD\" or minimise = \"FIELD\", optionally then_maximise / then_minimise = \"FIELD\" to break ties")]
     BadObjective { message: String },
-    #[error("[constraints] {field} = {text:?}: accepted \"OP NUMBER\" with OP one of >=, >, <=, <, e.g. \">= 0.2\" (or a list of such)")]
+    #[error("[constraints] {} = {:?}: accepted \"OP NUMBER\" with OP one of >=, >, <=, <, e.g. \">= 0.2\" (or a list of such)", excerpt(.field, KEY_CHARS), excerpt(.text, EXCERPT_CHARS))]
     BadConstraint { field: String, text: String },
     #[error("{field} = {value}: accepted {accepted}")]
     BadValue {
@@ -49,7 +59,7 @@ pub enum SweepError {
         value: f64,
         accepted: &'static str,
     },
-    #[error("--shard {text}: {message}; accepted K/N with 1 <= K <= N, e.g. --shard 2/8")]
+    #[error("--shard {}: {message}; accepted K/N with 1 <= K <= N, e.g. --shard 2/8", excerpt(.text, EXCERPT_CHARS))]
     BadShard { text: String, message: String },
     #[error("{dir}: {message}; rerun with --restart to discard the earlier results")]
     Resume { dir: String, message: String },

@@ -1,10 +1,12 @@
 //! `sweep-merge`: the shards of one sweep combined into the outputs a single run writes.
-//! Every shard must belong to the same spec and grid, all N must be there once each, and
-//! each must be complete, with exactly its own designs.
+//! Every shard must belong to the same spec and grid (the spec file's name and `batch` may
+//! differ), all N must be there once each, and each must be complete, with exactly its own
+//! designs, each row checked as a resumed run checks it.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use super::changes::Changes;
 use super::error::SweepError;
 use super::finish::{finish, Finished};
 use super::results::{self, Row};
@@ -60,8 +62,15 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, SweepError> {
                 dir.display()
             ))
         };
-        if state.table_hash != first.table_hash || state.spec_hash != first.spec_hash {
-            return Err(differs("specs"));
+        // By value, key by key: shards of one spec saved under two file names still merge.
+        let changes = Changes::between(&first.spec, &state.spec);
+        let mut changed = changes.table;
+        changed.extend(changes.ranking);
+        if state.table_hash != first.table_hash && changed.is_empty() {
+            changed.push("the table digest".into());
+        }
+        if !changed.is_empty() {
+            return Err(differs(&format!("specs ({})", changed.join("; "))));
         }
         if state.box_mm != first.box_mm || state.dims != first.dims {
             return Err(differs("grids"));

@@ -6,11 +6,14 @@
 //!
 //! Data flow: [`spec`] (TOML: base robot, `[params]`, grid, `[objective]`, `[constraints]`) →
 //! [`bounds`] (the common box) → [`batch`] (GPU or CPU) → [`results`] (results.csv, appended
-//! per batch) and [`state`] (sweep.json: what resuming checks) → [`rank`] and [`finish`]
-//! (best.toml, [`plot`], the JSON). [`run`] drives one run (resume, `--shard`); [`merge`]
-//! combines shards.
+//! per batch, each row with its `row_digest`) and [`state`] (sweep.json: what resuming
+//! checks) → [`rank`] and [`finish`] (best.toml, [`plot`], the JSON). [`run`] drives one run
+//! (resume, `--shard`); [`merge`] combines shards. Resuming compares the folder's spec with
+//! this one key by key ([`changes`]: a refusal names what changed) and checks every row kept
+//! ([`results`]: its swept values against the design list, its digest against its cells).
 
 pub mod bounds;
+pub mod changes;
 pub mod criteria;
 mod error;
 pub mod fields;

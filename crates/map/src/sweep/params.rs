@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::error::SweepError;
-use deltaspace_model::Geometry;
+use deltaspace_model::{excerpt, Geometry, EXCERPT_CHARS};
 
 /// The geometry fields a sweep may vary (the kinematic ones; masses and the drawing-only
 /// rod spacing do not change the workspace).
@@ -57,6 +57,11 @@ pub fn apply(geometry: &mut Geometry, name: &str, value: f64) -> bool {
         _ => return false,
     }
     true
+}
+
+/// A TOML value as the spec wrote it, cut to a short excerpt for messages.
+fn quote(value: &impl std::fmt::Display) -> String {
+    excerpt(&value.to_string(), EXCERPT_CHARS)
 }
 
 /// A value written in a spec: a TOML integer or float.
@@ -123,7 +128,8 @@ pub fn read(name: &str, value: &toml::Value) -> Result<Values, SweepError> {
             }
             let mut values = Vec::with_capacity(items.len());
             for item in items {
-                let v = number(item).ok_or_else(|| bad(name, format!("{item} is not a number")))?;
+                let v = number(item)
+                    .ok_or_else(|| bad(name, format!("{} is not a number", quote(item))))?;
                 if !v.is_finite() {
                     return Err(bad(name, format!("{v} is not a finite number")));
                 }
@@ -139,7 +145,10 @@ pub fn read(name: &str, value: &toml::Value) -> Result<Values, SweepError> {
                 if !["start", "stop", "step"].contains(&key.as_str()) {
                     return Err(bad(
                         name,
-                        format!("unknown key `{key}` in a range; accepted: start, stop, step"),
+                        format!(
+                            "unknown key `{}` in a range; accepted: start, stop, step",
+                            quote(key)
+                        ),
                     ));
                 }
             }
@@ -151,7 +160,7 @@ pub fn read(name: &str, value: &toml::Value) -> Result<Values, SweepError> {
                     )
                 })?;
                 let v = number(item)
-                    .ok_or_else(|| bad(name, format!("{key} = {item} is not a number")))?;
+                    .ok_or_else(|| bad(name, format!("{key} = {} is not a number", quote(item))))?;
                 if v.is_finite() {
                     Ok(v)
                 } else {
@@ -182,7 +191,8 @@ pub fn read(name: &str, value: &toml::Value) -> Result<Values, SweepError> {
         other => Err(bad(
             name,
             format!(
-                "{other} is neither a value list [a, b, ...] nor a range {{ start, stop, step }}"
+                "{} is neither a value list [a, b, ...] nor a range {{ start, stop, step }}",
+                quote(other)
             ),
         )),
     }

@@ -3,13 +3,26 @@
 //! which [`load`] cuts off. Every field is on one line (error messages lose their line
 //! breaks), and numbers print in Rust's shortest round-trip form, so a row read back and
 //! written again is the same bytes.
+//!
+//! A row read back is checked before a resumed run keeps it: its swept values must be those
+//! its design index gives in this spec's design list, and its last cell, `row_digest`, must
+//! be the digest of its other cells and the spec's table digest. The digest is written with
+//! the row, in the same line and the same append, so it needs no other file and survives a
+//! killed run exactly as the row does; a merge writes the same bytes as a single run. It
+//! catches a value edited by hand (`reachable`, `error`, a summary field), which the spec
+//! alone cannot, and a row copied from a sweep with another grid; it is FNV-1a, not a
+//! keyed hash, so it does not stop someone who recomputes it on purpose.
 
 use std::io::Write;
 use std::path::Path;
 
 use super::error::SweepError;
 use super::fields::FIELDS;
-use super::spec::SweepSpec;
+use super::spec::{fnv1a, SweepSpec};
+use deltaspace_model::{excerpt, EXCERPT_CHARS};
+
+/// The last column: the digest of the row's other cells (see the module's documentation).
+pub const DIGEST_COLUMN: &str = "row_digest";
 
 /// One design's row. `fields` is `None` for a design that failed validation.
 #[derive(Debug, Clone, PartialEq)]
@@ -22,13 +35,20 @@ pub struct Row {
     pub fields: Option<Vec<Option<f64>>>,
 }
 
-/// The column names: design, the parameters, error, then every summary field path.
+/// The column names: design, the parameters, error, every summary field path, row_digest.
 pub fn header(spec: &SweepSpec) -> Vec<String> {
     std::iter::once("design".to_string())
         .chain(spec.params.iter().map(|p| p.name.clone()))
         .chain(std::iter::once("error".to_string()))
         .chain(FIELDS.iter().map(|f| f.path.to_string()))
+        .chain(std::iter::once(DIGEST_COLUMN.to_string()))
         .collect()
+}
+
+/// The digest of a row's cells (all but the digest itself) under `key`, the table digest.
+fn row_digest(key: &str, cells: &[String]) -> String {
+    let body = csv_line(cells);
+    fnv1a(format!("{key}\n{body}").as_bytes())
 }
 
 fn csv_line(fields: &[String]) -> String {
@@ -62,20 +82,65 @@ impl Row {
         out
     }
 
-    /// The row as one CSV line, newline included.
-    pub fn line(&self) -> String {
-        csv_line(&self.record())
+    /// The row as one CSV line, its digest under `key` (the table digest) last, newline
+    /// included.
+    pub fn line(&self, key: &str) -> String {
+        let mut cells = self.record();
+        let digest = row_digest(key, &cells);
+        cells.push(digest);
+        csv_line(&cells)
     }
 
-    /// Parses one line written by [`Row::line`] for a spec with `params` parameters.
-    fn parse(line: &str, params: usize) -> Option<Row> {
+    /// Parses one line written by [`Row::line`] for `spec` (table digest `key`), checking its
+    /// swept values against the design list and its digest against its cells; the error
+    /// says what is wrong.
+    fn check(line: &str, spec: &SweepSpec, key: &str) -> Result<Row, String> {
+        let (row, digest) = Row::parse(line, spec.params.len())
+            .ok_or_else(|| "it is not a row of this sweep".to_string())?;
+        let total = spec.design_count();
+        if row.design >= total {
+            return Err(format!(
+                "design {} is not a design of this sweep (0..{total})",
+                row.design
+            ));
+        }
+        let expected = spec.design_values(row.design);
+        for ((param, found), wanted) in spec.params.iter().zip(&row.values).zip(&expected) {
+            if found.to_bits() != wanted.to_bits() {
+                return Err(format!(
+                    "design {} has {} = {found}, but design {} of this spec has {} = {wanted} \
+                     (values {}); the row was edited or is another sweep's",
+                    row.design,
+                    param.name,
+                    row.design,
+                    param.name,
+                    excerpt(&serde_json::json!(param.values).to_string(), EXCERPT_CHARS)
+                ));
+            }
+        }
+        if row_digest(key, &row.record()) != digest {
+            return Err(format!(
+                "design {}: its cells do not match its {DIGEST_COLUMN} (a value such as \
+                 reachable or error was edited after the row was written, or the row is \
+                 another sweep's)",
+                row.design
+            ));
+        }
+        Ok(row)
+    }
+
+    /// Parses one line written by [`Row::line`] for a spec with `params` parameters: the
+    /// row, and its digest cell as written.
+    fn parse(line: &str, params: usize) -> Option<(Row, String)> {
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(false)
             .from_reader(line.as_bytes());
-        let record = reader.records().next()?.ok()?;
-        if record.len() != 2 + params + FIELDS.len() {
+        let mut record = reader.records().next()?.ok()?;
+        if record.len() != 3 + params + FIELDS.len() {
             return None;
         }
+        let digest = record.get(record.len() - 1)?.to_string();
+        record.truncate(record.len() - 1);
         let number = |text: &str| text.parse::<f64>().ok().filter(|v| v.is_finite());
         let design = record.get(0)?.parse().ok()?;
         let values = (1..=params)
@@ -97,12 +162,15 @@ impl Row {
                 .collect::<Option<Vec<Option<f64>>>>()?;
             Some(parsed)
         };
-        Some(Row {
-            design,
-            values,
-            error,
-            fields,
-        })
+        Some((
+            Row {
+                design,
+                values,
+                error,
+                fields,
+            },
+            digest,
+        ))
     }
 }
 
@@ -117,8 +185,8 @@ pub struct Loaded {
 
 /// Reads the rows of `path` (none if it does not exist), leaving the file as it is. A last
 /// line without its newline is the torn tail of a killed append: it is not a row, and
-/// [`Loaded::discarded_bytes`] counts it. Any other line that is not a row of this spec, or a
-/// header that is not this spec's, is refused.
+/// [`Loaded::discarded_bytes`] counts it. Any other line that is not a row of this spec (see
+/// [`Row::check`]), or a header that is not this spec's, is refused.
 pub fn read(path: &Path, spec: &SweepSpec) -> Result<Loaded, SweepError> {
     let text = match std::fs::read(path) {
         Ok(bytes) => bytes,
@@ -145,10 +213,11 @@ pub fn read(path: &Path, spec: &SweepSpec) -> Result<Loaded, SweepError> {
     let expected = csv_line(&header(spec));
     match lines.next() {
         Some(first) if first == expected.trim_end() => {}
-        Some(_) => {
-            return Err(refuse(
-                "its columns are not those of this spec (other [params]?)".into(),
-            ))
+        Some(first) => {
+            return Err(refuse(format!(
+                "its columns are not those of this spec (other [params]?): {}",
+                excerpt(first, 2 * EXCERPT_CHARS)
+            )))
         }
         None if text.is_empty() => {
             return Ok(Loaded {
@@ -159,12 +228,14 @@ pub fn read(path: &Path, spec: &SweepSpec) -> Result<Loaded, SweepError> {
         }
         None => return Err(refuse("results.csv has no header line".into())),
     }
+    let key = spec.table_hash();
     let mut rows = Vec::new();
     for (number, line) in lines.enumerate() {
-        let row = Row::parse(line, spec.params.len()).ok_or_else(|| {
+        let row = Row::check(line, spec, &key).map_err(|why| {
             refuse(format!(
-                "line {} of results.csv is not a row of this sweep: {line}",
-                number + 2
+                "line {}: {why}: {}",
+                number + 2,
+                excerpt(line, 2 * EXCERPT_CHARS)
             ))
         })?;
         rows.push(row);
@@ -210,9 +281,10 @@ pub fn create(path: &Path, spec: &SweepSpec) -> Result<(), SweepError> {
         .map_err(|err| SweepError::from_output(path, err))
 }
 
-/// Appends one batch of rows in a single write, then fsyncs.
-pub fn append(path: &Path, rows: &[Row]) -> Result<(), SweepError> {
-    let bytes: String = rows.iter().map(Row::line).collect();
+/// Appends one batch of rows of `spec` in a single write, then fsyncs.
+pub fn append(path: &Path, spec: &SweepSpec, rows: &[Row]) -> Result<(), SweepError> {
+    let key = spec.table_hash();
+    let bytes: String = rows.iter().map(|row| row.line(&key)).collect();
     let mut file = std::fs::OpenOptions::new()
         .append(true)
         .open(path)
@@ -226,10 +298,11 @@ pub fn append(path: &Path, rows: &[Row]) -> Result<(), SweepError> {
 pub fn write_sorted(path: &Path, spec: &SweepSpec, rows: &mut [Row]) -> Result<(), SweepError> {
     rows.sort_by_key(|row| row.design);
     let header = csv_line(&header(spec));
+    let key = spec.table_hash();
     crate::write_atomic(path, |w| {
         w.write_all(header.as_bytes())?;
         for row in rows.iter() {
-            w.write_all(row.line().as_bytes())?;
+            w.write_all(row.line(&key).as_bytes())?;
         }
         Ok(())
     })

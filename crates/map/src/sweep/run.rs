@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use super::bounds::common_box;
+use super::changes::Changes;
 use super::error::SweepError;
 use super::fields;
 use super::results::{self, Row};
@@ -80,33 +81,27 @@ fn owned_files(dir: &Path) -> Vec<PathBuf> {
     files
 }
 
-/// Why the folder's earlier run cannot be continued with this spec, if it cannot.
+/// Why the folder's earlier run cannot be continued with this spec, if it cannot; else what
+/// a person should know about the difference (a renamed spec). The specs are compared key
+/// by key (see [`Changes`]), so a refusal names what changed; the spec file's name and
+/// `batch` change no row and no ranking, and a comment or `341` written as `341.0` is not a
+/// change at all (the spec is compared as read, not as written).
 fn compare(
     previous: &State,
     spec: &SweepSpec,
     options: &RunOptions,
     backend: &str,
-) -> Result<(), String> {
-    if previous.table_hash != spec.table_hash() {
-        let before = serde_json::to_value(&previous.spec).expect("plain JSON");
-        let now = serde_json::to_value(spec).expect("plain JSON");
-        let changed: Vec<String> = [
-            "robot",
-            "params",
-            "step_mm",
-            "box_mm",
-            "cylinder_diameter_mm",
-            "near_type1",
-            "near_type2",
-        ]
-        .into_iter()
-        .filter(|key| before.get(key) != now.get(key))
-        .map(str::to_string)
-        .collect();
+) -> Result<Vec<String>, String> {
+    let changes = Changes::between(&previous.spec, spec);
+    if !changes.table.is_empty() || previous.table_hash != spec.table_hash() {
+        let what = if changes.table.is_empty() {
+            "the table digest".to_string()
+        } else {
+            changes.table.join("; ")
+        };
         return Err(format!(
-            "the spec changed since the earlier run in this folder ({}), so its rows are not \
-             this sweep's",
-            changed.join(", ")
+            "the spec changed since the earlier run in this folder ({what}), so its rows are \
+             not this sweep's"
         ));
     }
     if previous.shard != options.shard {
@@ -122,14 +117,21 @@ fn compare(
             previous.backend
         ));
     }
-    if previous.spec_hash != spec.spec_hash() && !options.rerank {
-        return Err(
-            "the [objective], [constraints] or [plot] changed since the earlier run; its rows \
-             are still valid: rerun with --rerank to keep them and rank them anew"
-                .into(),
-        );
+    if !changes.ranking.is_empty() && !options.rerank {
+        return Err(format!(
+            "the ranking changed since the earlier run ({}); its rows are still valid: rerun \
+             with --rerank to keep them and rank them anew",
+            changes.ranking.join("; ")
+        ));
     }
-    Ok(())
+    let mut notes = Vec::new();
+    if let Some((before, after)) = &changes.name {
+        notes.push(format!(
+            "the spec is now named {after} (the earlier run here was {before}); the rows are \
+             the same, best.toml takes the new name"
+        ));
+    }
+    Ok(notes)
 }
 
 /// Runs `spec` into `options.out` on `backend`, reporting the designs done to `progress`.
@@ -159,7 +161,7 @@ pub fn run(
     let results_path = dir.join(RESULTS);
     match &previous {
         Some(previous) => {
-            compare(previous, spec, options, backend.backend_name()).map_err(refuse)?
+            notes.extend(compare(previous, spec, options, backend.backend_name()).map_err(refuse)?)
         }
         None if results_path.exists() => {
             return Err(refuse(format!(
@@ -269,7 +271,7 @@ pub fn run(
                 return Err(err);
             }
         };
-        results::append(&results_path, &batch_rows)?;
+        results::append(&results_path, spec, &batch_rows)?;
         computed += batch_rows.len() as u64;
         rows.extend(batch_rows);
         progress.set(computed);

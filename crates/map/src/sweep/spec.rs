@@ -11,6 +11,7 @@ use super::error::SweepError;
 use super::fields;
 use super::params::{self, Param};
 use super::toml_read::{self, Ordered};
+use crate::input::{read_capped, TOML_CAP};
 use crate::Thresholds;
 use deltaspace_model::BoxMm;
 use deltaspace_model::Geometry;
@@ -78,7 +79,7 @@ struct TablePart<'a> {
 }
 
 /// FNV-1a, 64 bits: a stable digest of the normalised JSON (not a security hash).
-fn fnv1a(bytes: &[u8]) -> String {
+pub(super) fn fnv1a(bytes: &[u8]) -> String {
     let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
     for &byte in bytes {
         hash ^= byte as u64;
@@ -88,9 +89,10 @@ fn fnv1a(bytes: &[u8]) -> String {
 }
 
 impl SweepSpec {
-    /// Reads and checks a spec file; a relative robot path is taken from the spec's folder.
+    /// Reads (at most [`TOML_CAP`] bytes) and checks a spec file; a relative robot path is
+    /// taken from the spec's folder.
     pub fn from_file(path: &Path, max_designs: u64) -> Result<Self, SweepError> {
-        let text = std::fs::read_to_string(path).map_err(|err| SweepError::Read {
+        let text = read_capped(path, TOML_CAP, "sweep spec").map_err(|err| SweepError::Read {
             path: path.display().to_string(),
             message: err.to_string(),
         })?;

@@ -7,10 +7,12 @@ use serde::{Deserialize, Serialize};
 
 use super::error::SweepError;
 use super::spec::SweepSpec;
-use deltaspace_model::BoxMm;
+use crate::input::{read_capped, STATE_CAP};
+use deltaspace_model::{excerpt, BoxMm, EXCERPT_CHARS};
 
-/// File format version of sweep.json.
-pub const FORMAT: u32 = 1;
+/// File format version of sweep.json (and of the results.csv beside it): 2 added the
+/// `row_digest` column.
+pub const FORMAT: u32 = 2;
 
 /// Part K of N (1-based): design i belongs to part (i mod N) + 1, so every part gets an even
 /// share of every region of the parameter space.
@@ -104,34 +106,53 @@ struct Exact {
 impl State {
     pub const FILE: &'static str = "sweep.json";
 
-    /// The state in `dir`, if it has one.
+    /// The state in `dir`, if it has one (read up to [`STATE_CAP`] bytes). Its digests must
+    /// be those of the spec it holds: a hand-edited spec in sweep.json is refused.
     pub fn read(dir: &Path) -> Result<Option<State>, SweepError> {
         let path = dir.join(Self::FILE);
-        let text = match std::fs::read_to_string(&path) {
-            Ok(text) => text,
-            Err(err) if err.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-            Err(err) => {
-                return Err(SweepError::Read {
-                    path: path.display().to_string(),
-                    message: err.to_string(),
-                })
-            }
-        };
+        if !path.exists() {
+            return Ok(None);
+        }
+        let text =
+            read_capped(&path, STATE_CAP, "sweep state file").map_err(|err| SweepError::Read {
+                path: path.display().to_string(),
+                message: err.to_string(),
+            })?;
         let parse = |message: String| SweepError::Parse {
             origin: path.display().to_string(),
-            message: format!("not a sweep state file: {message}"),
+            message: format!(
+                "not a sweep state file: {}",
+                excerpt(&message, 4 * EXCERPT_CHARS)
+            ),
         };
+        #[derive(Deserialize)]
+        struct Format {
+            format: u32,
+        }
+        let format: Format = serde_json::from_str(&text).map_err(|err| parse(err.to_string()))?;
+        if format.format != FORMAT {
+            return Err(SweepError::Parse {
+                origin: path.display().to_string(),
+                message: format!(
+                    "format {} (this build reads {FORMAT}: results.csv rows carry a \
+                     row_digest); rerun the sweep with --restart to compute it anew",
+                    format.format
+                ),
+            });
+        }
         let mut state: State = serde_json::from_str(&text).map_err(|err| parse(err.to_string()))?;
         let exact: Exact = toml::from_str(&state.exact).map_err(|err| parse(err.to_string()))?;
         state.spec = exact.spec;
         state.box_mm = exact.box_mm;
-        if state.format != FORMAT {
-            return Err(SweepError::Parse {
-                origin: path.display().to_string(),
-                message: format!("format {} (this build reads {FORMAT})", state.format),
-            });
-        }
         state.spec.check()?;
+        if state.table_hash != state.spec.table_hash() || state.spec_hash != state.spec.spec_hash()
+        {
+            return Err(parse(
+                "its table_hash or spec_hash is not the digest of the spec it holds (was it \
+                 edited?)"
+                    .into(),
+            ));
+        }
         Ok(Some(state))
     }
 

@@ -1,5 +1,5 @@
 //! TOML helpers for the spec: tables in document order, dotted keys flattened, and parse
-//! messages that quote the offending line.
+//! messages that quote (an excerpt of) the offending line.
 
 use serde::de::{Deserialize, Deserializer, MapAccess, Visitor};
 
@@ -50,22 +50,8 @@ impl Ordered {
     }
 }
 
-/// toml's message with the line it points at (its message alone may not name the key).
+/// toml's message with an excerpt of the line it points at (its message alone may not name
+/// the key); see [`crate::input::toml_message`].
 pub fn message(text: &str, err: &toml::de::Error) -> String {
-    let message = err.message().trim().to_string();
-    let Some(span) = err.span() else {
-        return message;
-    };
-    let start = span.start.min(text.len());
-    if !text.is_char_boundary(start) {
-        return message;
-    }
-    let line_start = text[..start].rfind('\n').map_or(0, |at| at + 1);
-    let line_end = text[start..].find('\n').map_or(text.len(), |at| start + at);
-    let line = text[line_start..line_end].trim();
-    if line.is_empty() {
-        return message;
-    }
-    let number = text[..line_start].matches('\n').count() + 1;
-    format!("{message} (line {number}: {line})")
+    crate::input::toml_message(text, err)
 }

@@ -1,7 +1,8 @@
 //! What a waypoint file or a plan can fail with. Every variant names the field (or the
-//! segment) and, where there is one, the value and the accepted range.
+//! segment) and, where there is one, the value and the accepted range. A value or key taken
+//! from the file is quoted as a short excerpt, however long it is.
 
-use deltaspace_model::IkError;
+use deltaspace_model::{excerpt, IkError, EXCERPT_CHARS};
 
 /// Errors of waypoint files and planning.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -17,14 +18,20 @@ pub enum TrajectoryError {
         field: String,
         expected: String,
     },
-    #[error("{origin}: `{field}` has the wrong type: expected {expected}, found {found}")]
+    #[error(
+        "{origin}: `{field}` has the wrong type: expected {expected}, found {}",
+        excerpt(.found, 2 * EXCERPT_CHARS)
+    )]
     WrongType {
         origin: String,
         field: String,
         expected: String,
         found: String,
     },
-    #[error("{origin}: unknown field `{field}` (accepted: {accepted})")]
+    #[error(
+        "{origin}: unknown field `{}` (accepted: {accepted})",
+        excerpt(.field, 40)
+    )]
     UnknownField {
         origin: String,
         field: String,
@@ -37,7 +44,10 @@ pub enum TrajectoryError {
         value: f64,
         accepted: String,
     },
-    #[error("{origin}: `{field}` = \"{value}\" is not one of {accepted}")]
+    #[error(
+        "{origin}: `{field}` = \"{}\" is not one of {accepted}",
+        excerpt(.value, EXCERPT_CHARS)
+    )]
     UnknownChoice {
         origin: String,
         field: String,

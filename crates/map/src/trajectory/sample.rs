@@ -209,9 +209,10 @@ fn unreachable_reason(model: &Model, p: DVec3) -> Reach {
                 IkFailure::BelowStroke { q, .. } => (OutReason::BelowStroke, q),
                 IkFailure::AboveStroke { q, .. } => (OutReason::AboveStroke, q),
                 IkFailure::BallJointCone { angle_deg, .. } => (OutReason::BallJoint, angle_deg),
+                IkFailure::PointOutOfRange { .. } => (OutReason::NoSolution, f64::NAN),
             };
             Reach::Unreachable {
-                leg: Some(err.leg),
+                leg: (err.leg > 0).then_some(err.leg),
                 reason,
                 value: if value.is_finite() { value } else { 0.0 },
             }

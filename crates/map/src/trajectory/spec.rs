@@ -22,6 +22,7 @@ use glam::DVec3;
 
 use super::fields::Reader;
 use super::TrajectoryError;
+use crate::input::{read_capped, toml_message, TOML_CAP};
 
 /// Which space a segment is planned in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -157,15 +158,16 @@ impl Waypoints {
         self.points.iter().map(|p| *p + self.offset).collect()
     }
 
-    /// Reads and validates a waypoint file.
+    /// Reads and validates a waypoint file (at most [`TOML_CAP`] bytes of it).
     pub fn from_file(
         path: &std::path::Path,
         overrides: Overrides,
     ) -> Result<Self, TrajectoryError> {
-        let text = std::fs::read_to_string(path).map_err(|err| TrajectoryError::Read {
-            path: path.display().to_string(),
-            message: err.to_string(),
-        })?;
+        let text =
+            read_capped(path, TOML_CAP, "waypoint file").map_err(|err| TrajectoryError::Read {
+                path: path.display().to_string(),
+                message: err.to_string(),
+            })?;
         Self::parse(&text, &path.display().to_string(), overrides)
     }
 
@@ -175,7 +177,7 @@ impl Waypoints {
             text.parse()
                 .map_err(|err: toml::de::Error| TrajectoryError::Parse {
                     origin: origin.to_string(),
-                    message: err.to_string().trim_end().to_string(),
+                    message: toml_message(text, &err),
                 })?;
         let reader = Reader { origin };
         reader.reject_unknown(&table, "", &TOP_KEYS)?;

@@ -96,13 +96,14 @@ fn describe(err: &LibraryError) -> String {
         ),
         LibraryError::Map(MapError::TooLargeForMemory {
             samples,
+            what,
             needed_mib,
             limit_mib,
         }) => format!(
-            "a map of {samples} samples needs an estimated peak of {needed_mib} MiB of host \
-             memory (the process, the per-sample arrays, the evaluator's slabs and the \
-             figures), over the {limit_mib} MiB limit (--max-memory-mib); use --summary-only \
-             (per-layer reductions only), a coarser --step or a smaller --box"
+            "a map of {samples} samples: {what} {needed_mib} MiB of host memory (the estimate \
+             holds the process, the per-sample arrays, the evaluator's slabs and the figures), \
+             over the {limit_mib} MiB limit (--max-memory-mib); use --summary-only (per-layer \
+             reductions only), a coarser --step or a smaller --box"
         ),
         LibraryError::Input { origin, message } => {
             for_flag(origin, &|flag| format!("{flag}: {message}"))

@@ -100,3 +100,40 @@ fn an_impossible_allocation_is_an_error() {
     assert!(err.contains("could not allocate"), "{err}");
     assert!(!out.exists(), "{err}");
 }
+
+// The limit holds the whole estimate, not the arrays alone: at 2 mm the arrays take 166 MiB
+// of a peak near 560 MiB, so a 300 MiB limit refuses the map (the first release ran it).
+#[test]
+fn the_limit_holds_the_whole_estimate() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("m");
+    let run = |limit: &str| {
+        command(&[
+            "map",
+            "--backend",
+            "cpu",
+            "--step",
+            "2",
+            "--no-render",
+            "--max-memory-mib",
+            limit,
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap()
+    };
+    let refused = run("300");
+    let err = stderr(&refused);
+    assert_eq!(refused.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("its estimated peak is") && err.contains("300 MiB limit"),
+        "{err}"
+    );
+    assert!(!out.exists(), "{err}");
+    let arrays = stderr(&run("100"));
+    assert!(
+        arrays.contains("its per-sample arrays alone need 166 MiB"),
+        "{arrays}"
+    );
+}

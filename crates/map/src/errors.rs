@@ -12,12 +12,14 @@ pub enum MapError {
     #[error(transparent)]
     Grid(#[from] GridError),
     #[error(
-        "a full map of {samples} samples needs about {needed_mib} MiB of host memory, over the \
+        "a map of {samples} samples: {what} {needed_mib} MiB of host memory, over the \
          {limit_mib} MiB limit; make a summary-only map (per-layer reductions only), use a \
          coarser step or a smaller box"
     )]
     TooLargeForMemory {
         samples: u64,
+        /// "its per-sample arrays alone need" or "its estimated peak is".
+        what: &'static str,
         needed_mib: u64,
         limit_mib: u64,
     },

@@ -117,6 +117,7 @@ impl MemoryEstimate {
         if self.peak_bytes() > limit {
             return Err(MapError::TooLargeForMemory {
                 samples: self.samples,
+                what: "its estimated peak is",
                 needed_mib: self.peak_bytes().div_ceil(1 << 20),
                 limit_mib: limit >> 20,
             });
@@ -132,6 +133,7 @@ pub fn check_memory(grid: &GridSpec, full: bool, limit: u64) -> Result<(), MapEr
     if needed > limit {
         return Err(MapError::TooLargeForMemory {
             samples: grid.len(),
+            what: "its per-sample arrays alone need",
             needed_mib: needed.div_ceil(1 << 20),
             limit_mib: limit >> 20,
         });

@@ -71,6 +71,7 @@ fn flag_of(parameter: &str) -> Option<&'static str> {
         "sigma_max" | "sigma_min" => "--tol-sigma",
         "fk_steps" => "--fk-steps",
         "tol_fk" => "--tol-fk",
+        "max_batches" => "--max-batches",
         _ => return None,
     })
 }
@@ -92,7 +93,7 @@ fn describe(err: &LibraryError) -> String {
             format!("--step {step}: the grid step must be a finite length > 0 mm")
         }
         LibraryError::Map(MapError::Grid(GridError::BadBox { axis, low, high })) => format!(
-            "--box: {axis} range [{low}, {high}] is empty or inverted; accepted: finite {axis}0 < {axis}1 (mm)"
+            "--box: {axis} range [{low}, {high}] is empty, inverted or too large; accepted: {axis}0 < {axis}1 within ±1e6 mm"
         ),
         LibraryError::Map(MapError::TooLargeForMemory {
             samples,
@@ -102,8 +103,8 @@ fn describe(err: &LibraryError) -> String {
         }) => format!(
             "a map of {samples} samples: {what} {needed_mib} MiB of host memory (the estimate \
              holds the process, the per-sample arrays, the evaluator's slabs and the figures), \
-             over the {limit_mib} MiB limit (--max-memory-mib); use --summary-only (per-layer \
-             reductions only), a coarser --step or a smaller --box"
+             over the {limit_mib} MiB limit (--max-memory-mib); use a coarser --step (or, for \
+             `map`, a smaller --box or --summary-only, per-layer reductions only)"
         ),
         LibraryError::Input { origin, message } => {
             for_flag(origin, &|flag| format!("{flag}: {message}"))
@@ -116,5 +117,71 @@ fn describe(err: &LibraryError) -> String {
             format!("{flag} = {value} is out of range: accepted {accepted}")
         }),
         other => other.to_string(),
+    }
+}
+
+/// The longest run of non-blank characters a printed message keeps.
+const TOKEN_CHARS: usize = 80;
+
+/// `message` as it is printed: every word (a run of non-blank characters) longer than
+/// [`TOKEN_CHARS`] cut to an excerpt, and every number written with more than 21 digits
+/// (`1e308` formats as 309 of them) in exponent form. The library quotes short excerpts of
+/// what it refuses; this is the last guard for values quoted whole on the way (clap's own
+/// messages, a number's `Display`).
+pub fn bounded(message: &str) -> String {
+    let mut out = String::with_capacity(message.len().min(4096));
+    let mut word = String::new();
+    let flush = |word: &mut String, out: &mut String| {
+        out.push_str(&compact(word));
+        word.clear();
+    };
+    for c in message.chars() {
+        if c.is_whitespace() {
+            flush(&mut word, &mut out);
+            out.push(c);
+        } else {
+            word.push(c);
+        }
+    }
+    flush(&mut word, &mut out);
+    out
+}
+
+/// One word of [`bounded`]: its long digit runs in exponent form, then an excerpt.
+fn compact(word: &str) -> String {
+    let mut out = String::new();
+    let mut rest = word;
+    while let Some(start) = rest.find(|c: char| c.is_ascii_digit()) {
+        let run = rest[start..]
+            .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+            .map_or(rest.len(), |end| start + end);
+        let number = &rest[start..run];
+        out.push_str(&rest[..start]);
+        match number.parse::<f64>() {
+            Ok(value) if number.chars().filter(char::is_ascii_digit).count() > 21 => {
+                out.push_str(&format!("{value:e}"));
+            }
+            _ => out.push_str(number),
+        }
+        rest = &rest[run..];
+    }
+    out.push_str(rest);
+    deltaspace_model::excerpt(&out, TOKEN_CHARS)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::bounded;
+
+    #[test]
+    fn long_words_and_numbers_are_cut() {
+        assert_eq!(bounded("--z 12.5: accepted"), "--z 12.5: accepted");
+        let huge = format!("--z 1{}: accepted", "0".repeat(308));
+        assert_eq!(bounded(&huge), "--z 1e308: accepted");
+        let value = format!("'{}'", "A".repeat(100_000));
+        let message = bounded(&format!("invalid value {value} for '--step'\n"));
+        assert!(message.len() < 200, "{message}");
+        assert!(message.ends_with("for '--step'\n"), "{message}");
+        assert!(message.contains("(100002 bytes in all)"), "{message}");
     }
 }

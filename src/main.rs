@@ -19,11 +19,28 @@ fn main() -> ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    let cli = cli::Cli::parse();
+    let cli = match cli::Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(err) => {
+            // clap quotes a refused value whole; help and version are not errors.
+            let text = err.render().to_string();
+            let text = if err.use_stderr() {
+                errors::bounded(&text)
+            } else {
+                text
+            };
+            if err.use_stderr() {
+                eprint!("{text}");
+            } else {
+                print!("{text}");
+            }
+            return ExitCode::from(err.exit_code() as u8);
+        }
+    };
     match cli.command.run() {
         Ok(code) => code,
         Err(err) => {
-            eprintln!("error: {err}");
+            eprintln!("error: {}", errors::bounded(&err.to_string()));
             ExitCode::from(err.exit_code())
         }
     }

@@ -201,6 +201,10 @@ fn bad_input_exits_1_naming_the_field() {
     }
     traj(dir.path(), &["--waypoints", "nowhere.toml"]).assert_exit(1, &["nowhere.toml"]);
     traj_seed(dir.path(), &["--dt", "0"]).assert_exit(1, &["--dt"]);
+    // A coarse step would step over the peaks it checks (two samples, "violations: none").
+    for dt in ["100", "1e308", "0.011"] {
+        traj_seed(dir.path(), &["--dt", dt]).assert_exit(1, &["--dt", "(0, 0.01] s"]);
+    }
     let seed_zero = dir.path().join("still.toml");
     std::fs::write(
         &seed_zero,

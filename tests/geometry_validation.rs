@@ -151,12 +151,25 @@ fn azimuths_must_be_finite_and_distinct() {
             assert!(message.contains(&part), "{message:?} lacks {part:?}");
         }
     }
-    assert_out_of_range(
-        &with(|g| g.azimuths_deg[1] = f64::NAN),
-        "azimuths_deg[1]",
-        f64::NAN,
-        "a finite angle in degrees",
-    );
+    for bad in [f64::NAN, 1e308, -721.0] {
+        assert_out_of_range(
+            &with(|g| g.azimuths_deg[1] = bad),
+            "azimuths_deg[1]",
+            bad,
+            "an angle in [−720, 720] degrees",
+        );
+    }
+    // A name is a short printable label.
+    for name in [
+        "A".repeat(101),
+        "red\u{1b}[31m".to_string(),
+        "two\nlines".to_string(),
+    ] {
+        let err = with(|g| g.name = name.clone()).validate().unwrap_err();
+        assert!(matches!(err, GeometryError::BadName { .. }), "{err}");
+        assert!(err.to_string().len() < 200, "{err}");
+    }
+    assert!(with(|g| g.name = "a".repeat(100)).validate().is_ok());
     // Distinct by the smallest margin allowed is accepted.
     assert!(with(|g| g.azimuths_deg = [90.0, 330.0, 90.01])
         .validate()

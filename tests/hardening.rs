@@ -125,8 +125,8 @@ fn huge_lengths_are_refused_by_range() {
 #[test]
 fn check_refuses_every_bad_numeric_flag() {
     for (flag, value, accepted) in [
-        ("--band-mm", "nan", ">= 0 mm"),
-        ("--band-mm", "-1", ">= 0 mm"),
+        ("--band-mm", "nan", "[0, 1e6] mm"),
+        ("--band-mm", "-1", "[0, 1e6] mm"),
         ("--near-type1", "nan", "[0, 1]"),
         ("--near-type1", "5", "[0, 1]"),
         ("--tol-q", "nan", ">= 0"),
@@ -413,4 +413,108 @@ fn messages_name_what_the_user_wrote() {
     let err = stderr(&output);
     refused(output, &["box: x range [100, -100]"]);
     assert!(!err.contains("--box"), "{err}");
+}
+
+// A hostile review after the first fixes: each of these passed through before.
+#[test]
+fn every_value_is_bounded_and_every_message_short() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("m");
+    let out = out.to_str().unwrap();
+    // An endless header line is refused, not read forever.
+    refused(
+        deltaspace(&["ik", "--input", "/dev/zero"]),
+        &["line 1 goes on for more than 64 MiB"],
+    );
+    // clap's own refusals and huge numbers are printed short.
+    let long = "A".repeat(100_000);
+    let err = stderr(&deltaspace(&["map", "--step", &long]));
+    assert!(err.len() < 400 && err.contains("bytes in all"), "{err}");
+    for (args, needle) in [
+        (
+            vec!["map", "--cylinder-diameter", "1e300"],
+            "--cylinder-diameter 1e300",
+        ),
+        (vec!["check", "--band-mm", "1e308"], "--band-mm 1e308"),
+        (vec!["map", "--box=-1e7,1e7,-1,1,0,1"], "within ±1e6 mm"),
+        (vec!["pose", "--p=1e308,0,400"], "out of range"),
+        (vec!["jointmap", "--near-type2", "-1"], "--near-type2 -1"),
+        (
+            vec!["sweep", "--spec", "x.toml", "--max-batches", "0"],
+            "--max-batches 0",
+        ),
+        (
+            vec!["check", "--samples", "0", "--step", "20"],
+            "--samples 0",
+        ),
+        (vec!["check", "--tol-fk", "nan"], "--tol-fk NaN"),
+    ] {
+        let err = stderr(&deltaspace(&[&args[..], &["--out", out]].concat()[..]));
+        let err = if err.contains("unexpected argument '--out'") {
+            stderr(&deltaspace(&args))
+        } else {
+            err
+        };
+        assert!(err.contains(needle), "{args:?}: {needle:?} not in {err}");
+        assert!(err.len() < 400, "{err}");
+    }
+    // A check that compares nothing fails.
+    let output = deltaspace(&["check", "--samples", "1"]);
+    if common::has_gpu() {
+        assert_eq!(output.status.code(), Some(1));
+        assert!(ok_or_stdout(&output).contains("FAIL: nothing was compared"));
+    }
+    // WGPU_BACKEND set but empty searches no backend: an error, not a quiet CPU run; and a
+    // named adapter is required for the figures of a CPU map too.
+    let empty = command(&["map", "--step", "20", "--summary-only", "--out", out])
+        .env("WGPU_BACKEND", "")
+        .output()
+        .unwrap();
+    refused(empty, &["WGPU_BACKEND = ''"]);
+    refused(
+        deltaspace(&[
+            "map",
+            "--backend",
+            "cpu",
+            "--adapter",
+            "nvidia",
+            "--step",
+            "20",
+            "--out",
+            out,
+        ]),
+        &["--adapter = 'nvidia'"],
+    );
+    // The current folder is never swapped away.
+    let run = common::run_cli(
+        dir.path(),
+        &[
+            "map",
+            "--backend",
+            "cpu",
+            "--step",
+            "20",
+            "--no-render",
+            "--out",
+            ".",
+        ],
+        "",
+    );
+    run.assert_exit(1, &["is the current folder or holds it"]);
+    // A waypoint beyond 1e6 mm is named as such, not blamed on --dt.
+    let waypoints = write(
+        dir.path(),
+        "w.toml",
+        "points = [[1e308, 0, 400], [0, 0, 410]]\nv_max = 10\na_max = 100\n",
+    );
+    let err = stderr(&deltaspace(&["traj", "--waypoints", &waypoints]));
+    assert!(
+        err.contains("points[0][0]") && !err.contains("--dt"),
+        "{err}"
+    );
+}
+
+/// stdout of a run, whatever its exit.
+fn ok_or_stdout(output: &std::process::Output) -> String {
+    String::from_utf8_lossy(&output.stdout).into_owned()
 }

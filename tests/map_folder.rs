@@ -224,7 +224,8 @@ fn a_foreign_folder_is_refused_and_untouched() {
         ],
         "",
     );
-    run.assert_exit(1, &["refusing to replace"]);
+    // Refused before the marker is looked at: the current folder is never swapped.
+    run.assert_exit(1, &["is the current folder or holds it"]);
     assert_eq!(names(&out), BTreeSet::from(["notes.txt".to_string()]));
 }
 
@@ -327,7 +328,7 @@ fn map_traj_and_render_take_the_folder_lock() {
             "--waypoints",
             path_str(&waypoints),
             "--dt",
-            "0.05",
+            "0.01",
             "--out",
             path_str(&traj_out),
         ])
@@ -366,7 +367,7 @@ fn a_map_after_traj_keeps_the_trajectory() {
     let waypoints = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/seed-pick.toml");
     common::run_cli(
         temp.path(),
-        &["traj", "--waypoints", path_str(&waypoints), "--dt", "0.05"],
+        &["traj", "--waypoints", path_str(&waypoints), "--dt", "0.01"],
         "",
     )
     .assert_exit(0, &[]);

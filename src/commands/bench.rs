@@ -10,6 +10,7 @@ use super::print_json;
 use crate::errors::CommandError;
 
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct BenchArgs {
     /// About N³ samples over the igus preset's default box.
     #[arg(long, default_value_t = 256)]

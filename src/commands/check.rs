@@ -79,7 +79,9 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, CommandError> {
         step: args.step,
         adapter: args.adapter.adapter.clone(),
         tolerances: tol.clone(),
-        fk: args.fk.then_some((args.fk_steps, args.tol_fk)),
+        fk: args.fk,
+        fk_steps: args.fk_steps,
+        tol_fk: args.tol_fk,
     };
     let outcome = run_check(&request, &deltaspace_gpu::Wgpu)?;
     let (adapter, step, pass) = (&outcome.adapter, outcome.step, outcome.pass);
@@ -148,6 +150,8 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, CommandError> {
             "{}",
             if pass {
                 "PASS"
+            } else if outcome.report.metrics_compared == 0 {
+                "FAIL: nothing was compared (no sample reachable on both sides with t1 >= --near-type1); use more --samples"
             } else {
                 "FAIL: out of tolerance"
             }

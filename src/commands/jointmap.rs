@@ -10,6 +10,7 @@ use crate::args::{AdapterArg, RobotArg};
 use crate::errors::CommandError;
 
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct JointMapArgs {
     #[command(flatten)]
     pub robot: RobotArg,

@@ -38,6 +38,7 @@ plot changed). The spec's file name, batch, comments and number formatting (341 
 not count as changes. --shard K/N computes part K of N; combine the parts with sweep-merge.";
 
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 #[command(after_help = AFTER_HELP)]
 pub struct SweepArgs {
     /// The sweep spec (TOML).

@@ -26,6 +26,7 @@ stroke, over joint_v_max/joint_a_max, under --min-lci, or over the segment's own
 first one is printed with its time, segment, leg, check and value.";
 
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 #[command(after_help = AFTER_HELP)]
 pub struct TrajArgs {
     /// A preset name (igus-delta-360, kossel-mini) or a path to a robot TOML file.
@@ -38,7 +39,7 @@ pub struct TrajArgs {
     /// file-safe].
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Sampling step, s.
+    /// Sampling step, s, in (0, 0.01].
     #[arg(long, default_value_t = 0.001)]
     pub dt: f64,
     /// Lowest accepted local condition index on the path (0 = only singular points fail).

@@ -52,13 +52,11 @@ fn instance() -> wgpu::Instance {
     wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env())
 }
 
-/// The backends WGPU_BACKEND names (all when it is unset or empty). wgpu itself skips a
-/// name it does not know and searches nothing; here that is an error naming the variable.
+/// The backends WGPU_BACKEND names (all when it is unset). wgpu itself skips a name it does
+/// not know, and searches nothing when it is set but empty; here both are an error naming
+/// the variable.
 pub fn env_backends() -> Result<wgpu::Backends, GpuError> {
-    let Some(value) = std::env::var("WGPU_BACKEND")
-        .ok()
-        .filter(|v| !v.trim().is_empty())
-    else {
+    let Ok(value) = std::env::var("WGPU_BACKEND") else {
         return Ok(wgpu::Backends::all());
     };
     const NAMES: [&str; 10] = [
@@ -73,7 +71,7 @@ pub fn env_backends() -> Result<wgpu::Backends, GpuError> {
             variable: "WGPU_BACKEND",
             value: deltaspace_model::excerpt(&value, deltaspace_model::EXCERPT_CHARS),
             accepted: "a comma-separated list of vulkan, gl, metal, dx12 (aliases vk, gles, \
-                       opengl, mtl, d3d12), or unset for all",
+                       opengl, mtl, d3d12), or the variable unset for all",
         });
     }
     Ok(wgpu::Backends::from_comma_list(&value))

@@ -57,7 +57,13 @@ impl Tolerances {
                 Err(MapError::bad_parameter(parameter, value, accepted))
             }
         };
-        bound("band_mm", self.band_mm, "a finite half-width >= 0 mm")?;
+        if !(0.0..=deltaspace_model::MAX_LENGTH_MM).contains(&self.band_mm) {
+            return Err(MapError::bad_parameter(
+                "band_mm",
+                self.band_mm,
+                "a half-width in [0, 1e6] mm",
+            ));
+        }
         bound("tol_q", self.q_mm, "a finite bound >= 0 mm")?;
         if !(self.near_type1.is_finite() && (0.0..=1.0).contains(&self.near_type1)) {
             return Err(MapError::bad_parameter(
@@ -177,8 +183,11 @@ impl CheckReport {
     }
 
     /// True when every mismatch is inside the band and every held metric within tolerance.
+    /// Every bound held, over at least one compared sample: a check that compared nothing
+    /// (`--samples 1`, a grid where nothing is reachable) proves nothing and fails.
     pub fn passes(&self, tol: &Tolerances) -> bool {
-        self.mismatches_outside_band == 0
+        self.metrics_compared > 0
+            && self.mismatches_outside_band == 0
             && self.max_dq_mm <= tol.q_mm
             && self
                 .max_dmetric

@@ -277,6 +277,18 @@ impl MapFolder {
     /// temporaries killed runs left beside it.
     pub fn open(out: &Path) -> Result<MapFolder, Error> {
         let target = resolve(out)?;
+        // Swapping the current folder (or one above it) would leave this shell in the
+        // removed old one.
+        if let Ok(cwd) = std::env::current_dir().and_then(std::fs::canonicalize) {
+            if cwd.starts_with(&target) {
+                return Err(Error::input(
+                    out.display(),
+                    "is the current folder or holds it: a map folder is replaced as a whole, \
+                     which would leave your shell in the removed old folder; choose a \
+                     subfolder (e.g. --out map)",
+                ));
+            }
+        }
         check_replaceable(&target, out)?;
         let dirs = NewDirs::create(&target)?;
         let lock = lock_folder(&target, out, LockMode::Exclusive)?;

@@ -7,6 +7,9 @@ use thiserror::Error;
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
 pub enum GeometryError {
+    /// A robot's name is a label printed in reports: short, printable.
+    #[error("name = {name:?}: accepted a label of at most {max_chars} characters without control characters")]
+    BadName { name: String, max_chars: usize },
     #[error("{field} = {value} is out of range: accepted {accepted}")]
     OutOfRange {
         field: String,
@@ -119,7 +122,7 @@ pub enum FkError {
 pub enum GridError {
     #[error("step = {step}: the grid step must be a finite length > 0 mm")]
     BadStep { step: f64 },
-    #[error("box: {axis} range [{low}, {high}] is empty or inverted; accepted: finite {axis}0 < {axis}1 (mm)")]
+    #[error("box: {axis} range [{low}, {high}] is empty, inverted or too large; accepted: {axis}0 < {axis}1 within ±1e6 mm")]
     BadBox {
         axis: &'static str,
         low: f64,

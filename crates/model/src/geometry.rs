@@ -89,6 +89,12 @@ impl Geometry {
 
     /// Checks every field against its accepted range (see [`GeometryError::OutOfRange`]).
     pub fn validate(&self) -> Result<(), GeometryError> {
+        if self.name.chars().count() > MAX_NAME_CHARS || self.name.chars().any(char::is_control) {
+            return Err(GeometryError::BadName {
+                name: crate::excerpt(&self.name, 40),
+                max_chars: MAX_NAME_CHARS,
+            });
+        }
         let positive = [
             ("base_radius", self.base_radius),
             ("effector_radius", self.effector_radius),
@@ -111,11 +117,12 @@ impl Geometry {
             ));
         }
         for (index, azimuth) in self.azimuths_deg.iter().enumerate() {
-            if !azimuth.is_finite() {
+            // Beyond two turns an f64 angle loses the precision that sets the leg's place.
+            if !(azimuth.is_finite() && azimuth.abs() <= 720.0) {
                 return Err(out_of_range(
                     &format!("azimuths_deg[{index}]"),
                     *azimuth,
-                    "a finite angle in degrees",
+                    "an angle in [−720, 720] degrees",
                 ));
             }
         }
@@ -185,6 +192,9 @@ impl Geometry {
 
 /// Two legs closer than this in azimuth are the same leg twice, and FK is degenerate.
 pub const MIN_AZIMUTH_GAP_DEG: f64 = 1e-6;
+
+/// The longest robot name, characters (it is printed in every report and names folders).
+pub const MAX_NAME_CHARS: usize = 100;
 
 /// The largest length or travel a robot file may hold, mm (a kilometre): beyond it f64
 /// squares of lengths lose the millimetre, and nothing built is that large.

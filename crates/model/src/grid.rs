@@ -1,6 +1,7 @@
 //! The sample grid of a map: a box, a step and the dims, x fastest, then y, then z.
 
 use crate::errors::GridError;
+use crate::geometry::MAX_LENGTH_MM;
 
 /// An axis-aligned box in mm: `[x0, x1, y0, y1, z0, z1]`, inclusive.
 pub type BoxMm = [f64; 6];
@@ -27,7 +28,7 @@ impl GridSpec {
         let mut dims = [0u32; 3];
         for axis in 0..3 {
             let (lo, hi) = (bounds[2 * axis], bounds[2 * axis + 1]);
-            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            if !(lo.abs() <= MAX_LENGTH_MM && hi.abs() <= MAX_LENGTH_MM && lo < hi) {
                 return Err(GridError::BadBox {
                     axis: ["x", "y", "z"][axis],
                     low: lo,

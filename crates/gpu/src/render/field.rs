@@ -29,11 +29,11 @@ pub struct Field {
 }
 
 /// Host bytes one texel of the volume costs at most while the 3D view is drawn, a bound
-/// checked by the memory test of `map` (measured: 50 on llvmpipe). Its build holds the
+/// checked by the memory test of `map` (measured: 38 on llvmpipe). Its build holds the
 /// occupancy, metric sum, count and category (13), the distance transforms' seeds and f64
 /// field (10) and the smoothed and shading fields (8); the result is 10, and the driver's
-/// texture and its upload copy 10 each.
-pub const BYTES_PER_TEXEL: u64 = 56;
+/// texture and its upload copy 10 each; not all of them live at once.
+pub const BYTES_PER_TEXEL: u64 = 44;
 
 /// The block of samples one texel averages, and the texture's dimensions: the smallest block
 /// that keeps every side within `max_side` and the texels within [`MAX_FIELD_TEXELS`].

@@ -3,6 +3,7 @@
 
 use glam::DVec3;
 
+use deltaspace_model::MAX_LENGTH_MM;
 use deltaspace_model::{
     evaluate, fk, leg_root, Joints, Model, REASON_ASSEMBLY_MODE_BIT, REASON_BALL_JOINT,
     REASON_NO_SOLUTION,
@@ -80,8 +81,15 @@ pub fn resolve_pose(model: &Model, request: PoseRequest, origin: &str) -> Result
             (q, p)
         }
         PoseRequest::Point(p) => {
-            if !p.is_finite() {
-                return Err(Error::input(origin, "the position must be finite (mm)"));
+            if !p.to_array().iter().all(|c| c.abs() <= MAX_LENGTH_MM) {
+                return Err(Error::input(
+                    origin,
+                    format!(
+                        "({:?}, {:?}, {:?}) mm is out of range: accepted finite coordinates \
+                         with |x|, |y|, |z| <= {MAX_LENGTH_MM:e} mm",
+                        p.x, p.y, p.z
+                    ),
+                ));
             }
             let mut q = [0.0; 3];
             for (leg, slot) in q.iter_mut().enumerate() {

@@ -102,6 +102,9 @@ enum Line<'a> {
     TooLong { bytes: u64 },
 }
 
+/// The longest line skipped to its end (an error row); a longer one ends the batch.
+const SKIP_CAP: u64 = 64 << 20;
+
 /// The lines of a CSV input, each at most `cap` bytes held at once.
 struct Lines<R> {
     reader: R,
@@ -144,10 +147,22 @@ impl<R: BufRead> Lines<R> {
     }
 
     /// Reads past the rest of the current line without keeping it: the bytes before its
-    /// line break (or the end of the input).
+    /// line break (or the end of the input). A line that goes on past [`SKIP_CAP`] (an
+    /// endless input such as /dev/zero) is not a CSV line: an error, not an endless read.
     fn skip_line(&mut self) -> std::io::Result<u64> {
         let mut skipped = 0;
         loop {
+            if skipped > SKIP_CAP {
+                return Err(std::io::Error::new(
+                    std::io::ErrorKind::InvalidData,
+                    format!(
+                        "line {} goes on for more than {} without a line break: not a CSV \
+                         input",
+                        self.number,
+                        size_words(SKIP_CAP)
+                    ),
+                ));
+            }
             let buffer = match self.reader.fill_buf() {
                 Ok(buffer) => buffer,
                 Err(err) if err.kind() == std::io::ErrorKind::Interrupted => continue,

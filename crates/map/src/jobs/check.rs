@@ -19,8 +19,12 @@ pub struct CheckRequest {
     pub step: Option<f64>,
     pub adapter: Option<String>,
     pub tolerances: Tolerances,
-    /// The FK route too: joint values per rail, and the largest |Δp| of GPU FK, mm.
-    pub fk: Option<(u32, f64)>,
+    /// The FK route too.
+    pub fk: bool,
+    /// Joint values per rail of the FK route.
+    pub fk_steps: u32,
+    /// The largest |Δp| of GPU FK, mm.
+    pub tol_fk: f64,
 }
 
 /// The FK route's results.
@@ -49,21 +53,22 @@ pub fn run_check(
     let (geometry, model) = resolve_model(&request.robot)?;
     let tol = &request.tolerances;
     tol.validate()?;
-    if request.step.is_none() && request.samples == 0 {
+    // Every value is checked, also one that this run does not use (--samples beside --step,
+    // the FK bounds without --fk).
+    if request.samples == 0 {
         return Err(MapError::bad_parameter("samples", 0, "a number of samples >= 1").into());
     }
-    if let Some((steps, tol_fk)) = request.fk {
-        if steps < 2 {
-            return Err(MapError::bad_parameter(
-                "fk_steps",
-                steps,
-                "2 ≤ N ≤ 2048 joint values per rail",
-            )
-            .into());
-        }
-        if !(tol_fk.is_finite() && tol_fk >= 0.0) {
-            return Err(MapError::bad_parameter("tol_fk", tol_fk, "a finite bound >= 0 mm").into());
-        }
+    if !(2..=2048).contains(&request.fk_steps) {
+        return Err(MapError::bad_parameter(
+            "fk_steps",
+            request.fk_steps,
+            "2 ≤ N ≤ 2048 joint values per rail",
+        )
+        .into());
+    }
+    let tol_fk = request.tol_fk;
+    if !(tol_fk.is_finite() && tol_fk >= 0.0) {
+        return Err(MapError::bad_parameter("tol_fk", tol_fk, "a finite bound >= 0 mm").into());
     }
     let step = match request.step {
         Some(step) => step,
@@ -77,8 +82,9 @@ pub fn run_check(
     let report = check_grid(evaluator.as_mut(), &model, &model, &grid, tol)?;
     let mut pass = report.passes(tol);
     let fk = match request.fk {
-        None => None,
-        Some((steps, tol_fk)) => {
+        false => None,
+        true => {
+            let steps = request.fk_steps;
             let mut forward = device.forward()?;
             let routes = run_routes(
                 evaluator.as_mut(),

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use deltaspace_model::{check_step, snapped_default_box, BoxMm, GridSpec};
+use deltaspace_model::{check_step, snapped_default_box, BoxMm, GridSpec, MAX_LENGTH_MM};
 
 use super::file_safe;
 use crate::figures::{resolve_pose, xy_layers, FigureSettings, MapToDraw};
@@ -73,11 +73,11 @@ pub fn run_map(
     let (geometry, model) = resolve_model(&request.robot)?;
     validate_thresholds(request.thresholds)?;
     if let Some(value) = request.cylinder_diameter {
-        if !(value.is_finite() && value > 0.0) {
+        if !(value.is_finite() && value > 0.0 && value <= MAX_LENGTH_MM) {
             return Err(MapError::bad_parameter(
                 "cylinder_diameter",
                 value,
-                "a finite diameter > 0 mm",
+                format!("a diameter in (0, {MAX_LENGTH_MM:e}] mm"),
             )
             .into());
         }
@@ -173,6 +173,8 @@ pub fn run_map(
                 };
                 figures = renderer.map_figures(&new, map, settings)?;
             }
+            // An adapter the user named is a requirement, for the figures too.
+            Err(err) if err.is_unmet_request() => return Err(err.into()),
             Err(err) => notes.push(format!(
                 "figures skipped (they are drawn on the GPU): {err}"
             )),

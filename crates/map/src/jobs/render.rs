@@ -102,7 +102,7 @@ pub fn draw_pose(
 ) -> Result<PoseOutcome, Error> {
     let (geometry, model) = resolve_model(robot)?;
     let pose = resolve_pose(&model, request, origin)?;
-    let renderer = renderer(adapter, accelerator, "pose")?;
+    let renderer = renderer(adapter, accelerator, "the robot figure")?;
     let path = out.map(Path::to_path_buf).unwrap_or_else(|| {
         PathBuf::from("deltaspace-out")
             .join(file_safe(&geometry.name))

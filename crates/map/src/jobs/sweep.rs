@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::sweep::{finish, merge, Finished, Row, RunOptions, RunReport, Shard, State, SweepSpec};
-use crate::{choose, Accelerator, Backend, Error, Progress};
+use crate::{choose, Accelerator, Backend, Error, MapError, Progress};
 
 /// What to sweep.
 #[derive(Debug, Clone)]
@@ -43,6 +43,9 @@ pub fn run_sweep(
     accelerator: &dyn Accelerator,
     progress: &dyn Progress,
 ) -> Result<SweepOutcome, Error> {
+    if request.max_batches == Some(0) {
+        return Err(MapError::bad_parameter("max_batches", 0, "a number of batches >= 1").into());
+    }
     let spec = SweepSpec::from_file(&request.spec, request.max_designs)?;
     let shard = request
         .shard

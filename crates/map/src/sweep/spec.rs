@@ -193,13 +193,13 @@ impl SweepSpec {
             }
         }
         let positive = |field, value: f64| {
-            if value.is_finite() && value > 0.0 {
+            if value.is_finite() && value > 0.0 && value <= deltaspace_model::MAX_LENGTH_MM {
                 Ok(())
             } else {
                 Err(SweepError::BadValue {
                     field,
                     value,
-                    accepted: "a finite length > 0 mm",
+                    accepted: "a length in (0, 1e6] mm",
                 })
             }
         };

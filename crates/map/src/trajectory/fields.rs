@@ -1,9 +1,14 @@
 //! Field readers for the waypoint file: each turns a missing, mistyped or out-of-range
 //! value into a [`TrajectoryError`] naming the field, its value and the accepted range.
 
+use deltaspace_model::MAX_LENGTH_MM;
 use glam::DVec3;
 
 use super::TrajectoryError;
+
+/// The largest magnitude of any number in a waypoint file (speeds, accelerations, jerks,
+/// times, lengths): beyond it a plan's arithmetic loses all meaning.
+pub const MAX_NUMBER: f64 = 1e9;
 
 /// Field readers that turn every mistake into an error naming the field.
 pub(super) struct Reader<'a> {
@@ -77,17 +82,42 @@ impl Reader<'_> {
             .ok_or_else(|| self.wrong_type(field, "a string", value))
     }
 
-    /// A finite number; TOML integers are accepted (`v_max = [3, 7, 3]`).
+    /// A finite number of magnitude at most [`MAX_NUMBER`]; TOML integers are accepted
+    /// (`v_max = [3, 7, 3]`).
     pub(super) fn number(&self, value: &toml::Value, field: &str) -> Result<f64, TrajectoryError> {
         let number = match value {
             toml::Value::Integer(int) => *int as f64,
             toml::Value::Float(float) => *float,
             other => return Err(self.wrong_type(field, "a number", other)),
         };
-        if !number.is_finite() {
-            return Err(self.out_of_range(field, number, "a finite number"));
+        if !(number.is_finite() && number.abs() <= MAX_NUMBER) {
+            return Err(self.out_of_range(
+                field,
+                number,
+                &format!("a finite number of magnitude at most {MAX_NUMBER:e}"),
+            ));
         }
         Ok(number)
+    }
+
+    /// Three coordinates in mm, each of magnitude at most [`MAX_LENGTH_MM`] (what `ik`
+    /// accepts).
+    pub(super) fn position(
+        &self,
+        value: &toml::Value,
+        field: &str,
+    ) -> Result<[f64; 3], TrajectoryError> {
+        let xyz = self.vec3(value, field, false)?;
+        for (axis, coordinate) in xyz.iter().enumerate() {
+            if coordinate.abs() > MAX_LENGTH_MM {
+                return Err(self.out_of_range(
+                    &format!("{field}[{axis}]"),
+                    *coordinate,
+                    &format!("a coordinate in [−{MAX_LENGTH_MM:e}, {MAX_LENGTH_MM:e}] mm"),
+                ));
+            }
+        }
+        Ok(xyz)
     }
 
     /// Three numbers; with `broadcast`, one number stands for all three axes.
@@ -165,11 +195,9 @@ impl Reader<'_> {
             .iter()
             .enumerate()
             .map(|(index, item)| {
-                Ok(DVec3::from_array(self.vec3(
-                    item,
-                    &format!("points[{index}]"),
-                    false,
-                )?))
+                Ok(DVec3::from_array(
+                    self.position(item, &format!("points[{index}]"))?,
+                ))
             })
             .collect()
     }

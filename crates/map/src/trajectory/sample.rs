@@ -95,13 +95,17 @@ pub struct TrajSample {
     pub reach: Reach,
 }
 
+/// The coarsest sample step, s: 10 ms, a tenth of the shortest moves' ramps.
+pub const MAX_DT_S: f64 = 0.01;
+
 /// The sample times: 0, dt, 2·dt, … and the end itself.
 pub fn sample_times(duration: f64, dt: f64) -> Result<Vec<f64>, TrajectoryError> {
-    if !(dt.is_finite() && dt > 0.0) {
+    // A coarser step would step over the speed and acceleration peaks it is to check.
+    if !(dt.is_finite() && dt > 0.0 && dt <= MAX_DT_S) {
         return Err(TrajectoryError::BadOption {
             option: "--dt".into(),
             value: dt,
-            accepted: "a finite step > 0 s".into(),
+            accepted: format!("a step in (0, {MAX_DT_S}] s"),
         });
     }
     let steps = (duration / dt + 1e-9).floor();

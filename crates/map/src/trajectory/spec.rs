@@ -196,7 +196,7 @@ impl Waypoints {
         let planner = overrides.planner.unwrap_or(planner);
         let offset = match table.get("offset") {
             None => DVec3::ZERO,
-            Some(value) => DVec3::from_array(reader.vec3(value, "offset", false)?),
+            Some(value) => DVec3::from_array(reader.position(value, "offset")?),
         };
         let points = reader.points(&table)?;
 

@@ -6,7 +6,7 @@
 mod common;
 
 use std::path::Path;
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 use std::time::{Duration, Instant};
 
 use common::{parse_csv, Run};
@@ -17,15 +17,7 @@ const SHORT: usize = 300;
 /// Runs the binary with `args` in `dir`, stdin empty, killed (and the test failed) if it
 /// has not ended after `limit`.
 fn run_within(dir: &Path, args: &[&str], limit: Duration) -> Run {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_deltaspace"))
-        .args(args)
-        .current_dir(dir)
-        .env("XDG_RUNTIME_DIR", dir)
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("the binary runs");
+    let mut child = common::spawn_in(dir, args, Stdio::null());
     let start = Instant::now();
     while child.try_wait().unwrap().is_none() {
         if start.elapsed() > limit {
@@ -152,22 +144,18 @@ fn a_huge_value_is_quoted_as_a_short_excerpt() {
     };
     // A mistyped value, an unknown key and an unknown robot in a sweep spec.
     let spec = common::SWEEP_SPEC;
-    write(
-        "step.toml",
-        spec.replace("step = 12.0", &format!("step = \"{huge}\"")),
-    );
-    write(
-        "key.toml",
-        spec.replace("[params]", &format!("[params]\n{huge} = [1]")),
-    );
-    write(
-        "unknown-robot.toml",
-        spec.replace("\"igus-delta-360\"", &format!("\"{huge}\"")),
-    );
-    write(
-        "constraint.toml",
-        spec.replace("\">= 0.15\"", &format!("\">= {huge}\"")),
-    );
+    for (name, from, to) in [
+        ("step.toml", "step = 12.0", format!("step = \"{huge}\"")),
+        ("key.toml", "[params]", format!("[params]\n{huge} = [1]")),
+        (
+            "unknown-robot.toml",
+            "\"igus-delta-360\"",
+            format!("\"{huge}\""),
+        ),
+        ("constraint.toml", "\">= 0.15\"", format!("\">= {huge}\"")),
+    ] {
+        write(name, spec.replace(from, &to));
+    }
     for (name, needles) in [
         (
             "step.toml",

@@ -256,16 +256,7 @@ fn an_unwritable_out_is_an_error() {
 
 #[test]
 fn explicit_gpu_without_adapter_is_an_error() {
-    let output = common::deltaspace(&[
-        "map",
-        "--backend",
-        "gpu",
-        "--adapter",
-        "no-such-adapter-xyz",
-        "--step",
-        "10",
-        "--summary-only",
-    ]);
+    let output = common::deltaspace(&common::MAP_ON_A_MISSING_ADAPTER);
     assert!(!output.status.success());
     let message = stderr(&output);
     assert!(

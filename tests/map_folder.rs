@@ -17,8 +17,15 @@ use folder_common::{leftovers, names, path_str};
 
 /// `deltaspace map --backend cpu --no-render ARGS --out OUT`.
 fn cpu_map(out: &Path, args: &[&str]) -> Output {
+    cpu_map_command(out, args)
+        .output()
+        .expect("the binary runs")
+}
+
+/// The command of [`cpu_map`], to start and kill.
+fn cpu_map_command(out: &Path, args: &[&str]) -> std::process::Command {
     let out = path_str(out);
-    common::deltaspace(
+    common::command(
         &[
             &["map", "--backend", "cpu", "--no-render"],
             args,
@@ -92,19 +99,11 @@ fn a_map_killed_at_any_moment_leaves_the_old_map_or_the_new_one() {
     for delay_ms in (0..24).map(|i| 40 * i) {
         let before = whole_map(&out, &kinds).clone();
         let next = kinds.iter().find(|kind| **kind != before).unwrap();
-        let out_arg = path_str(&out);
-        let mut child = common::command(
-            &[
-                &["map", "--backend", "cpu", "--no-render"],
-                &next.args[..],
-                &["--out", out_arg],
-            ]
-            .concat(),
-        )
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
+        let mut child = cpu_map_command(&out, &next.args)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
         std::thread::sleep(Duration::from_millis(delay_ms));
         // Child::kill is SIGKILL on Unix.
         child.kill().unwrap();
@@ -144,22 +143,18 @@ fn old_map_with_foreign_entries(out: &Path) {
 }
 
 fn assert_carried(out: &Path) {
-    assert_eq!(
-        std::fs::read_to_string(out.join("traj/report.json")).unwrap(),
-        "{}"
-    );
-    assert_eq!(
-        std::fs::read_to_string(out.join("jointmap/jointmap.json")).unwrap(),
-        "{}"
-    );
-    assert_eq!(
-        std::fs::read_to_string(out.join("pose.png")).unwrap(),
-        "pose"
-    );
-    assert_eq!(
-        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
-        "mine"
-    );
+    for (name, text) in [
+        ("traj/report.json", "{}"),
+        ("jointmap/jointmap.json", "{}"),
+        ("pose.png", "pose"),
+        ("notes.txt", "mine"),
+    ] {
+        assert_eq!(
+            std::fs::read_to_string(out.join(name)).unwrap(),
+            text,
+            "{name}"
+        );
+    }
 }
 
 /// Issue "Hardening" 3: a summary-only run into an old full map leaves none of the old
@@ -269,18 +264,11 @@ fn two_runs_into_one_folder_one_is_refused() {
     let small = reference(&root.join("ref-small"), &["--step", "12", "--summary-only"]);
     let out = root.join("map");
     let out_arg = path_str(&out);
-    let first = common::command(
-        &[
-            &["map", "--backend", "cpu", "--no-render"],
-            &big.args[..],
-            &["--out", out_arg],
-        ]
-        .concat(),
-    )
-    .stdout(Stdio::piped())
-    .stderr(Stdio::piped())
-    .spawn()
-    .unwrap();
+    let first = cpu_map_command(&out, &big.args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
     let start = Instant::now();
     while !out.exists() {
         assert!(
@@ -391,16 +379,7 @@ fn a_failed_run_leaves_no_folder() {
     let deep = root.join("new/deep");
     let cases: [&[&str]; 3] = [
         &["map", "--step", "0"],
-        &[
-            "map",
-            "--backend",
-            "gpu",
-            "--adapter",
-            "no-such-adapter-xyz",
-            "--step",
-            "12",
-            "--summary-only",
-        ],
+        &common::MAP_ON_A_MISSING_ADAPTER,
         &[
             "jointmap",
             "--adapter",

@@ -136,17 +136,35 @@ impl Run {
     }
 }
 
-/// Runs the binary with `args` in `dir` (also its XDG_RUNTIME_DIR), feeding `stdin`.
-pub fn run_cli(dir: &Path, args: &[&str], stdin: &str) -> Run {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_deltaspace"))
+/// The binary with `args` in `dir` (also its XDG_RUNTIME_DIR), its output piped and its
+/// stdin `stdin`, started.
+pub fn spawn_in(dir: &Path, args: &[&str], stdin: Stdio) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_deltaspace"))
         .args(args)
         .current_dir(dir)
         .env("XDG_RUNTIME_DIR", dir)
-        .stdin(Stdio::piped())
+        .stdin(stdin)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
-        .expect("the binary runs");
+        .expect("the binary runs")
+}
+
+/// A `map` that must fail for want of an adapter: one named that no machine has.
+pub const MAP_ON_A_MISSING_ADAPTER: [&str; 8] = [
+    "map",
+    "--backend",
+    "gpu",
+    "--adapter",
+    "no-such-adapter-xyz",
+    "--step",
+    "12",
+    "--summary-only",
+];
+
+/// Runs the binary with `args` in `dir` (also its XDG_RUNTIME_DIR), feeding `stdin`.
+pub fn run_cli(dir: &Path, args: &[&str], stdin: &str) -> Run {
+    let mut child = spawn_in(dir, args, Stdio::piped());
     child
         .stdin
         .take()

@@ -116,6 +116,31 @@ pub enum FkError {
     },
 }
 
+/// The inverse dynamics has no answer for this state.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum DynamicsError {
+    #[error(
+        "{field} = {value} is out of range: accepted a finite value with |{field}| <= {limit:e}"
+    )]
+    StateOutOfRange {
+        field: String,
+        value: f64,
+        limit: f64,
+    },
+    #[error("the point is not reachable: {0}")]
+    Unreachable(IkError),
+    #[error(
+        "leg {leg}: its rod is perpendicular to its rail (t1 = {t1:.3e}), a type-1 singularity          where the carriage cannot move the platform along the rod"
+    )]
+    TypeOne { leg: usize, t1: f64 },
+    #[error(
+        "the three rods are coplanar (t2 = {t2:.3e}), a type-2 singularity where they cannot          hold the platform"
+    )]
+    TypeTwo { t2: f64 },
+    #[error("{0}")]
+    Masses(GeometryError),
+}
+
 /// A sample grid that cannot be laid out.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]

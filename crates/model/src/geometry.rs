@@ -24,16 +24,42 @@ impl Architecture {
     pub const ALL: [Architecture; 1] = [Architecture::LinearDelta];
 }
 
-/// Moving masses, kept with the preset for dynamics work; not used by the kinematics.
+/// Moving masses (DESIGN §8): what the dynamics (`crate::dynamics`) reads; the kinematics
+/// never does.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Masses {
     /// One carriage (slider), kg.
     pub slider_kg: f64,
-    /// One rod of a parallelogram pair, kg (six rods in all).
+    /// One rod of a parallelogram pair, kg (six rods in all), uniform and slender.
     pub rod_kg: f64,
     /// The moving platform, kg.
     pub platform_kg: f64,
+    /// A payload held at the platform centre, kg (0 when absent).
+    #[serde(default)]
+    pub payload_kg: f64,
+}
+
+/// The actuators' limits and friction (DESIGN §8), all optional.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Actuators {
+    /// The largest force one actuator delivers along its rail, N.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub force_max_n: Option<f64>,
+    /// The tension at which a spring-held ball joint lets go, N (per leg, the rod pair).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ball_joint_preload_n: Option<f64>,
+    /// Viscous friction per actuator, N per mm/s of carriage speed.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub viscous_n_s_per_mm: f64,
+    /// Coulomb (dry) friction per actuator, N, against the carriage's motion.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub coulomb_n: f64,
+}
+
+fn is_zero(value: &f64) -> bool {
+    *value == 0.0
 }
 
 /// A delta robot as a user writes it in a robot TOML file. Field names are fixed by DESIGN §1.
@@ -69,6 +95,8 @@ pub struct Geometry {
     pub rod_pair_spacing: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub masses: Option<Masses>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actuators: Option<Actuators>,
 }
 
 impl Geometry {
@@ -176,19 +204,84 @@ impl Geometry {
             }
         }
         if let Some(masses) = self.masses {
-            for (field, value) in [
-                ("masses.slider_kg", masses.slider_kg),
-                ("masses.rod_kg", masses.rod_kg),
-                ("masses.platform_kg", masses.platform_kg),
-            ] {
-                if !(value.is_finite() && value >= 0.0) {
-                    return Err(out_of_range(field, value, "a finite mass >= 0 kg"));
+            masses.validate()?;
+        }
+        if let Some(actuators) = self.actuators {
+            actuators.validate()?;
+        }
+        Ok(())
+    }
+}
+
+impl Masses {
+    /// Every mass finite, ≥ 0 and at most [`MAX_MASS_KG`].
+    pub fn validate(&self) -> Result<(), GeometryError> {
+        for (field, value) in [
+            ("masses.slider_kg", self.slider_kg),
+            ("masses.rod_kg", self.rod_kg),
+            ("masses.platform_kg", self.platform_kg),
+            ("masses.payload_kg", self.payload_kg),
+        ] {
+            check_mass(field, value)?;
+        }
+        Ok(())
+    }
+}
+
+/// A mass `field` may hold: finite, in [0, [`MAX_MASS_KG`]] kg.
+pub fn check_mass(field: &str, value: f64) -> Result<(), GeometryError> {
+    if value.is_finite() && (0.0..=MAX_MASS_KG).contains(&value) {
+        Ok(())
+    } else {
+        Err(out_of_range(
+            field,
+            value,
+            &format!("a finite mass in [0, {MAX_MASS_KG:e}] kg"),
+        ))
+    }
+}
+
+impl Actuators {
+    /// Limits finite and > 0, friction finite and ≥ 0, each at most [`MAX_FORCE_N`].
+    pub fn validate(&self) -> Result<(), GeometryError> {
+        let limits = [
+            ("actuators.force_max_n", self.force_max_n),
+            ("actuators.ball_joint_preload_n", self.ball_joint_preload_n),
+        ];
+        for (field, value) in limits {
+            if let Some(value) = value {
+                if !(value.is_finite() && value > 0.0 && value <= MAX_FORCE_N) {
+                    return Err(out_of_range(
+                        field,
+                        value,
+                        &format!("a force in (0, {MAX_FORCE_N:e}] N"),
+                    ));
                 }
+            }
+        }
+        let friction = [
+            ("actuators.viscous_n_s_per_mm", self.viscous_n_s_per_mm),
+            ("actuators.coulomb_n", self.coulomb_n),
+        ];
+        for (field, value) in friction {
+            if !(value.is_finite() && (0.0..=MAX_FORCE_N).contains(&value)) {
+                return Err(out_of_range(
+                    field,
+                    value,
+                    &format!("a finite value in [0, {MAX_FORCE_N:e}]"),
+                ));
             }
         }
         Ok(())
     }
 }
+
+/// The heaviest mass a robot file may give one body, kg: beyond any robot, and it keeps
+/// forces (mass × acceleration ≤ 1e9 mm/s²) finite in f32.
+pub const MAX_MASS_KG: f64 = 1e4;
+
+/// The largest force or friction coefficient a robot file may hold, N.
+pub const MAX_FORCE_N: f64 = 1e9;
 
 /// Two legs closer than this in azimuth are the same leg twice, and FK is degenerate.
 pub const MIN_AZIMUTH_GAP_DEG: f64 = 1e-6;

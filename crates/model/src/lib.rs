@@ -1,7 +1,9 @@
 //! deltaspace's model layer (DESIGN §4, layer 1): the robot as a user describes it, its
 //! presets and validation, the f64 reference of the evaluation contract (IK, FK, Jacobian
-//! metrics), the 3×3 singular values, and the sample grid. No GPU, no command line, no I/O.
+//! metrics), the dynamics (inverse dynamics and its at-rest affine form), the 3×3 singular
+//! values, and the sample grid. No GPU, no command line, no I/O.
 
+mod dynamics;
 mod errors;
 mod excerpt;
 mod geometry;
@@ -9,17 +11,26 @@ mod grid;
 mod kinematics;
 mod linalg;
 mod linear;
+mod linear_dynamics;
 mod presets;
 mod robot;
 mod scan;
 
-pub use errors::{FkError, GeometryError, GridError, IkError, IkFailure};
+pub use dynamics::{
+    inverse_dynamics, rest_affine, DynamicsSample, Forces, Friction, RestAffine, RodModel, State,
+    GRAVITY_MM_S2, MAX_RATE, N_PER_KG_MM_S2, SINGULAR_T2,
+};
+pub use errors::{DynamicsError, FkError, GeometryError, GridError, IkError, IkFailure};
 pub use excerpt::{excerpt, toml_message, EXCERPT_CHARS};
-pub use geometry::{Architecture, Geometry, Masses, MAX_LENGTH_MM, MIN_AZIMUTH_GAP_DEG};
+pub use geometry::{
+    check_mass, Actuators, Architecture, Geometry, Masses, MAX_FORCE_N, MAX_LENGTH_MM, MAX_MASS_KG,
+    MIN_AZIMUTH_GAP_DEG,
+};
 pub use grid::{check_step, BoxMm, GridSpec, MAX_LAYER_SAMPLES};
 pub use kinematics::{evaluate, fk, ik, jacobian, sphere_intersection};
 pub use linalg::singular_values3;
 pub use linear::{ball_joint_angle_deg, leg_root, rod_vector, LegRoot};
+pub use linear_dynamics::SINGULAR_T1;
 pub use presets::{PresetFacts, PRESET_NAMES};
 pub use robot::{
     reason_bit, Joints, Model, Point, Sample, REASON_ABOVE_STROKE, REASON_ASSEMBLY_MODE_BIT,

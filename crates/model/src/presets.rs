@@ -42,7 +42,10 @@ impl Geometry {
                 slider_kg: 0.169,
                 rod_kg: 0.022,
                 platform_kg: 0.077,
+                payload_kg: 0.0,
             }),
+            // No [actuators] block: the seed and igus's data sheet give no actuator force.
+            actuators: None,
         }
     }
 
@@ -68,6 +71,7 @@ impl Geometry {
             ball_joint_cone_deg: None,
             rod_pair_spacing: None,
             masses: None,
+            actuators: None,
         }
     }
 

@@ -7,7 +7,7 @@ use bytemuck::{Pod, Zeroable};
 
 use deltaspace_map::contract::ACCUM_WORDS;
 use deltaspace_map::LayerStats;
-use deltaspace_model::{Architecture, GridSpec, Model};
+use deltaspace_model::{Architecture, Bodies, GridSpec, Masses, Model, RodModel, GRAVITY_MM_S2};
 
 /// WGSL `Robot` (shaders/kinematics_linear.wgsl).
 #[repr(C)]
@@ -62,6 +62,50 @@ pub fn robot_block(model: &Model) -> [u8; ROBOT_BYTES] {
 /// Bytes of one robot's parameter block, the same for every architecture (a sweep's robots
 /// are an array of them).
 pub const ROBOT_BYTES: usize = size_of::<RobotParams>();
+
+/// WGSL `DynamicsParams` (shaders/dynamics_linear.wgsl): the masses as the model's
+/// [`Bodies`] assigns them, the worst cases' acceleration bound and the effort limit.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct DynamicsParams {
+    pub platform: f32,
+    pub pair: f32,
+    pub actuated: f32,
+    pub gravity: f32,
+    pub accel: f32,
+    /// Negative without a limit.
+    pub effort_max: f32,
+    pub _pad: [f32; 2],
+}
+
+impl DynamicsParams {
+    /// `masses` under `rods`, for accelerations up to `accel` mm/s², with an optional effort
+    /// limit (N).
+    pub fn new(masses: &Masses, rods: RodModel, accel: f64, effort_max: Option<f64>) -> Self {
+        let bodies = Bodies::new(masses, rods, GRAVITY_MM_S2);
+        DynamicsParams {
+            platform: bodies.platform as f32,
+            pair: bodies.pair as f32,
+            actuated: (masses.slider_kg + bodies.actuated_extra) as f32,
+            gravity: bodies.gravity as f32,
+            accel: accel as f32,
+            effort_max: effort_max.map_or(-1.0, |limit| limit as f32),
+            _pad: [0.0; 2],
+        }
+    }
+}
+
+/// WGSL `DynamicsSample` (shaders/dynamics_linear.wgsl), N and mm/s², NaN where the point is
+/// not reachable (and `accel_max` without a limit).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct DynamicsRecord {
+    pub effort_hold: f32,
+    pub effort_worst: f32,
+    pub leg_tension_worst: f32,
+    pub leg_compression_worst: f32,
+    pub accel_max: f32,
+}
 
 /// WGSL `MapGrid` (shaders/map_grid.wgsl): the grid of both map kernels' dispatches.
 #[repr(C)]

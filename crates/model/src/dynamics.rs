@@ -122,9 +122,10 @@ pub(crate) struct LegMotion {
     pub end_acc: DVec3,
 }
 
-/// The masses of one evaluation, kg, as the rod model assigns them.
+/// The masses of one evaluation, kg, as the rod model assigns them (the WGSL twin's
+/// `DynamicsParams` is made from these).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Bodies {
+pub struct Bodies {
     /// Platform and payload, with the rods' halves in the lumped model.
     pub platform: f64,
     /// The rod pair of one leg, as a body with inertia (0 in the lumped model).
@@ -136,7 +137,7 @@ pub(crate) struct Bodies {
 }
 
 impl Bodies {
-    pub(crate) fn new(masses: &Masses, rods: RodModel, gravity: f64) -> Self {
+    pub fn new(masses: &Masses, rods: RodModel, gravity: f64) -> Self {
         let platform = masses.platform_kg + masses.payload_kg;
         match rods {
             RodModel::Exact => Bodies {
@@ -174,7 +175,7 @@ pub(crate) fn rods_and_platform(
     let m = bodies.pair;
     let hat = legs.map(|leg| leg.rod.normalize());
     let det = hat[0].dot(hat[1].cross(hat[2]));
-    if !(det.abs() > SINGULAR_T2) {
+    if det.is_nan() || det.abs() <= SINGULAR_T2 {
         return Err(DynamicsError::TypeTwo { t2: det.abs() });
     }
     let mut rhs = bodies.platform * (a - g);
@@ -193,14 +194,21 @@ pub(crate) fn rods_and_platform(
     })
 }
 
-/// The efforts and leg forces of `state` without friction, kg·mm/s², and the legs' motion.
+/// The legs' motion, and the efforts and leg forces without friction (kg·mm/s²).
+struct Solved {
+    legs: [LegMotion; 3],
+    effort: [f64; 3],
+    tension: [f64; 3],
+}
+
+/// [`Solved`] for `state`.
 fn solve(
     model: &Model,
     masses: &Masses,
     state: &State,
     rods: RodModel,
     gravity: f64,
-) -> Result<([LegMotion; 3], [f64; 3], [f64; 3]), DynamicsError> {
+) -> Result<Solved, DynamicsError> {
     let bodies = Bodies::new(masses, rods, gravity);
     match model.geometry.architecture {
         Architecture::LinearDelta => {
@@ -208,7 +216,11 @@ fn solve(
             let loads = rods_and_platform(&legs, state.a, &bodies)?;
             let mass = masses.slider_kg + bodies.actuated_extra;
             let effort = linear_dynamics::efforts(model, &legs, &loads, mass, gravity);
-            Ok((legs, effort, loads.tension))
+            Ok(Solved {
+                legs,
+                effort,
+                tension: loads.tension,
+            })
         }
     }
 }
@@ -224,7 +236,11 @@ pub fn inverse_dynamics(
 ) -> Result<Forces, DynamicsError> {
     state.validate()?;
     masses.validate().map_err(DynamicsError::Masses)?;
-    let (legs, effort, tension) = solve(model, masses, state, rods, GRAVITY_MM_S2)?;
+    let Solved {
+        legs,
+        effort,
+        tension,
+    } = solve(model, masses, state, rods, GRAVITY_MM_S2)?;
     let effort: [f64; 3] = std::array::from_fn(|i| {
         let rate = legs[i].q_dot;
         let coulomb = if rate == 0.0 {
@@ -265,7 +281,7 @@ pub fn rest_affine(
 ) -> Result<RestAffine, DynamicsError> {
     State::at_rest(p).validate()?;
     masses.validate().map_err(DynamicsError::Masses)?;
-    let (_, effort_g, leg_g) = solve(model, masses, &State::at_rest(p), rods, GRAVITY_MM_S2)?;
+    let weight = solve(model, masses, &State::at_rest(p), rods, GRAVITY_MM_S2)?;
     let mut effort_k = [DVec3::ZERO; 3];
     let mut leg_k = [DVec3::ZERO; 3];
     for axis in 0..3 {
@@ -275,17 +291,17 @@ pub fn rest_affine(
             v: DVec3::ZERO,
             a,
         };
-        let (_, effort, tension) = solve(model, masses, &state, rods, 0.0)?;
+        let unit = solve(model, masses, &state, rods, 0.0)?;
         for leg in 0..3 {
-            effort_k[leg][axis] = effort[leg] * N_PER_KG_MM_S2;
-            leg_k[leg][axis] = tension[leg] * N_PER_KG_MM_S2;
+            effort_k[leg][axis] = unit.effort[leg] * N_PER_KG_MM_S2;
+            leg_k[leg][axis] = unit.tension[leg] * N_PER_KG_MM_S2;
         }
     }
     Ok(RestAffine {
         effort_k,
-        effort_g: effort_g.map(|e| e * N_PER_KG_MM_S2),
+        effort_g: weight.effort.map(|e| e * N_PER_KG_MM_S2),
         leg_k,
-        leg_g: leg_g.map(|t| t * N_PER_KG_MM_S2),
+        leg_g: weight.tension.map(|t| t * N_PER_KG_MM_S2),
     })
 }
 

@@ -17,8 +17,8 @@ mod robot;
 mod scan;
 
 pub use dynamics::{
-    inverse_dynamics, rest_affine, DynamicsSample, Forces, Friction, RestAffine, RodModel, State,
-    GRAVITY_MM_S2, MAX_RATE, N_PER_KG_MM_S2, SINGULAR_T2,
+    inverse_dynamics, rest_affine, Bodies, DynamicsSample, Forces, Friction, RestAffine, RodModel,
+    State, GRAVITY_MM_S2, MAX_RATE, N_PER_KG_MM_S2, SINGULAR_T2,
 };
 pub use errors::{DynamicsError, FkError, GeometryError, GridError, IkError, IkFailure};
 pub use excerpt::{excerpt, toml_message, EXCERPT_CHARS};

@@ -12,7 +12,7 @@ use deltaspace_model::Architecture;
 
 use super::{all_kernels, compose, render_sources, ComputeKernel, ImportError};
 use crate::forward_kernel::JointGridParams;
-use crate::params::{LayerAccum, MapGridParams, RobotParams};
+use crate::params::{DynamicsParams, DynamicsRecord, LayerAccum, MapGridParams, RobotParams};
 use crate::render::robot::Primitive;
 use crate::render::shaders::Colours;
 use crate::render::slice::SliceParams;
@@ -284,6 +284,31 @@ fn layer_accum_layout_matches_the_contract() {
             &expected,
         );
     }
+}
+
+#[test]
+fn dynamics_layouts_match_wgsl() {
+    let module = kernel(ComputeKernel::DynamicsPoints);
+    assert_layout(
+        &module,
+        "Robot",
+        size_of::<RobotParams>(),
+        &offsets!(RobotParams: radial, rail, home_dir, pivot_offset, rod_length, stroke_min,
+            stroke_max, cone_limit_deg, cone_cos),
+    );
+    assert_layout(
+        &module,
+        "DynamicsParams",
+        size_of::<DynamicsParams>(),
+        &offsets!(DynamicsParams: platform, pair, actuated, gravity, accel, effort_max),
+    );
+    assert_layout(
+        &module,
+        "DynamicsSample",
+        size_of::<DynamicsRecord>(),
+        &offsets!(DynamicsRecord: effort_hold, effort_worst, leg_tension_worst,
+            leg_compression_worst, accel_max),
+    );
 }
 
 #[test]

@@ -6,7 +6,9 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use crate::args::FRAME_HELP;
-use crate::commands::{bench, check, demo, ikfk, info, jointmap, map, render, robots, sweep, traj};
+use crate::commands::{
+    bench, check, demo, forces, ikfk, info, jointmap, map, render, robots, sweep, traj,
+};
 use crate::errors::CommandError;
 
 #[derive(Debug, Parser)]
@@ -26,6 +28,9 @@ pub enum Command {
     /// Forward kinematics: carriage travel Q1 Q2 Q3 (mm) → platform position x y z (mm).
     #[command(long_about = FRAME_HELP)]
     Fk(ikfk::FkArgs),
+    /// Inverse dynamics: platform state --p [--v] [--a] → actuator forces, leg forces, power.
+    #[command(long_about = forces::FORCES_HELP)]
+    Forces(forces::ForcesArgs),
     /// Time every map path side by side (each GPU adapter, the CPU reference) against a memory
     /// floor and a compute ceiling per adapter; see PERFORMANCE.md.
     Bench(bench::BenchArgs),
@@ -64,6 +69,7 @@ impl Command {
             Command::Robots(args) => robots::run(args),
             Command::Ik(args) => ikfk::run_ik(args),
             Command::Fk(args) => ikfk::run_fk(args),
+            Command::Forces(args) => forces::run(args),
             Command::Info(args) => info::run(args),
             Command::Bench(args) => bench::run(args),
             Command::Map(args) => map::run(args),

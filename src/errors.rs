@@ -5,7 +5,7 @@ use thiserror::Error;
 
 use deltaspace_map::trajectory::TrajectoryError;
 use deltaspace_map::{Error as LibraryError, MapError};
-use deltaspace_model::GridError;
+use deltaspace_model::{DynamicsError, GridError};
 
 /// A command's failure; `main.rs` prints it and exits with [`CommandError::exit_code`].
 #[derive(Debug, Error)]
@@ -60,6 +60,9 @@ fn flag_of(parameter: &str) -> Option<&'static str> {
         "pose" => "--pose",
         "q" => "--q",
         "p" => "--p",
+        "v" => "--v",
+        "a" => "--a",
+        "payload" => "--payload",
         "min_lci" => "--min-lci",
         "size" => "--size",
         "azimuth" => "--azimuth",
@@ -106,6 +109,20 @@ fn describe(err: &LibraryError) -> String {
              over the {limit_mib} MiB limit (--max-memory-mib); use a coarser --step (or, for \
              `map`, a smaller --box or --summary-only, per-layer reductions only)"
         ),
+        // A state's field `v.x` is the x of the flag --v.
+        LibraryError::Dynamics(DynamicsError::StateOutOfRange {
+            field,
+            value,
+            limit,
+        }) => {
+            let (vector, axis) = field.split_once('.').unwrap_or((field, ""));
+            for_flag(vector, &|flag| {
+                format!(
+                    "{flag}: {axis} = {value} is out of range: accepted a finite value with \
+                     |{axis}| <= {limit:e}"
+                )
+            })
+        }
         LibraryError::Input { origin, message } => {
             for_flag(origin, &|flag| format!("{flag}: {message}"))
         }

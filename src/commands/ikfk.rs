@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use serde_json::json;
 
 use deltaspace_map::contract::METRICS;
-use deltaspace_map::jobs::{run_batch, BatchSpec};
+use deltaspace_map::jobs::{run_batch, BatchCounts, BatchSpec};
 use deltaspace_map::resolve_model;
 use deltaspace_model::{evaluate, fk, ik, IkFailure, Model, Point};
 
@@ -70,21 +70,27 @@ impl BatchArgs {
         columns: ([&'static str; 3], [&'static str; 3]),
         convert: &dyn Fn([f64; 3]) -> Result<[f64; 3], String>,
     ) -> Result<ExitCode, CommandError> {
-        let spec = BatchSpec {
-            input_columns: columns.0,
-            output_columns: columns.1,
-            convert,
+        let row = |inputs: &[f64], _: &[Option<f64>], out: &mut [f64]| {
+            out.copy_from_slice(&convert([inputs[0], inputs[1], inputs[2]])?);
+            Ok(())
         };
+        let spec = BatchSpec::three(&columns.0, &columns.1, &row);
         let counts = run_batch(&spec, input, self.output.as_deref(), self.json)?;
-        if counts.failed > 0 {
-            eprintln!(
-                "{} of {} rows failed; see the error column",
-                counts.failed, counts.rows
-            );
-            Ok(ExitCode::from(EXIT_PARTIAL_BATCH))
-        } else {
-            Ok(ExitCode::SUCCESS)
-        }
+        Ok(batch_exit(counts))
+    }
+}
+
+/// A finished batch's exit code: [`EXIT_PARTIAL_BATCH`] when some rows failed (said on
+/// stderr), else success.
+pub fn batch_exit(counts: BatchCounts) -> ExitCode {
+    if counts.failed > 0 {
+        eprintln!(
+            "{} of {} rows failed; see the error column",
+            counts.failed, counts.rows
+        );
+        ExitCode::from(EXIT_PARTIAL_BATCH)
+    } else {
+        ExitCode::SUCCESS
     }
 }
 

@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod check;
 pub mod demo;
+pub mod forces;
 pub mod ikfk;
 pub mod info;
 pub mod jointmap;

@@ -53,7 +53,7 @@ pub use workspace::{
 };
 pub use workspace::{current_rss_bytes, MemoryEstimate};
 
-use deltaspace_model::{FkError, GeometryError, GridError, IkError};
+use deltaspace_model::{DynamicsError, FkError, GeometryError, GridError, IkError};
 use thiserror::Error;
 
 /// Everything the library's operations can fail with.
@@ -68,6 +68,15 @@ pub enum Error {
     Fk(#[from] FkError),
     #[error(transparent)]
     Map(#[from] MapError),
+    #[error("{0}")]
+    Dynamics(#[from] DynamicsError),
+    /// The dynamics read the robot's `[masses]`, and its file has none.
+    #[error(
+        "robot {robot} has no [masses] block, which the dynamics need: add one with {fields} \
+         (kg; payload_kg optional) to its robot file (`deltaspace robots {robot}` prints the \
+         robot as a file to start from, `deltaspace robots igus-delta-360` one with [masses])"
+    )]
+    NoMasses { robot: String, fields: &'static str },
     #[error(transparent)]
     Trajectory(#[from] trajectory::TrajectoryError),
     #[error(transparent)]

@@ -130,11 +130,13 @@ pub enum DynamicsError {
     #[error("the point is not reachable: {0}")]
     Unreachable(IkError),
     #[error(
-        "leg {leg}: its rod is perpendicular to its rail (t1 = {t1:.3e}), a type-1 singularity          where the carriage cannot move the platform along the rod"
+        "leg {leg}: its rod is perpendicular to its rail (t1 = {t1:.3e}), a type-1 singularity \
+         where the carriage cannot move the platform along the rod"
     )]
     TypeOne { leg: usize, t1: f64 },
     #[error(
-        "the three rods are coplanar (t2 = {t2:.3e}), a type-2 singularity where they cannot          hold the platform"
+        "the three rods are coplanar (t2 = {t2:.3e}), a type-2 singularity where they cannot \
+         hold the platform"
     )]
     TypeTwo { t2: f64 },
     #[error("{0}")]

@@ -1,7 +1,8 @@
-//! Batch IK/FK over CSV: one output row per input line, in order, streamed: each line is
-//! read, converted and written before the next is read, so memory stays flat in the row
-//! count. A failing row fills the `error` column and the batch goes on; the counts say
-//! whether any row failed.
+//! Batch conversions over CSV (`ik`, `fk`, `forces`): one output row per input line, in
+//! order, streamed: each line is read, converted and written before the next is read, so
+//! memory stays flat in the row count. A failing row fills the `error` column and the batch
+//! goes on; the counts say whether any row failed. What a conversion reads, adds and does
+//! per row is its [`BatchSpec`]; everything else here is shared.
 //!
 //! The input is read line by line (a record is one line: a quoted field may hold commas and
 //! `""`, not a line break). A line longer than [`CSV_LINE_CAP`] is skipped to its end without
@@ -18,11 +19,35 @@ use crate::input::{size_words, CSV_LINE_CAP};
 use crate::{write_atomic, Error};
 use deltaspace_model::{excerpt, EXCERPT_CHARS};
 
+/// The function of one row: the values of the needed columns (in `input_columns` order)
+/// and of the optional ones (`None` where the header lacks the column or the cell is
+/// empty) → one value per output column, written into the last slice; or the row's error.
+pub type RowFn<'a> = dyn Fn(&[f64], &[Option<f64>], &mut [f64]) -> Result<(), String> + 'a;
+
 /// One batch conversion: which columns it reads, which it adds, and the function per row.
 pub struct BatchSpec<'a> {
-    pub input_columns: [&'static str; 3],
-    pub output_columns: [&'static str; 3],
-    pub convert: &'a dyn Fn([f64; 3]) -> Result<[f64; 3], String>,
+    /// Columns every header must have and every row must fill with a finite number.
+    pub input_columns: &'a [&'static str],
+    /// Columns a header may have; a row's cell in one is empty or a finite number.
+    pub optional_columns: &'a [&'static str],
+    pub output_columns: &'a [&'static str],
+    pub convert: &'a RowFn<'a>,
+}
+
+impl<'a> BatchSpec<'a> {
+    /// A conversion of three needed columns to three, such as `ik` and `fk`.
+    pub fn three(
+        input_columns: &'a [&'static str; 3],
+        output_columns: &'a [&'static str; 3],
+        convert: &'a RowFn<'a>,
+    ) -> Self {
+        BatchSpec {
+            input_columns,
+            optional_columns: &[],
+            output_columns,
+            convert,
+        }
+    }
 }
 
 /// How many rows a batch read, and how many of them failed.
@@ -50,10 +75,16 @@ pub fn run_batch(
     let headers = read_header(&mut lines).map_err(|message| Error::input(&origin, message))?;
     let index = column_indices(&headers, spec.input_columns)
         .map_err(|message| Error::input(&origin, message))?;
+    let optional = spec
+        .optional_columns
+        .iter()
+        .map(|name| position(&headers, name))
+        .collect();
     let batch = Batch {
         spec,
         headers: &headers,
         index,
+        optional,
         json,
     };
     // An input error in the middle of the stream aborts the output (no file is left); it is
@@ -233,21 +264,25 @@ fn read_header<R: BufRead>(lines: &mut Lines<R>) -> Result<Vec<String>, String> 
     Ok(headers)
 }
 
-fn column_indices(headers: &[String], wanted: [&str; 3]) -> Result<[usize; 3], String> {
-    let mut index = [0; 3];
-    for (slot, name) in index.iter_mut().zip(wanted) {
-        *slot = headers
-            .iter()
-            .position(|header| header.eq_ignore_ascii_case(name))
-            .ok_or_else(|| {
+fn position(headers: &[String], name: &str) -> Option<usize> {
+    headers
+        .iter()
+        .position(|header| header.eq_ignore_ascii_case(name))
+}
+
+fn column_indices(headers: &[String], wanted: &[&str]) -> Result<Vec<usize>, String> {
+    wanted
+        .iter()
+        .map(|name| {
+            position(headers, name).ok_or_else(|| {
                 format!(
                     "the header has no column '{name}' (expected columns {}; found {})",
                     wanted.join(","),
                     excerpt(&headers.join(","), 2 * EXCERPT_CHARS)
                 )
-            })?;
-    }
-    Ok(index)
+            })
+        })
+        .collect()
 }
 
 /// The fields of one line, unquoted and trimmed, in one reused buffer.
@@ -314,9 +349,21 @@ impl Fields {
 struct Batch<'a> {
     spec: &'a BatchSpec<'a>,
     headers: &'a [String],
-    index: [usize; 3],
+    /// Where each needed column is in a row, and each optional one (if there).
+    index: Vec<usize>,
+    optional: Vec<Option<usize>>,
     json: bool,
 }
+
+/// One row's values, reused from row to row.
+struct RowValues {
+    inputs: Vec<f64>,
+    optional: Vec<Option<f64>>,
+    outputs: Vec<f64>,
+}
+
+/// What a row gives: its output values, or its error.
+type RowResult<'r> = Result<&'r [f64], String>;
 
 impl Batch<'_> {
     /// Reads every line after the header and writes its row, in order.
@@ -335,7 +382,7 @@ impl Batch<'_> {
         header.push("error");
         csv.write_record(&header).map_err(output)?;
         let counts = self.each_row(lines, |fields, result| {
-            self.write_csv(&mut csv, fields, result).map_err(output)
+            self.write_csv(&mut csv, fields, &result).map_err(output)
         })?;
         csv.flush().map_err(Failure::Output)?;
         Ok(counts)
@@ -351,7 +398,7 @@ impl Batch<'_> {
         writer.write_all(b"[").map_err(Failure::Output)?;
         let mut first = true;
         let counts = self.each_row(lines, |fields, result| {
-            let object = self.json_row(fields, result);
+            let object = self.json_row(fields, &result);
             let text =
                 serde_json::to_string_pretty(&object).map_err(|err| Failure::Output(err.into()))?;
             let separator = if first { "\n  " } else { ",\n  " };
@@ -370,25 +417,36 @@ impl Batch<'_> {
     fn each_row<R: BufRead>(
         &self,
         lines: &mut Lines<R>,
-        mut write: impl FnMut(&Fields, &Result<[f64; 3], String>) -> Result<(), Failure>,
+        mut write: impl FnMut(&Fields, RowResult) -> Result<(), Failure>,
     ) -> Result<BatchCounts, Failure> {
         let mut counts = BatchCounts::default();
         let mut fields = Fields::default();
+        let mut values = RowValues {
+            inputs: vec![0.0; self.index.len()],
+            optional: vec![None; self.optional.len()],
+            outputs: vec![0.0; self.spec.output_columns.len()],
+        };
         loop {
             let number = lines.number + 1;
             let Some(line) = lines.next_line().map_err(Failure::Input)? else {
                 return Ok(counts);
             };
-            let result = self.row(line, number, &mut fields);
+            let result = self.row(line, number, &mut fields, &mut values);
             counts.rows += 1;
             counts.failed += usize::from(result.is_err());
-            write(&fields, &result)?;
+            write(&fields, result.map(|()| values.outputs.as_slice()))?;
         }
     }
 
     /// The result of one line (its fields left in `fields`; none when the line is not
     /// text).
-    fn row(&self, line: Line, number: u64, fields: &mut Fields) -> Result<[f64; 3], String> {
+    fn row(
+        &self,
+        line: Line,
+        number: u64,
+        fields: &mut Fields,
+        values: &mut RowValues,
+    ) -> Result<(), String> {
         fields.text.clear();
         fields.ranges.clear();
         let bytes = match line {
@@ -426,8 +484,24 @@ impl Batch<'_> {
                 self.headers.len()
             ));
         }
-        let mut values = [0.0; 3];
+        let number_in = |column: usize, name: &str| -> Result<Option<f64>, String> {
+            let text = self.cell(fields, column);
+            if text.is_empty() {
+                return Ok(None);
+            }
+            text.parse::<f64>()
+                .ok()
+                .filter(|number| number.is_finite())
+                .map(Some)
+                .ok_or_else(|| {
+                    format!(
+                        "line {number}: {name} = '{}' is not a finite number",
+                        excerpt(text, EXCERPT_CHARS)
+                    )
+                })
+        };
         for ((value, &column), name) in values
+            .inputs
             .iter_mut()
             .zip(&self.index)
             .zip(self.spec.input_columns)
@@ -435,19 +509,21 @@ impl Batch<'_> {
             if column >= fields.len() {
                 return Err(format!("line {number}: column '{name}' is missing"));
             }
-            let text = fields.get(column);
-            *value = text
-                .parse::<f64>()
-                .ok()
-                .filter(|number| number.is_finite())
-                .ok_or_else(|| {
-                    format!(
-                        "line {number}: {name} = '{}' is not a finite number",
-                        excerpt(text, EXCERPT_CHARS)
-                    )
-                })?;
+            *value = number_in(column, name)?
+                .ok_or_else(|| format!("line {number}: {name} = '' is not a finite number"))?;
         }
-        (self.spec.convert)(values)
+        for ((value, column), name) in values
+            .optional
+            .iter_mut()
+            .zip(&self.optional)
+            .zip(self.spec.optional_columns)
+        {
+            *value = match column {
+                Some(column) => number_in(*column, name)?,
+                None => None,
+            };
+        }
+        (self.spec.convert)(&values.inputs, &values.optional, &mut values.outputs)
     }
 
     /// The input cells of a row: its fields, padded or cut to the header's columns.
@@ -463,7 +539,7 @@ impl Batch<'_> {
         &self,
         csv: &mut csv::Writer<W>,
         fields: &Fields,
-        result: &Result<[f64; 3], String>,
+        result: &RowResult,
     ) -> csv::Result<()> {
         for column in 0..self.headers.len() {
             csv.write_field(self.cell(fields, column))?;
@@ -471,7 +547,7 @@ impl Batch<'_> {
         let mut number = String::new();
         match result {
             Ok(values) => {
-                for value in values {
+                for value in values.iter() {
                     number.clear();
                     let _ = write!(number, "{value:.9}");
                     csv.write_field(&number)?;
@@ -479,7 +555,7 @@ impl Batch<'_> {
                 csv.write_field("")?;
             }
             Err(message) => {
-                for _ in 0..3 {
+                for _ in self.spec.output_columns {
                     csv.write_field("")?;
                 }
                 csv.write_field(message)?;
@@ -488,14 +564,14 @@ impl Batch<'_> {
         csv.write_record(None::<&[u8]>)
     }
 
-    fn json_row(&self, fields: &Fields, result: &Result<[f64; 3], String>) -> serde_json::Value {
+    fn json_row(&self, fields: &Fields, result: &RowResult) -> serde_json::Value {
         let mut object = serde_json::Map::new();
         for (column, name) in self.headers.iter().enumerate() {
             object.insert(name.clone(), self.cell(fields, column).into());
         }
         match result {
             Ok(values) => {
-                for (name, value) in self.spec.output_columns.iter().zip(values) {
+                for (name, value) in self.spec.output_columns.iter().zip(values.iter()) {
                     object.insert(name.to_string(), serde_json::json!(value));
                 }
                 object.insert("error".into(), serde_json::Value::Null);

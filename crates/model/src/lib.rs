@@ -14,12 +14,10 @@ mod linear;
 mod linear_dynamics;
 mod presets;
 mod robot;
+mod rods;
 mod scan;
 
-pub use dynamics::{
-    inverse_dynamics, rest_affine, Bodies, DynamicsSample, Forces, Friction, RestAffine, RodModel,
-    State, GRAVITY_MM_S2, MAX_RATE, N_PER_KG_MM_S2, SINGULAR_T2,
-};
+pub use dynamics::{inverse_dynamics, rest_affine, DynamicsSample, Forces, Friction, RestAffine};
 pub use errors::{DynamicsError, FkError, GeometryError, GridError, IkError, IkFailure};
 pub use excerpt::{excerpt, toml_message, EXCERPT_CHARS};
 pub use geometry::{
@@ -36,6 +34,7 @@ pub use robot::{
     reason_bit, Joints, Model, Point, Sample, REASON_ABOVE_STROKE, REASON_ASSEMBLY_MODE_BIT,
     REASON_BALL_JOINT, REASON_BELOW_STROKE, REASON_NO_SOLUTION,
 };
+pub use rods::{Bodies, RodModel, State, GRAVITY_MM_S2, MAX_RATE, N_PER_KG_MM_S2, SINGULAR_T2};
 pub use scan::{
     capsule_box, default_box, design_box, reach_box, snap_box, snapped_default_box,
     step_for_samples, ReachScan, DESIGN_SCAN_CELLS,

@@ -5,11 +5,11 @@
 
 use glam::DVec3;
 
-use crate::dynamics::{LegLoads, LegMotion, State};
 use crate::errors::DynamicsError;
 use crate::kinematics::ik;
 use crate::linear::rod_vector;
 use crate::robot::Model;
+use crate::rods::{LegLoads, LegMotion, State};
 
 /// Below this ρ̂ᵢ·wᵢ a carriage cannot move the platform along its rod: a type-1 singularity.
 pub const SINGULAR_T1: f64 = 1e-12;

@@ -15,15 +15,22 @@ const AFTER_HELP: &str = "\
 Waypoint file (TOML): points = [[x, y, z], ...] (mm), offset = [dx, dy, dz] (added to every \
 point), mode = \"linear\" | \"joint\", v_max / a_max per axis (mm/s, mm/s²; joint moves: of \
 carriage travel), planner = \"seed\" | \"trapezoid\" | \"scurve\" (j_max, mm/s³), dwell (s), \
-blend = true, joint_v_max / joint_a_max (drive limits), [[segments]] for per-segment \
-overrides. See examples/seed-pick.toml.
+blend = true, joint_v_max / joint_a_max (drive limits), payload_kg (kg, instead of the \
+robot's [masses] payload_kg), [[segments]] for per-segment overrides. See \
+examples/seed-pick.toml.
 
-Outputs in --out: samples.csv, report.json, velocities.png, path.png.
+Outputs in --out: samples.csv, report.json, velocities.png, path.png; where the robot has \
+[masses], also forces.png, the force columns F1,F2,F3 (actuator efforts, N), leg1,leg2,leg3 \
+(leg forces, N, tension positive) and power_w (W) in samples.csv, and each segment's peak \
+forces and power in report.json. Without [masses] report.json says the dynamics were not \
+computed.
 
 Exit codes: 0 every sample passed; 1 bad input (the message names the field); 2 bad \
 command line; 4 planned and written, but some sample broke a check (unreachable, outside the \
-stroke, over joint_v_max/joint_a_max, under --min-lci, or over the segment's own limits); the \
-first one is printed with its time, segment, leg, check and value.";
+stroke, over joint_v_max/joint_a_max, under --min-lci, over the segment's own limits, an \
+actuator over [actuators] force_max_n, or a leg in tension past [actuators] \
+ball_joint_preload_n); the first one is printed with its time, segment, leg or actuator, \
+check and value.";
 
 #[derive(Debug, clap::Args)]
 #[command(allow_negative_numbers = true)]
@@ -52,6 +59,10 @@ pub struct TrajArgs {
     /// Use this planner instead of the file's.
     #[arg(long, value_parser = ["seed", "trapezoid", "scurve"])]
     pub planner: Option<String>,
+    /// Payload at the platform centre, kg: replaces the waypoint file's payload_kg and the
+    /// robot's [masses] payload_kg.
+    #[arg(long, value_name = "KG")]
+    pub payload: Option<f64>,
     /// Print report.json to stdout instead of the text summary.
     #[arg(long)]
     pub json: bool,
@@ -68,6 +79,7 @@ pub fn run(args: TrajArgs) -> Result<ExitCode, CommandError> {
             mode: args.mode.as_deref().and_then(Mode::parse),
             planner: args.planner.as_deref().and_then(Planner::parse),
         },
+        payload_kg: args.payload,
     };
     let outcome = run_traj(&request)?;
     if args.json {

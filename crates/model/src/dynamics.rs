@@ -174,7 +174,8 @@ pub(crate) fn rods_and_platform(
     let m = bodies.pair;
     let hat = legs.map(|leg| leg.rod.normalize());
     let det = hat[0].dot(hat[1].cross(hat[2]));
-    if !(det.abs() > SINGULAR_T2) {
+    // Not above the threshold, NaN included.
+    if det.abs().partial_cmp(&SINGULAR_T2) != Some(std::cmp::Ordering::Greater) {
         return Err(DynamicsError::TypeTwo { t2: det.abs() });
     }
     let mut rhs = bodies.platform * (a - g);
@@ -193,6 +194,9 @@ pub(crate) fn rods_and_platform(
     })
 }
 
+/// The legs' motion, the efforts and the leg forces of one state.
+type Solved = ([LegMotion; 3], [f64; 3], [f64; 3]);
+
 /// The efforts and leg forces of `state` without friction, kg·mm/s², and the legs' motion.
 fn solve(
     model: &Model,
@@ -200,7 +204,7 @@ fn solve(
     state: &State,
     rods: RodModel,
     gravity: f64,
-) -> Result<([LegMotion; 3], [f64; 3], [f64; 3]), DynamicsError> {
+) -> Result<Solved, DynamicsError> {
     let bodies = Bodies::new(masses, rods, gravity);
     match model.geometry.architecture {
         Architecture::LinearDelta => {

@@ -22,7 +22,9 @@ pub(crate) fn leg_motions(model: &Model, state: &State) -> Result<[LegMotion; 3]
         let w = model.rail[leg];
         let rod = rod_vector(model, leg, state.p, q[leg]);
         let rod_dot_rail = rod.dot(w);
-        if !(rod_dot_rail > SINGULAR_T1 * rod.length()) {
+        // Not above the threshold, NaN included.
+        let threshold = SINGULAR_T1 * rod.length();
+        if rod_dot_rail.partial_cmp(&threshold) != Some(std::cmp::Ordering::Greater) {
             return Err(DynamicsError::TypeOne {
                 leg: leg + 1,
                 t1: rod_dot_rail / rod.length(),

@@ -1,7 +1,7 @@
 //! `deltaspace demo --out outputs`: regenerates the committed gallery from nothing — the
 //! igus-delta-360 map at `step`, its slices and 3D view for three metrics, the robot alone
-//! at home, and the map's summary.json; the seed's trajectory (velocities.png, path.png,
-//! report.json) and the igus design sweep (heatmap, results.csv, best.toml). No .npy, .vti or
+//! at home, and the map's summary.json; the seed's trajectory (velocities.png, forces.png,
+//! path.png, report.json) and the igus design sweep (heatmap, results.csv, best.toml). No .npy, .vti or
 //! per-sample CSV: the gallery stays small.
 
 use std::path::{Path, PathBuf};
@@ -127,8 +127,9 @@ pub fn run_demo(
         dt: 0.001,
         min_lci: 0.0,
         overrides: Overrides::default(),
+        payload_kg: None,
     })?;
-    let kept = ["velocities.png", "path.png", "report.json"];
+    let kept = ["velocities.png", "forces.png", "path.png", "report.json"];
     copy_kept(
         traj_dir.path(),
         &request.out.join("traj"),

@@ -1,5 +1,6 @@
 //! `deltaspace traj`: plan a waypoint file, sample it, check every sample, write the outputs
-//! (samples.csv, report.json, velocities.png, path.png).
+//! (samples.csv, report.json, velocities.png, path.png, and forces.png where the robot has
+//! masses).
 
 use std::path::{Path, PathBuf};
 
@@ -7,8 +8,8 @@ use crate::output::parent_of;
 use crate::trajectory::plot_velocity::FigureLabels;
 use crate::trajectory::report::Report;
 use crate::trajectory::{
-    plan, plot_path, plot_velocity, report, sample_plan, samples_csv, validate, DriveLimits,
-    Overrides, TrajectoryError, Waypoints,
+    forces, plan, plot_forces, plot_path, plot_velocity, report, sample_plan, samples_csv,
+    validate_with_forces, DriveLimits, Dynamics, Overrides, TrajectoryError, Waypoints,
 };
 use crate::{resolve_model, write_atomic, write_bytes_atomic, Error, InsideFolder, LockMode};
 
@@ -24,6 +25,8 @@ pub struct TrajRequest {
     /// Lowest accepted lci on the path.
     pub min_lci: f64,
     pub overrides: Overrides,
+    /// `--payload`, kg: replaces the waypoint file's `payload_kg` and the robot's.
+    pub payload_kg: Option<f64>,
 }
 
 /// What a trajectory run produced.
@@ -70,13 +73,26 @@ pub fn run_traj(request: &TrajRequest) -> Result<TrajOutcome, Error> {
     let (geometry, model) = resolve_model(&request.robot)?;
     let waypoints = Waypoints::from_file(&request.waypoints, request.overrides)?;
     let plan = plan(&model, &waypoints)?;
+    let dynamics = forces::setup(&geometry, waypoints.payload_kg, request.payload_kg)?;
     let samples = sample_plan(&model, &plan, request.dt)?;
+    let actuators = geometry.actuators.unwrap_or_default();
     let limits = DriveLimits {
         joint_v_max: waypoints.joint_v_max,
         joint_a_max: waypoints.joint_a_max,
         min_lci: request.min_lci,
+        force_max_n: actuators.force_max_n,
+        ball_joint_preload_n: actuators.ball_joint_preload_n,
     };
-    let validation = validate(&plan, &samples, &limits);
+    let sample_forces = match &dynamics {
+        Dynamics::Computed(setup) => Some(forces::sample_forces(&model, setup, &samples)),
+        Dynamics::NotComputed(_) => None,
+    };
+    let validation = validate_with_forces(
+        &plan,
+        &samples,
+        sample_forces.as_deref().unwrap_or(&[]),
+        &limits,
+    );
     let mut report = report::build(
         &geometry.name,
         &waypoints,
@@ -86,6 +102,7 @@ pub fn run_traj(request: &TrajRequest) -> Result<TrajOutcome, Error> {
         &limits,
         request.dt,
     );
+    report.attach_dynamics(&dynamics, &samples, sample_forces.as_deref().unwrap_or(&[]));
     let out = request.out.clone().unwrap_or_else(|| {
         PathBuf::from("deltaspace-out")
             .join(file_safe(&geometry.name))
@@ -95,7 +112,7 @@ pub fn run_traj(request: &TrajRequest) -> Result<TrajOutcome, Error> {
     let folder = InsideFolder::open(&out, parent_of(&out), LockMode::Shared)?;
     let csv_path = out.join("samples.csv");
     write_atomic(&csv_path, |writer| {
-        samples_csv::write(writer, &samples, &validation)
+        samples_csv::write(writer, &samples, &validation, sample_forces.as_deref())
     })?;
     let labels = FigureLabels {
         robot: &geometry.name,
@@ -113,9 +130,23 @@ pub fn run_traj(request: &TrajRequest) -> Result<TrajOutcome, Error> {
     let path_path = out.join("path.png");
     plot_path::draw(&path_path, &labels, &model, &samples, &waypoints.targets())?;
     let report_path = out.join("report.json");
-    report.files = [&csv_path, &report_path, &velocities_path, &path_path]
+    let mut files = vec![csv_path, report_path.clone(), velocities_path, path_path];
+    if let Some(sample_forces) = &sample_forces {
+        let forces_path = out.join("forces.png");
+        plot_forces::draw(
+            &forces_path,
+            &labels,
+            &plan,
+            &samples,
+            sample_forces,
+            &validation,
+            &limits,
+        )?;
+        files.push(forces_path);
+    }
+    report.files = files
         .iter()
-        .map(|p: &&PathBuf| Path::new(p).display().to_string())
+        .map(|p: &PathBuf| Path::new(p).display().to_string())
         .collect();
     let json = serde_json::to_string_pretty(&report).expect("the report is plain data");
     write_bytes_atomic(&report_path, format!("{json}\n").as_bytes())?;

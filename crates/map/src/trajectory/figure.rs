@@ -29,6 +29,24 @@ pub fn draw_series_key<'a, CT: CoordTranslate>(
     Ok(())
 }
 
+/// Draws a `width`×`height` figure with `draw` and writes it to `path` as PNG.
+pub fn render_png(
+    path: &Path,
+    width: u32,
+    height: u32,
+    draw: impl FnOnce(&Area) -> DrawResult,
+) -> Result<(), Error> {
+    crate::font::ensure_registered();
+    let mut pixels = vec![255u8; (width * height * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut pixels, (width, height)).into_drawing_area();
+        draw(&root).map_err(|err| Error::io(path.display(), err))?;
+        root.present()
+            .map_err(|err| Error::io(path.display(), err))?;
+    }
+    save_png(path, width, height, pixels)
+}
+
 /// Encodes an RGB buffer as PNG and writes it atomically.
 pub fn save_png(path: &Path, width: u32, height: u32, pixels: Vec<u8>) -> Result<(), Error> {
     use image::ImageEncoder;

@@ -5,13 +5,17 @@
 //!
 //! Data flow: [`spec`] (waypoint file) → [`plan`](mod@plan) (per-segment profiles from
 //! [`profile`], timeline, blends) → [`sample`] (task and joint space at `dt`) →
-//! [`validate`](mod@validate) (reach, drive limits, lci, planner limits) → [`report`]
-//! (report.json), [`samples_csv`], [`summary_text`], [`plot_velocity`], [`plot_path`].
+//! [`forces`] (inverse dynamics per sample, where the robot has masses) →
+//! [`validate`](mod@validate) (reach, drive limits, lci, planner limits, force and preload
+//! limits) → [`report`] (report.json), [`samples_csv`], [`summary_text`], [`plot_velocity`],
+//! [`plot_forces`], [`plot_path`].
 
 mod error;
 mod fields;
 mod figure;
+pub mod forces;
 pub mod plan;
+pub mod plot_forces;
 pub mod plot_path;
 pub mod plot_velocity;
 pub mod profile;
@@ -24,8 +28,11 @@ pub mod validate;
 mod workspace_scan;
 
 pub use error::TrajectoryError;
+pub use forces::{Dynamics, DynamicsSetup};
 pub use plan::{plan, Plan, PlannedSegment};
 pub use profile::{SeedSync, SyncProfile};
 pub use sample::{sample_plan, Reach, TrajSample};
 pub use spec::{Mode, Overrides, Planner, SegmentSpec, Waypoints};
-pub use validate::{validate, DriveLimits, Validation, Violation, ViolationKind};
+pub use validate::{
+    validate, validate_with_forces, DriveLimits, Validation, Violation, ViolationKind,
+};

@@ -9,11 +9,11 @@ use std::path::Path;
 use glam::DVec3;
 use plotters::prelude::*;
 
-use super::figure::{draw_series_key, save_png, Area, DrawResult};
+use super::figure::{draw_series_key, render_png, Area, DrawResult};
 use super::plot_velocity::FigureLabels;
 use super::sample::{Reach, TrajSample};
 use super::workspace_scan::{scan, SCAN_CELLS};
-use crate::font::{ensure_registered, FAMILY};
+use crate::font::FAMILY;
 use crate::Error;
 use deltaspace_model::{evaluate, Model};
 
@@ -33,7 +33,6 @@ pub fn draw(
     samples: &[TrajSample],
     targets: &[DVec3],
 ) -> Result<(), Error> {
-    ensure_registered();
     let points: Vec<(DVec3, bool)> = samples
         .iter()
         .filter_map(|s| s.p.map(|p| (p, matches!(s.reach, Reach::Reachable { .. }))))
@@ -60,23 +59,16 @@ pub fn draw(
     let count = points.len().max(1) as f64;
     let mean = points.iter().map(|(p, _)| *p).sum::<DVec3>() / count;
 
-    let mut pixels = vec![255u8; (WIDTH * HEIGHT * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut pixels, (WIDTH, HEIGHT)).into_drawing_area();
-        let scene = Scene {
-            model,
-            points: &points,
-            targets,
-            lo,
-            hi,
-            mean,
-            boundary: workspace.as_ref().map_or(&[][..], |ws| &ws.boundary[..]),
-        };
-        draw_into(&root, labels, &scene).map_err(|err| Error::io(path.display(), err))?;
-        root.present()
-            .map_err(|err| Error::io(path.display(), err))?;
-    }
-    save_png(path, WIDTH, HEIGHT, pixels)
+    let scene = Scene {
+        model,
+        points: &points,
+        targets,
+        lo,
+        hi,
+        mean,
+        boundary: workspace.as_ref().map_or(&[][..], |ws| &ws.boundary[..]),
+    };
+    render_png(path, WIDTH, HEIGHT, |root| draw_into(root, labels, &scene))
 }
 
 struct Scene<'a> {

@@ -6,15 +6,15 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::figure::{draw_series_key, save_png, Area, DrawResult};
+use super::figure::{draw_series_key, render_png, Area, DrawResult};
 use super::plan::Plan;
 use super::sample::TrajSample;
-use super::validate::{DriveLimits, Validation};
-use crate::font::{ensure_registered, FAMILY};
+use super::validate::{DriveLimits, Validation, Violation};
+use crate::font::FAMILY;
 use crate::Error;
 
-const WIDTH: u32 = 1600;
-const HEIGHT: u32 = 1000;
+pub(super) const WIDTH: u32 = 1600;
+pub(super) const HEIGHT: u32 = 1000;
 /// Enough points per curve for a 1600-pixel-wide plot; more only costs time.
 const MAX_POINTS: usize = 6000;
 pub const AXIS_COLOURS: [RGBColor; 3] = [
@@ -38,111 +38,123 @@ pub fn draw(
     validation: &Validation,
     limits: &DriveLimits,
 ) -> Result<(), Error> {
-    ensure_registered();
-    let mut pixels = vec![255u8; (WIDTH * HEIGHT * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut pixels, (WIDTH, HEIGHT)).into_drawing_area();
-        draw_into(&root, labels, plan, samples, validation, limits)
-            .map_err(|err| Error::io(path.display(), err))?;
-        root.present()
-            .map_err(|err| Error::io(path.display(), err))?;
-    }
-    save_png(path, WIDTH, HEIGHT, pixels)
+    let joint_lines = limits.joint_v_max.map_or_else(Vec::new, |limit| {
+        (0..3)
+            .flat_map(|leg| {
+                [-1.0, 1.0].map(|sign| LimitLine {
+                    value: sign * limit[leg],
+                    colour: AXIS_COLOURS[leg].mix(0.6),
+                    label: None,
+                })
+            })
+            .collect()
+    });
+    let panels = [
+        PanelSpec {
+            caption: "TCP velocity (task space)",
+            y_label: "velocity (mm/s)",
+            names: ["vx", "vy", "vz"],
+            series: curves(samples, |i| samples[i].v.map(|v| v.to_array())),
+            lines: Vec::new(),
+            marker: validation.first,
+        },
+        PanelSpec {
+            caption: "Carriage speed (joint space)",
+            y_label: "carriage speed (mm/s)",
+            names: ["dq1/dt (leg 1)", "dq2/dt (leg 2)", "dq3/dt (leg 3)"],
+            series: curves(samples, |i| samples[i].qd),
+            lines: joint_lines,
+            marker: validation.first,
+        },
+    ];
+    let title = title("Commanded velocities (Cartesian and joint)", labels, plan);
+    render_png(path, WIDTH, HEIGHT, |root| {
+        two_panels(root, &title, plan, &panels)
+    })
 }
 
-fn draw_into(
+/// A figure of two panels, one above the other, under `title`.
+pub(super) fn two_panels(
     root: &Area,
-    labels: &FigureLabels,
+    title: &str,
     plan: &Plan,
-    samples: &[TrajSample],
-    validation: &Validation,
-    limits: &DriveLimits,
+    panels: &[PanelSpec; 2],
 ) -> DrawResult {
     root.fill(&WHITE)?;
-    let modes: Vec<&str> = {
-        let mut names: Vec<&str> = plan.segments.iter().map(|s| s.mode.name()).collect();
-        names.dedup();
-        names
-    };
-    let title = format!(
-        "Commanded velocities (Cartesian and joint) — {}, planner {}, {} move(s)",
+    let root = root.titled(title, (FAMILY, 30).into_font())?;
+    let (top, bottom) = root.split_vertically(HEIGHT / 2 - 20);
+    panel(&top, plan, &panels[0])?;
+    panel(&bottom, plan, &panels[1])
+}
+
+/// The figure's title: what it shows, the robot, the planner and the moves' modes.
+pub(super) fn title(what: &str, labels: &FigureLabels, plan: &Plan) -> String {
+    let mut modes: Vec<&str> = plan.segments.iter().map(|s| s.mode.name()).collect();
+    modes.dedup();
+    format!(
+        "{what} — {}, planner {}, {} move(s)",
         labels.robot,
         labels.planner,
         modes.join(" + ")
-    );
-    let root = root.titled(&title, (FAMILY, 30).into_font())?;
-    let (top, bottom) = root.split_vertically(HEIGHT / 2 - 20);
-    let stride = samples.len().div_ceil(MAX_POINTS).max(1);
-    let thinned: Vec<&TrajSample> = samples
-        .iter()
-        .step_by(stride)
-        .chain(samples.last())
-        .collect();
-
-    let cartesian: [Vec<Option<(f64, f64)>>; 3] = std::array::from_fn(|axis| {
-        thinned
-            .iter()
-            .map(|s| s.v.map(|v| (s.t, v.to_array()[axis])))
-            .collect()
-    });
-    let joint: [Vec<Option<(f64, f64)>>; 3] = std::array::from_fn(|leg| {
-        thinned
-            .iter()
-            .map(|s| s.qd.map(|qd| (s.t, qd[leg])))
-            .collect()
-    });
-    panel(
-        &top,
-        plan,
-        validation,
-        "TCP velocity (task space)",
-        "velocity (mm/s)",
-        ["vx", "vy", "vz"],
-        &cartesian,
-        None,
-    )?;
-    panel(
-        &bottom,
-        plan,
-        validation,
-        "Carriage speed (joint space)",
-        "carriage speed (mm/s)",
-        ["dq1/dt (leg 1)", "dq2/dt (leg 2)", "dq3/dt (leg 3)"],
-        &joint,
-        limits.joint_v_max,
-    )?;
-    Ok(())
+    )
 }
 
-#[expect(
-    clippy::too_many_arguments,
-    reason = "one panel's data, labels and markers; a struct would only rename them"
-)]
-fn panel(
-    area: &Area,
-    plan: &Plan,
-    validation: &Validation,
-    caption: &str,
-    y_label: &str,
-    names: [&str; 3],
-    series: &[Vec<Option<(f64, f64)>>; 3],
-    limit: Option<[f64; 3]>,
-) -> DrawResult {
+/// Three curves against time, one point per kept sample: `value(i)` of sample i, a gap
+/// where it is `None`. At most [`MAX_POINTS`] samples are kept, and always the last.
+pub(super) fn curves(
+    samples: &[TrajSample],
+    value: impl Fn(usize) -> Option<[f64; 3]>,
+) -> [Vec<Option<(f64, f64)>>; 3] {
+    let stride = samples.len().div_ceil(MAX_POINTS).max(1);
+    let kept: Vec<usize> = (0..samples.len())
+        .step_by(stride)
+        .chain(samples.len().checked_sub(1))
+        .collect();
+    std::array::from_fn(|axis| {
+        kept.iter()
+            .map(|&i| value(i).map(|v| (samples[i].t, v[axis])))
+            .collect()
+    })
+}
+
+/// A horizontal line at a limit.
+pub(super) struct LimitLine {
+    pub value: f64,
+    pub colour: RGBAColor,
+    /// In the key, where set.
+    pub label: Option<String>,
+}
+
+/// One panel: three curves against time with the segment starts, limit lines and a marker.
+pub(super) struct PanelSpec<'a> {
+    pub caption: &'a str,
+    pub y_label: &'a str,
+    pub names: [&'a str; 3],
+    pub series: [Vec<Option<(f64, f64)>>; 3],
+    pub lines: Vec<LimitLine>,
+    /// A vertical black line at this violation.
+    pub marker: Option<Violation>,
+}
+
+/// Draws `spec` into `area`, on the time axis of `plan`.
+pub(super) fn panel(area: &Area, plan: &Plan, spec: &PanelSpec) -> DrawResult {
     let mut low: f64 = 0.0;
     let mut high: f64 = 0.0;
-    for point in series.iter().flatten().flatten() {
-        low = low.min(point.1);
-        high = high.max(point.1);
-    }
-    if let Some(limit) = limit {
-        let widest = limit.into_iter().fold(0.0, f64::max);
-        low = low.min(-widest);
-        high = high.max(widest);
+    for value in spec
+        .series
+        .iter()
+        .flatten()
+        .flatten()
+        .map(|point| point.1)
+        .chain(spec.lines.iter().map(|line| line.value))
+    {
+        low = low.min(value);
+        high = high.max(value);
     }
     let pad = 0.08 * (high - low).max(1e-3);
     let t_end = plan.duration.max(1e-3);
     let mut chart = ChartBuilder::on(area)
-        .caption(caption, (FAMILY, 24).into_font())
+        .caption(spec.caption, (FAMILY, 24).into_font())
         .margin(16)
         .x_label_area_size(56)
         .y_label_area_size(90)
@@ -150,7 +162,7 @@ fn panel(
     chart
         .configure_mesh()
         .x_desc("time (s)")
-        .y_desc(y_label)
+        .y_desc(spec.y_label)
         .label_style((FAMILY, 18).into_font())
         .axis_desc_style((FAMILY, 20).into_font())
         .light_line_style(RGBColor(235, 235, 235))
@@ -174,19 +186,21 @@ fn panel(
             (FAMILY, 16).into_font().color(&RGBColor(90, 90, 90)),
         )))?;
     }
-    if let Some(limit) = limit {
-        for (leg, value) in limit.iter().enumerate() {
-            for sign in [-1.0, 1.0] {
-                chart.draw_series(DashedLineSeries::new(
-                    [(0.0, sign * value), (t_end, sign * value)],
-                    10,
-                    6,
-                    AXIS_COLOURS[leg].mix(0.6).stroke_width(1),
-                ))?;
-            }
+    for line in &spec.lines {
+        let colour = line.colour;
+        let drawn = chart.draw_series(DashedLineSeries::new(
+            [(0.0, line.value), (t_end, line.value)],
+            10,
+            6,
+            colour.stroke_width(1),
+        ))?;
+        if let Some(label) = &line.label {
+            drawn.label(label).legend(move |(x, y)| {
+                PathElement::new([(x, y), (x + 24, y)], colour.stroke_width(2))
+            });
         }
     }
-    for (axis, points) in series.iter().enumerate() {
+    for (axis, points) in spec.series.iter().enumerate() {
         let colour = AXIS_COLOURS[axis];
         let mut labelled = false;
         // A gap (no value) breaks the curve instead of drawing a false line across it.
@@ -197,14 +211,14 @@ fn panel(
             }
             let drawn = chart.draw_series(LineSeries::new(run, colour.stroke_width(2)))?;
             if !labelled {
-                drawn.label(names[axis]).legend(move |(x, y)| {
+                drawn.label(spec.names[axis]).legend(move |(x, y)| {
                     PathElement::new([(x, y), (x + 24, y)], colour.stroke_width(3))
                 });
                 labelled = true;
             }
         }
     }
-    if let Some(first) = validation.first {
+    if let Some(first) = spec.marker {
         // Black, so that it is not read as one of the axis curves.
         let marker = RGBColor(0, 0, 0);
         chart

@@ -1,9 +1,11 @@
 //! report.json (also what `--json` prints). Every number is finite; a quantity that does not
 //! exist (no reachable sample, no IK root) is `null`.
 
+use deltaspace_model::{Forces, RodModel};
 use glam::DVec3;
 use serde::Serialize;
 
+use super::forces::Dynamics;
 use super::plan::Plan;
 use super::sample::{jacobian_fd_error, Reach, TrajSample};
 use super::spec::Waypoints;
@@ -24,6 +26,8 @@ pub struct Report {
     pub units: Units,
     pub segments: Vec<SegmentReport>,
     pub totals: Totals,
+    /// The forces along the trajectory, or why they were not computed.
+    pub dynamics: DynamicsReport,
     pub violations: ViolationsReport,
     /// Set by the command once the files are written.
     pub files: Vec<String>,
@@ -75,8 +79,92 @@ pub struct SegmentReport {
     /// Largest distance of the TCP from the straight line between the segment's targets:
     /// ~0 for a linear move, the bulge of a joint move's curved path.
     pub max_chord_deviation: f64,
+    /// The peak forces over the segment's samples (`null` without dynamics).
+    pub forces: Option<ForcePeaks>,
     pub violations: usize,
 }
+
+/// What report.json says of the dynamics.
+#[derive(Debug, Clone, Serialize)]
+pub struct DynamicsReport {
+    pub computed: bool,
+    /// Why the forces were not computed (`null` when they were).
+    pub reason: Option<String>,
+    /// "exact" (uniform slender rods) or "lumped".
+    pub rod_model: Option<&'static str>,
+    pub payload_kg: Option<f64>,
+    /// `[masses] payload_kg`, `waypoints payload_kg` or `--payload`.
+    pub payload_source: Option<&'static str>,
+    pub viscous_n_s_per_mm: Option<f64>,
+    pub coulomb_n: Option<f64>,
+    pub force_max_n: Option<f64>,
+    pub ball_joint_preload_n: Option<f64>,
+    pub units: Option<&'static str>,
+    /// Samples with forces (the others have no platform motion or an unreachable pose).
+    pub samples: usize,
+    /// Over the whole trajectory.
+    pub peaks: Option<ForcePeaks>,
+}
+
+/// Peak forces over a set of samples, N and W.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ForcePeaks {
+    /// max |Fᵢ| per actuator.
+    pub peak_effort_n: [f64; 3],
+    /// The largest of them.
+    pub peak_effort_max_n: f64,
+    /// max |Σ Fᵢ·q̇ᵢ|.
+    pub peak_power_w: f64,
+    /// The largest leg force (tension positive), ≥ 0: 0 where no leg is ever in tension.
+    pub peak_leg_tension_n: f64,
+    /// The largest leg compression, ≥ 0: 0 where no leg is ever in compression.
+    pub peak_leg_compression_n: f64,
+    /// The largest signed leg force: < 0 means every leg stays in compression throughout.
+    pub max_leg_force_n: f64,
+    /// Whether some leg is ever in tension (max_leg_force_n > 0).
+    pub leg_in_tension: bool,
+}
+
+impl ForcePeaks {
+    fn of(forces: &Forces) -> Self {
+        let max3 = |values: [f64; 3]| values.into_iter().fold(f64::NEG_INFINITY, f64::max);
+        let effort = forces.effort.map(f64::abs);
+        let max_leg = max3(forces.leg_force);
+        ForcePeaks {
+            peak_effort_n: effort,
+            peak_effort_max_n: max3(effort),
+            peak_power_w: forces.power_w.abs(),
+            peak_leg_tension_n: max_leg.max(0.0),
+            peak_leg_compression_n: max3(forces.leg_force.map(|t| -t)).max(0.0),
+            max_leg_force_n: max_leg,
+            leg_in_tension: max_leg > 0.0,
+        }
+    }
+
+    /// `slot` grown to cover `forces`.
+    fn add(slot: &mut Option<ForcePeaks>, forces: &Forces) {
+        let here = ForcePeaks::of(forces);
+        *slot = Some(match *slot {
+            None => here,
+            Some(peaks) => ForcePeaks {
+                peak_effort_n: std::array::from_fn(|i| {
+                    peaks.peak_effort_n[i].max(here.peak_effort_n[i])
+                }),
+                peak_effort_max_n: peaks.peak_effort_max_n.max(here.peak_effort_max_n),
+                peak_power_w: peaks.peak_power_w.max(here.peak_power_w),
+                peak_leg_tension_n: peaks.peak_leg_tension_n.max(here.peak_leg_tension_n),
+                peak_leg_compression_n: peaks
+                    .peak_leg_compression_n
+                    .max(here.peak_leg_compression_n),
+                max_leg_force_n: peaks.max_leg_force_n.max(here.max_leg_force_n),
+                leg_in_tension: peaks.leg_in_tension || here.leg_in_tension,
+            },
+        });
+    }
+}
+
+/// What the force columns and peaks hold.
+const FORCE_UNITS: &str = "F1..F3 (peak_effort_n): actuator efforts along the rails, N, friction included; leg1..leg3: each rod pair's force on the platform along its rods, N, tension positive; power_w: Σ Fᵢ·q̇ᵢ, W; violations of force_max_n name the actuator as leg";
 
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct SeedAxisReport {
@@ -262,6 +350,7 @@ pub fn build(
             min_lci: per_segment[index].lci,
             path_length: lengths[index],
             max_chord_deviation: deviations[index],
+            forces: None,
             violations: violation_counts[index],
         })
         .collect();
@@ -294,6 +383,20 @@ pub fn build(
             jacobian_fd_max_error: jacobian_fd_error(samples, dt),
             violations: validation.count,
         },
+        dynamics: DynamicsReport {
+            computed: false,
+            reason: Some("not evaluated".into()),
+            rod_model: None,
+            payload_kg: None,
+            payload_source: None,
+            viscous_n_s_per_mm: None,
+            coulomb_n: None,
+            force_max_n: limits.force_max_n,
+            ball_joint_preload_n: limits.ball_joint_preload_n,
+            units: None,
+            samples: 0,
+            peaks: None,
+        },
         violations: ViolationsReport {
             count: validation.count,
             first: validation.first.as_ref().map(ViolationReport::from),
@@ -313,5 +416,52 @@ pub fn build(
                 .collect(),
         },
         files: Vec::new(),
+    }
+}
+
+impl Report {
+    /// Fills in the dynamics: `forces` holds one entry per sample of `samples`.
+    pub fn attach_dynamics(
+        &mut self,
+        dynamics: &Dynamics,
+        samples: &[TrajSample],
+        forces: &[Option<Forces>],
+    ) {
+        let setup = match dynamics {
+            Dynamics::NotComputed(reason) => {
+                self.dynamics.reason = Some(reason.clone());
+                return;
+            }
+            Dynamics::Computed(setup) => setup,
+        };
+        let mut total = None;
+        let mut per_segment = vec![None; self.segments.len()];
+        let mut count = 0;
+        for (sample, forces) in samples.iter().zip(forces) {
+            if let Some(forces) = forces {
+                count += 1;
+                ForcePeaks::add(&mut total, forces);
+                ForcePeaks::add(&mut per_segment[sample.segment], forces);
+            }
+        }
+        for (segment, peaks) in self.segments.iter_mut().zip(per_segment) {
+            segment.forces = peaks;
+        }
+        self.dynamics = DynamicsReport {
+            computed: true,
+            reason: None,
+            rod_model: Some(match setup.rods {
+                RodModel::Exact => "exact",
+                RodModel::Lumped => "lumped",
+            }),
+            payload_kg: Some(setup.masses.payload_kg),
+            payload_source: Some(setup.payload_source),
+            viscous_n_s_per_mm: Some(setup.friction.viscous),
+            coulomb_n: Some(setup.friction.coulomb),
+            units: Some(FORCE_UNITS),
+            samples: count,
+            peaks: total,
+            ..self.dynamics.clone()
+        };
     }
 }

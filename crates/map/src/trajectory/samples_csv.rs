@@ -1,17 +1,27 @@
 //! samples.csv: one row per sample, units in the column names, an empty cell where a value
-//! does not exist (no IK root, no FK point), never NaN.
+//! does not exist (no IK root, no FK point), never NaN. Where the forces were computed,
+//! seven more columns follow: [`FORCE_COLUMNS`].
+
+use deltaspace_model::Forces;
 
 use super::sample::{Reach, TrajSample};
 use super::validate::Validation;
 
-/// samples.csv: one row per sample, units in the column names, empty where undefined.
+/// The force columns, as the `forces` command names them: the actuator efforts F1..F3 (N,
+/// along each rail), the leg forces leg1..leg3 (N along each rod pair, tension positive) and
+/// the power Σ Fᵢ·q̇ᵢ (W).
+pub const FORCE_COLUMNS: [&str; 7] = ["F1", "F2", "F3", "leg1", "leg2", "leg3", "power_w"];
+
+/// samples.csv: one row per sample, units in the column names, empty where undefined;
+/// `forces` (one per sample) adds [`FORCE_COLUMNS`].
 pub fn write(
     writer: &mut dyn std::io::Write,
     samples: &[TrajSample],
     validation: &Validation,
+    forces: Option<&[Option<Forces>]>,
 ) -> std::io::Result<()> {
     let mut csv = csv::Writer::from_writer(writer);
-    csv.write_record([
+    let mut header = vec![
         "t_s",
         "segment",
         "mode",
@@ -36,7 +46,11 @@ pub fn write(
         "lci",
         "reachable",
         "violations",
-    ])?;
+    ];
+    if forces.is_some() {
+        header.extend(FORCE_COLUMNS);
+    }
+    csv.write_record(&header)?;
     let cells = |values: Option<[f64; 3]>| -> [String; 3] {
         match values {
             Some(v) => v.map(|x| format!("{x:.9}")),
@@ -66,6 +80,16 @@ pub fn write(
         row.push(lci);
         row.push(reachable.to_string());
         row.push(validation.flags_of(index));
+        if let Some(forces) = forces {
+            match forces.get(index).copied().flatten() {
+                Some(f) => {
+                    row.extend(cells(Some(f.effort)));
+                    row.extend(cells(Some(f.leg_force)));
+                    row.push(format!("{:.9}", f.power_w));
+                }
+                None => row.extend(std::iter::repeat_n(String::new(), FORCE_COLUMNS.len())),
+            }
+        }
         csv.write_record(&row)?;
     }
     csv.flush()

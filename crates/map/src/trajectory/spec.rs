@@ -14,6 +14,7 @@
 //! # blend = true              # continuous motion through the via points
 //! # joint_v_max = 50          # drive limits (mm/s, mm/s²), checked on every sample
 //! # joint_a_max = 500
+//! # payload_kg = 0.5         # kg at the platform centre, instead of [masses] payload_kg
 //! # [[segments]]              # optional, one per segment: overrides of the keys above
 //! # mode = "joint"
 //! ```
@@ -125,6 +126,8 @@ pub struct Waypoints {
     pub joint_v_max: Option<[f64; 3]>,
     /// Drive acceleration limit per leg, mm/s².
     pub joint_a_max: Option<[f64; 3]>,
+    /// The payload of this trajectory, kg, in place of the robot's `[masses] payload_kg`.
+    pub payload_kg: Option<f64>,
 }
 
 /// Command-line replacements for the file's choices (the seed runs one example twice, once
@@ -135,7 +138,7 @@ pub struct Overrides {
     pub planner: Option<Planner>,
 }
 
-const TOP_KEYS: [&str; 13] = [
+const TOP_KEYS: [&str; 14] = [
     "name",
     "planner",
     "offset",
@@ -148,6 +151,7 @@ const TOP_KEYS: [&str; 13] = [
     "blend",
     "joint_v_max",
     "joint_a_max",
+    "payload_kg",
     "segments",
 ];
 const SEGMENT_KEYS: [&str; 6] = ["mode", "v_max", "a_max", "j_max", "dwell", "blend"];
@@ -344,6 +348,21 @@ impl Waypoints {
             Some(value) => Some(reader.limits(value, "joint_a_max", "mm/s² of carriage travel")?),
         };
 
+        let payload_kg = match table.get("payload_kg") {
+            None => None,
+            Some(value) => {
+                let payload = reader.number(value, "payload_kg")?;
+                if !super::forces::payload_in_range(payload) {
+                    return Err(reader.out_of_range(
+                        "payload_kg",
+                        payload,
+                        &super::forces::payload_range(),
+                    ));
+                }
+                Some(payload)
+            }
+        };
+
         Ok(Waypoints {
             origin: origin.to_string(),
             name,
@@ -353,6 +372,7 @@ impl Waypoints {
             segments,
             joint_v_max,
             joint_a_max,
+            payload_kg,
         })
     }
 }

@@ -1,7 +1,8 @@
 //! The human-readable summary `traj` prints without `--json`.
 
-use super::report::Report;
+use super::report::{ForcePeaks, Report};
 use super::spec::Mode;
+use super::validate::ViolationKind;
 
 fn optional(value: Option<f64>, digits: usize) -> String {
     value.map_or_else(|| "n/a".to_string(), |v| format!("{v:.digits$}"))
@@ -51,6 +52,23 @@ pub fn render(report: &Report) -> String {
             segment.max_chord_deviation,
             if segment.blend_into_next { "  (blends into the next)" } else { "" },
         );
+        if let Some(peaks) = &segment.forces {
+            out += &forces_line(peaks);
+        }
+    }
+    let dynamics = &report.dynamics;
+    match (&dynamics.peaks, &dynamics.reason) {
+        (Some(peaks), _) => {
+            out += &format!(
+                "forces: payload {} kg ({}), {} samples; over the trajectory:\n",
+                dynamics.payload_kg.unwrap_or(0.0),
+                dynamics.payload_source.unwrap_or(""),
+                dynamics.samples
+            );
+            out += &forces_line(peaks);
+        }
+        (None, Some(reason)) => out += &format!("forces: not computed: {reason}\n"),
+        (None, None) => out += "forces: no sample has a platform motion\n",
     }
     match &report.violations.first {
         None => out += "violations: none\n",
@@ -60,7 +78,9 @@ pub fn render(report: &Report) -> String {
                 report.violations.count,
                 first.t,
                 first.segment,
-                first.leg.map_or_else(String::new, |leg| format!(", leg {leg}")),
+                first
+                    .leg
+                    .map_or_else(String::new, |leg| format!(", {} {leg}", leg_word(first.check))),
                 first.check,
                 first.value,
                 first.limit.map_or_else(String::new, |limit| format!(" (limit {limit})")),
@@ -71,7 +91,7 @@ pub fn render(report: &Report) -> String {
                     group.check,
                     group
                         .leg
-                        .map(|leg| format!(" leg {leg}"))
+                        .map(|leg| format!(" {} {leg}", leg_word(group.check)))
                         .or(group.axis.map(|axis| format!(" axis {axis}")))
                         .unwrap_or_default(),
                     group.count,
@@ -86,6 +106,31 @@ pub fn render(report: &Report) -> String {
         }
     }
     out
+}
+
+/// What a violation's `leg` is: the actuator of a force check, else the leg.
+fn leg_word(check: &str) -> &'static str {
+    if check == ViolationKind::ActuatorForce.name() {
+        "actuator"
+    } else {
+        "leg"
+    }
+}
+
+fn forces_line(peaks: &ForcePeaks) -> String {
+    let [f1, f2, f3] = peaks.peak_effort_n;
+    format!(
+        "  peak |F| = ({f1:.4}, {f2:.4}, {f3:.4}) N  peak |power| = {:.4} W  leg forces: \
+         peak tension {:.4} N, peak compression {:.4} N ({})\n",
+        peaks.peak_power_w,
+        peaks.peak_leg_tension_n,
+        peaks.peak_leg_compression_n,
+        if peaks.leg_in_tension {
+            "a leg goes into tension"
+        } else {
+            "every leg stays in compression"
+        },
+    )
 }
 
 fn short(values: [f64; 3]) -> String {

@@ -1,6 +1,10 @@
 //! Checks every commanded sample against the robot: reachable and within stroke, drive
 //! speed and acceleration within `joint_v_max`/`joint_a_max`, lci at or above `--min-lci`,
-//! and the segment's own per-axis limits (which the seed's synchronisation can break).
+//! the segment's own per-axis limits (which the seed's synchronisation can break), and, where
+//! the robot has masses, each actuator's effort within `[actuators] force_max_n` and each leg's
+//! tension within `[actuators] ball_joint_preload_n`.
+
+use deltaspace_model::Forces;
 
 use super::plan::Plan;
 use super::sample::{OutReason, Reach, TrajSample};
@@ -18,6 +22,11 @@ pub struct DriveLimits {
     pub joint_a_max: Option<[f64; 3]>,
     /// Lowest accepted local condition index (0 = only singular points fail).
     pub min_lci: f64,
+    /// `[actuators] force_max_n`: the largest |effort| of one actuator, N.
+    pub force_max_n: Option<f64>,
+    /// `[actuators] ball_joint_preload_n`: the largest tension a leg's spring-held ball
+    /// joints hold, N.
+    pub ball_joint_preload_n: Option<f64>,
 }
 
 /// What a violation is about.
@@ -31,6 +40,10 @@ pub enum ViolationKind {
     SegmentSpeed,
     SegmentAccel,
     SegmentJerk,
+    /// An actuator's |effort| is over `force_max_n` (`leg` is the actuator).
+    ActuatorForce,
+    /// A leg's tension is over `ball_joint_preload_n`: its ball joints would separate.
+    LegTension,
 }
 
 impl ViolationKind {
@@ -43,6 +56,8 @@ impl ViolationKind {
             ViolationKind::SegmentSpeed => "segment_v_max",
             ViolationKind::SegmentAccel => "segment_a_max",
             ViolationKind::SegmentJerk => "segment_j_max",
+            ViolationKind::ActuatorForce => "force_max_n",
+            ViolationKind::LegTension => "ball_joint_preload_n",
         }
     }
 
@@ -59,8 +74,18 @@ impl ViolationKind {
             | ViolationKind::JointAccel
             | ViolationKind::SegmentSpeed
             | ViolationKind::SegmentAccel
-            | ViolationKind::SegmentJerk => false,
+            | ViolationKind::SegmentJerk
+            | ViolationKind::ActuatorForce
+            | ViolationKind::LegTension => false,
         }
+    }
+
+    /// Whether this check is on the dynamics (the forces), not the motion.
+    pub fn is_dynamic(self) -> bool {
+        matches!(
+            self,
+            ViolationKind::ActuatorForce | ViolationKind::LegTension
+        )
     }
 
     /// A bit for the per-sample flags column.
@@ -73,6 +98,8 @@ impl ViolationKind {
             ViolationKind::SegmentSpeed => 11,
             ViolationKind::SegmentAccel => 12,
             ViolationKind::SegmentJerk => 13,
+            ViolationKind::ActuatorForce => 14,
+            ViolationKind::LegTension => 15,
         };
         1 << index
     }
@@ -117,6 +144,14 @@ pub struct Validation {
 impl Validation {
     pub fn is_clean(&self) -> bool {
         self.count == 0
+    }
+
+    /// The first broken force or preload check (groups are in order of first occurrence).
+    pub fn first_dynamic(&self) -> Option<Violation> {
+        self.groups
+            .iter()
+            .map(|group| group.first)
+            .find(|first| first.kind.is_dynamic())
     }
 
     /// The broken checks of sample `index`, joined by ';' (empty when none).
@@ -165,7 +200,7 @@ impl Validation {
     }
 }
 
-const ALL_KINDS: [ViolationKind; 14] = [
+const ALL_KINDS: [ViolationKind; 16] = [
     ViolationKind::Unreachable(OutReason::NoSolution),
     ViolationKind::Unreachable(OutReason::BelowStroke),
     ViolationKind::Unreachable(OutReason::AboveStroke),
@@ -180,14 +215,31 @@ const ALL_KINDS: [ViolationKind; 14] = [
     ViolationKind::SegmentSpeed,
     ViolationKind::SegmentAccel,
     ViolationKind::SegmentJerk,
+    ViolationKind::ActuatorForce,
+    ViolationKind::LegTension,
 ];
+
+fn abs3(values: [f64; 3]) -> [f64; 3] {
+    values.map(f64::abs)
+}
 
 fn exceeds(value: f64, limit: f64) -> bool {
     value > limit * (1.0 + RELATIVE_TOLERANCE) + 1e-12
 }
 
-/// Checks every sample of `plan`.
+/// Checks every sample of `plan` (the motion only; see [`validate_with_forces`]).
 pub fn validate(plan: &Plan, samples: &[TrajSample], limits: &DriveLimits) -> Validation {
+    validate_with_forces(plan, samples, &[], limits)
+}
+
+/// Checks every sample of `plan`, and `forces[i]` (the inverse dynamics of sample i, where
+/// it has one) against the force and preload limits.
+pub fn validate_with_forces(
+    plan: &Plan,
+    samples: &[TrajSample],
+    forces: &[Option<Forces>],
+    limits: &DriveLimits,
+) -> Validation {
     let mut validation = Validation {
         flags: vec![0; samples.len()],
         ..Validation::default()
@@ -224,20 +276,42 @@ pub fn validate(plan: &Plan, samples: &[TrajSample], limits: &DriveLimits) -> Va
                 }
             }
         }
+        let sample_forces = forces.get(index).copied().flatten();
+        // Efforts either way along the rail; a leg's force only in tension (positive).
+        let efforts = sample_forces.map(|f| f.effort.map(f64::abs));
+        let tensions = sample_forces.map(|f| f.leg_force);
         let drive_checks = [
-            (ViolationKind::JointSpeed, limits.joint_v_max, sample.qd),
-            (ViolationKind::JointAccel, limits.joint_a_max, sample.qdd),
+            (
+                ViolationKind::JointSpeed,
+                limits.joint_v_max,
+                sample.qd.map(abs3),
+            ),
+            (
+                ViolationKind::JointAccel,
+                limits.joint_a_max,
+                sample.qdd.map(abs3),
+            ),
+            (
+                ViolationKind::ActuatorForce,
+                limits.force_max_n.map(|f| [f; 3]),
+                efforts,
+            ),
+            (
+                ViolationKind::LegTension,
+                limits.ball_joint_preload_n.map(|f| [f; 3]),
+                tensions,
+            ),
         ];
         for (kind, limit, values) in drive_checks {
             let (Some(limit), Some(values)) = (limit, values) else {
                 continue;
             };
             for leg in 0..3 {
-                if exceeds(values[leg].abs(), limit[leg]) {
+                if exceeds(values[leg], limit[leg]) {
                     let violation = Violation {
                         kind,
                         leg: Some(leg + 1),
-                        value: values[leg].abs(),
+                        value: values[leg],
                         limit: Some(limit[leg]),
                         ..base
                     };

@@ -1,6 +1,7 @@
 // The dynamics at rest of a list of points: each point's sample (kinematics) and, where it
-// is reachable, its dynamics (NaN where not). The GPU side of `check`'s dynamics comparison
-// on scattered states and of the twin's tests.
+// is reachable, its dynamics (NaN where not). Today only tests/gpu_dynamics.rs runs it,
+// away from singularities (t1, t2 >= 0.1): near them the divisions by det and by rho.w give
+// large or non-finite values, which the maps (DESIGN §8, next) must flag as the CPU does.
 #import kinematics
 #import dynamics
 

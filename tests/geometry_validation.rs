@@ -204,7 +204,12 @@ fn optional_spacing_and_masses_are_checked() {
     );
     let mut geometry = Geometry::igus_delta_360();
     geometry.masses.as_mut().unwrap().rod_kg = -0.1;
-    assert_out_of_range(&geometry, "masses.rod_kg", -0.1, "a finite mass >= 0 kg");
+    assert_out_of_range(
+        &geometry,
+        "masses.rod_kg",
+        -0.1,
+        "a finite mass in [0, 1e4] kg",
+    );
 }
 
 #[test]

@@ -582,7 +582,7 @@ fn forces_png_sits_beside_velocities_png() {
     assert!(files.contains("forces.png"), "{files}");
 }
 
-/// The payload: the robot's, else the waypoint file's payload_kg, else --payload; a negative
+/// The payload: --payload, else the waypoint file's payload_kg, else the robot's; a negative
 /// or non-finite one is an error naming its field.
 #[test]
 fn the_payload_comes_from_the_flag_the_file_or_the_robot_and_is_checked() {

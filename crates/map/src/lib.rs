@@ -73,8 +73,8 @@ pub enum Error {
     /// The dynamics read the robot's `[masses]`, and its file has none.
     #[error(
         "robot {robot} has no [masses] block, which the dynamics need: add one with {fields} \
-         (kg; payload_kg optional) to its robot file (`deltaspace robots {robot}` prints the \
-         robot as a file to start from, `deltaspace robots igus-delta-360` one with [masses])"
+         (kg; payload_kg optional) to its robot file (`deltaspace robots igus-delta-360` \
+         prints a robot file with [masses] to start from)"
     )]
     NoMasses { robot: String, fields: &'static str },
     #[error(transparent)]

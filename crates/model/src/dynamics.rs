@@ -1,6 +1,6 @@
 //! The dynamic model (DESIGN §8), the f64 reference: inverse dynamics from the principle of
 //! virtual power, exact for uniform slender rods, with the lumped textbook model beside it.
-//! Its f32 twin is `shaders/dynamics.wgsl`.
+//! Its f32 twin is `shaders/dynamics_linear.wgsl`.
 //!
 //! The rod pairs and the platform every architecture shares are in `crate::rods`; here are
 //! the dispatch on the architecture, friction, power and the at-rest affine form
@@ -195,6 +195,33 @@ impl RestAffine {
 mod tests {
     use super::*;
     use crate::geometry::Geometry;
+
+    /// A motion leg 1 cannot feel (on the axis, v along x, perpendicular to its rod, which
+    /// lies in the y–z plane) leaves its Coulomb friction out; the other legs get it.
+    #[test]
+    fn coulomb_friction_needs_motion_not_rounding_noise() {
+        let model = Model::new(&Geometry::igus_delta_360()).unwrap();
+        let masses = Geometry::igus_delta_360().masses.unwrap();
+        let state = State {
+            p: DVec3::new(0.0, 0.0, 380.0),
+            v: DVec3::new(10.0, 0.0, 0.0),
+            a: DVec3::ZERO,
+        };
+        let run = |coulomb| {
+            let friction = Friction {
+                viscous: 0.0,
+                coulomb,
+            };
+            inverse_dynamics(&model, &masses, friction, &state, RodModel::Exact).unwrap()
+        };
+        let (dry, none) = (run(0.5), run(0.0));
+        assert_eq!(dry.q_dot[0], 0.0);
+        assert_eq!(dry.effort[0], none.effort[0]);
+        for leg in 1..3 {
+            let expected = none.effort[leg] + 0.5 * dry.q_dot[leg].signum();
+            assert!((dry.effort[leg] - expected).abs() < 1e-12, "leg {leg}");
+        }
+    }
 
     /// At rest the efforts do the virtual work of the weight: Σ Fᵢ·∂qᵢ/∂p = ∂V/∂p, with
     /// V = −g·(Σ mᵢzᵢ) over every body's centre of mass, by central differences.

@@ -1,7 +1,7 @@
 //! The linear delta's actuated bodies for the dynamics ([`crate::dynamics`]): carriages of
 //! `slider_kg` on straight rails. Differentiating |ρᵢ|² = L² with ρᵢ = dᵢ − qᵢwᵢ gives
-//! q̇ᵢ = ρᵢ·v / ρᵢ·wᵢ and q̈ᵢ = (ρᵢ·a + |ρ̇ᵢ|²) / ρᵢ·wᵢ, ρ̇ᵢ = v − q̇ᵢwᵢ. Its f32 twin is the
-//! linear part of `shaders/dynamics.wgsl`.
+//! q̇ᵢ = ρᵢ·v / ρᵢ·wᵢ and q̈ᵢ = (ρᵢ·a + |ρ̇ᵢ|²) / ρᵢ·wᵢ, ρ̇ᵢ = v − q̇ᵢwᵢ. Its f32 twin is
+//! `shaders/dynamics_linear.wgsl`.
 
 use glam::DVec3;
 
@@ -28,7 +28,13 @@ pub(crate) fn leg_motions(model: &Model, state: &State) -> Result<[LegMotion; 3]
                 t1: rod_dot_rail / rod.length(),
             });
         }
+        // A rate at the rounding level of ρ·v is none: Coulomb friction takes its sign.
         let q_dot = rod.dot(state.v) / rod_dot_rail;
+        let q_dot = if q_dot.abs() <= 1e-12 * rod.length() * state.v.length() / rod_dot_rail {
+            0.0
+        } else {
+            q_dot
+        };
         let rod_rate = state.v - q_dot * w;
         let q_ddot = (rod.dot(state.a) + rod_rate.length_squared()) / rod_dot_rail;
         *slot = Some(LegMotion {

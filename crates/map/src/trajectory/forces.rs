@@ -5,10 +5,11 @@
 //! differences of sampled positions.
 
 use deltaspace_model::{
-    inverse_dynamics, Forces, Friction, Geometry, Masses, Model, RodModel, State, MAX_MASS_KG,
+    inverse_dynamics, Forces, Friction, Geometry, Masses, Model, RodModel, State,
 };
 
 use super::sample::TrajSample;
+use super::spec::{payload_in_range, payload_range};
 use super::TrajectoryError;
 
 /// What the forces are computed with.
@@ -29,16 +30,6 @@ pub enum Dynamics {
     Computed(DynamicsSetup),
     /// The reason, for report.json.
     NotComputed(String),
-}
-
-/// A payload a user may give: finite, in [0, [`MAX_MASS_KG`]] kg.
-pub fn payload_in_range(value: f64) -> bool {
-    value.is_finite() && (0.0..=MAX_MASS_KG).contains(&value)
-}
-
-/// The accepted payloads, for messages.
-pub fn payload_range() -> String {
-    format!("a finite mass in [0, {MAX_MASS_KG:e}] kg")
 }
 
 /// The dynamics of a trajectory of `geometry`: the payload is `flag`'s (`--payload`), else

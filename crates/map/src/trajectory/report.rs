@@ -102,6 +102,9 @@ pub struct DynamicsReport {
     pub units: Option<&'static str>,
     /// Samples with forces (the others have no platform motion or an unreachable pose).
     pub samples: usize,
+    /// Samples with a platform motion whose inverse dynamics failed (a pose within 1e-12 of
+    /// a singularity): they have no forces, and the force checks could not judge them.
+    pub failed: usize,
     /// Over the whole trajectory.
     pub peaks: Option<ForcePeaks>,
 }
@@ -395,6 +398,7 @@ pub fn build(
             ball_joint_preload_n: limits.ball_joint_preload_n,
             units: None,
             samples: 0,
+            failed: 0,
             peaks: None,
         },
         violations: ViolationsReport {
@@ -437,7 +441,14 @@ impl Report {
         let mut total = None;
         let mut per_segment = vec![None; self.segments.len()];
         let mut count = 0;
+        let mut failed = 0;
         for (sample, forces) in samples.iter().zip(forces) {
+            let reachable = matches!(
+                sample.reach,
+                crate::trajectory::sample::Reach::Reachable { .. }
+            );
+            let moving = sample.p.is_some() && sample.v.is_some() && sample.a.is_some();
+            failed += (reachable && moving && forces.is_none()) as usize;
             if let Some(forces) = forces {
                 count += 1;
                 ForcePeaks::add(&mut total, forces);
@@ -460,6 +471,7 @@ impl Report {
             coulomb_n: Some(setup.friction.coulomb),
             units: Some(FORCE_UNITS),
             samples: count,
+            failed,
             peaks: total,
             ..self.dynamics.clone()
         };

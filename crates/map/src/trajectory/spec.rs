@@ -352,12 +352,8 @@ impl Waypoints {
             None => None,
             Some(value) => {
                 let payload = reader.number(value, "payload_kg")?;
-                if !super::forces::payload_in_range(payload) {
-                    return Err(reader.out_of_range(
-                        "payload_kg",
-                        payload,
-                        &super::forces::payload_range(),
-                    ));
+                if !payload_in_range(payload) {
+                    return Err(reader.out_of_range("payload_kg", payload, &payload_range()));
                 }
                 Some(payload)
             }
@@ -424,4 +420,17 @@ fn segment_fields(
         );
     }
     Ok(fields)
+}
+
+/// A payload a user may give: finite, in [0, [`deltaspace_model::MAX_MASS_KG`]] kg.
+pub fn payload_in_range(value: f64) -> bool {
+    value.is_finite() && (0.0..=deltaspace_model::MAX_MASS_KG).contains(&value)
+}
+
+/// The accepted payloads, for messages.
+pub fn payload_range() -> String {
+    format!(
+        "a finite mass in [0, {:e}] kg",
+        deltaspace_model::MAX_MASS_KG
+    )
 }

@@ -7,6 +7,7 @@
 // rod pair). Then Fᵢ = (mc + m/3)q̈ᵢ + (m/6)a·wᵢ − (mc + m/2)g wᵢ_z + μᵢ ρ̂ᵢ·wᵢ and
 // Tᵢ = (m/6)(q̈ᵢ ρ̂ᵢ·wᵢ + 2a·ρ̂ᵢ) − (m/2)g ρ̂ᵢ_z − μᵢ.
 #import kinematics
+#import dynamics_record
 
 // The masses as the rod model assigns them, and the map's acceleration bound (DynamicsParams
 // in crates/gpu/src/params.rs; layout-tested).
@@ -27,29 +28,28 @@ struct DynamicsParams {
     _pad1: f32,
 }
 
-// What a map records of a reachable sample's dynamics (crates/map/src/contract: DYNAMICS), N
-// and mm/s².
-struct DynamicsSample {
-    effort_hold: f32,
-    effort_worst: f32,
-    leg_tension_worst: f32,
-    leg_compression_worst: f32,
-    // NaN without an effort limit.
-    accel_max: f32,
-}
-
 // Newtons per kg·mm/s².
 const N_PER_KG_MM_S2: f32 = 0.001;
 
 fn dynamics_at_rest(robot: Robot, d: DynamicsParams, p: vec3<f32>, q: vec3<f32>) -> DynamicsSample {
     var hat: array<vec3<f32>, 3>;
     var jac: array<vec3<f32>, 3>;
+    var t1 = 1.0;
     for (var leg = 0u; leg < 3u; leg++) {
         let rod = p - sphere_centre(robot, leg, q[leg]);
         hat[leg] = normalize(rod);
         jac[leg] = rod / dot(rod, robot.rail[leg].xyz);
+        t1 = min(t1, dot(hat[leg], robot.rail[leg].xyz));
     }
     let det = dot(hat[0], cross(hat[1], hat[2]));
+    // At a singularity (the f64 reference's thresholds, SINGULAR_T1 and SINGULAR_T2) the
+    // forces are infinite and no acceleration is allowed.
+    if (!(abs(det) > 1e-12) || !(t1 > 1e-12)) {
+        let inf = bitcast<f32>(0x7f800000u);
+        var at_singularity = DynamicsSample(inf, inf, inf, inf, 0.0);
+        at_singularity.accel_max = select(bitcast<f32>(0x7fc00000u), 0.0, d.effort_max >= 0.0);
+        return at_singularity;
+    }
     let m = d.pair;
     let g = d.gravity;
     // rhs at a = 0 is vertical.

@@ -21,7 +21,6 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if (s.reasons == 0u) {
         out[index] = dynamics_at_rest(robot, dyn_params, p, s.q);
     } else {
-        let nan = bitcast<f32>(0x7fc00000u);
-        out[index] = DynamicsSample(nan, nan, nan, nan, nan);
+        out[index] = dynamics_none();
     }
 }

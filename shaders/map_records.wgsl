@@ -5,6 +5,8 @@
 #import record
 #import reductions
 #import floor
+#import dynamics
+#import dynamics_reductions
 
 // Dispatch: workgroup_id.y = layer within the slab; workgroup_id.x + workgroup_id.z·num.x =
 // chunk of WORKGROUP samples within the layer, so no workgroup straddles two layers and the
@@ -15,6 +17,9 @@ override ROUNDTRIP: bool = false;
 // Pipeline constant for `deltaspace bench`'s memory floor: the same dispatch, reductions,
 // writes and readback, with the kinematics replaced by a few operations on the position.
 override NULL_KINEMATICS: bool = false;
+// Pipeline constant of `map --accel`: each sample's dynamics record (NaN where unreachable)
+// and each layer's dynamics extremes too.
+override DYNAMICS: bool = false;
 
 // Lanes per workgroup and the samples each takes (LANES · ROWS = WORKGROUP, ROWS ≤ 32): one
 // sample per invocation on a GPU; 8 lanes of 32 samples on llvmpipe, which executes every
@@ -32,21 +37,35 @@ override PAIRED: bool = ROWS > 1u;
 @group(0) @binding(0) var<uniform> robot: Robot;
 @group(0) @binding(2) var<storage, read_write> samples: array<SampleRecord>;
 @group(0) @binding(3) var<storage, read_write> layers: array<LayerAccum>;
+@group(0) @binding(4) var<uniform> dyn_params: DynamicsParams;
+@group(0) @binding(5) var<storage, read_write> dyn_samples: array<DynamicsSample>;
+@group(0) @binding(6) var<storage, read_write> dyn_layers: array<DynamicsAccum>;
 
 fn position_of(index: u32, iz: u32) -> vec3<f32> {
     return position(index % grid.nx, index / grid.nx, iz);
 }
 
-// Writes sample `index` of `layer`. `reachable_path` is a constant at each call, so that the
-// round trip compiles out of the call for samples already known to be unreachable.
-fn write_record(layer: u32, index: u32, s: Sample, p: vec3<f32>, reachable_path: bool) {
+// Writes sample `index` of `layer` (and its dynamics, folded into `dyn_sums`).
+// `reachable_path` is a constant at each call, so that the round trip and the dynamics
+// compile out of the call for samples already known to be unreachable.
+fn write_record(layer: u32, index: u32, s: Sample, p: vec3<f32>, reachable_path: bool,
+                dyn_sums: ptr<function, DynamicsSums>) {
     var record = record_of(s);
     if (ROUNDTRIP && reachable_path && s.reasons == 0u) {
         let back = forward(robot, s.q);
         record.roundtrip_mm = select(length(back.p - p), -1.0,
             back.status == FK_NO_INTERSECTION || back.status == FK_DEGENERATE);
     }
-    samples[layer * grid.nx * grid.ny + index] = record;
+    let at = layer * grid.nx * grid.ny + index;
+    samples[at] = record;
+    if (DYNAMICS) {
+        var d = dynamics_none();
+        if (reachable_path && s.reasons == 0u) {
+            d = dynamics_at_rest(robot, dyn_params, p, s.q);
+            add_dynamics(dyn_sums, d);
+        }
+        dyn_samples[at] = d;
+    }
 }
 
 @compute @workgroup_size(LANES)
@@ -57,6 +76,9 @@ fn main(
 ) {
     if (lid == 0u) {
         reset_workgroup_sums();
+        if (DYNAMICS) {
+            reset_dynamics_sums();
+        }
     }
     workgroupBarrier();
 
@@ -65,6 +87,7 @@ fn main(
     let iz = grid.z_begin + layer;
     let base = (wg.x + wg.z * num_wg.x) * WORKGROUP + lid;
     var sums: Sums;
+    var dyn_sums: DynamicsSums;
     // First every sample up to its singular values: an unreachable one is written at once, a
     // reachable one gets a bit in `todo`.
     var todo = 0u;
@@ -77,13 +100,13 @@ fn main(
         if (NULL_KINEMATICS) {
             let s = floor_sample(p);
             add_sample(&sums, s, p, grid.near_type1, grid.near_type2);
-            write_record(layer, index, s, p, false);
+            write_record(layer, index, s, p, false, &dyn_sums);
             continue;
         }
         if (!PAIRED) {
             let s = evaluate(robot, p, true);
             add_sample(&sums, s, p, grid.near_type1, grid.near_type2);
-            write_record(layer, index, s, p, true);
+            write_record(layer, index, s, p, true, &dyn_sums);
             continue;
         }
         let prepared = prepare_roots(robot, p, leg_roots(robot, p), true);
@@ -91,7 +114,7 @@ fn main(
             todo |= 1u << row;
         } else {
             add_sample(&sums, prepared.sample, p, grid.near_type1, grid.near_type2);
-            write_record(layer, index, prepared.sample, p, false);
+            write_record(layer, index, prepared.sample, p, false, &dyn_sums);
         }
     }
     // Then the reachable ones, two at a time (evaluate_pair; a lane with one left evaluates
@@ -111,16 +134,22 @@ fn main(
         let p1 = position_of(i1, iz);
         let pair = evaluate_pair(robot, p0, p1, true);
         add_sample(&sums, pair[0], p0, grid.near_type1, grid.near_type2);
-        write_record(layer, i0, pair[0], p0, true);
+        write_record(layer, i0, pair[0], p0, true, &dyn_sums);
         if (has_second) {
             add_sample(&sums, pair[1], p1, grid.near_type1, grid.near_type2);
-            write_record(layer, i1, pair[1], p1, true);
+            write_record(layer, i1, pair[1], p1, true, &dyn_sums);
         }
     }
     add_to_workgroup(sums);
+    if (DYNAMICS) {
+        dynamics_to_workgroup(dyn_sums);
+    }
     workgroupBarrier();
 
     if (lid == 0u) {
         flush_layer(layer, 0u);
+        if (DYNAMICS) {
+            flush_dynamics(layer);
+        }
     }
 }

@@ -4,6 +4,8 @@
 #import map_grid
 #import reductions
 #import floor
+#import dynamics
+#import dynamics_reductions
 
 // Dispatch: workgroup_id.z = design (+ grid.design_begin, an index into `robots`),
 // workgroup_id.y = layer (+ grid.z_begin), workgroup_id.x = group (+ grid.group_begin) of
@@ -26,10 +28,23 @@ override PAIRED: bool = false;
 // Pipeline constant for `deltaspace bench`'s memory floor: the same dispatch and reductions
 // with the kinematics replaced by `floor_sample` (and no tile or leg shortcuts).
 override NULL_KINEMATICS: bool = false;
+// Pipeline constant of `map --accel` and of sweeps with `accel_mm_s2`: each reachable
+// sample's dynamics folded into its layer's dynamics extremes too.
+override DYNAMICS: bool = false;
 
 @group(0) @binding(0) var<storage, read> robots: array<Robot>;
 // layers[design · layer_count + k − layer_base]
 @group(0) @binding(2) var<storage, read_write> layers: array<LayerAccum>;
+@group(0) @binding(3) var<uniform> dyn_params: DynamicsParams;
+// dyn_layers[design · layer_count + k − layer_base], as `layers`.
+@group(0) @binding(4) var<storage, read_write> dyn_layers: array<DynamicsAccum>;
+
+// Folds a sample's dynamics, where it is reachable, into a lane's extremes.
+fn add_dynamics_of(dyn_sums: ptr<function, DynamicsSums>, robot: Robot, s: Sample, p: vec3<f32>) {
+    if (DYNAMICS && !NULL_KINEMATICS && s.reasons == 0u) {
+        add_dynamics(dyn_sums, dynamics_at_rest(robot, dyn_params, p, s.q));
+    }
+}
 
 // The index in [first, last] whose coordinate origin + step·i (component `axis` of
 // position) is nearest 0; that coordinate is monotone in i, so it is one of three.
@@ -94,6 +109,9 @@ fn main(
 ) {
     if (lindex == 0u) {
         reset_workgroup_sums();
+        if (DYNAMICS) {
+            reset_dynamics_sums();
+        }
     }
     workgroupBarrier();
 
@@ -108,6 +126,7 @@ fn main(
     let first_tx = (group % groups_x) * TILES_PER_GROUP;
 
     var sums: Sums;
+    var dyn_sums: DynamicsSums;
     var live = 0u;
     var evaluated = 0u;
     for (var k = 0u; k < TILES_PER_GROUP; k++) {
@@ -161,6 +180,7 @@ fn main(
                     s = evaluate(robot, p0, false);
                 }
                 add_sample(&sums, s, p0, grid.near_type1, grid.near_type2);
+                add_dynamics_of(&dyn_sums, robot, s, p0);
                 continue;
             }
             let has_second = todo != 0u;
@@ -174,16 +194,24 @@ fn main(
                 pair = evaluate_pair(robot, p0, p1, false);
             }
             add_sample(&sums, pair[0], p0, grid.near_type1, grid.near_type2);
+            add_dynamics_of(&dyn_sums, robot, pair[0], p0);
             if (has_second) {
                 add_sample(&sums, pair[1], p1, grid.near_type1, grid.near_type2);
+                add_dynamics_of(&dyn_sums, robot, pair[1], p1);
             }
         }
     }
     add_to_workgroup(sums);
+    if (DYNAMICS) {
+        dynamics_to_workgroup(dyn_sums);
+    }
     workgroupBarrier();
 
     // One set of global atomics per workgroup, each skipped when it would change nothing.
     if (lindex == 0u) {
         flush_layer(design * grid.layer_count + iz - grid.layer_base, evaluated);
+        if (DYNAMICS) {
+            flush_dynamics(design * grid.layer_count + iz - grid.layer_base);
+        }
     }
 }

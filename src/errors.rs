@@ -63,6 +63,7 @@ fn flag_of(parameter: &str) -> Option<&'static str> {
         "v" => "--v",
         "a" => "--a",
         "payload" => "--payload",
+        "accel" => "--accel",
         "min_lci" => "--min-lci",
         "size" => "--size",
         "azimuth" => "--azimuth",

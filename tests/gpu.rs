@@ -3,7 +3,7 @@
 
 mod common;
 
-use deltaspace_map::{compute_map, CpuEvaluator, MapOptions, NoProgress, Thresholds};
+use deltaspace_map::{compute_map, CpuEvaluator, MapOptions, NoProgress, SlabRecords, Thresholds};
 use deltaspace_map::{CheckReport, Tolerances};
 use deltaspace_model::{default_box, GridSpec};
 use deltaspace_model::{Geometry, Model};
@@ -209,22 +209,24 @@ fn pipelined_slabs_equal_slabs_one_at_a_time() {
                 layers: per_slab.min(grid.nz() - z_begin),
                 thresholds: Thresholds::default(),
                 roundtrip: false,
+                dynamics: None,
             })
             .collect();
         assert!(slabs.len() >= 3, "{} slabs", slabs.len());
         let mut pipelined = Vec::new();
         gpu.evaluate_slabs(&slabs, with_samples, &mut |slab, stats, records| {
-            pipelined.push((slab.z_begin, stats, records.map(<[_]>::to_vec)));
+            pipelined.push((slab.z_begin, stats, records.map(|r| r.samples.clone())));
             Ok(())
         })
         .unwrap();
         assert_eq!(pipelined.len(), slabs.len());
         for (slab, (z_begin, stats, records)) in slabs.iter().zip(&pipelined) {
             assert_eq!(*z_begin, slab.z_begin);
-            let mut alone = Vec::new();
+            let mut alone = SlabRecords::default();
             let alone_stats = gpu
                 .evaluate_slab(slab, with_samples.then_some(&mut alone))
                 .unwrap();
+            let alone = alone.samples;
             assert_eq!(stats, &alone_stats, "slab at layer {z_begin}");
             if with_samples {
                 assert!(
@@ -295,8 +297,9 @@ fn map_kernel_shapes_agree_bit_for_bit() {
                     layers: grid.nz(),
                     thresholds: Thresholds::default(),
                     roundtrip: true,
+                    dynamics: None,
                 };
-                let mut records = Vec::new();
+                let mut records = SlabRecords::default();
                 let stats = evaluator.evaluate_slab(&slab, Some(&mut records)).unwrap();
                 (stats, records)
             })
@@ -314,6 +317,9 @@ fn map_kernel_shapes_agree_bit_for_bit() {
     };
     for (i, (a, b)) in results[0].iter().zip(&results[1]).enumerate() {
         assert_eq!(a.0, b.0, "robot {i}: layer stats");
-        assert!(bits(&a.1) == bits(&b.1), "robot {i}: records");
+        assert!(
+            bits(&a.1.samples) == bits(&b.1.samples),
+            "robot {i}: records"
+        );
     }
 }

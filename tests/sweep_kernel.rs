@@ -47,7 +47,9 @@ fn gpu_sweep_layers_equal_the_map_kernel_on_random_robots() {
     ];
     for tile in shapes {
         let mut sweeper = SummaryKernel::with_tile(GpuContext::new(None).unwrap(), tile).unwrap();
-        let got = sweeper.evaluate_batch(&refs, &grid, thresholds).unwrap();
+        let got = sweeper
+            .evaluate_batch(&refs, &grid, thresholds, None)
+            .unwrap();
         for (i, (got, expected)) in got.iter().zip(&expected).enumerate() {
             assert_eq!(got, expected, "robot {i}, tile {tile:?}");
         }
@@ -68,7 +70,9 @@ fn gpu_sweep_layers_equal_the_map_kernel_on_random_robots() {
     assert!(expected.iter().all(|l| l.reachable() > 0));
     for tile in shapes {
         let mut sweeper = SummaryKernel::with_tile(GpuContext::new(None).unwrap(), tile).unwrap();
-        let got = sweeper.evaluate_batch(&[&igus], &wide, thresholds).unwrap();
+        let got = sweeper
+            .evaluate_batch(&[&igus], &wide, thresholds, None)
+            .unwrap();
         assert_eq!(got[0], expected, "wide grid, tile {tile:?}");
     }
 }
@@ -83,7 +87,7 @@ fn evaluated_samples_are_counted() {
     let igus = common::igus();
     let grid = GridSpec::from_box(deltaspace_model::default_box(&igus), 4.0).unwrap();
     let layers = sweeper
-        .evaluate_batch(&[&igus], &grid, Default::default())
+        .evaluate_batch(&[&igus], &grid, Default::default(), None)
         .unwrap()
         .remove(0);
     let evaluated = sweeper.take_samples_evaluated();
@@ -101,7 +105,7 @@ fn evaluated_samples_are_counted() {
     })
     .unwrap();
     sweeper
-        .evaluate_batch(&[&coned], &grid, Default::default())
+        .evaluate_batch(&[&coned], &grid, Default::default(), None)
         .unwrap();
     assert_eq!(sweeper.take_samples_evaluated(), grid.len());
 }
@@ -144,7 +148,7 @@ fn workgroup_lci_sums_carry_past_32_bits() {
     }
     let mut sweeper = SummaryKernel::with_tile(GpuContext::new(None).unwrap(), tile).unwrap();
     let got = sweeper
-        .evaluate_batch(&[&isotropic], &grid, Default::default())
+        .evaluate_batch(&[&isotropic], &grid, Default::default(), None)
         .unwrap()
         .remove(0);
     assert_eq!(got, expected);

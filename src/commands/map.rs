@@ -67,6 +67,15 @@ pub struct MapArgs {
     /// Refuse a full map whose arrays need more host memory than this (MiB).
     #[arg(long, default_value_t = 4096)]
     pub max_memory_mib: u64,
+    /// Dynamics (DESIGN §8): at every reachable sample the holding force (effort_hold), the
+    /// worst actuator force over every acceleration of magnitude ≤ this (effort_worst), the
+    /// worst leg tension and compression, and with [actuators] force_max_n the largest
+    /// acceleration possible in every direction (accel_max), mm/s². Needs [masses].
+    #[arg(long, value_name = "MM_S2")]
+    pub accel: Option<f64>,
+    /// The payload of --accel, kg, over the robot's [masses] payload_kg.
+    #[arg(long, value_name = "KG", requires = "accel")]
+    pub payload: Option<f64>,
 }
 
 pub fn run(args: MapArgs) -> Result<ExitCode, CommandError> {
@@ -91,6 +100,8 @@ pub fn run(args: MapArgs) -> Result<ExitCode, CommandError> {
         },
         max_memory_mib: args.max_memory_mib,
         figures,
+        accel: args.accel,
+        payload: args.payload,
     };
     let outcome = run_map(&request, &deltaspace_gpu::Wgpu, &Bar::new(!args.json))?;
     for note in &outcome.notes {
@@ -193,6 +204,21 @@ fn print_report(s: &Summary, out: &Path) {
             "  outer quarter of the radius: max {:.3e} / 99.9% {:.3e} mm; inner: {:.3e} / {:.3e} mm",
             trip.outer.max_mm, trip.outer.p999_mm, trip.inner.max_mm, trip.inner.p999_mm
         );
+    }
+    if let Some(d) = &s.dynamics {
+        let n = |value: Option<f64>| value.map_or("none".to_string(), |v| format!("{v:.3}"));
+        println!(
+            "dynamics at rest, |a| ≤ {} mm/s², payload {} kg: holding force up to {} {unit}, worst force {} {unit}, worst leg force {} N (tension {}, compression {})",
+            d.accel_mm_s2, d.payload_kg, n(d.hold_max), n(d.worst_max), n(d.leg_force_worst_max_n),
+            n(d.leg_tension_worst_max_n), n(d.leg_compression_worst_max_n), unit = d.effort_unit
+        );
+        match (d.effort_max, d.accel_max_min_mm_s2) {
+            (Some(limit), value) => println!(
+                "  with force_max_n = {limit} N, every direction reaches at least {} mm/s² everywhere",
+                n(value)
+            ),
+            (None, _) => println!("  (no [actuators] force_max_n: no accel_max)"),
+        }
     }
     println!(
         "{:.3} s, {:.2} M samples/s ({:.1} s in all)",

@@ -330,7 +330,7 @@ pub fn run(model: &Model, grid: &GridSpec, repeats: usize) -> Result<Vec<BenchRu
             repeats,
             || {
                 let start = std::time::Instant::now();
-                sweeper.evaluate_batch(&designs, grid, Thresholds::default())?;
+                sweeper.evaluate_batch(&designs, grid, Thresholds::default(), None)?;
                 Ok(start.elapsed().as_secs_f64())
             },
         )?;

@@ -9,7 +9,8 @@
 use std::fmt::Write;
 
 use deltaspace_map::contract::{
-    LayerOp, Threshold, ACCUM_WORDS, LAYER_REDUCTIONS, METRICS, RECORD_WORDS, SUM_SCALE,
+    Extreme, LayerOp, Threshold, ACCUM_WORDS, DYNAMICS, LAYER_REDUCTIONS, METRICS, RECORD_WORDS,
+    SUM_SCALE,
 };
 use deltaspace_map::jointmap::{
     COUNT_NEAR_TYPE2, COUNT_OUTSIDE_BOX, FK_BALL_JOINT, FK_COUNTS, FK_DEGENERATE,
@@ -235,6 +236,72 @@ fn flush_layer(layer: u32, evaluated: u32) {{
         atomicAdd(&(*acc).evaluated, evaluated);
     }}
 }}
+"
+    )
+}
+
+/// The `dynamics_record` part: `DynamicsSample`, one sample's dynamics in the contract's
+/// [`DYNAMICS`] order (the host's `DynamicsRecord`), and its NaN record.
+pub fn dynamics_record() -> String {
+    let mut out = String::from(
+        "// Written from crates/map/src/contract (DYNAMICS): one sample's dynamics, N and mm/s².\nstruct DynamicsSample {\n",
+    );
+    for value in DYNAMICS {
+        let _ = writeln!(out, "    {}: f32,", value.name);
+    }
+    out += "}\n\n// The record of a sample without dynamics (unreachable): NaN throughout.\nfn dynamics_none() -> DynamicsSample {\n    let nan = bitcast<f32>(0x7fc00000u);\n    return DynamicsSample(";
+    out += &vec!["nan"; DYNAMICS.len()].join(", ");
+    out += ");\n}\n";
+    out
+}
+
+/// The `dynamics_reductions` part: a layer's dynamics extremes (`DynamicsAccum`, maxima as
+/// bits + 1, minima as !bits, 0 = none; NaN values skipped), a lane's (`DynamicsSums`,
+/// `add_dynamics`), the workgroup's, and the flush into the kernel's `dyn_layers`.
+pub fn dynamics_reductions() -> String {
+    let mut accum = String::from(
+        "// Written from crates/map/src/contract (DYNAMICS).\nstruct DynamicsAccum {\n",
+    );
+    let mut sums = String::from("struct DynamicsSums {\n");
+    let mut workgroup = String::new();
+    let mut reset = String::from("fn reset_dynamics_sums() {\n");
+    let mut add = String::new();
+    let mut to_workgroup = String::new();
+    let mut flush = String::new();
+    for value in DYNAMICS {
+        let name = value.name;
+        let _ = writeln!(accum, "    {name}: atomic<u32>,");
+        let _ = writeln!(sums, "    {name}: u32,");
+        let _ = writeln!(workgroup, "var<workgroup> wg_dyn_{name}: atomic<u32>;");
+        let _ = writeln!(reset, "    atomicStore(&wg_dyn_{name}, 0u);");
+        let bits = match value.extreme {
+            Extreme::Max => format!("bitcast<u32>(d.{name}) + 1u"),
+            Extreme::Min => format!("~bitcast<u32>(d.{name})"),
+        };
+        let _ = writeln!(
+            add,
+            "    if (d.{name} == d.{name}) {{\n        (*sums).{name} = max((*sums).{name}, {bits});\n    }}"
+        );
+        let _ = writeln!(to_workgroup, "    atomicMax(&wg_dyn_{name}, sums.{name});");
+        let _ = writeln!(
+            flush,
+            "    let {name} = atomicLoad(&wg_dyn_{name});\n    if ({name} > atomicLoad(&(*acc).{name})) {{\n        atomicMax(&(*acc).{name}, {name});\n    }}"
+        );
+    }
+    format!(
+        "{accum}}}\n\n// One lane's dynamics extremes.\n{sums}}}\n\n{workgroup}\n// Zeroes the workgroup's; one invocation, then workgroupBarrier().\n{reset}}}\n
+// Folds a reachable sample's dynamics into a lane's extremes.
+fn add_dynamics(sums: ptr<function, DynamicsSums>, d: DynamicsSample) {{
+{add}}}
+
+// Adds a lane's extremes to the workgroup's; then workgroupBarrier() before the flush.
+fn dynamics_to_workgroup(sums: DynamicsSums) {{
+{to_workgroup}}}
+
+// One invocation adds the workgroup's extremes to dyn_layers[layer].
+fn flush_dynamics(layer: u32) {{
+    let acc = &dyn_layers[layer];
+{flush}}}
 "
     )
 }

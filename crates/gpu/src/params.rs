@@ -5,7 +5,7 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use deltaspace_map::contract::ACCUM_WORDS;
+use deltaspace_map::contract::{MapDynamics, ACCUM_WORDS};
 use deltaspace_map::LayerStats;
 use deltaspace_model::{Architecture, Bodies, GridSpec, Masses, Model, RodModel, GRAVITY_MM_S2};
 
@@ -79,6 +79,16 @@ pub struct DynamicsParams {
 }
 
 impl DynamicsParams {
+    /// A map's dynamics ([`MapDynamics`]): exact rods.
+    pub fn of_map(dynamics: &MapDynamics) -> Self {
+        Self::new(
+            &dynamics.masses,
+            RodModel::Exact,
+            dynamics.accel_mm_s2,
+            dynamics.effort_max,
+        )
+    }
+
     /// `masses` under `rods`, for accelerations up to `accel` mm/s², with an optional effort
     /// limit (N).
     pub fn new(masses: &Masses, rods: RodModel, accel: f64, effort_max: Option<f64>) -> Self {

@@ -3,9 +3,10 @@
 //! larger slab arrives. A map's slabs are pipelined: slab N+1 is dispatched before slab N is
 //! read back, into the other of two staging buffers.
 
+use deltaspace_map::contract::{DynamicsRecord, DynamicsStats, MapDynamics, DYNAMICS_WORDS};
 use deltaspace_map::{
-    Evaluator, EvaluatorMemory, GpuError, LayerStats, MapError, SampleRecord, Slab, SlabSink,
-    Thresholds,
+    Evaluator, EvaluatorMemory, GpuError, LayerStats, MapError, SampleRecord, Slab, SlabRecords,
+    SlabSink, Thresholds,
 };
 use deltaspace_model::{Architecture, GridSpec, Model};
 
@@ -13,7 +14,7 @@ use crate::context::{
     bind_group_layout, buffer, buffer_bind_group, compute_pass, pipeline_layout, uniform_for,
     GpuContext, PendingRead, Pipelines, STAGING, STORAGE, UNIFORM,
 };
-use crate::params::{robot_block, LayerAccum, MapGridParams, ROBOT_BYTES};
+use crate::params::{robot_block, DynamicsParams, LayerAccum, MapGridParams, ROBOT_BYTES};
 use crate::shaders;
 use crate::summary_kernel::PendingLayers;
 
@@ -43,11 +44,18 @@ const MAX_SLAB_SAMPLE_BYTES: u64 = 128 << 20;
 struct Buffers {
     samples_capacity: u64,
     layers_capacity: u64,
+    /// Bytes of the dynamics buffers (64 until a map with dynamics asks for more).
+    dynamics_capacity: u64,
     samples: wgpu::Buffer,
     layers: wgpu::Buffer,
+    /// Each sample's dynamics record and each layer's dynamics extremes (`map --accel`).
+    dyn_samples: wgpu::Buffer,
+    dyn_layers: wgpu::Buffer,
     /// Two of each, so that one slab's readback can be pending while the next one runs.
     samples_staging: [wgpu::Buffer; 2],
     layers_staging: [wgpu::Buffer; 2],
+    dyn_samples_staging: [wgpu::Buffer; 2],
+    dyn_layers_staging: [wgpu::Buffer; 2],
     /// Made with the buffers, so that a slab creates nothing.
     bind_group: wgpu::BindGroup,
 }
@@ -56,6 +64,8 @@ struct Buffers {
 struct PendingSlab {
     samples: PendingRead,
     layers: PendingRead,
+    /// The dynamics records and extremes of a map with dynamics.
+    dynamics: Option<(PendingRead, PendingRead)>,
     sample_count: usize,
 }
 
@@ -63,8 +73,9 @@ pub struct GpuEvaluator {
     ctx: GpuContext,
     layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
-    /// Full-map pipelines by architecture, without and with the round trip.
-    pipelines: Pipelines<(Architecture, bool)>,
+    /// Full-map pipelines by architecture, without and with the round trip, without and
+    /// with dynamics.
+    pipelines: Pipelines<(Architecture, bool, bool)>,
     null_kinematics: bool,
     /// The map kernel's (LANES, ROWS).
     lanes: (u32, u32),
@@ -74,6 +85,7 @@ pub struct GpuEvaluator {
     summary: crate::summary_kernel::SummaryKernel,
     robot: wgpu::Buffer,
     grid: wgpu::Buffer,
+    dynamics: wgpu::Buffer,
     buffers: Option<Buffers>,
 }
 
@@ -108,7 +120,15 @@ impl GpuEvaluator {
         let layout = bind_group_layout(
             &ctx.device,
             "records",
-            &[uniform_binding, uniform_binding, storage_rw, storage_rw],
+            &[
+                uniform_binding,
+                uniform_binding,
+                storage_rw,
+                storage_rw,
+                uniform_binding,
+                storage_rw,
+                storage_rw,
+            ],
         );
         let pipeline_layout = pipeline_layout(&ctx.device, "workspace", &layout);
         let summary = if null_kinematics {
@@ -118,6 +138,7 @@ impl GpuEvaluator {
         };
         let robot = buffer(&ctx.device, "robot", ROBOT_BYTES as u64, UNIFORM);
         let grid = uniform_for::<MapGridParams>(&ctx.device, "grid");
+        let dynamics = uniform_for::<DynamicsParams>(&ctx.device, "dynamics");
         ctx.check()?;
         Ok(GpuEvaluator {
             ctx,
@@ -129,6 +150,7 @@ impl GpuEvaluator {
             summary,
             robot,
             grid,
+            dynamics,
             buffers: None,
         })
     }
@@ -143,37 +165,57 @@ impl GpuEvaluator {
         self.summary.take_samples_evaluated()
     }
 
-    fn ensure_buffers(&mut self, sample_bytes: u64, layer_bytes: u64) {
+    /// Buffers for a slab of `sample_bytes` records, `layer_bytes` of layer sums and
+    /// `dynamics_bytes` of dynamics records and extremes (0 without dynamics: the dynamics
+    /// buffers then stay at their 64-byte minimum).
+    fn ensure_buffers(&mut self, sample_bytes: u64, layer_bytes: u64, dynamics_bytes: u64) {
         let fits = self.buffers.as_ref().is_some_and(|b| {
-            b.samples_capacity >= sample_bytes && b.layers_capacity >= layer_bytes
+            b.samples_capacity >= sample_bytes
+                && b.layers_capacity >= layer_bytes
+                && b.dynamics_capacity >= dynamics_bytes
         });
         if fits {
             return;
         }
-        let (old_samples, old_layers) = self
-            .buffers
-            .as_ref()
-            .map_or((0, 0), |b| (b.samples_capacity, b.layers_capacity));
+        let (old_samples, old_layers, old_dynamics) =
+            self.buffers.as_ref().map_or((0, 0, 0), |b| {
+                (b.samples_capacity, b.layers_capacity, b.dynamics_capacity)
+            });
         let samples_capacity = sample_bytes.max(old_samples).max(64);
         let layers_capacity = layer_bytes.max(old_layers).max(64);
+        let dynamics_capacity = dynamics_bytes.max(old_dynamics).max(64);
         let device = &self.ctx.device;
         let samples = buffer(device, "samples", samples_capacity, STORAGE);
         let layers = buffer(device, "layers", layers_capacity, STORAGE);
+        let dyn_samples = buffer(device, "dynamics samples", dynamics_capacity, STORAGE);
+        let dyn_layers = buffer(device, "dynamics layers", layers_capacity, STORAGE);
         let bind_group = buffer_bind_group(
             device,
             "workspace",
             &self.layout,
-            &[&self.robot, &self.grid, &samples, &layers],
+            &[
+                &self.robot,
+                &self.grid,
+                &samples,
+                &layers,
+                &self.dynamics,
+                &dyn_samples,
+                &dyn_layers,
+            ],
         );
+        let staging = |label, size| [0, 1].map(|_| buffer(device, label, size, STAGING));
         self.buffers = Some(Buffers {
             samples_capacity,
             layers_capacity,
-            samples_staging: [0, 1]
-                .map(|_| buffer(device, "samples staging", samples_capacity, STAGING)),
-            layers_staging: [0, 1]
-                .map(|_| buffer(device, "layers staging", layers_capacity, STAGING)),
+            dynamics_capacity,
+            samples_staging: staging("samples staging", samples_capacity),
+            layers_staging: staging("layers staging", layers_capacity),
+            dyn_samples_staging: staging("dynamics samples staging", dynamics_capacity),
+            dyn_layers_staging: staging("dynamics layers staging", layers_capacity),
             samples,
             layers,
+            dyn_samples,
+            dyn_layers,
             bind_group,
         });
     }
@@ -203,8 +245,11 @@ impl Evaluator for GpuEvaluator {
         models: &[&Model],
         grid: &GridSpec,
         thresholds: Thresholds,
+        dynamics: Option<MapDynamics>,
     ) -> Result<Vec<Vec<LayerStats>>, MapError> {
-        Ok(self.summary.evaluate_batch(models, grid, thresholds)?)
+        Ok(self
+            .summary
+            .evaluate_batch(models, grid, thresholds, dynamics.as_ref())?)
     }
 
     fn adapter(&self) -> String {
@@ -253,11 +298,11 @@ impl Evaluator for GpuEvaluator {
     fn evaluate_slab(
         &mut self,
         slab: &Slab,
-        samples: Option<&mut Vec<SampleRecord>>,
+        records: Option<&mut SlabRecords>,
     ) -> Result<Vec<LayerStats>, MapError> {
-        let pending = self.start(slab, samples.is_some(), 0)?;
-        let mut unused = Vec::new();
-        Ok(self.finish(pending, samples.unwrap_or(&mut unused))?)
+        let pending = self.start(slab, records.is_some(), 0)?;
+        let mut unused = SlabRecords::default();
+        Ok(self.finish(pending, records.unwrap_or(&mut unused))?)
     }
 
     fn evaluate_slabs(
@@ -268,18 +313,18 @@ impl Evaluator for GpuEvaluator {
     ) -> Result<(), MapError> {
         // Slab i runs in staging slot i % 2; slab i + 1 is queued before slab i is waited for,
         // so the device computes it while the host copies out and decodes slab i.
-        let mut records = Vec::new();
+        let mut records = SlabRecords::default();
         let mut pending: Option<(&Slab, Pending)> = None;
         for (index, slab) in slabs.iter().enumerate() {
             let next = self.start(slab, with_samples, index % 2)?;
             if let Some((previous, work)) = pending.replace((slab, next)) {
                 let stats = self.finish(work, &mut records)?;
-                sink(previous, stats, with_samples.then_some(records.as_slice()))?;
+                sink(previous, stats, with_samples.then_some(&records))?;
             }
         }
         if let Some((last, work)) = pending {
             let stats = self.finish(work, &mut records)?;
-            sink(last, stats, with_samples.then_some(records.as_slice()))?;
+            sink(last, stats, with_samples.then_some(&records))?;
         }
         Ok(())
     }
@@ -304,7 +349,7 @@ impl GpuEvaluator {
     fn finish(
         &mut self,
         pending: Pending,
-        records: &mut Vec<SampleRecord>,
+        records: &mut SlabRecords,
     ) -> Result<Vec<LayerStats>, GpuError> {
         match pending {
             Pending::Summary(layers) => self.finish_summary(layers),
@@ -321,6 +366,7 @@ impl GpuEvaluator {
             slab.grid,
             slab.z_begin..slab.z_begin + slab.layers,
             slab.thresholds,
+            slab.dynamics.as_ref(),
             slot,
         )
     }
@@ -333,20 +379,34 @@ impl GpuEvaluator {
     fn start_full(&mut self, slab: &Slab, slot: usize) -> Result<PendingSlab, GpuError> {
         let grid = slab.grid;
         let layer_len = grid.layer_len();
-        let sample_bytes = layer_len * slab.layers as u64 * size_of::<SampleRecord>() as u64;
+        let sample_count = layer_len * slab.layers as u64;
+        let sample_bytes = sample_count * size_of::<SampleRecord>() as u64;
         let layer_bytes = slab.layers as u64 * size_of::<LayerAccum>() as u64;
-        self.ensure_buffers(sample_bytes, layer_bytes);
+        let with_dynamics = slab.dynamics.is_some();
+        let dyn_sample_bytes =
+            with_dynamics as u64 * sample_count * size_of::<DynamicsRecord>() as u64;
+        let dyn_layer_bytes = slab.layers as u64 * 4 * DYNAMICS_WORDS as u64;
+        self.ensure_buffers(
+            sample_bytes,
+            layer_bytes.max(dyn_layer_bytes),
+            dyn_sample_bytes,
+        );
         let workgroups = self.dispatch_shape(layer_len, slab.layers);
-        let key = (slab.model.geometry.architecture, slab.roundtrip);
+        let key = (
+            slab.model.geometry.architecture,
+            slab.roundtrip,
+            with_dynamics,
+        );
         let (ctx, layout) = (&self.ctx, &self.pipeline_layout);
         let (null_kinematics, (lanes, rows)) = (self.null_kinematics, self.lanes);
         let pipeline = self.pipelines.get(key, || {
-            let (architecture, roundtrip) = key;
+            let (architecture, roundtrip, dynamics) = key;
             let constants = [
                 ("ROUNDTRIP", roundtrip as u32 as f64),
                 ("NULL_KINEMATICS", null_kinematics as u32 as f64),
                 ("LANES", lanes as f64),
                 ("ROWS", rows as f64),
+                ("DYNAMICS", dynamics as u32 as f64),
             ];
             let label = if roundtrip {
                 "records + round trip"
@@ -365,11 +425,18 @@ impl GpuEvaluator {
             (slab.thresholds.near_type1, slab.thresholds.near_type2),
         );
         queue.write_buffer(&self.grid, 0, bytemuck::bytes_of(&params));
+        if let Some(dynamics) = &slab.dynamics {
+            let params = DynamicsParams::of_map(dynamics);
+            queue.write_buffer(&self.dynamics, 0, bytemuck::bytes_of(&params));
+        }
         let device = &self.ctx.device;
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("workspace"),
         });
         encoder.clear_buffer(&buffers.layers, 0, Some(layer_bytes));
+        if with_dynamics {
+            encoder.clear_buffer(&buffers.dyn_layers, 0, Some(dyn_layer_bytes));
+        }
         compute_pass(
             &mut encoder,
             Some("workspace"),
@@ -381,29 +448,69 @@ impl GpuEvaluator {
         let layers_staging = &buffers.layers_staging[slot];
         encoder.copy_buffer_to_buffer(&buffers.samples, 0, samples_staging, 0, sample_bytes);
         encoder.copy_buffer_to_buffer(&buffers.layers, 0, layers_staging, 0, layer_bytes);
+        let (dyn_samples_staging, dyn_layers_staging) = (
+            &buffers.dyn_samples_staging[slot],
+            &buffers.dyn_layers_staging[slot],
+        );
+        if with_dynamics {
+            encoder.copy_buffer_to_buffer(
+                &buffers.dyn_samples,
+                0,
+                dyn_samples_staging,
+                0,
+                dyn_sample_bytes,
+            );
+            encoder.copy_buffer_to_buffer(
+                &buffers.dyn_layers,
+                0,
+                dyn_layers_staging,
+                0,
+                dyn_layer_bytes,
+            );
+        }
         let submission = queue.submit([encoder.finish()]);
         self.ctx.check()?;
         Ok(PendingSlab {
             samples: PendingRead::new(samples_staging, sample_bytes, submission.clone()),
-            layers: PendingRead::new(layers_staging, layer_bytes, submission),
-            sample_count: (layer_len * slab.layers as u64) as usize,
+            layers: PendingRead::new(layers_staging, layer_bytes, submission.clone()),
+            dynamics: with_dynamics.then(|| {
+                (
+                    PendingRead::new(dyn_samples_staging, dyn_sample_bytes, submission.clone()),
+                    PendingRead::new(dyn_layers_staging, dyn_layer_bytes, submission),
+                )
+            }),
+            sample_count: sample_count as usize,
         })
     }
 
-    /// Waits for a full-map slab; its records replace `samples`.
+    /// Waits for a full-map slab; its records replace `records`.
     fn finish_full(
         &self,
         pending: PendingSlab,
-        samples: &mut Vec<SampleRecord>,
+        records: &mut SlabRecords,
     ) -> Result<Vec<LayerStats>, GpuError> {
         let accums: Vec<LayerAccum> = self
             .ctx
             .finish_read(pending.layers, bytemuck::pod_collect_to_vec)?;
+        let samples = &mut records.samples;
         samples.clear();
         samples.resize(pending.sample_count, SampleRecord::default());
         self.ctx.finish_read(pending.samples, |bytes| {
             bytemuck::cast_slice_mut::<SampleRecord, u8>(samples).copy_from_slice(bytes)
         })?;
-        Ok(accums.iter().map(LayerAccum::stats).collect())
+        let mut stats: Vec<LayerStats> = accums.iter().map(LayerAccum::stats).collect();
+        records.dynamics.clear();
+        if let Some((dyn_samples, dyn_layers)) = pending.dynamics {
+            let words: Vec<u32> = self
+                .ctx
+                .finish_read(dyn_layers, bytemuck::pod_collect_to_vec)?;
+            for (layer, words) in stats.iter_mut().zip(words.chunks(DYNAMICS_WORDS)) {
+                layer.dynamics = DynamicsStats::from_gpu_words(words);
+            }
+            records.dynamics = self
+                .ctx
+                .finish_read(dyn_samples, bytemuck::pod_collect_to_vec)?;
+        }
+        Ok(stats)
     }
 }

@@ -37,6 +37,8 @@ fn part(name: &str, architecture: Architecture) -> Option<String> {
         "constants" => contract_wgsl::constants(),
         "record" => contract_wgsl::record(),
         "reductions" => contract_wgsl::reductions(),
+        "dynamics_record" => contract_wgsl::dynamics_record(),
+        "dynamics_reductions" => contract_wgsl::dynamics_reductions(),
         "svd" => SVD.into(),
         "kinematics" => match architecture {
             Architecture::LinearDelta => KINEMATICS_LINEAR.into(),

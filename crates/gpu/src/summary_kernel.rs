@@ -2,6 +2,7 @@
 //! dispatch. Robots go in a storage buffer, the design index is the dispatch's z, and only the
 //! per-(design, layer) reductions come back — never the samples.
 
+use deltaspace_map::contract::{DynamicsStats, MapDynamics, DYNAMICS_WORDS};
 use deltaspace_map::{GpuError, LayerStats, Thresholds};
 use deltaspace_model::{Architecture, GridSpec, Model};
 
@@ -10,7 +11,7 @@ use crate::context::{
     GpuContext, PendingRead, Pipelines, STAGING, STORAGE,
 };
 use crate::dispatch::pieces;
-use crate::params::{robot_block, LayerAccum, MapGridParams, ROBOT_BYTES};
+use crate::params::{robot_block, DynamicsParams, LayerAccum, MapGridParams, ROBOT_BYTES};
 use crate::shaders;
 
 /// The workgroup shape (the TILE_X, LANES_Y, ROWS_PER_LANE and TILES_PER_GROUP overrides of
@@ -90,12 +91,17 @@ struct Buffers {
     layers: wgpu::Buffer,
     /// Two, so that one readback can be pending while the next range runs.
     staging: [wgpu::Buffer; 2],
+    /// Each (design, layer)'s dynamics extremes (`map --accel`, sweeps with `accel_mm_s2`).
+    dyn_layers: wgpu::Buffer,
+    dyn_staging: [wgpu::Buffer; 2],
     bind_group: wgpu::BindGroup,
 }
 
 /// A range of layers dispatched by [`SummaryKernel::start_layers`], not yet read back.
 pub struct PendingLayers {
     read: PendingRead,
+    /// The dynamics extremes, where the dispatch evaluated dynamics.
+    dynamics: Option<PendingRead>,
     layers: u64,
     layers_bytes: u64,
 }
@@ -106,9 +112,10 @@ pub struct SummaryKernel {
     null_kinematics: bool,
     layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
-    /// By architecture, compiled on first use.
-    pipelines: Pipelines<Architecture>,
+    /// By architecture, without and with dynamics, compiled on first use.
+    pipelines: Pipelines<(Architecture, bool)>,
     grid: wgpu::Buffer,
+    dynamics: wgpu::Buffer,
     buffers: Option<Buffers>,
     /// Samples that ran kinematics (not in a skipped tile) since the last
     /// [`SummaryKernel::take_samples_evaluated`].
@@ -148,10 +155,13 @@ impl SummaryKernel {
                 wgpu::BufferBindingType::Storage { read_only: true },
                 wgpu::BufferBindingType::Uniform,
                 wgpu::BufferBindingType::Storage { read_only: false },
+                wgpu::BufferBindingType::Uniform,
+                wgpu::BufferBindingType::Storage { read_only: false },
             ],
         );
         let pipeline_layout = pipeline_layout(&ctx.device, "summary", &layout);
         let grid = uniform_for::<MapGridParams>(&ctx.device, "sweep grid");
+        let dynamics = uniform_for::<DynamicsParams>(&ctx.device, "sweep dynamics");
         ctx.check()?;
         Ok(SummaryKernel {
             ctx,
@@ -161,6 +171,7 @@ impl SummaryKernel {
             pipeline_layout,
             pipelines: Pipelines::new(),
             grid,
+            dynamics,
             buffers: None,
             evaluated: 0,
         })
@@ -206,11 +217,13 @@ impl SummaryKernel {
         );
         let layers = buffer(device, "sweep layers", layers_bytes, STORAGE);
         let staging = || buffer(device, "sweep layers staging", layers_bytes, STAGING);
+        // A LayerAccum is larger than a layer's dynamics words: the same capacity holds them.
+        let dyn_layers = buffer(device, "sweep dynamics layers", layers_bytes, STORAGE);
         let bind_group = buffer_bind_group(
             device,
             "sweep",
             &self.layout,
-            &[&robots, &self.grid, &layers],
+            &[&robots, &self.grid, &layers, &self.dynamics, &dyn_layers],
         );
         self.buffers = Some(Buffers {
             designs,
@@ -218,6 +231,8 @@ impl SummaryKernel {
             robots,
             layers,
             staging: [staging(), staging()],
+            dyn_layers,
+            dyn_staging: [staging(), staging()],
             bind_group,
         });
     }
@@ -228,11 +243,12 @@ impl SummaryKernel {
         models: &[&Model],
         grid: &GridSpec,
         thresholds: Thresholds,
+        dynamics: Option<&MapDynamics>,
     ) -> Result<Vec<Vec<LayerStats>>, GpuError> {
         let per_readback = self.designs_per_readback(grid) as usize;
         let mut out = Vec::with_capacity(models.len());
         for part in models.chunks(per_readback) {
-            let pending = self.start_layers(part, grid, 0..grid.nz(), thresholds, 0)?;
+            let pending = self.start_layers(part, grid, 0..grid.nz(), thresholds, dynamics, 0)?;
             out.extend(self.finish_layers(pending)?);
         }
         Ok(out)
@@ -250,6 +266,7 @@ impl SummaryKernel {
         grid: &GridSpec,
         layers: std::ops::Range<u32>,
         thresholds: Thresholds,
+        dynamics: Option<&MapDynamics>,
         slot: usize,
     ) -> Result<PendingLayers, GpuError> {
         let designs = models.len() as u64;
@@ -273,7 +290,8 @@ impl SummaryKernel {
             self.tile,
             self.null_kinematics,
         );
-        let pipeline = self.pipelines.get(architecture, || {
+        let with_dynamics = dynamics.is_some();
+        let pipeline = self.pipelines.get((architecture, with_dynamics), || {
             let constants = [
                 ("TILE_X", tile.lanes_x as f64),
                 ("LANES_Y", tile.lanes_y as f64),
@@ -281,6 +299,7 @@ impl SummaryKernel {
                 ("TILES_PER_GROUP", tile.tiles_per_group as f64),
                 ("PAIRED", tile.paired as u32 as f64),
                 ("NULL_KINEMATICS", null_kinematics as u32 as f64),
+                ("DYNAMICS", with_dynamics as u32 as f64),
             ];
             let kernel = shaders::ComputeKernel::Summary;
             ctx.compute_pipeline(kernel, architecture, "summary", Some(layout), &constants)
@@ -290,6 +309,11 @@ impl SummaryKernel {
         let queue = &self.ctx.queue;
         let device = &self.ctx.device;
         queue.write_buffer(&buffers.robots, 0, &robots);
+        if let Some(dynamics) = dynamics {
+            let params = DynamicsParams::of_map(dynamics);
+            queue.write_buffer(&self.dynamics, 0, bytemuck::bytes_of(&params));
+        }
+        let dyn_bytes = designs * nz * 4 * DYNAMICS_WORDS as u64;
         let (tiles_x, _) = self.tile.tiles(grid);
         let mut params = MapGridParams {
             tiles_x: tiles_x as u32,
@@ -316,6 +340,9 @@ impl SummaryKernel {
             });
             if index == 0 {
                 encoder.clear_buffer(&buffers.layers, 0, Some(layers_bytes));
+                if with_dynamics {
+                    encoder.clear_buffer(&buffers.dyn_layers, 0, Some(dyn_bytes));
+                }
             }
             compute_pass(
                 &mut encoder,
@@ -336,12 +363,24 @@ impl SummaryKernel {
                     0,
                     layers_bytes,
                 );
+                if with_dynamics {
+                    encoder.copy_buffer_to_buffer(
+                        &buffers.dyn_layers,
+                        0,
+                        &buffers.dyn_staging[slot],
+                        0,
+                        dyn_bytes,
+                    );
+                }
             }
             submission = Some(queue.submit([encoder.finish()]));
             self.ctx.check()?;
         }
         let submission = submission.expect("at least one piece");
         Ok(PendingLayers {
+            dynamics: with_dynamics.then(|| {
+                PendingRead::new(&buffers.dyn_staging[slot], dyn_bytes, submission.clone())
+            }),
             read: PendingRead::new(&buffers.staging[slot], layers_bytes, submission),
             layers: nz,
             layers_bytes,
@@ -362,9 +401,13 @@ impl SummaryKernel {
             pending.layers_bytes as usize
         );
         self.evaluated += accums.iter().map(|a| a.evaluated() as u64).sum::<u64>();
-        Ok(accums
-            .chunks(nz)
-            .map(|design| design.iter().map(LayerAccum::stats).collect())
-            .collect())
+        let mut stats: Vec<LayerStats> = accums.iter().map(LayerAccum::stats).collect();
+        if let Some(read) = pending.dynamics {
+            let words: Vec<u32> = self.ctx.finish_read(read, bytemuck::pod_collect_to_vec)?;
+            for (layer, words) in stats.iter_mut().zip(words.chunks(DYNAMICS_WORDS)) {
+                layer.dynamics = DynamicsStats::from_gpu_words(words);
+            }
+        }
+        Ok(stats.chunks(nz).map(<[LayerStats]>::to_vec).collect())
     }
 }

@@ -318,10 +318,10 @@ pub fn check_grid(
     tol: &Tolerances,
 ) -> Result<CheckReport, MapError> {
     let slab_layers = evaluator.max_slab_layers(grid, true);
-    let slabs = Slab::cover(model, grid, slab_layers, Thresholds::default(), false);
+    let slabs = Slab::cover(model, grid, slab_layers, Thresholds::default(), false, None);
     let mut report = CheckReport::default();
     evaluator.evaluate_slabs(&slabs, true, &mut |slab, _, records| {
-        let records = records.unwrap_or_default();
+        let records = records.map_or(&[][..], |records| records.samples.as_slice());
         let slab_report = compare_slab(reference, grid, slab.z_begin, records, tol);
         report = std::mem::take(&mut report).merge(slab_report);
         Ok(())

@@ -4,7 +4,8 @@ use rayon::prelude::*;
 
 use deltaspace_model::{evaluate, sphere_intersection, GridSpec, Point};
 
-use crate::{Evaluator, EvaluatorMemory, LayerStats, MapError, SampleRecord, Slab};
+use crate::contract::{DynamicsRecord, MapDynamics};
+use crate::{Evaluator, EvaluatorMemory, LayerStats, MapError, SampleRecord, Slab, SlabRecords};
 
 /// Most samples one CPU slab holds, to bound host memory.
 const MAX_SLAB_SAMPLES: u64 = 1 << 24;
@@ -46,46 +47,76 @@ impl Evaluator for CpuEvaluator {
     fn evaluate_slab(
         &mut self,
         slab: &Slab,
-        samples: Option<&mut Vec<SampleRecord>>,
+        records: Option<&mut SlabRecords>,
     ) -> Result<Vec<LayerStats>, MapError> {
         let grid = slab.grid;
         let layer_len = grid.layer_len() as usize;
-        let evaluate_layer = |k: u32, mut out: Option<&mut [SampleRecord]>| {
-            let mut stats = LayerStats::default();
-            for j in 0..grid.ny() {
-                for i in 0..grid.nx() {
-                    let p = grid.position(i, j, k);
-                    let sample = evaluate(slab.model, Point::from_array(p));
-                    stats.add_sample(&sample, p, &slab.thresholds);
-                    if let Some(out) = out.as_deref_mut() {
-                        let mut record = SampleRecord::from_sample(&sample);
-                        if slab.roundtrip && sample.reachable {
-                            record.set_roundtrip_mm(
-                                match sphere_intersection(slab.model, sample.q) {
-                                    Ok(back) => (back - Point::from_array(p)).length() as f32,
-                                    Err(_) => -1.0,
-                                },
-                            );
+        let evaluate_layer =
+            |k: u32,
+             mut out: Option<&mut [SampleRecord]>,
+             mut dynamics_out: Option<&mut [DynamicsRecord]>| {
+                let mut stats = LayerStats::default();
+                for j in 0..grid.ny() {
+                    for i in 0..grid.nx() {
+                        let p = grid.position(i, j, k);
+                        let sample = evaluate(slab.model, Point::from_array(p));
+                        stats.add_sample(&sample, p, &slab.thresholds);
+                        if let Some(dynamics) = &slab.dynamics {
+                            let record = if sample.reachable {
+                                let values = dynamics.sample(slab.model, Point::from_array(p));
+                                stats.dynamics.add(&values);
+                                DynamicsRecord::from_sample(&values)
+                            } else {
+                                MapDynamics::none()
+                            };
+                            if let Some(out) = dynamics_out.as_deref_mut() {
+                                out[(i + j * grid.nx()) as usize] = record;
+                            }
                         }
-                        out[(i + j * grid.nx()) as usize] = record;
+                        if let Some(out) = out.as_deref_mut() {
+                            let mut record = SampleRecord::from_sample(&sample);
+                            if slab.roundtrip && sample.reachable {
+                                record.set_roundtrip_mm(
+                                    match sphere_intersection(slab.model, sample.q) {
+                                        Ok(back) => (back - Point::from_array(p)).length() as f32,
+                                        Err(_) => -1.0,
+                                    },
+                                );
+                            }
+                            out[(i + j * grid.nx()) as usize] = record;
+                        }
                     }
                 }
-            }
-            stats
-        };
+                stats
+            };
         let layers: Vec<u32> = (slab.z_begin..slab.z_begin + slab.layers).collect();
-        let stats = match samples {
+        let stats = match records {
             Some(out) => {
-                out.clear();
-                out.resize(layer_len * slab.layers as usize, SampleRecord::default());
-                out.par_chunks_mut(layer_len)
-                    .zip(layers.par_iter())
-                    .map(|(chunk, &k)| evaluate_layer(k, Some(chunk)))
-                    .collect()
+                let len = layer_len * slab.layers as usize;
+                out.samples.clear();
+                out.samples.resize(len, SampleRecord::default());
+                out.dynamics.clear();
+                if slab.dynamics.is_some() {
+                    out.dynamics.resize(len, MapDynamics::none());
+                    out.samples
+                        .par_chunks_mut(layer_len)
+                        .zip(out.dynamics.par_chunks_mut(layer_len))
+                        .zip(layers.par_iter())
+                        .map(|((chunk, dynamics), &k)| {
+                            evaluate_layer(k, Some(chunk), Some(dynamics))
+                        })
+                        .collect()
+                } else {
+                    out.samples
+                        .par_chunks_mut(layer_len)
+                        .zip(layers.par_iter())
+                        .map(|(chunk, &k)| evaluate_layer(k, Some(chunk), None))
+                        .collect()
+                }
             }
             None => layers
                 .par_iter()
-                .map(|&k| evaluate_layer(k, None))
+                .map(|&k| evaluate_layer(k, None, None))
                 .collect(),
         };
         Ok(stats)

@@ -4,6 +4,7 @@
 
 use deltaspace_model::{GridSpec, Model};
 
+use crate::contract::{DynamicsRecord, MapDynamics};
 use crate::{LayerStats, MapError, SampleRecord, Thresholds};
 
 /// One slab request: layers `z_begin .. z_begin + layers` of `grid`.
@@ -16,6 +17,17 @@ pub struct Slab<'a> {
     pub thresholds: Thresholds,
     /// Per-sample records also carry |FK(IK(p)) − p| (full maps only).
     pub roundtrip: bool,
+    /// A `map --accel`: each reachable sample's dynamics too (its record, and the layers'
+    /// dynamics extremes).
+    pub dynamics: Option<MapDynamics>,
+}
+
+/// One slab's per-sample records, x fastest: the kinematic records and, with dynamics, one
+/// dynamics record per sample (empty without).
+#[derive(Debug, Clone, Default)]
+pub struct SlabRecords {
+    pub samples: Vec<SampleRecord>,
+    pub dynamics: Vec<DynamicsRecord>,
 }
 
 impl<'a> Slab<'a> {
@@ -26,6 +38,7 @@ impl<'a> Slab<'a> {
         slab_layers: u32,
         thresholds: Thresholds,
         roundtrip: bool,
+        dynamics: Option<MapDynamics>,
     ) -> Vec<Slab<'a>> {
         let mut slabs = Vec::new();
         let mut z_begin = 0;
@@ -38,6 +51,7 @@ impl<'a> Slab<'a> {
                 layers,
                 thresholds,
                 roundtrip,
+                dynamics,
             });
             z_begin += layers;
         }
@@ -64,12 +78,12 @@ pub trait Evaluator {
     /// The host memory this evaluator holds for a map of `grid`: at most while it
     /// evaluates, and what it still holds afterwards (see [`crate::MemoryEstimate`]).
     fn host_memory(&self, grid: &GridSpec, with_samples: bool) -> EvaluatorMemory;
-    /// Evaluates a slab. When `samples` is given it is filled with `layers × nx × ny` records
-    /// in x-fastest order.
+    /// Evaluates a slab. When `records` is given it is filled with `layers × nx × ny` records
+    /// in x-fastest order (and as many dynamics records where the slab asks for dynamics).
     fn evaluate_slab(
         &mut self,
         slab: &Slab,
-        samples: Option<&mut Vec<SampleRecord>>,
+        records: Option<&mut SlabRecords>,
     ) -> Result<Vec<LayerStats>, MapError>;
     /// Evaluates `slabs` in order and hands each one's results to `sink` (records only with
     /// `with_samples`). An evaluator may start a slab before the previous one's results are
@@ -81,10 +95,10 @@ pub trait Evaluator {
         with_samples: bool,
         sink: &mut SlabSink,
     ) -> Result<(), MapError> {
-        let mut records = Vec::new();
+        let mut records = SlabRecords::default();
         for slab in slabs {
             let stats = self.evaluate_slab(slab, with_samples.then_some(&mut records))?;
-            sink(slab, stats, with_samples.then_some(records.as_slice()))?;
+            sink(slab, stats, with_samples.then_some(&records))?;
         }
         Ok(())
     }
@@ -98,11 +112,12 @@ pub trait Evaluator {
         models: &[&Model],
         grid: &GridSpec,
         thresholds: Thresholds,
+        dynamics: Option<MapDynamics>,
     ) -> Result<Vec<Vec<LayerStats>>, MapError> {
         let slab_layers = self.max_slab_layers(grid, false);
         let mut out = Vec::with_capacity(models.len());
         for model in models {
-            let slabs = Slab::cover(model, grid, slab_layers, thresholds, false);
+            let slabs = Slab::cover(model, grid, slab_layers, thresholds, false, dynamics);
             let mut layers = Vec::with_capacity(grid.nz() as usize);
             self.evaluate_slabs(&slabs, false, &mut |_, stats, _| {
                 layers.extend(stats);
@@ -116,4 +131,4 @@ pub trait Evaluator {
 
 /// Receives one slab's layer reductions and, for full maps, its records.
 pub type SlabSink<'s> =
-    dyn FnMut(&Slab, Vec<LayerStats>, Option<&[SampleRecord]>) -> Result<(), MapError> + 's;
+    dyn FnMut(&Slab, Vec<LayerStats>, Option<&SlabRecords>) -> Result<(), MapError> + 's;

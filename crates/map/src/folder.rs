@@ -8,7 +8,7 @@ use std::path::Path;
 
 use deltaspace_model::{Geometry, GridSpec, Model};
 
-use crate::contract::{layer_reduction_index, ArrayDecl, ArraySource, ARRAYS};
+use crate::contract::{layer_reduction_index, ArrayDecl, ArraySource, ARRAYS, DYNAMICS};
 use crate::export::{
     read_npy, read_vti, write_npy, write_vti, ArrayData, GridFrame, NamedArray, OwnedArray,
 };
@@ -107,6 +107,10 @@ fn write_arrays(out: &Path, grid: &GridSpec, arrays: &MapArrays) -> Result<(), E
                 ArraySource::Metric(index) => ArrayData::F32(arrays.metric(index)),
                 ArraySource::RoundTrip if arrays.roundtrip_mm.is_empty() => return None,
                 ArraySource::RoundTrip => ArrayData::F32(&arrays.roundtrip_mm),
+                ArraySource::Dynamics(index) if arrays.dynamics_value(index).is_empty() => {
+                    return None
+                }
+                ArraySource::Dynamics(index) => ArrayData::F32(arrays.dynamics_value(index)),
             };
             Some(NamedArray {
                 name: decl.name,
@@ -205,7 +209,13 @@ fn take(
         (ArraySource::Reasons, _) => return Err(wrong("uint16")),
         (ArraySource::Metric(index), OwnedArray::F32(values)) => arrays.metrics[index] = values,
         (ArraySource::RoundTrip, OwnedArray::F32(values)) => arrays.roundtrip_mm = values,
-        (ArraySource::Metric(_) | ArraySource::RoundTrip, _) => return Err(wrong("float32")),
+        (ArraySource::Dynamics(index), OwnedArray::F32(values)) => {
+            arrays.dynamics.resize_with(DYNAMICS.len(), Vec::new);
+            arrays.dynamics[index] = values
+        }
+        (ArraySource::Metric(_) | ArraySource::RoundTrip | ArraySource::Dynamics(_), _) => {
+            return Err(wrong("float32"))
+        }
         (ArraySource::Reachable, _) => {}
     }
     Ok(())

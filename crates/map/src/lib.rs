@@ -34,7 +34,7 @@ pub use contract::{LayerStats, MapArrays, SampleRecord, Thresholds};
 pub use cpu::CpuEvaluator;
 pub use errors::{GpuError, MapError};
 pub use evaluator::EvaluatorMemory;
-pub use evaluator::{Evaluator, Slab, SlabSink};
+pub use evaluator::{Evaluator, Slab, SlabRecords, SlabSink};
 pub use folder::write_summary as write_map_summary;
 pub use folder::{load as load_map_folder, write as write_map_folder, SavedMap};
 pub use folder::{owns as map_folder_owns, FIGURES as MAP_FIGURES};
@@ -49,7 +49,8 @@ pub use summary::{
 };
 pub use swap::{lock_folder, FolderLock, InsideFolder, LockMode, MapFolder, Staging, MARKER};
 pub use workspace::{
-    check_memory, compute_map, MapOptions, WorkspaceMap, FULL_MAP_BYTES_PER_SAMPLE,
+    bytes_per_sample, check_memory, compute_map, MapOptions, WorkspaceMap,
+    DYNAMICS_BYTES_PER_SAMPLE, FULL_MAP_BYTES_PER_SAMPLE,
 };
 pub use workspace::{current_rss_bytes, MemoryEstimate};
 

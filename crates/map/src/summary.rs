@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use deltaspace_model::{evaluate, GridSpec, Model};
 use glam::DVec3;
 
-use crate::contract::LAYER_REDUCTIONS;
+use crate::contract::{dynamics_index, DynamicsStats, MapDynamics, LAYER_REDUCTIONS};
 use crate::{LayerStats, Thresholds};
 
 /// A centred vertical cylinder (axis x = y = 0) whose every grid layer is reachable out to
@@ -60,6 +60,56 @@ pub struct Summary {
     /// |FK(IK(p)) − p| statistics of a `--roundtrip` map.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub roundtrip: Option<super::roundtrip::RoundTrip>,
+    /// The dynamics of a `map --accel` (shared DESIGN §9).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dynamics: Option<DynamicsSummary>,
+}
+
+/// The summary's `dynamics`: the request and the extremes of [`crate::contract::DYNAMICS`]
+/// over every reachable sample (`None` where no sample is reachable, or, for the smallest
+/// `accel_max`, without an effort limit).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DynamicsSummary {
+    pub accel_mm_s2: f64,
+    pub payload_kg: f64,
+    /// "N" (linear) or "N·m" (rotary).
+    pub effort_unit: String,
+    /// `[actuators] force_max_n`, the limit `accel_max` is of.
+    pub effort_max: Option<f64>,
+    pub hold_max: Option<f64>,
+    pub worst_max: Option<f64>,
+    pub accel_max_min_mm_s2: Option<f64>,
+    /// The larger of the two below.
+    pub leg_force_worst_max_n: Option<f64>,
+    pub leg_tension_worst_max_n: Option<f64>,
+    pub leg_compression_worst_max_n: Option<f64>,
+}
+
+impl DynamicsSummary {
+    /// Over `layers`, for the map's `request`.
+    pub fn over(layers: &[LayerStats], request: &MapDynamics) -> Self {
+        let all = layers.iter().fold(DynamicsStats::default(), |all, layer| {
+            all.combine(&layer.dynamics)
+        });
+        let get = |name| all.get(dynamics_index(name));
+        let tension = get("leg_tension_worst");
+        let compression = get("leg_compression_worst");
+        DynamicsSummary {
+            accel_mm_s2: request.accel_mm_s2,
+            payload_kg: request.masses.payload_kg,
+            effort_unit: "N".into(),
+            effort_max: request.effort_max,
+            hold_max: get("effort_hold"),
+            worst_max: get("effort_worst"),
+            accel_max_min_mm_s2: request.effort_max.and(get("accel_max")),
+            leg_force_worst_max_n: match (tension, compression) {
+                (Some(t), Some(c)) => Some(t.max(c)),
+                (t, c) => t.or(c),
+            },
+            leg_tension_worst_max_n: tension,
+            leg_compression_worst_max_n: compression,
+        }
+    }
 }
 
 /// The run of a map, the part of summary.json that differs between identical maps.

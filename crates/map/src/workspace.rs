@@ -5,14 +5,24 @@ use std::time::Instant;
 
 use deltaspace_model::{GridSpec, Model};
 
+use crate::contract::{dynamics_index, DynamicsRecord, MapDynamics};
 use crate::progress::Progress;
 use crate::summary::{self, RunStats, Summary};
+use crate::SampleRecord;
 use crate::{
     roundtrip, Evaluator, EvaluatorMemory, LayerStats, MapArrays, MapError, Slab, Thresholds,
 };
 
 /// Host bytes a full map keeps per sample: reasons (u16) and one f32 per metric.
 pub const FULL_MAP_BYTES_PER_SAMPLE: u64 = 2 + 4 * crate::contract::METRICS.len() as u64;
+
+/// Host bytes a full map with dynamics adds per sample: one f32 per dynamics value.
+pub const DYNAMICS_BYTES_PER_SAMPLE: u64 = 4 * crate::contract::DYNAMICS.len() as u64;
+
+/// Host bytes a full map keeps per sample, with or without dynamics.
+pub fn bytes_per_sample(dynamics: bool) -> u64 {
+    FULL_MAP_BYTES_PER_SAMPLE + dynamics as u64 * DYNAMICS_BYTES_PER_SAMPLE
+}
 
 /// How to run a map.
 #[derive(Debug, Clone, Copy)]
@@ -25,6 +35,9 @@ pub struct MapOptions {
     /// With a full map: the records also carry |FK(IK(p)) − p| of every reachable sample,
     /// computed by the evaluator itself (the array `roundtrip_mm`).
     pub roundtrip: bool,
+    /// `map --accel`: every reachable sample's dynamics (arrays in a full map, per-layer
+    /// extremes always).
+    pub dynamics: Option<MapDynamics>,
 }
 
 impl MapOptions {
@@ -36,6 +49,7 @@ impl MapOptions {
             full,
             memory_limit_bytes: u64::MAX,
             roundtrip: false,
+            dynamics: None,
         }
     }
 }
@@ -50,6 +64,8 @@ pub struct WorkspaceMap {
     pub seconds: f64,
     pub backend: String,
     pub adapter: String,
+    /// The dynamics the map was asked for (`map --accel`).
+    pub dynamics: Option<MapDynamics>,
 }
 
 /// The peak host memory of a map, before it runs: what the process holds now (its devices
@@ -83,12 +99,21 @@ impl MemoryEstimate {
         figures: u64,
     ) -> Self {
         let samples = grid.len();
-        let per_sample = FULL_MAP_BYTES_PER_SAMPLE + 4 * options.roundtrip as u64;
+        let per_sample =
+            bytes_per_sample(options.dynamics.is_some()) + 4 * options.roundtrip as u64;
+        // Dynamics records go with the sample records, slab for slab and buffer for buffer.
+        let mut evaluation = evaluator.host_memory(grid, options.full);
+        if options.dynamics.is_some() {
+            let record = size_of::<SampleRecord>() as u64;
+            let more = |bytes: u64| bytes + bytes / record * size_of::<DynamicsRecord>() as u64;
+            evaluation.during = more(evaluation.during);
+            evaluation.after = more(evaluation.after);
+        }
         MemoryEstimate {
             samples,
             base: current_rss_bytes().unwrap_or(0),
             arrays: options.full as u64 * samples.saturating_mul(per_sample),
-            evaluation: evaluator.host_memory(grid, options.full),
+            evaluation,
             export: options.full as u64 * samples,
             figures,
         }
@@ -128,8 +153,13 @@ impl MemoryEstimate {
 
 /// Refuses, before any work, a full map whose arrays alone would not fit in `limit` bytes
 /// (before a device is open; [`MemoryEstimate`] then holds the whole run to the limit).
-pub fn check_memory(grid: &GridSpec, full: bool, limit: u64) -> Result<(), MapError> {
-    let needed = (full as u64) * grid.len().saturating_mul(FULL_MAP_BYTES_PER_SAMPLE);
+pub fn check_memory(
+    grid: &GridSpec,
+    full: bool,
+    dynamics: bool,
+    limit: u64,
+) -> Result<(), MapError> {
+    let needed = (full as u64) * grid.len().saturating_mul(bytes_per_sample(dynamics));
     if needed > limit {
         return Err(MapError::TooLargeForMemory {
             samples: grid.len(),
@@ -168,18 +198,25 @@ pub fn compute_map(
     let mut arrays = match options.full {
         false => None,
         true => Some(
-            MapArrays::try_with_capacity(grid.len() as usize).map_err(|_| {
-                MapError::OutOfMemory {
+            MapArrays::try_with_capacity(grid.len() as usize, options.dynamics.is_some()).map_err(
+                |_| MapError::OutOfMemory {
                     what: "the per-sample arrays",
                     mib: grid
                         .len()
-                        .saturating_mul(FULL_MAP_BYTES_PER_SAMPLE)
+                        .saturating_mul(bytes_per_sample(options.dynamics.is_some()))
                         .div_ceil(1 << 20),
-                }
-            })?,
+                },
+            )?,
         ),
     };
-    let slabs = Slab::cover(model, grid, slab_layers, options.thresholds, roundtrip);
+    let slabs = Slab::cover(
+        model,
+        grid,
+        slab_layers,
+        options.thresholds,
+        roundtrip,
+        options.dynamics,
+    );
     let mut layers = Vec::with_capacity(grid.nz() as usize);
     let start = Instant::now();
     let result = evaluator.evaluate_slabs(&slabs, options.full, &mut |slab, stats, records| {
@@ -192,6 +229,14 @@ pub fn compute_map(
     });
     progress.finish();
     result?;
+    // accel_max is the effort limit's: without one there is no array.
+    if let (Some(arrays), Some(dynamics)) = (arrays.as_mut(), &options.dynamics) {
+        if dynamics.effort_max.is_none() {
+            if let Some(array) = arrays.dynamics.get_mut(dynamics_index("accel_max")) {
+                *array = Vec::new();
+            }
+        }
+    }
     let seconds = start.elapsed().as_secs_f64();
     Ok(WorkspaceMap {
         grid: *grid,
@@ -200,6 +245,7 @@ pub fn compute_map(
         seconds,
         backend: evaluator.backend_name().to_string(),
         adapter: evaluator.adapter(),
+        dynamics: options.dynamics,
     })
 }
 
@@ -242,6 +288,10 @@ impl WorkspaceMap {
                     (thresholds.near_type1, thresholds.near_type2),
                 )
             }),
+            dynamics: self
+                .dynamics
+                .as_ref()
+                .map(|request| summary::DynamicsSummary::over(&self.layers, request)),
         }
     }
 }

@@ -167,6 +167,10 @@ pub struct DynamicsSample {
     pub leg_compression_worst: f64,
     /// minᵢ (E_max − |Gᵢ|)/‖Kᵢ‖, 0 where the limit cannot hold the weight; NaN without one.
     pub accel_max: f64,
+    /// E_max/minᵢ‖Kᵢ‖, the acceleration the whole limit would give: the scale of
+    /// `accel_max`'s rounding, which cancels where the limit barely holds the weight (NaN
+    /// without a limit; `check` holds accel_max against it).
+    pub accel_max_scale: f64,
 }
 
 impl RestAffine {
@@ -180,6 +184,15 @@ impl RestAffine {
             effort_worst: max3(&|i| self.effort_g[i].abs() + gain(self.effort_k[i])),
             leg_tension_worst: max3(&|i| self.leg_g[i] + gain(self.leg_k[i])).max(0.0),
             leg_compression_worst: max3(&|i| -self.leg_g[i] + gain(self.leg_k[i])).max(0.0),
+            accel_max_scale: match effort_max {
+                None => f64::NAN,
+                Some(limit) => {
+                    limit
+                        / (0..3)
+                            .map(|i| self.effort_k[i].length())
+                            .fold(f64::INFINITY, f64::min)
+                }
+            },
             accel_max: match effort_max {
                 None => f64::NAN,
                 Some(limit) => (0..3)

@@ -34,10 +34,25 @@ impl<'a> MapScene<'a> {
     ) -> Result<Self, Error> {
         let samples = grid.len() as usize;
         // The reasons, the metric drawn, and t1 and t2 (the near-singular hatching).
+        if let Metric::Dynamics(index) = metric {
+            if arrays.dynamics_value(index).is_empty() {
+                return Err(Error::input(
+                    "figure",
+                    format!(
+                        "this map has no {}: it was made without `map --accel`",
+                        metric.name()
+                    ),
+                ));
+            }
+        }
         let mut lengths = vec![("reasons", arrays.reasons.len())];
         for drawn in [metric, Metric::named("t1"), Metric::named("t2")] {
-            if let Metric::Field(index) = drawn {
-                lengths.push((drawn.name(), arrays.metric(index).len()));
+            match drawn {
+                Metric::Field(index) => lengths.push((drawn.name(), arrays.metric(index).len())),
+                Metric::Dynamics(index) => {
+                    lengths.push((drawn.name(), arrays.dynamics_value(index).len()))
+                }
+                Metric::Reasons => {}
             }
         }
         for (name, len) in lengths {

@@ -56,6 +56,7 @@ fn igus_map() -> &'static Map {
             full: true,
             memory_limit_bytes: 1 << 30,
             roundtrip: false,
+            dynamics: None,
         };
         let map = compute_map(&mut CpuEvaluator, &model, &grid, &options, &NoProgress).unwrap();
         let summary = map.summary(&model, Thresholds::default(), Some(360.0));

@@ -1,7 +1,8 @@
 //! The per-sample arrays of a full map, and the one table of them that the NumPy writer, the
 //! VTK writer and the folder reader all use.
 
-use super::{SampleRecord, METRICS};
+use super::{DYNAMICS, METRICS};
+use crate::SlabRecords;
 
 /// Records taken column by column at a time: 4096 × 48 bytes stay in a core's L2 cache.
 const COLUMN_CHUNK: usize = 4096;
@@ -20,6 +21,9 @@ pub struct MapArrays {
     /// |FK(IK(p)) − p| in mm, NaN where unreachable or where FK failed; empty unless the map
     /// is a round trip.
     pub roundtrip_mm: Vec<f32>,
+    /// One array per value of [`DYNAMICS`], in order, NaN at unreachable samples; empty
+    /// unless the map has dynamics (`map --accel`).
+    pub dynamics: Vec<Vec<f32>>,
 }
 
 impl PartialEq for MapArrays {
@@ -35,6 +39,12 @@ impl PartialEq for MapArrays {
                 .zip(&other.metrics)
                 .all(|(a, b)| bits(a, b))
             && bits(&self.roundtrip_mm, &other.roundtrip_mm)
+            && self.dynamics.len() == other.dynamics.len()
+            && self
+                .dynamics
+                .iter()
+                .zip(&other.dynamics)
+                .all(|(a, b)| bits(a, b))
     }
 }
 
@@ -49,27 +59,42 @@ impl MapArrays {
                 .map(|_| Vec::with_capacity(samples))
                 .collect(),
             roundtrip_mm: Vec::new(),
+            dynamics: Vec::new(),
         }
     }
 
-    /// Arrays with room for `samples` samples, or the allocator's refusal: an allocation
-    /// that can fail is an error, not an abort.
-    pub fn try_with_capacity(samples: usize) -> Result<Self, std::collections::TryReserveError> {
+    /// Arrays with room for `samples` samples (and the dynamics' with `dynamics`), or the
+    /// allocator's refusal: an allocation that can fail is an error, not an abort.
+    pub fn try_with_capacity(
+        samples: usize,
+        dynamics: bool,
+    ) -> Result<Self, std::collections::TryReserveError> {
         let mut arrays = MapArrays {
             reasons: Vec::new(),
             metrics: vec![Vec::new(); METRICS.len()],
             roundtrip_mm: Vec::new(),
+            dynamics: vec![Vec::new(); if dynamics { DYNAMICS.len() } else { 0 }],
         };
         arrays.reasons.try_reserve_exact(samples)?;
-        for array in &mut arrays.metrics {
+        for array in arrays.metrics.iter_mut().chain(&mut arrays.dynamics) {
             array.try_reserve_exact(samples)?;
         }
         Ok(arrays)
     }
 
-    /// Appends `records`; with `roundtrip`, their round-trip errors too. NaN replaces the
-    /// records' 0 (metrics) and −1 (round trip) where they hold no value.
-    pub fn push(&mut self, records: &[SampleRecord], roundtrip: bool) {
+    /// Appends `records` (their dynamics where they have them); with `roundtrip`, their
+    /// round-trip errors too. NaN replaces the records' 0 (metrics) and −1 (round trip)
+    /// where they hold no value.
+    pub fn push(&mut self, slab: &SlabRecords, roundtrip: bool) {
+        let records = slab.samples.as_slice();
+        if !slab.dynamics.is_empty() {
+            self.dynamics.resize_with(DYNAMICS.len(), Vec::new);
+            for chunk in slab.dynamics.chunks(COLUMN_CHUNK) {
+                for (index, array) in self.dynamics.iter_mut().enumerate() {
+                    array.extend(chunk.iter().map(|record| record.value(index)));
+                }
+            }
+        }
         self.metrics.resize_with(METRICS.len(), Vec::new);
         self.reasons
             .extend(records.iter().map(|record| record.reasons() as u16));
@@ -102,6 +127,11 @@ impl MapArrays {
         self.metrics.get(index).map_or(&[], Vec::as_slice)
     }
 
+    /// Dynamics value `index` of [`DYNAMICS`] at every sample (empty without dynamics).
+    pub fn dynamics_value(&self, index: usize) -> &[f32] {
+        self.dynamics.get(index).map_or(&[], Vec::as_slice)
+    }
+
     /// 1 where reachable, else 0.
     pub fn reachable(&self) -> Vec<u8> {
         self.reasons.iter().map(|&r| (r == 0) as u8).collect()
@@ -126,6 +156,8 @@ pub enum ArraySource {
     Metric(usize),
     /// The round trip (round-trip maps only).
     RoundTrip,
+    /// Value `index` of [`DYNAMICS`] (maps with dynamics only).
+    Dynamics(usize),
 }
 
 /// One exported per-sample array: its name (`NAME.npy`, the VTK array), type and source.
@@ -137,9 +169,9 @@ pub struct ArrayDecl {
 }
 
 /// Every array a full map exports, in file order: `reachable`, `reasons`, each exported
-/// metric, and `roundtrip_mm`.
+/// metric, `roundtrip_mm`, and each dynamics value.
 pub const ARRAYS: &[ArrayDecl] = &{
-    const N: usize = 3 + exported_metrics();
+    const N: usize = 3 + exported_metrics() + DYNAMICS.len();
     let mut out = [ArrayDecl {
         name: "reachable",
         kind: ArrayKind::U8,
@@ -168,6 +200,15 @@ pub const ARRAYS: &[ArrayDecl] = &{
         kind: ArrayKind::F32,
         source: ArraySource::RoundTrip,
     };
+    let mut index = 0;
+    while index < DYNAMICS.len() {
+        out[at + 1 + index] = ArrayDecl {
+            name: DYNAMICS[index].name,
+            kind: ArrayKind::F32,
+            source: ArraySource::Dynamics(index),
+        };
+        index += 1;
+    }
     out
 };
 

@@ -4,6 +4,7 @@
 use deltaspace_model::Sample;
 
 use super::decl::{LayerOp, Threshold, Thresholds};
+use super::dynamics::DynamicsStats;
 use super::{layer_reduction_index, LAYER_REDUCTIONS, METRICS};
 
 /// Values of one layer: one per reduction.
@@ -35,6 +36,8 @@ pub struct LayerStats {
     /// In [`LAYER_REDUCTIONS`] order: counts and sums as they are, minima +∞ and maxima −∞
     /// where no sample contributed.
     pub values: [f64; LAYER_VALUES],
+    /// The dynamics extremes of a `map --accel` (none otherwise).
+    pub dynamics: DynamicsStats,
 }
 
 impl Default for LayerStats {
@@ -45,6 +48,7 @@ impl Default for LayerStats {
                 LayerOp::MaxReachable { .. } => f64::NEG_INFINITY,
                 _ => 0.0,
             }),
+            dynamics: DynamicsStats::default(),
         }
     }
 }
@@ -96,6 +100,7 @@ impl LayerStats {
                 _ => *value + other,
             };
         }
+        self.dynamics = self.dynamics.combine(&other.dynamics);
         self
     }
 

@@ -12,11 +12,16 @@
 
 mod arrays;
 mod decl;
+mod dynamics;
 mod layer;
 mod record;
 
 pub use arrays::{ArrayDecl, ArrayKind, ArraySource, MapArrays, ARRAYS};
 pub use decl::{Check, LayerOp, LayerReduction, MetricDecl, Threshold, Thresholds};
+pub use dynamics::{
+    dynamics_index, DynamicsDecl, DynamicsRecord, DynamicsStats, Extreme, MapDynamics, DYNAMICS,
+    DYNAMICS_WORDS,
+};
 pub use layer::{LayerStats, ACCUM_WORDS, LAYER_VALUES, SUM_SCALE};
 pub use record::{SampleRecord, RECORD_WORDS};
 

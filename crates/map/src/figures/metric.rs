@@ -6,7 +6,7 @@ use deltaspace_model::{
     REASON_NO_SOLUTION,
 };
 
-use crate::contract::{metric_index, METRICS};
+use crate::contract::{metric_index, DYNAMICS, METRICS};
 use crate::MapArrays;
 
 /// The categories of [`category`], in index order (the figures' legend names them).
@@ -25,6 +25,8 @@ pub const CATEGORY_NAMES: [&str; 6] = [
 pub enum Metric {
     /// Metric `index` of [`METRICS`].
     Field(usize),
+    /// Value `index` of [`DYNAMICS`] (a map made with `--accel`).
+    Dynamics(usize),
     /// Why a sample is unreachable, as categories.
     Reasons,
 }
@@ -41,12 +43,14 @@ impl Metric {
         Metric::Field(metric_index(name))
     }
 
-    /// Every metric a figure can show: the contract's figure metrics, then `reasons`.
+    /// Every metric a figure can show: the contract's figure metrics, `reasons`, then the
+    /// dynamics values.
     pub fn all() -> Vec<Metric> {
         let fields = METRICS.iter().enumerate().filter(|(_, m)| m.figure);
         fields
             .map(|(index, _)| Metric::Field(index))
             .chain([Metric::Reasons])
+            .chain((0..DYNAMICS.len()).map(Metric::Dynamics))
             .collect()
     }
 
@@ -54,6 +58,7 @@ impl Metric {
     pub fn name(self) -> &'static str {
         match self {
             Metric::Field(index) => METRICS[index].name,
+            Metric::Dynamics(index) => DYNAMICS[index].name,
             Metric::Reasons => "reasons",
         }
     }
@@ -68,6 +73,7 @@ impl Metric {
     pub fn label(self) -> &'static str {
         match self {
             Metric::Field(index) => METRICS[index].label,
+            Metric::Dynamics(index) => DYNAMICS[index].label,
             Metric::Reasons => "why a point is unreachable",
         }
     }
@@ -81,6 +87,7 @@ impl Metric {
     pub fn values(self, arrays: &MapArrays) -> Vec<f32> {
         match self {
             Metric::Field(index) => arrays.metric(index).to_vec(),
+            Metric::Dynamics(index) => arrays.dynamics_value(index).to_vec(),
             Metric::Reasons => arrays
                 .reasons
                 .iter()

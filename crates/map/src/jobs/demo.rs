@@ -57,6 +57,7 @@ pub fn run_demo(
         full: true,
         memory_limit_bytes: 4096 << 20,
         roundtrip: false,
+        dynamics: None,
     };
     let mut evaluator = choose(Backend::Auto, adapter, accelerator)?.evaluator()?;
     let map = compute_map(evaluator.as_mut(), &model, &grid, &options, &NoProgress)?;

@@ -9,10 +9,11 @@ use std::path::Path;
 
 use deltaspace_model::{
     check_mass, inverse_dynamics, Architecture, DynamicsError, Forces, Friction, Geometry,
-    GeometryError, Masses, Model, Point, RodModel, State,
+    GeometryError, Masses, Model, Point, RodModel, State, MAX_RATE,
 };
 
 use super::batch::{run_batch, BatchCounts, BatchSpec};
+use crate::contract::MapDynamics;
 use crate::{resolve_model, Error, MapError};
 
 /// The columns every batch row needs: position mm, velocity mm/s, acceleration mm/s².
@@ -82,6 +83,40 @@ fn check_payload(field: &'static str, kg: f64) -> Result<(), Error> {
             value, accepted, ..
         } => MapError::bad_parameter(field, value, accepted).into(),
         other => other.into(),
+    })
+}
+
+/// The dynamics a map (or every design of a sweep) of `geometry` asks for: its `[masses]`
+/// with the `payload` over its own, accelerations up to `accel` mm/s² and its `[actuators]`
+/// force limit. `accel` and `payload` are named as the request's parameters `accel` and
+/// `payload`.
+pub fn map_dynamics(
+    geometry: &Geometry,
+    accel: f64,
+    payload: Option<f64>,
+) -> Result<MapDynamics, Error> {
+    if !(accel.is_finite() && (0.0..=MAX_RATE).contains(&accel)) {
+        return Err(MapError::bad_parameter(
+            "accel",
+            accel,
+            format!("an acceleration in [0, {MAX_RATE:e}] mm/s²"),
+        )
+        .into());
+    }
+    let mut masses = geometry.masses.ok_or_else(|| Error::NoMasses {
+        robot: geometry.name.clone(),
+        fields: mass_fields(geometry.architecture),
+    })?;
+    if let Some(kg) = payload {
+        check_payload("payload", kg)?;
+        masses.payload_kg = kg;
+    }
+    Ok(MapDynamics {
+        masses,
+        accel_mm_s2: accel,
+        effort_max: geometry
+            .actuators
+            .and_then(|actuators| actuators.force_max_n),
     })
 }
 

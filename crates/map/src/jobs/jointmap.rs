@@ -60,7 +60,7 @@ pub fn run_jointmap(
         request.step,
     )?;
     let memory_limit_bytes = request.max_memory_mib.saturating_mul(1 << 20);
-    check_memory(&grid, true, memory_limit_bytes)?;
+    check_memory(&grid, true, false, memory_limit_bytes)?;
     let out = request.out.clone().unwrap_or_else(|| {
         PathBuf::from("deltaspace-out")
             .join(file_safe(&geometry.name))

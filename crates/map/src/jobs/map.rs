@@ -6,6 +6,7 @@ use std::time::Instant;
 use deltaspace_model::{check_step, snapped_default_box, BoxMm, GridSpec, MAX_LENGTH_MM};
 
 use super::file_safe;
+use super::forces::map_dynamics;
 use crate::figures::{resolve_pose, xy_layers, FigureSettings, MapToDraw};
 use crate::{
     check_memory, choose, compute_map, peak_rss_mib, resolve_model, write_map_folder,
@@ -37,6 +38,10 @@ pub struct MapRequest {
     pub max_memory_mib: u64,
     /// The figures to draw; `None`: none.
     pub figures: Option<FigureSettings>,
+    /// `--accel`: the dynamics arrays and extremes for accelerations up to this, mm/s².
+    pub accel: Option<f64>,
+    /// `--payload`, kg, over the robot's `[masses] payload_kg` (only with `accel`).
+    pub payload: Option<f64>,
 }
 
 /// What a map run produced.
@@ -87,12 +92,24 @@ pub fn run_map(
         None => snapped_default_box(&model, check_step(request.step)?),
     };
     let grid = GridSpec::from_box(bounds, request.step)?;
+    let dynamics = match (request.accel, request.payload) {
+        (Some(accel), payload) => Some(map_dynamics(&geometry, accel, payload)?),
+        (None, Some(payload)) => {
+            return Err(MapError::bad_parameter(
+                "payload",
+                payload,
+                "a payload only with accel (the dynamics it weighs in)",
+            )
+            .into())
+        }
+        (None, None) => None,
+    };
     let started = Instant::now();
     let full = !request.summary_only;
     let memory_limit_bytes = request.max_memory_mib.saturating_mul(1 << 20);
     // The arrays alone over the limit: refused before any device opens (the whole run is
     // held to it below, once they have).
-    check_memory(&grid, full, memory_limit_bytes)?;
+    check_memory(&grid, full, dynamics.is_some(), memory_limit_bytes)?;
     let out = request
         .out
         .clone()
@@ -127,6 +144,7 @@ pub fn run_map(
         full,
         memory_limit_bytes,
         roundtrip: request.roundtrip,
+        dynamics,
     };
     // The figures' renderer opens before the estimate, so that its device counts in it.
     let drawing = match (&request.figures, full) {

@@ -363,6 +363,7 @@ pub fn run_routes(
         full: true,
         memory_limit_bytes,
         roundtrip: false,
+        dynamics: None,
     };
     let ik_map = compute_map(ik, model, &grid, &options, &NoProgress)?;
     let arrays = ik_map.arrays.as_ref().expect("a full map");

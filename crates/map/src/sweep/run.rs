@@ -309,7 +309,7 @@ fn evaluate_batch(
         .filter_map(|&d| models[d as usize].as_ref().ok())
         .collect();
     let mut layers = match (grid, valid.is_empty()) {
-        (Some(grid), false) => backend.evaluate_designs(&valid, grid, spec.thresholds())?,
+        (Some(grid), false) => backend.evaluate_designs(&valid, grid, spec.thresholds(), None)?,
         _ => Vec::new(),
     }
     .into_iter();

@@ -71,6 +71,7 @@ fn flag_of(parameter: &str) -> Option<&'static str> {
         "samples" => "--samples",
         "band_mm" => "--band-mm",
         "tol_q" => "--tol-q",
+        "tol_dynamics" => "--tol-dynamics",
         "lci" => "--tol-lci",
         "sigma_max" | "sigma_min" => "--tol-sigma",
         "fk_steps" => "--fk-steps",

@@ -14,8 +14,15 @@ fn check(
     reference: &Model,
     grid: &GridSpec,
 ) -> CheckReport {
-    deltaspace_map::check_grid(gpu, gpu_model, reference, grid, &Tolerances::default())
-        .expect("GPU runs")
+    deltaspace_map::check_grid(
+        gpu,
+        gpu_model,
+        reference,
+        grid,
+        None,
+        &Tolerances::default(),
+    )
+    .expect("GPU runs")
 }
 
 fn grid_with_samples(model: &Model, samples: u64) -> GridSpec {

@@ -23,15 +23,6 @@ struct Case {
     effort_max: Option<f64>,
 }
 
-fn random_masses(rng: &mut ChaCha8Rng) -> Masses {
-    Masses {
-        slider_kg: rng.random_range(0.05..2.0),
-        rod_kg: rng.random_range(0.005..0.2),
-        platform_kg: rng.random_range(0.02..2.0),
-        payload_kg: rng.random_range(0.0..3.0),
-    }
-}
-
 fn cases() -> Vec<Case> {
     let mut rng = common::rng(15);
     let igus = Geometry::igus_delta_360();
@@ -44,7 +35,7 @@ fn cases() -> Vec<Case> {
     for (_, model) in common::random_robots(15, 24) {
         cases.push(Case {
             model,
-            masses: random_masses(&mut rng),
+            masses: common::random_masses(&mut rng),
             accel: rng.random_range(0.0..40000.0),
             effort_max: rng.random_bool(0.7).then(|| rng.random_range(5.0..200.0)),
         });

@@ -4,7 +4,7 @@ use std::process::ExitCode;
 
 use serde_json::json;
 
-use deltaspace_map::contract::{Check, METRICS};
+use deltaspace_map::contract::{Check, DYNAMICS, METRICS};
 use deltaspace_map::jobs::{run_check, CheckRequest};
 use deltaspace_map::Tolerances;
 
@@ -58,6 +58,20 @@ pub struct CheckArgs {
     /// Largest allowed |Δp| of GPU FK where t2 >= 0.1, mm (--fk).
     #[arg(long, default_value_t = 2e-3)]
     pub tol_fk: f64,
+    /// Compare the dynamics arrays (map --accel) at this acceleration bound, mm/s²; by
+    /// default at 19620 (2 g) where the robot has [masses].
+    #[arg(long, value_name = "MM_S2", conflicts_with = "no_dynamics")]
+    pub accel: Option<f64>,
+    /// Leave the dynamics out.
+    #[arg(long)]
+    pub no_dynamics: bool,
+    /// Largest allowed |Δ| of a dynamics value over the sample's scale (its worst force,
+    /// its largest worst leg force, or E_max/min‖K‖ for accel_max).
+    #[arg(long, default_value_t = 1e-4)]
+    pub tol_dynamics: f64,
+    /// Dynamics are compared where t2 >= this too (leg forces scale as 1/t2).
+    #[arg(long, default_value_t = 0.1)]
+    pub near_type2: f64,
     #[arg(long)]
     pub json: bool,
 }
@@ -67,6 +81,8 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, CommandError> {
         band_mm: args.band_mm,
         q_mm: args.tol_q,
         near_type1: args.near_type1,
+        dynamics: args.tol_dynamics,
+        near_type2: args.near_type2,
         ..Tolerances::default()
     };
     tol.set("lci", Check::Absolute(args.tol_lci));
@@ -82,6 +98,8 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, CommandError> {
         fk: args.fk,
         fk_steps: args.fk_steps,
         tol_fk: args.tol_fk,
+        accel: args.accel,
+        no_dynamics: args.no_dynamics,
     };
     let outcome = run_check(&request, &deltaspace_gpu::Wgpu)?;
     let (adapter, step, pass) = (&outcome.adapter, outcome.step, outcome.pass);
@@ -91,6 +109,7 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, CommandError> {
         let value = json!({
             "robot": outcome.robot, "adapter": adapter, "step_mm": step, "dims": outcome.grid.dims,
             "tolerances": tol, "report": report, "pass": pass,
+            "dynamics": outcome.dynamics.map(|d| json!({"accel_mm_s2": d.accel_mm_s2, "payload_kg": d.masses.payload_kg, "effort_max": d.effort_max})),
             "fk": fk.map(|(summary, comparison)| json!({"jointmap": summary, "gpu_vs_cpu": comparison})),
         });
         print_json(&value);
@@ -136,6 +155,18 @@ pub fn run(args: CheckArgs) -> Result<ExitCode, CommandError> {
             "{} samples nearer type 1 (t1 < {}), reported only: max |Δq| = {:.3e} mm",
             report.near_type1_skipped, tol.near_type1, report.max_dq_near_type1_mm
         );
+        if let Some(d) = &outcome.dynamics {
+            let deltas: Vec<String> = DYNAMICS
+                .iter()
+                .zip(&report.max_ddynamics)
+                .map(|(value, delta)| format!("{} {delta:.3e}", value.name))
+                .collect();
+            println!(
+                "dynamics at |a| <= {} mm/s² over {} samples with t1 >= {} and t2 >= {}: max |Δ|/scale {} (tol {:.0e})",
+                d.accel_mm_s2, report.dynamics_compared, tol.near_type1, tol.near_type2,
+                deltas.join(", "), tol.dynamics
+            );
+        }
         if let Some((s, c)) = fk {
             println!(
                 "FK route ({}³ triples): coverage {:.5} of {} IK-reachable voxels; fk_outside_ik {} (must be 0)",

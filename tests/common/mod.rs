@@ -84,6 +84,16 @@ pub fn random_robots(seed: u64, count: usize) -> Vec<(Geometry, Model)> {
         .collect()
 }
 
+/// A random mass set: carriages, rods, platform and payload over two orders of magnitude.
+pub fn random_masses(rng: &mut ChaCha8Rng) -> deltaspace_model::Masses {
+    deltaspace_model::Masses {
+        slider_kg: rng.random_range(0.05..2.0),
+        rod_kg: rng.random_range(0.005..0.2),
+        platform_kg: rng.random_range(0.02..2.0),
+        payload_kg: rng.random_range(0.0..3.0),
+    }
+}
+
 pub fn rng(seed: u64) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(seed)
 }

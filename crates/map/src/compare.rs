@@ -16,7 +16,7 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::contract::{Check, METRICS};
+use crate::contract::{Check, DynamicsRecord, MapDynamics, DYNAMICS, METRICS};
 use crate::{Evaluator, MapError, SampleRecord, Slab, Thresholds};
 use deltaspace_model::GridSpec;
 use deltaspace_model::{evaluate, Model, Point, Sample};
@@ -33,6 +33,13 @@ pub struct Tolerances {
     /// One per metric of [`METRICS`], in order.
     #[serde(serialize_with = "by_metric")]
     pub metrics: Vec<Check>,
+    /// The dynamics values' bound: |Δ| over the sample's scale (its worst force for the
+    /// forces, its largest worst leg force for the legs, E_max/minᵢ‖Kᵢ‖ for accel_max), held
+    /// where t1 ≥ `near_type1` and t2 ≥ `near_type2`.
+    pub dynamics: f64,
+    /// Dynamics are compared only where the reference t2 is at least this too: the leg
+    /// forces are divided by det[ρ̂₁ ρ̂₂ ρ̂₃] = ±t2, so their f32 error grows as 1/t2.
+    pub near_type2: f64,
 }
 
 impl Default for Tolerances {
@@ -42,6 +49,8 @@ impl Default for Tolerances {
             q_mm: 1e-3,
             near_type1: 0.1,
             metrics: METRICS.iter().map(|metric| metric.check).collect(),
+            dynamics: 1e-4,
+            near_type2: 0.1,
         }
     }
 }
@@ -77,6 +86,14 @@ impl Tolerances {
                 bound(metric.name, value, "a finite bound >= 0")?;
             }
         }
+        bound("tol_dynamics", self.dynamics, "a finite bound >= 0")?;
+        if !(self.near_type2.is_finite() && (0.0..=1.0).contains(&self.near_type2)) {
+            return Err(MapError::bad_parameter(
+                "near_type2",
+                self.near_type2,
+                "[0, 1]",
+            ));
+        }
         Ok(())
     }
 
@@ -90,6 +107,16 @@ impl Tolerances {
             None => false,
         }
     }
+}
+
+/// One value per dynamics value, written as a map from its name.
+fn by_dynamics<S: serde::Serializer>(values: &[f64], out: S) -> Result<S::Ok, S::Error> {
+    use serde::ser::SerializeMap;
+    let mut map = out.serialize_map(Some(values.len()))?;
+    for (value, delta) in DYNAMICS.iter().zip(values) {
+        map.serialize_entry(value.name, delta)?;
+    }
+    map.end()
 }
 
 /// One value per metric, written as a map from the metric's name.
@@ -124,6 +151,12 @@ pub struct CheckReport {
     pub max_dmetric: Vec<f64>,
     /// Position of the worst |Δq|, mm.
     pub worst_q_at: Option<[f64; 3]>,
+    /// Samples whose dynamics were compared (a check with dynamics).
+    pub dynamics_compared: u64,
+    /// Per value of [`DYNAMICS`]: the largest |Δ| over the sample's scale; empty without
+    /// dynamics.
+    #[serde(serialize_with = "by_dynamics")]
+    pub max_ddynamics: Vec<f64>,
     /// Position of the first class mismatch outside the band, mm.
     pub first_outside_band_at: Option<[f64; 3]>,
     /// Reason bits there: [f64 reference, GPU].
@@ -144,6 +177,8 @@ impl Default for CheckReport {
             max_dq_near_type1_mm: 0.0,
             max_dq_mm: 0.0,
             max_dmetric: vec![0.0; METRICS.len()],
+            dynamics_compared: 0,
+            max_ddynamics: Vec::new(),
             worst_q_at: None,
             first_outside_band_at: None,
             first_outside_band_reasons: None,
@@ -173,7 +208,20 @@ impl CheckReport {
         for (mine, theirs) in self.max_dmetric.iter_mut().zip(&other.max_dmetric) {
             *mine = mine.max(*theirs);
         }
+        self.dynamics_compared += other.dynamics_compared;
+        if self.max_ddynamics.len() < other.max_ddynamics.len() {
+            self.max_ddynamics.resize(other.max_ddynamics.len(), 0.0);
+        }
+        for (mine, theirs) in self.max_ddynamics.iter_mut().zip(&other.max_ddynamics) {
+            *mine = mine.max(*theirs);
+        }
         self
+    }
+
+    /// The largest scaled |Δ| of dynamics value `name`, where dynamics were compared.
+    pub fn max_dynamics_delta(&self, name: &str) -> Option<f64> {
+        let index = DYNAMICS.iter().position(|value| value.name == name)?;
+        self.max_ddynamics.get(index).copied()
     }
 
     /// The largest |Δ| of metric `name` (relative to σmax where its check is).
@@ -197,6 +245,10 @@ impl CheckReport {
                     Check::Absolute(bound) | Check::RelativeToSigmaMax(bound) => delta <= *bound,
                     Check::Report => true,
                 })
+            && self
+                .max_ddynamics
+                .iter()
+                .all(|&delta| delta <= tol.dynamics)
     }
 }
 
@@ -237,11 +289,44 @@ fn near_mode_boundary(model: &Model, p: Point, sample: &Sample) -> bool {
     det.abs() < MODE_MARGIN || normal_z.abs() < MODE_MARGIN
 }
 
+/// The dynamics of one sample compared, where `dynamics` was asked for and the sample is
+/// reachable on both sides and away from both singularities.
+fn compare_dynamics(
+    model: &Model,
+    p: Point,
+    reference: &Sample,
+    gpu: &DynamicsRecord,
+    dynamics: &MapDynamics,
+    report: &mut CheckReport,
+) {
+    let want = dynamics.sample(model, p);
+    report.dynamics_compared = 1;
+    report.max_ddynamics = DYNAMICS
+        .iter()
+        .enumerate()
+        .map(|(index, value)| {
+            let (got, want_value) = (gpu.value(index) as f64, (value.of)(&want));
+            if want_value.is_nan() && got.is_nan() {
+                return 0.0;
+            }
+            let delta = (got - want_value).abs() / (value.scale)(&want).max(1e-12);
+            // NaN on one side only is a disagreement.
+            if delta.is_nan() {
+                f64::INFINITY
+            } else {
+                delta
+            }
+        })
+        .collect();
+    debug_assert!(reference.reachable);
+}
+
 fn compare_one(
     model: &Model,
     p: Point,
     reference: &Sample,
     gpu: &SampleRecord,
+    gpu_dynamics: Option<(&DynamicsRecord, &MapDynamics)>,
     tol: &Tolerances,
 ) -> CheckReport {
     let mut report = CheckReport {
@@ -282,15 +367,22 @@ fn compare_one(
             _ => delta,
         };
     }
+    if let Some((record, dynamics)) = gpu_dynamics {
+        if reference.t2 >= tol.near_type2 {
+            compare_dynamics(model, p, reference, record, dynamics, &mut report);
+        }
+    }
     report
 }
 
-/// Compares the records of layers `z_begin..` (x fastest) with the f64 reference.
+/// Compares the records of layers `z_begin..` (x fastest) with the f64 reference, and
+/// their dynamics records (one per record, or none) with its dynamics.
 pub fn compare_slab(
     model: &Model,
     grid: &GridSpec,
     z_begin: u32,
     records: &[SampleRecord],
+    dynamics: Option<(&[DynamicsRecord], &MapDynamics)>,
     tol: &Tolerances,
 ) -> CheckReport {
     let layer_len = grid.layer_len() as usize;
@@ -303,7 +395,8 @@ pub fn compare_slab(
             let in_layer = index % layer_len;
             let p =
                 Point::from_array(grid.position((in_layer % nx) as u32, (in_layer / nx) as u32, k));
-            compare_one(model, p, &evaluate(model, p), record, tol)
+            let gpu_dynamics = dynamics.map(|(records, request)| (&records[index], request));
+            compare_one(model, p, &evaluate(model, p), record, gpu_dynamics, tol)
         })
         .reduce(CheckReport::default, CheckReport::merge)
 }
@@ -315,14 +408,33 @@ pub fn check_grid(
     model: &Model,
     reference: &Model,
     grid: &GridSpec,
+    dynamics: Option<MapDynamics>,
     tol: &Tolerances,
 ) -> Result<CheckReport, MapError> {
     let slab_layers = evaluator.max_slab_layers(grid, true);
-    let slabs = Slab::cover(model, grid, slab_layers, Thresholds::default(), false, None);
+    let slabs = Slab::cover(
+        model,
+        grid,
+        slab_layers,
+        Thresholds::default(),
+        false,
+        dynamics,
+    );
     let mut report = CheckReport::default();
     evaluator.evaluate_slabs(&slabs, true, &mut |slab, _, records| {
-        let records = records.map_or(&[][..], |records| records.samples.as_slice());
-        let slab_report = compare_slab(reference, grid, slab.z_begin, records, tol);
+        let empty = crate::SlabRecords::default();
+        let records = records.unwrap_or(&empty);
+        let with_dynamics = dynamics
+            .as_ref()
+            .map(|request| (records.dynamics.as_slice(), request));
+        let slab_report = compare_slab(
+            reference,
+            grid,
+            slab.z_begin,
+            &records.samples,
+            with_dynamics,
+            tol,
+        );
         report = std::mem::take(&mut report).merge(slab_report);
         Ok(())
     })?;

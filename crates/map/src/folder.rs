@@ -8,7 +8,7 @@ use std::path::Path;
 
 use deltaspace_model::{Geometry, GridSpec, Model};
 
-use crate::contract::{layer_reduction_index, ArrayDecl, ArraySource, ARRAYS, DYNAMICS};
+use crate::contract::{layer_reduction_index, ArrayDecl, ArraySource, Extreme, ARRAYS, DYNAMICS};
 use crate::export::{
     read_npy, read_vti, write_npy, write_vti, ArrayData, GridFrame, NamedArray, OwnedArray,
 };
@@ -55,10 +55,22 @@ pub fn write(
 ) -> Result<(), Error> {
     write_summary(out, summary)?;
     let grid = &map.grid;
+    // A map with dynamics adds each layer's dynamics extremes: `<value>_max` (or `_min`),
+    // empty where no sample of the layer is reachable.
+    let dynamics_columns: String = match map.dynamics {
+        None => String::new(),
+        Some(_) => DYNAMICS
+            .iter()
+            .map(|value| match value.extreme {
+                Extreme::Max => format!(",{}_max", value.name),
+                Extreme::Min => format!(",{}_min", value.name),
+            })
+            .collect(),
+    };
     write_atomic(&out.join("layers.csv"), |w| {
         writeln!(
             w,
-            "k,z_mm,reachable,disc_diameter_mm,gci,near_type1,near_type2"
+            "k,z_mm,reachable,disc_diameter_mm,gci,near_type1,near_type2{dynamics_columns}"
         )?;
         for (k, stats) in map.layers.iter().enumerate() {
             let disc = 2.0 * crate::disc_radius(stats, grid);
@@ -67,7 +79,7 @@ pub fn write(
             } else {
                 0.0
             };
-            writeln!(
+            write!(
                 w,
                 "{k},{},{},{disc},{gci},{},{}",
                 grid.layer_z(k as u32),
@@ -75,6 +87,15 @@ pub fn write(
                 stats.count(NEAR_TYPE1),
                 stats.count(NEAR_TYPE2)
             )?;
+            if map.dynamics.is_some() {
+                for index in 0..DYNAMICS.len() {
+                    match stats.dynamics.get(index) {
+                        Some(value) => write!(w, ",{value}")?,
+                        None => write!(w, ",")?,
+                    }
+                }
+            }
+            writeln!(w)?;
         }
         Ok(())
     })?;

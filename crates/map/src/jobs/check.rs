@@ -3,6 +3,8 @@
 
 use deltaspace_model::{check_step, default_box, snapped_default_box, step_for_samples, GridSpec};
 
+use super::forces::map_dynamics;
+use crate::contract::MapDynamics;
 use crate::jointmap::{compare_forward, joint_grid, run_routes, FkComparison, JointMapSummary};
 use crate::{
     check_grid, choose, resolve_model, Accelerator, Backend, CheckReport, Error, MapError,
@@ -25,7 +27,15 @@ pub struct CheckRequest {
     pub fk_steps: u32,
     /// The largest |Δp| of GPU FK, mm.
     pub tol_fk: f64,
+    /// Compare the dynamics arrays too at this acceleration bound (mm/s²); `None`: at
+    /// [`CHECK_ACCEL_MM_S2`] where the robot has `[masses]`, else not.
+    pub accel: Option<f64>,
+    /// Leave the dynamics out.
+    pub no_dynamics: bool,
 }
+
+/// The acceleration bound `check` compares the dynamics at by default: 2 g.
+pub const CHECK_ACCEL_MM_S2: f64 = 19620.0;
 
 /// The FK route's results.
 pub struct FkCheck {
@@ -41,6 +51,8 @@ pub struct CheckOutcome {
     pub step: f64,
     pub grid: GridSpec,
     pub report: CheckReport,
+    /// The dynamics compared, if any.
+    pub dynamics: Option<MapDynamics>,
     pub fk: Option<FkCheck>,
     /// Every bound held.
     pub pass: bool,
@@ -75,11 +87,21 @@ pub fn run_check(
         None => step_for_samples(&default_box(&model), request.samples),
     };
     let grid = GridSpec::from_box(snapped_default_box(&model, check_step(step)?), step)?;
+    let dynamics = match (
+        request.no_dynamics,
+        request.accel,
+        geometry.masses.is_some(),
+    ) {
+        (true, _, _) => None,
+        (false, Some(accel), _) => Some(map_dynamics(&geometry, accel, None)?),
+        (false, None, true) => Some(map_dynamics(&geometry, CHECK_ACCEL_MM_S2, None)?),
+        (false, None, false) => None,
+    };
     let chosen = choose(Backend::Gpu, request.adapter.as_deref(), accelerator)?;
     let device = chosen.gpu()?;
     let mut evaluator = device.evaluator()?;
     let adapter = device.label();
-    let report = check_grid(evaluator.as_mut(), &model, &model, &grid, tol)?;
+    let report = check_grid(evaluator.as_mut(), &model, &model, &grid, dynamics, tol)?;
     let mut pass = report.passes(tol);
     let fk = match request.fk {
         false => None,
@@ -121,6 +143,7 @@ pub fn run_check(
         step,
         grid,
         report,
+        dynamics,
         fk,
         pass,
     })

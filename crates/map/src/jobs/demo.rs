@@ -1,5 +1,6 @@
 //! `deltaspace demo --out outputs`: regenerates the committed gallery from nothing — the
-//! igus-delta-360 map at `step`, its slices and 3D view for three metrics, the robot alone
+//! igus-delta-360 map at `step` with its dynamics at 2 g, its slices and 3D view for seven
+//! metrics (three of the kinematics, four of the dynamics), the robot alone
 //! at home, and the map's summary.json; the seed's trajectory (velocities.png, forces.png,
 //! path.png, report.json) and the igus design sweep (heatmap, results.csv, best.toml). No .npy, .vti or
 //! per-sample CSV: the gallery stays small.
@@ -10,6 +11,7 @@ use std::time::Instant;
 use deltaspace_model::{check_step, snapped_default_box, Geometry, GridSpec, Model};
 
 use super::{renderer, run_sweep, run_traj, SweepRequest, TrajRequest};
+use crate::contract::dynamics_index;
 use crate::figures::{resolve_pose, FigureSettings, MapToDraw, Metric, PoseRequest, ViewOptions};
 use crate::sweep::DEFAULT_MAX_DESIGNS;
 use crate::trajectory::Overrides;
@@ -18,12 +20,21 @@ use crate::{
     Error, MapOptions, NoProgress, Thresholds,
 };
 
-/// The metrics of the gallery: dexterity, speed amplification, and why space is unreachable.
-pub const GALLERY_METRICS: [Metric; 3] = [
+/// The metrics of the gallery: dexterity, speed amplification, why space is unreachable,
+/// and the dynamics at 2 g ([`GALLERY_ACCEL_MM_S2`]): the holding force, the worst force and
+/// the worst leg tension and compression.
+pub const GALLERY_METRICS: [Metric; 7] = [
     Metric::named("lci"),
     Metric::named("sigma_max"),
     Metric::Reasons,
+    Metric::Dynamics(dynamics_index("effort_hold")),
+    Metric::Dynamics(dynamics_index("effort_worst")),
+    Metric::Dynamics(dynamics_index("leg_tension_worst")),
+    Metric::Dynamics(dynamics_index("leg_compression_worst")),
 ];
+
+/// The acceleration bound of the gallery's dynamics: 2 g, a pick-and-place rate.
+pub const GALLERY_ACCEL_MM_S2: f64 = 19620.0;
 
 /// Where the gallery goes and what it is made from.
 #[derive(Debug, Clone)]
@@ -57,7 +68,11 @@ pub fn run_demo(
         full: true,
         memory_limit_bytes: 4096 << 20,
         roundtrip: false,
-        dynamics: None,
+        dynamics: Some(super::forces::map_dynamics(
+            &geometry,
+            GALLERY_ACCEL_MM_S2,
+            None,
+        )?),
     };
     let mut evaluator = choose(Backend::Auto, adapter, accelerator)?.evaluator()?;
     let map = compute_map(evaluator.as_mut(), &model, &grid, &options, &NoProgress)?;

@@ -203,13 +203,25 @@ fn the_makers_claim_is_printed_only_for_its_diameter() {
 fn every_documented_output_is_written() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("m");
+    // A robot with an effort limit and --accel: the dynamics arrays, accel_max among them.
+    let mut geometry = deltaspace_model::Geometry::igus_delta_360();
+    geometry.actuators = Some(deltaspace_model::Actuators {
+        force_max_n: Some(40.0),
+        ..Default::default()
+    });
+    let robot = dir.path().join("limited.toml");
+    std::fs::write(&robot, geometry.to_toml()).unwrap();
     ok(&deltaspace(&[
         "map",
+        "--robot",
+        robot.to_str().unwrap(),
         "--backend",
         "cpu",
         "--step",
         "12",
         "--roundtrip",
+        "--accel",
+        "19620",
         "--out",
         out.to_str().unwrap(),
     ]));

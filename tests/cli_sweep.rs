@@ -122,7 +122,10 @@ fn best_reproduces_its_row(backend: &str) {
         );
         compared += 1;
     }
-    assert_eq!(compared, deltaspace_map::sweep::fields::FIELDS.len());
+    assert_eq!(
+        compared,
+        deltaspace_map::sweep::fields::columns(false).len()
+    );
     assert!(compared >= 19, "the fixed fields alone are 19");
     // The comparison can fail: another design's row differs from this map.
     let other = row(&out.join("results.csv"), (design + 1) % 6);

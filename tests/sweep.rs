@@ -83,12 +83,13 @@ fn map_fields(
     let model = Model::new(&spec.design_geometry(index)).unwrap();
     let options = MapOptions::unlimited(spec.thresholds(), false);
     let map = compute_map(evaluator, &model, grid, &options, &NoProgress).unwrap();
-    fields::values(&reduce(
+    let reductions = reduce(
         &map.layers,
         grid,
         spec.thresholds(),
         spec.cylinder_diameter_mm,
-    ))
+    );
+    fields::values(&reductions, None)
 }
 
 fn rows_equal_maps(backend: Backend, evaluator: &mut dyn Evaluator) {

@@ -18,12 +18,14 @@ use crate::progress::Bar;
 
 const AFTER_HELP: &str = "\
 Spec (TOML): robot = PRESET or FILE; step = MM; optional box = [x0, x1, y0, y1, z0, z1], \
-cylinder_diameter = MM, near_type1, near_type2, batch = DESIGNS; [params] FIELD = [v, ...] or \
+cylinder_diameter = MM, near_type1, near_type2, batch = DESIGNS, accel_mm_s2 = MM/S² and \
+payload_kg = KG (map --accel and --payload for every design, with the base robot's [masses]: \
+the dynamics.* fields); [params] FIELD = [v, ...] or \
 { start, stop, step } (the Cartesian product; fields: base_radius, effector_radius, rod_length, \
 rail_angle_deg, azimuths_deg[0..2], stroke_min, stroke_max, ball_joint_cone_deg); [objective] \
 maximise = \"FIELD\" or minimise = \"FIELD\" (optionally then_maximise / then_minimise); \
 [constraints] FIELD = \">= 0.2\"; optional [plot] x, y. FIELD is a path in map's summary.json, \
-e.g. cylinder_at_diameter.height_mm, cylinder.diameter_mm, volume_l, gci. See \
+e.g. cylinder_at_diameter.height_mm, cylinder.diameter_mm, volume_l, gci, dynamics.worst_max. See \
 examples/sweep-igus.toml.
 
 The spec is read up to 1 MiB (a larger file is refused).
@@ -300,12 +302,18 @@ fn show(row: &Row, path: &str) -> String {
         return "—".into();
     };
     let field = &fields::FIELDS[index];
-    match row.fields.as_ref().and_then(|values| values[index]) {
+    match row
+        .fields
+        .as_ref()
+        .and_then(|values| values.get(index).copied().flatten())
+    {
         None => "none".into(),
         Some(v) if field.count => format!("{v}"),
         Some(v) => match field.unit {
             "mm" => format!("{v:.1} mm"),
             "L" => format!("{v:.3} L"),
+            "N" => format!("{v:.1} N"),
+            "mm/s²" => format!("{v:.0} mm/s²"),
             _ => format!("{v:.4}"),
         },
     }

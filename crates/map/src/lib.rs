@@ -45,7 +45,7 @@ pub use roundtrip::{round_trip, ErrorStats, RoundTrip};
 pub use summary::{clipped_faces, RunStats, FACES};
 pub use summary::{
     cylinder_at_diameter, disc_radius, largest_cylinder, peak_rss_mib, reduce, Cylinder,
-    CylinderAtDiameter, Reductions, Summary,
+    CylinderAtDiameter, DynamicsSummary, Reductions, Summary,
 };
 pub use swap::{lock_folder, FolderLock, InsideFolder, LockMode, MapFolder, Staging, MARKER};
 pub use workspace::{

@@ -85,6 +85,11 @@ pub struct DynamicsSummary {
     pub leg_compression_worst_max_n: Option<f64>,
 }
 
+/// The `dynamics` key of the larger of the worst leg tension and compression: the one value
+/// of the object that is neither the request nor a [`crate::contract::DYNAMICS`] value's
+/// extreme (those are keyed by their `summary` names).
+pub const LEG_FORCE_KEY: &str = "leg_force_worst_max_n";
+
 impl DynamicsSummary {
     /// Over `layers`, for the map's `request`.
     pub fn over(layers: &[LayerStats], request: &MapDynamics) -> Self {

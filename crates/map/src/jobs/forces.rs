@@ -86,18 +86,49 @@ fn check_payload(field: &'static str, kg: f64) -> Result<(), Error> {
     })
 }
 
-/// The dynamics a map (or every design of a sweep) of `geometry` asks for: its `[masses]`
-/// with the `payload` over its own, accelerations up to `accel` mm/s² and its `[actuators]`
-/// force limit. `accel` and `payload` are named as the request's parameters `accel` and
-/// `payload`.
+/// What a request calls the dynamics' two parameters, for its messages: `map`'s `accel`
+/// and `payload`, a sweep spec's `accel_mm_s2` and `payload_kg`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DynamicsNames {
+    pub accel: &'static str,
+    pub payload: &'static str,
+}
+
+/// `map`'s names (the CLI maps them to `--accel` and `--payload`).
+pub const MAP_DYNAMICS_NAMES: DynamicsNames = DynamicsNames {
+    accel: "accel",
+    payload: "payload",
+};
+
+/// The dynamics a map (or every design of a sweep) of `geometry` asks for, if any: its
+/// `[masses]` with the `payload` over its own, accelerations up to `accel` mm/s² and its
+/// `[actuators]` force limit. A payload without an acceleration, an acceleration or payload
+/// out of range, and a robot without `[masses]` are refused, each parameter named as
+/// `names` says.
 pub fn map_dynamics(
     geometry: &Geometry,
-    accel: f64,
+    accel: Option<f64>,
     payload: Option<f64>,
-) -> Result<MapDynamics, Error> {
+    names: DynamicsNames,
+) -> Result<Option<MapDynamics>, Error> {
+    let accel = match (accel, payload) {
+        (Some(accel), _) => accel,
+        (None, Some(payload)) => {
+            return Err(MapError::bad_parameter(
+                names.payload,
+                payload,
+                format!(
+                    "a payload only with {} (the dynamics it weighs in)",
+                    names.accel
+                ),
+            )
+            .into())
+        }
+        (None, None) => return Ok(None),
+    };
     if !(accel.is_finite() && (0.0..=MAX_RATE).contains(&accel)) {
         return Err(MapError::bad_parameter(
-            "accel",
+            names.accel,
             accel,
             format!("an acceleration in [0, {MAX_RATE:e}] mm/s²"),
         )
@@ -108,16 +139,16 @@ pub fn map_dynamics(
         fields: mass_fields(geometry.architecture),
     })?;
     if let Some(kg) = payload {
-        check_payload("payload", kg)?;
+        check_payload(names.payload, kg)?;
         masses.payload_kg = kg;
     }
-    Ok(MapDynamics {
+    Ok(Some(MapDynamics {
         masses,
         accel_mm_s2: accel,
         effort_max: geometry
             .actuators
             .and_then(|actuators| actuators.force_max_n),
-    })
+    }))
 }
 
 impl ForcesRequest {

@@ -6,7 +6,7 @@ use std::time::Instant;
 use deltaspace_model::{check_step, snapped_default_box, BoxMm, GridSpec, MAX_LENGTH_MM};
 
 use super::file_safe;
-use super::forces::map_dynamics;
+use super::forces::{map_dynamics, MAP_DYNAMICS_NAMES};
 use crate::figures::{resolve_pose, xy_layers, FigureSettings, MapToDraw};
 use crate::{
     check_memory, choose, compute_map, peak_rss_mib, resolve_model, write_map_folder,
@@ -92,18 +92,12 @@ pub fn run_map(
         None => snapped_default_box(&model, check_step(request.step)?),
     };
     let grid = GridSpec::from_box(bounds, request.step)?;
-    let dynamics = match (request.accel, request.payload) {
-        (Some(accel), payload) => Some(map_dynamics(&geometry, accel, payload)?),
-        (None, Some(payload)) => {
-            return Err(MapError::bad_parameter(
-                "payload",
-                payload,
-                "a payload only with accel (the dynamics it weighs in)",
-            )
-            .into())
-        }
-        (None, None) => None,
-    };
+    let dynamics = map_dynamics(
+        &geometry,
+        request.accel,
+        request.payload,
+        MAP_DYNAMICS_NAMES,
+    )?;
     let started = Instant::now();
     let full = !request.summary_only;
     let memory_limit_bytes = request.max_memory_mib.saturating_mul(1 << 20);

@@ -1,7 +1,7 @@
 //! What changed between the spec an output folder was computed for (sweep.json) and the spec
 //! of this run, key by key in the spec file's own words, split by what each change means for
 //! the rows already computed: a change of the table (robot, `[params]`, grid, diameter,
-//! thresholds) makes them another sweep's; a change of the ranking (`[objective]`,
+//! thresholds, `accel_mm_s2`, `payload_kg`) makes them another sweep's; a change of the ranking (`[objective]`,
 //! `[constraints]`, `[plot]`) keeps them valid; the name (the spec file's stem) and `batch`
 //! change neither.
 
@@ -46,6 +46,16 @@ impl Changes {
                 "near_type2",
                 json(&before.near_type2),
                 json(&after.near_type2),
+            ),
+            (
+                "accel_mm_s2",
+                json(&before.accel_mm_s2),
+                json(&after.accel_mm_s2),
+            ),
+            (
+                "payload_kg",
+                json(&before.payload_kg),
+                json(&after.payload_kg),
             ),
         ] {
             compare(key, &a, &b, table);

@@ -49,6 +49,14 @@ pub enum SweepError {
     },
     #[error("{role} {field}: needs `cylinder_diameter` (mm) at the top of the spec")]
     NeedsDiameter { role: &'static str, field: String },
+    #[error(
+        "{role} {field}: a dynamics field; needs `accel_mm_s2` (mm/s², the bound on the \
+         acceleration's magnitude) at the top of the spec, and [masses] in the base robot"
+    )]
+    NeedsAccel { role: &'static str, field: String },
+    /// `accel_mm_s2` or `payload_kg` refused, or a base robot without `[masses]`.
+    #[error("sweep spec: {message}")]
+    Dynamics { message: String },
     #[error("[objective]: {message}; accepted: maximise = \"FIELD\" or minimise = \"FIELD\", optionally then_maximise / then_minimise = \"FIELD\" to break ties")]
     BadObjective { message: String },
     #[error("[constraints] {} = {:?}: accepted \"OP NUMBER\" with OP one of >=, >, <=, <, e.g. \">= 0.2\" (or a list of such)", excerpt(.field, KEY_CHARS), excerpt(.text, EXCERPT_CHARS))]

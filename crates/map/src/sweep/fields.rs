@@ -3,13 +3,18 @@
 //! named by its path in summary.json; the same paths are the columns of results.csv and the
 //! names `[objective]` and `[constraints]` accept. Every value comes from
 //! [`reduce`](crate::reduce), so a row and `map` agree by construction. The contract's metric
-//! extremes (`LAYER_REDUCTIONS`) follow the fixed fields.
+//! extremes (`LAYER_REDUCTIONS`) follow the fixed fields, and last the `dynamics.*` fields of
+//! a spec with `accel_mm_s2`: the keys of the summary's `dynamics` object that differ between
+//! designs (each [`DYNAMICS`] value's extreme, and the larger leg force), read from
+//! [`DynamicsSummary`] itself, so they too are what `map --accel` writes. A spec without
+//! `accel_mm_s2` has none of their columns ([`columns`]).
 
 use std::sync::LazyLock;
 
 use serde_json::{json, Map, Value};
 
-use crate::contract::{LayerOp, LAYER_REDUCTIONS, METRICS};
+use crate::contract::{LayerOp, DYNAMICS, LAYER_REDUCTIONS, METRICS};
+use crate::summary::{DynamicsSummary, LEG_FORCE_KEY};
 use crate::Reductions;
 
 /// One summary field.
@@ -27,13 +32,20 @@ enum Getter {
     Fixed(fn(&Reductions) -> Option<f64>),
     /// An extreme of the contract, by its path.
     Extreme,
+    /// A key of the summary's `dynamics` object.
+    Dynamics(&'static str),
 }
 
+/// The prefix of the dynamics fields: the summary's `dynamics` object.
+const DYNAMICS_PREFIX: &str = "dynamics.";
+
 impl Field {
-    fn value(&self, reductions: &Reductions) -> Option<f64> {
+    /// Its value; `dynamics` is the summary's `dynamics` object as summary.json writes it.
+    fn value(&self, reductions: &Reductions, dynamics: Option<&Value>) -> Option<f64> {
         match self.get {
             Getter::Fixed(get) => get(reductions),
             Getter::Extreme => reductions.extremes.get(self.path).flatten(),
+            Getter::Dynamics(key) => dynamics?.get(key)?.as_f64(),
         }
     }
 }
@@ -65,8 +77,34 @@ pub static FIELDS: LazyLock<Vec<Field>> = LazyLock::new(|| {
             }),
             _ => None,
         });
-    FIXED.into_iter().chain(extremes).collect()
+    let dynamics = DYNAMICS
+        .iter()
+        .map(|decl| (decl.summary, decl.unit))
+        .chain([(LEG_FORCE_KEY, "N")])
+        .map(|(key, unit)| Field {
+            // Once per process: the paths live as long as FIELDS.
+            path: Box::leak(format!("{DYNAMICS_PREFIX}{key}").into_boxed_str()),
+            count: false,
+            unit,
+            get: Getter::Dynamics(key),
+        });
+    FIXED.into_iter().chain(extremes).chain(dynamics).collect()
 });
+
+/// The fields of a sweep's rows: every one with dynamics, else all but the `dynamics.*`
+/// ones (they come last, so a field's column is the same in both).
+pub fn columns(dynamics: bool) -> &'static [Field] {
+    let all = FIELDS.as_slice();
+    match dynamics {
+        true => all,
+        false => &all[..all.len() - all.iter().filter(|f| is_dynamics(f.path)).count()],
+    }
+}
+
+/// Whether `path` is a `dynamics.*` field (only a spec with `accel_mm_s2` has them).
+pub fn is_dynamics(path: &str) -> bool {
+    path.starts_with(DYNAMICS_PREFIX)
+}
 
 const FIXED: [Field; 19] = [
     field("reachable", true, "samples", |r| Some(r.reachable as f64)),
@@ -123,9 +161,14 @@ pub fn accepted() -> String {
     paths.join(", ")
 }
 
-/// The values of every field, in [`FIELDS`] order; `None` where summary.json has null.
-pub fn values(reductions: &Reductions) -> Vec<Option<f64>> {
-    FIELDS.iter().map(|f| f.value(reductions)).collect()
+/// The values of the [`columns`] of a row with (or without) `dynamics`, in order; `None`
+/// where summary.json has null.
+pub fn values(reductions: &Reductions, dynamics: Option<&DynamicsSummary>) -> Vec<Option<f64>> {
+    let object = dynamics.map(|d| serde_json::to_value(d).expect("plain JSON"));
+    columns(dynamics.is_some())
+        .iter()
+        .map(|f| f.value(reductions, object.as_ref()))
+        .collect()
 }
 
 /// One value as summary.json writes it: counts as integers.

@@ -11,6 +11,7 @@ use super::plot;
 use super::rank;
 use super::results::Row;
 use super::state::State;
+use crate::summary::DynamicsSummary;
 use deltaspace_model::Geometry;
 
 pub const BEST: &str = "best.toml";
@@ -88,6 +89,12 @@ pub fn map_command(state: &State, robot: &str) -> String {
     if let Some(d) = spec.cylinder_diameter_mm {
         command.push_str(&format!(" --cylinder-diameter {d}"));
     }
+    if let Some(accel) = spec.accel_mm_s2 {
+        command.push_str(&format!(" --accel {accel}"));
+    }
+    if let Some(payload) = spec.payload_kg {
+        command.push_str(&format!(" --payload {payload}"));
+    }
     if spec.near_type1 != 0.1 || spec.near_type2 != 0.1 {
         command.push_str(&format!(
             " --near-type1 {} --near-type2 {}",
@@ -126,6 +133,21 @@ fn best_toml(state: &State, best: &Best) -> String {
     text
 }
 
+/// Completes the best summary's `dynamics` object (the row's extremes) with the request's
+/// keys, so that it holds what `map --accel`'s summary.json does.
+fn dynamics_request(spec: &super::SweepSpec, summary: &mut serde_json::Map<String, Value>) {
+    let Ok(Some(request)) = spec.dynamics() else {
+        return;
+    };
+    let Value::Object(mut object) = json!(DynamicsSummary::over(&[], &request)) else {
+        return;
+    };
+    if let Some(Value::Object(extremes)) = summary.remove("dynamics") {
+        object.extend(extremes);
+    }
+    summary.insert("dynamics".into(), Value::Object(object));
+}
+
 /// What `--json` prints: the run, the best design and its summary (null when none is feasible).
 pub fn json(state: &State, finished: &Finished, extra: Value) -> Value {
     let spec = &state.spec;
@@ -138,6 +160,7 @@ pub fn json(state: &State, finished: &Finished, extra: Value) -> Value {
             .collect();
         let mut summary = fields::to_json(best.row.fields.as_deref().unwrap_or(&[]));
         if let Value::Object(object) = &mut summary {
+            dynamics_request(spec, object);
             object.insert("robot".into(), json!(best.geometry.name));
             object.insert("step_mm".into(), json!(spec.step_mm));
             object.insert("box_mm".into(), json!(state.box_mm));

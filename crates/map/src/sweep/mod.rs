@@ -1,8 +1,9 @@
 //! Design-parameter sweeps: many geometries evaluated over one common grid, on the GPU many
 //! designs per dispatch (`shaders/sweep.wgsl`, [`crate::gpu::sweep`]), on the CPU through the
 //! f64 reference. Only per-(design, layer) reductions come back; every summary field is then
-//! [`crate::reduce`]'s, so a row equals `map --summary-only` of that design
-//! over the same grid.
+//! [`crate::reduce`]'s (and, with `accel_mm_s2`, every `dynamics.*` field the summary's
+//! [`crate::DynamicsSummary`]'s), so a row equals `map --summary-only [--accel A]`
+//! of that design over the same grid.
 //!
 //! Data flow: [`spec`] (TOML: base robot, `[params]`, grid, `[objective]`, `[constraints]`) →
 //! [`bounds`] (the common box) → [`batch`] (GPU or CPU) → [`results`] (results.csv, appended

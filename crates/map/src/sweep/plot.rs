@@ -179,6 +179,12 @@ fn titled<'a>(
         "step {} mm, base robot {}",
         spec.step_mm, spec.robot.name
     )];
+    if let Ok(Some(dynamics)) = spec.dynamics() {
+        notes[0].push_str(&format!(
+            ", dynamics at |a| ≤ {} mm/s² with payload {} kg (the base robot's masses)",
+            dynamics.accel_mm_s2, dynamics.masses.payload_kg
+        ));
+    }
     if !spec.constraints.is_empty() {
         let list: Vec<String> = spec.constraints.iter().map(|c| c.describe()).collect();
         let mark = if heatmap {

@@ -17,7 +17,7 @@ use std::io::Write;
 use std::path::Path;
 
 use super::error::SweepError;
-use super::fields::FIELDS;
+use super::fields::Field;
 use super::spec::{fnv1a, SweepSpec};
 use deltaspace_model::{excerpt, EXCERPT_CHARS};
 
@@ -31,16 +31,17 @@ pub struct Row {
     /// The swept values, in `[params]` order.
     pub values: Vec<f64>,
     pub error: Option<String>,
-    /// Values of [`FIELDS`], in order.
+    /// Values of the spec's [`SweepSpec::columns`], in order.
     pub fields: Option<Vec<Option<f64>>>,
 }
 
-/// The column names: design, the parameters, error, every summary field path, row_digest.
+/// The column names: design, the parameters, error, every summary field path of the spec
+/// (the `dynamics.*` ones with `accel_mm_s2`), row_digest.
 pub fn header(spec: &SweepSpec) -> Vec<String> {
     std::iter::once("design".to_string())
         .chain(spec.params.iter().map(|p| p.name.clone()))
         .chain(std::iter::once("error".to_string()))
-        .chain(FIELDS.iter().map(|f| f.path.to_string()))
+        .chain(spec.columns().iter().map(|f| f.path.to_string()))
         .chain(std::iter::once(DIGEST_COLUMN.to_string()))
         .collect()
 }
@@ -60,7 +61,7 @@ fn csv_line(fields: &[String]) -> String {
 }
 
 impl Row {
-    fn record(&self) -> Vec<String> {
+    fn record(&self, columns: &[Field]) -> Vec<String> {
         let mut out = vec![self.design.to_string()];
         out.extend(self.values.iter().map(|v| v.to_string()));
         out.push(
@@ -70,22 +71,22 @@ impl Row {
                 .replace(['\n', '\r'], " "),
         );
         match &self.fields {
-            Some(values) => {
-                out.extend(FIELDS.iter().zip(values).map(|(field, value)| match value {
+            Some(values) => out.extend(columns.iter().zip(values).map(
+                |(field, value)| match value {
                     None => String::new(),
                     Some(v) if field.count => (*v as u64).to_string(),
                     Some(v) => v.to_string(),
-                }))
-            }
-            None => out.extend(FIELDS.iter().map(|_| String::new())),
+                },
+            )),
+            None => out.extend(columns.iter().map(|_| String::new())),
         }
         out
     }
 
-    /// The row as one CSV line, its digest under `key` (the table digest) last, newline
-    /// included.
-    pub fn line(&self, key: &str) -> String {
-        let mut cells = self.record();
+    /// The row as one CSV line of a table with `columns` (see [`SweepSpec::columns`]), its
+    /// digest under `key` (the table digest) last, newline included.
+    pub fn line(&self, key: &str, columns: &[Field]) -> String {
+        let mut cells = self.record(columns);
         let digest = row_digest(key, &cells);
         cells.push(digest);
         csv_line(&cells)
@@ -95,7 +96,7 @@ impl Row {
     /// swept values against the design list and its digest against its cells; the error
     /// says what is wrong.
     fn check(line: &str, spec: &SweepSpec, key: &str) -> Result<Row, String> {
-        let (row, digest) = Row::parse(line, spec.params.len())
+        let (row, digest) = Row::parse(line, spec.params.len(), spec.columns().len())
             .ok_or_else(|| "it is not a row of this sweep".to_string())?;
         let total = spec.design_count();
         if row.design >= total {
@@ -118,7 +119,7 @@ impl Row {
                 ));
             }
         }
-        if row_digest(key, &row.record()) != digest {
+        if row_digest(key, &row.record(spec.columns())) != digest {
             return Err(format!(
                 "design {}: its cells do not match its {DIGEST_COLUMN} (a value such as \
                  reachable or error was edited after the row was written, or the row is \
@@ -129,14 +130,14 @@ impl Row {
         Ok(row)
     }
 
-    /// Parses one line written by [`Row::line`] for a spec with `params` parameters: the
-    /// row, and its digest cell as written.
-    fn parse(line: &str, params: usize) -> Option<(Row, String)> {
+    /// Parses one line written by [`Row::line`] for a spec with `params` parameters and
+    /// `columns` summary fields: the row, and its digest cell as written.
+    fn parse(line: &str, params: usize, columns: usize) -> Option<(Row, String)> {
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(false)
             .from_reader(line.as_bytes());
         let mut record = reader.records().next()?.ok()?;
-        if record.len() != 3 + params + FIELDS.len() {
+        if record.len() != 3 + params + columns {
             return None;
         }
         let digest = record.get(record.len() - 1)?.to_string();
@@ -284,7 +285,10 @@ pub fn create(path: &Path, spec: &SweepSpec) -> Result<(), SweepError> {
 /// Appends one batch of rows of `spec` in a single write, then fsyncs.
 pub fn append(path: &Path, spec: &SweepSpec, rows: &[Row]) -> Result<(), SweepError> {
     let key = spec.table_hash();
-    let bytes: String = rows.iter().map(|row| row.line(&key)).collect();
+    let bytes: String = rows
+        .iter()
+        .map(|row| row.line(&key, spec.columns()))
+        .collect();
     let mut file = std::fs::OpenOptions::new()
         .append(true)
         .open(path)
@@ -302,7 +306,7 @@ pub fn write_sorted(path: &Path, spec: &SweepSpec, rows: &mut [Row]) -> Result<(
     crate::write_atomic(path, |w| {
         w.write_all(header.as_bytes())?;
         for row in rows.iter() {
-            w.write_all(row.line(&key).as_bytes())?;
+            w.write_all(row.line(&key, spec.columns()).as_bytes())?;
         }
         Ok(())
     })

@@ -12,7 +12,9 @@ use super::fields;
 use super::results::{self, Row};
 use super::spec::SweepSpec;
 use super::state::{Shard, State, FORMAT};
+use crate::contract::MapDynamics;
 use crate::reduce;
+use crate::summary::DynamicsSummary;
 use crate::{Evaluator, Progress};
 use deltaspace_model::GridSpec;
 use deltaspace_model::Model;
@@ -178,6 +180,7 @@ pub fn run(
             backend.adapter()
         ));
     }
+    let dynamics = spec.dynamics()?;
     let start = Instant::now();
     let total = spec.design_count();
     let models: Vec<Result<Model, String>> = (0..total)
@@ -264,13 +267,14 @@ pub fn run(
         {
             break;
         }
-        let batch_rows = match evaluate_batch(spec, &models, designs, grid.as_ref(), backend) {
-            Ok(rows) => rows,
-            Err(err) => {
-                progress.finish();
-                return Err(err);
-            }
-        };
+        let batch_rows =
+            match evaluate_batch(spec, &models, designs, grid.as_ref(), dynamics, backend) {
+                Ok(rows) => rows,
+                Err(err) => {
+                    progress.finish();
+                    return Err(err);
+                }
+            };
         results::append(&results_path, spec, &batch_rows)?;
         computed += batch_rows.len() as u64;
         rows.extend(batch_rows);
@@ -296,12 +300,14 @@ pub fn run(
     })
 }
 
-/// The rows of one batch: the valid designs evaluated together, the others with their error.
+/// The rows of one batch: the valid designs evaluated together (with the spec's
+/// `dynamics`, the same for every design), the others with their error.
 fn evaluate_batch(
     spec: &SweepSpec,
     models: &[Result<Model, String>],
     designs: &[u64],
     grid: Option<&GridSpec>,
+    dynamics: Option<MapDynamics>,
     backend: &mut dyn Evaluator,
 ) -> Result<Vec<Row>, SweepError> {
     let valid: Vec<&Model> = designs
@@ -309,7 +315,9 @@ fn evaluate_batch(
         .filter_map(|&d| models[d as usize].as_ref().ok())
         .collect();
     let mut layers = match (grid, valid.is_empty()) {
-        (Some(grid), false) => backend.evaluate_designs(&valid, grid, spec.thresholds(), None)?,
+        (Some(grid), false) => {
+            backend.evaluate_designs(&valid, grid, spec.thresholds(), dynamics)?
+        }
         _ => Vec::new(),
     }
     .into_iter();
@@ -327,7 +335,10 @@ fn evaluate_batch(
                     let stats = layers.next().expect("one result per valid design");
                     let reductions =
                         reduce(&stats, grid, spec.thresholds(), spec.cylinder_diameter_mm);
-                    (None, Some(fields::values(&reductions)))
+                    let dynamics = dynamics
+                        .as_ref()
+                        .map(|request| DynamicsSummary::over(&stats, request));
+                    (None, Some(fields::values(&reductions, dynamics.as_ref())))
                 }
             };
             Ok(Row {

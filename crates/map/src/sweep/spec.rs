@@ -1,6 +1,9 @@
 //! The sweep spec (TOML): a base robot, the swept `[params]`, the grid, the `[objective]`
-//! and the `[constraints]`. Read, checked up front (names, ranges, design count, field
-//! paths), and normalised: the normalised form is what sweep.json stores and hashes.
+//! and the `[constraints]`, and optionally the dynamics of every design (`accel_mm_s2`,
+//! `payload_kg`: `map --accel`, `--payload`, with the base robot's `[masses]` and
+//! `[actuators]`, which a sweep does not vary). Read, checked up front (names, ranges, design
+//! count, field paths), and normalised: the normalised form is what sweep.json stores and
+//! hashes.
 
 use std::path::Path;
 
@@ -11,7 +14,9 @@ use super::error::SweepError;
 use super::fields;
 use super::params::{self, Param};
 use super::toml_read::{self, Ordered};
+use crate::contract::MapDynamics;
 use crate::input::{read_capped, TOML_CAP};
+use crate::jobs::map_dynamics;
 use crate::Thresholds;
 use deltaspace_model::BoxMm;
 use deltaspace_model::Geometry;
@@ -31,6 +36,8 @@ struct SpecFile {
     near_type1: Option<f64>,
     near_type2: Option<f64>,
     batch: Option<u64>,
+    accel_mm_s2: Option<f64>,
+    payload_kg: Option<f64>,
     params: Ordered,
     objective: toml::Table,
     #[serde(default)]
@@ -64,7 +71,21 @@ pub struct SweepSpec {
     pub plot: Option<PlotAxes>,
     /// Designs per batch; `None` sizes batches from the grid.
     pub batch: Option<u64>,
+    /// `map --accel` for every design: the bound on the acceleration's magnitude, mm/s². The
+    /// rows then hold the `dynamics.*` fields. Every design has the base robot's `[masses]`
+    /// and `[actuators]` (a sweep varies the geometry only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub accel_mm_s2: Option<f64>,
+    /// `map --payload` for every design, kg, over the base robot's; only with `accel_mm_s2`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub payload_kg: Option<f64>,
 }
+
+/// What a sweep spec calls the dynamics' parameters.
+const SPEC_DYNAMICS_NAMES: crate::jobs::DynamicsNames = crate::jobs::DynamicsNames {
+    accel: "accel_mm_s2",
+    payload: "payload_kg",
+};
 
 /// What determines the rows of results.csv: a change here invalidates earlier rows.
 #[derive(Serialize)]
@@ -76,6 +97,11 @@ struct TablePart<'a> {
     cylinder_diameter_mm: Option<f64>,
     near_type1: f64,
     near_type2: f64,
+    // Absent without dynamics, so a spec without them keeps its earlier digest.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    accel_mm_s2: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    payload_kg: Option<f64>,
 }
 
 /// FNV-1a, 64 bits: a stable digest of the normalised JSON (not a security hash).
@@ -171,6 +197,8 @@ impl SweepSpec {
                 .collect(),
             plot: file.plot,
             batch: file.batch,
+            accel_mm_s2: file.accel_mm_s2,
+            payload_kg: file.payload_kg,
         };
         spec.check()?;
         Ok(spec)
@@ -231,6 +259,7 @@ impl SweepSpec {
         if let Some(bounds) = self.box_mm {
             deltaspace_model::GridSpec::from_box(bounds, self.step_mm)?;
         }
+        self.dynamics()?;
         let mut used = vec![("[objective]", self.objective.field.as_str())];
         if let Some((field, _)) = &self.objective.then {
             used.push(("[objective] tie-break", field.as_str()));
@@ -250,6 +279,12 @@ impl SweepSpec {
             }
             if field.starts_with("cylinder_at_diameter.") && self.cylinder_diameter_mm.is_none() {
                 return Err(SweepError::NeedsDiameter {
+                    role,
+                    field: field.to_string(),
+                });
+            }
+            if fields::is_dynamics(field) && self.accel_mm_s2.is_none() {
+                return Err(SweepError::NeedsAccel {
                     role,
                     field: field.to_string(),
                 });
@@ -275,6 +310,33 @@ impl SweepSpec {
         }
     }
 
+    /// The dynamics every design is mapped with (`accel_mm_s2`, `payload_kg` and the base
+    /// robot's `[masses]` and `[actuators]`), if the spec asks for them; the errors name the
+    /// spec's keys.
+    pub fn dynamics(&self) -> Result<Option<MapDynamics>, SweepError> {
+        map_dynamics(
+            &self.robot,
+            self.accel_mm_s2,
+            self.payload_kg,
+            SPEC_DYNAMICS_NAMES,
+        )
+        .map_err(|err| SweepError::Dynamics {
+            message: match err {
+                crate::Error::NoMasses { .. } => format!(
+                    "{}: base {err}; every design of a sweep takes the base robot's masses",
+                    SPEC_DYNAMICS_NAMES.accel
+                ),
+                other => other.to_string(),
+            },
+        })
+    }
+
+    /// The summary fields of this spec's rows, in column order: the `dynamics.*` ones only
+    /// with `accel_mm_s2`.
+    pub fn columns(&self) -> &'static [fields::Field] {
+        fields::columns(self.accel_mm_s2.is_some())
+    }
+
     /// The number of designs: the product of the value counts.
     pub fn design_count(&self) -> u64 {
         self.params.iter().map(|p| p.values.len() as u64).product()
@@ -298,6 +360,8 @@ impl SweepSpec {
             cylinder_diameter_mm: self.cylinder_diameter_mm,
             near_type1: self.near_type1,
             near_type2: self.near_type2,
+            accel_mm_s2: self.accel_mm_s2,
+            payload_kg: self.payload_kg,
         };
         fnv1a(serde_json::to_string(&part).expect("plain JSON").as_bytes())
     }

@@ -10,12 +10,7 @@ use deltaspace_model::{Geometry, Model};
 
 fn maps(c: &mut Criterion) {
     let model = Model::new(&Geometry::igus_delta_360()).unwrap();
-    let options = MapOptions {
-        thresholds: Thresholds::default(),
-        full: false,
-        memory_limit_bytes: u64::MAX,
-        roundtrip: false,
-    };
+    let options = MapOptions::unlimited(Thresholds::default(), false);
     let mut group = c.benchmark_group("summary_map");
     group.sample_size(10);
     let mut gpu = GpuContext::new(None).and_then(GpuEvaluator::new).ok();

@@ -51,3 +51,38 @@ fn bench_smoke() {
         }
     }
 }
+
+/// `bench --accel`: a summary_accel run beside every adapter's summary run, its flops per
+/// sample above the summary's (the reachable samples' dynamics on top) and its time ratio.
+#[test]
+fn bench_accel_runs_beside_the_summary() {
+    let stdout = common::ok(&common::deltaspace(&[
+        "bench",
+        "--size",
+        "16",
+        "--repeats",
+        "1",
+        "--accel",
+        "9810",
+        "--json",
+    ]));
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let runs = json["runs"].as_array().unwrap();
+    let of_kind = |kind: &str| -> Vec<&serde_json::Value> {
+        runs.iter().filter(|r| r["kind"] == kind).collect()
+    };
+    let (summaries, accels) = (of_kind("summary"), of_kind("summary_accel"));
+    assert_eq!(summaries.len(), accels.len(), "{runs:?}");
+    if std::env::var("DELTASPACE_REQUIRE_GPU").as_deref() == Ok("1") {
+        assert!(!accels.is_empty(), "no summary_accel run: {runs:?}");
+    }
+    for (summary, accel) in summaries.iter().zip(&accels) {
+        assert_eq!(summary["adapter"], accel["adapter"]);
+        assert_eq!(accel["accel_mm_s2"].as_f64(), Some(9810.0));
+        assert!(accel["time_vs_summary"].as_f64().is_some_and(|v| v > 0.0));
+        assert!(accel["roofline_fraction"].as_f64().is_some_and(|v| v > 0.0));
+        let flops = |run: &serde_json::Value| run["flops_per_sample"].as_f64().unwrap();
+        assert!(flops(accel) > flops(summary), "{summary} {accel}");
+        assert!(summary.get("time_vs_summary").is_none());
+    }
+}

@@ -18,6 +18,10 @@ pub struct BenchArgs {
     /// Timed repeats after one warm-up.
     #[arg(long, default_value_t = 5)]
     pub repeats: usize,
+    /// Also time the summary-only map with every reachable sample's dynamics at rest for
+    /// accelerations up to this, mm/s² (igus masses), beside the kinematics summary map.
+    #[arg(long, value_name = "MM_S2")]
+    pub accel: Option<f64>,
     #[arg(long)]
     pub json: bool,
 }
@@ -29,7 +33,7 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CommandError> {
     if !(1..=100).contains(&args.repeats) {
         return Err(CommandError::flag("--repeats", args.repeats, "1 ≤ R ≤ 100"));
     }
-    let (grid, runs) = bench::run_igus(args.size, args.repeats)?;
+    let (grid, runs) = bench::run_igus(args.size, args.repeats, args.accel)?;
     let step = grid.step;
     if args.json {
         print_json(&json!({ "grid": { "dims": grid.dims, "step_mm": step }, "runs": runs }));
@@ -49,7 +53,7 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CommandError> {
             ),
             _ => format!("{:.2} M samples/s", run.samples_per_s / 1e6),
         };
-        let extra = match (run.roofline_fraction, run.vs_cpu) {
+        let mut extra = match (run.roofline_fraction, run.vs_cpu) {
             (Some(fraction), Some(vs_cpu)) => format!(
                 "  {:.2} of roofline ({:.1} M/s), {:.2}× the CPU",
                 fraction,
@@ -58,6 +62,12 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CommandError> {
             ),
             _ => String::new(),
         };
+        if let Some(flops) = run.flops_per_sample {
+            extra += &format!(", {flops:.1} flops/sample");
+        }
+        if let (Some(ratio), Some(accel)) = (run.time_vs_summary, run.accel_mm_s2) {
+            extra += &format!(", {ratio:.2}× the summary's time (|a| ≤ {accel} mm/s²)");
+        }
         let kind = match (run.shape, run.op) {
             (Some(shape), _) => format!("floor({shape})"),
             (None, Some(op)) => format!("ceiling({op})"),

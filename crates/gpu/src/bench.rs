@@ -7,13 +7,18 @@
 //! reductions give the reachable and assembly-mode counts. The roofline bound of a map run is
 //! the smaller of its floor's samples/s and the FMA ceiling ÷ flops per sample, both from the
 //! calibration kernels' fastest run; the map's own rate is its median.
+//!
+//! With an acceleration (`bench --accel`) a third map run, "summary_accel", is the same
+//! summary-only map with every reachable sample's dynamics at rest (igus masses), its repeats
+//! interleaved with the kinematics summary run's so that the machine's drift falls on both.
 
 use serde::Serialize;
 
-use deltaspace_map::contract::layer_reduction_index;
+use deltaspace_map::contract::{layer_reduction_index, MapDynamics};
+use deltaspace_map::jobs::map_dynamics;
 use deltaspace_map::{
-    compute_map, CpuEvaluator, Error, Evaluator, LayerStats, MapError, MapOptions, NoProgress,
-    Thresholds,
+    compute_map, CpuEvaluator, Error, Evaluator, GpuError, LayerStats, MapError, MapOptions,
+    NoProgress, Thresholds,
 };
 use deltaspace_model::{
     snapped_default_box, step_for_samples, Geometry, GeometryError, GridSpec, Model,
@@ -23,8 +28,8 @@ use crate::ceiling::{Ceiling, CeilingOp};
 use crate::summary_kernel::{SummaryKernel, TileShape};
 use crate::{GpuContext, GpuEvaluator};
 
-/// Flops of each part of the kernels, counted from shaders/kinematics.wgsl, sweep.wgsl and
-/// workspace.wgsl: an FMA counts 2; an add, multiply, division, sqrt, inverseSqrt or atan2
+/// Flops of each part of the kernels, counted from shaders/kinematics_linear.wgsl,
+/// map_summary.wgsl, map_records.wgsl and dynamics_linear.wgsl: an FMA counts 2; an add, multiply, division, sqrt, inverseSqrt or atan2
 /// counts 1; compares, selects, abs, min and max count 0. PERFORMANCE.md has the table.
 pub mod flops {
     /// The sample's position from its grid indices (3 FMA).
@@ -54,6 +59,13 @@ pub mod flops {
     /// tile's corners 12) and, for a skipped tile, the nearest-sample search (≈ 20): an upper
     /// bound. Every invocation of the workgroup runs it.
     pub const TILE_TEST: f64 = 350.0;
+    /// `dynamics_at_rest` of a reachable sample (`map --accel`), as written, a uniform's
+    /// arithmetic included (as leg_root's L²): per leg its sphere centre 9, rod 3,
+    /// normalisation 9, row ρ/(ρ·w) 8 and ρ̂·w 5 (3 × 34); det 14; rhs_z 3; per leg ρ̂·w 5,
+    /// the inverse's row (cross 9, three divisions) 12, μ's gradient 4 + 3 × 13, μ₀ 1, hold
+    /// 7, K of the effort 25, g and K of the leg 5 + 23, the four worst cases 8 (3 × 129).
+    /// Folding the five values into the extremes takes compares and max only.
+    pub const DYNAMICS: f64 = 3.0 * 34.0 + 14.0 + 3.0 + 3.0 * 129.0;
 
     /// Position and the three legs' roots. Counted once per sample, as the algorithm needs
     /// them. On CPU adapters both kernels evaluate again what their first pass computed for
@@ -72,6 +84,9 @@ pub mod flops {
     pub const ASSEMBLY_REJECTED: f64 = ROOTS + RODS + ASSEMBLY + R2;
     /// Summary kernel: the full path of a reachable sample.
     pub const SUMMARY_REACHABLE: f64 = ROOTS + RODS + ASSEMBLY + METRICS;
+    /// Summary kernel with dynamics: a reachable sample's full path and its dynamics (the
+    /// other paths are the summary's).
+    pub const DYNAMICS_REACHABLE: f64 = SUMMARY_REACHABLE + DYNAMICS;
     /// Map kernel: an unreachable sample returns after its legs (an upper bound: a leg
     /// without a root skips its rod).
     pub const FULL_UNREACHABLE: f64 = ROOTS + RODS + R2;
@@ -92,10 +107,16 @@ pub struct PathCounts {
 impl PathCounts {
     /// Flops per sample of a summary-only map run with workgroup shape `tile`, for a robot
     /// without a ball-joint cone (the bench's igus preset): with a cone the kernel takes no
-    /// shortcut and every sample is evaluated like the map kernel's.
-    pub fn summary_flops(&self, tile: TileShape) -> f64 {
+    /// shortcut and every sample is evaluated like the map kernel's. `dynamics`: the map
+    /// computes every reachable sample's dynamics too (`--accel`).
+    pub fn summary_flops(&self, tile: TileShape, dynamics: bool) -> f64 {
         let rejected = self.evaluated - self.reachable - self.assembly;
-        let total = self.reachable as f64 * flops::SUMMARY_REACHABLE
+        let reachable = if dynamics {
+            flops::DYNAMICS_REACHABLE
+        } else {
+            flops::SUMMARY_REACHABLE
+        };
+        let total = self.reachable as f64 * reachable
             + self.assembly as f64 * flops::ASSEMBLY_REJECTED
             + rejected as f64 * flops::SUMMARY_LEG_REJECTED;
         let invocations = (tile.lanes_x * tile.lanes_y) as f64;
@@ -115,7 +136,7 @@ impl PathCounts {
 /// One row of `bench --json`'s `runs`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct BenchRun {
-    /// "summary" | "full" | "sweep" | "floor" | "ceiling" | "cpu".
+    /// "summary" | "summary_accel" | "full" | "sweep" | "floor" | "ceiling" | "cpu".
     pub kind: &'static str,
     pub adapter: String,
     pub backend: String,
@@ -144,6 +165,12 @@ pub struct BenchRun {
     pub designs_per_s: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub vs_cpu: Option<f64>,
+    /// summary_accel runs: the acceleration bound of the dynamics (mm/s²) and the run's
+    /// median time over the kinematics summary run's (the two interleaved).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub accel_mm_s2: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_vs_summary: Option<f64>,
     /// Map runs: the fractions of the grid that ran kinematics (the summary kernel skips
     /// tiles no leg can reach) and that are reachable, from which flops_per_sample comes.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -173,12 +200,55 @@ fn timed(
     repeats: usize,
     mut once: impl FnMut() -> Result<f64, MapError>,
 ) -> Result<BenchRun, MapError> {
-    once()?;
-    let mut times = (0..repeats)
-        .map(|_| once())
-        .collect::<Result<Vec<_>, _>>()?;
-    let (median_s, min_s, max_s) = stats(&mut times);
-    Ok(BenchRun {
+    let mut rows = timed_each(
+        &[kind],
+        adapter,
+        backend,
+        samples,
+        repeats,
+        &mut [()],
+        |_| once(),
+    )?;
+    Ok(rows.remove(0))
+}
+
+/// Runs `once` on each of `items` (row `kinds[i]`) after one warm-up each, `repeats` times
+/// in turn, so that a drift of the machine's speed falls on all of them alike.
+fn timed_each<T>(
+    kinds: &[&'static str],
+    adapter: &str,
+    backend: &str,
+    samples: u64,
+    repeats: usize,
+    items: &mut [T],
+    mut once: impl FnMut(&mut T) -> Result<f64, MapError>,
+) -> Result<Vec<BenchRun>, MapError> {
+    for item in items.iter_mut() {
+        once(item)?;
+    }
+    let mut times = vec![Vec::with_capacity(repeats); items.len()];
+    for _ in 0..repeats {
+        for (item, item_times) in items.iter_mut().zip(&mut times) {
+            item_times.push(once(item)?);
+        }
+    }
+    Ok(kinds
+        .iter()
+        .zip(&mut times)
+        .map(|(kind, item_times)| row(kind, adapter, backend, samples, item_times))
+        .collect())
+}
+
+/// The row of `times` (s) of `samples` each.
+fn row(
+    kind: &'static str,
+    adapter: &str,
+    backend: &str,
+    samples: u64,
+    times: &mut [f64],
+) -> BenchRun {
+    let (median_s, min_s, max_s) = stats(times);
+    BenchRun {
         kind,
         adapter: adapter.to_string(),
         backend: backend.to_string(),
@@ -195,9 +265,11 @@ fn timed(
         gflops: None,
         designs_per_s: None,
         vs_cpu: None,
+        accel_mm_s2: None,
+        time_vs_summary: None,
         evaluated_fraction: None,
         reachable_fraction: None,
-    })
+    }
 }
 
 /// (evaluation seconds, path counts) of one map; `evaluated` is filled in by the caller.
@@ -206,8 +278,12 @@ fn map_run(
     model: &Model,
     grid: &GridSpec,
     full: bool,
+    dynamics: Option<&MapDynamics>,
 ) -> Result<(f64, PathCounts), MapError> {
-    let options = MapOptions::unlimited(Thresholds::default(), full);
+    let options = MapOptions {
+        dynamics: dynamics.copied(),
+        ..MapOptions::unlimited(Thresholds::default(), full)
+    };
     let map = compute_map(evaluator, model, grid, &options, &NoProgress)?;
     let counts = PathCounts {
         samples: grid.len(),
@@ -240,22 +316,46 @@ fn sweep_family(model: &Model) -> Result<Vec<Model>, GeometryError> {
 }
 
 /// Every run of `deltaspace bench` on about `size`³ samples of the igus preset's default
-/// box; returns the grid with the runs.
-pub fn run_igus(size: u32, repeats: usize) -> Result<(GridSpec, Vec<BenchRun>), Error> {
-    let model = Model::new(&Geometry::igus_delta_360())?;
+/// box, with a summary_accel run at `accel` mm/s² (igus masses) when given; returns the grid
+/// with the runs.
+pub fn run_igus(
+    size: u32,
+    repeats: usize,
+    accel: Option<f64>,
+) -> Result<(GridSpec, Vec<BenchRun>), Error> {
+    let geometry = Geometry::igus_delta_360();
+    let model = Model::new(&geometry)?;
+    let dynamics = accel
+        .map(|accel| map_dynamics(&geometry, accel, None))
+        .transpose()?;
     let coarse = snapped_default_box(&model, 1.0);
     let step = step_for_samples(&coarse, (size as u64).pow(3));
     let grid = GridSpec::from_box(snapped_default_box(&model, step), step)?;
-    let runs = run(&model, &grid, repeats)?;
+    let runs = run(&model, &grid, repeats, dynamics.as_ref())?;
     Ok((grid, runs))
 }
 
-/// Every run of `deltaspace bench` on `grid` for the igus preset `model`.
-pub fn run(model: &Model, grid: &GridSpec, repeats: usize) -> Result<Vec<BenchRun>, Error> {
+/// One map run of a group timed together: its evaluator, the dynamics it computes and the
+/// path counts of its last repeat.
+struct MapSlot {
+    kind: &'static str,
+    gpu: GpuEvaluator,
+    dynamics: Option<MapDynamics>,
+    counts: PathCounts,
+}
+
+/// Every run of `deltaspace bench` on `grid` for the igus preset `model`; with `dynamics`,
+/// a summary_accel run beside the summary run.
+pub fn run(
+    model: &Model,
+    grid: &GridSpec,
+    repeats: usize,
+    dynamics: Option<&MapDynamics>,
+) -> Result<Vec<BenchRun>, Error> {
     let samples = grid.len();
     let mut runs = Vec::new();
     let cpu = timed("cpu", "f64 reference", "cpu", samples, repeats, || {
-        Ok(map_run(&mut CpuEvaluator, model, grid, false)?.0)
+        Ok(map_run(&mut CpuEvaluator, model, grid, false, None)?.0)
     })?;
     let cpu_rate = cpu.samples_per_s;
     for ctx in GpuContext::all().map_err(MapError::from)? {
@@ -287,35 +387,69 @@ pub fn run(model: &Model, grid: &GridSpec, repeats: usize) -> Result<Vec<BenchRu
         for (kind, full) in [("summary", false), ("full", true)] {
             let mut floor_eval = GpuEvaluator::memory_floor(ctx.clone()).map_err(MapError::from)?;
             let mut floor = timed("floor", &label, &backend, samples, repeats, || {
-                Ok(map_run(&mut floor_eval, model, grid, full)?.0)
+                Ok(map_run(&mut floor_eval, model, grid, full, None)?.0)
             })?;
             floor.shape = Some(kind);
-            let mut gpu = GpuEvaluator::new(ctx.clone()).map_err(MapError::from)?;
-            let mut counts = PathCounts::default();
-            let mut run = timed(kind, &label, &backend, samples, repeats, || {
-                gpu.take_summary_samples_evaluated();
-                let (seconds, mut run_counts) = map_run(&mut gpu, model, grid, full)?;
-                if !full {
-                    run_counts.evaluated = gpu.take_summary_samples_evaluated();
-                }
-                counts = run_counts;
-                Ok(seconds)
-            })?;
-            let flops_per_sample = if full {
-                counts.full_flops()
-            } else {
-                counts.summary_flops(tile)
-            };
+            // The summary_accel run shares the summary's floor: the same dispatch, and
+            // its dynamics reductions add one more set of workgroup atomics at most.
+            let accel = dynamics
+                .filter(|_| !full)
+                .map(|d| ("summary_accel", Some(*d)));
+            let mut slots = [(kind, None)]
+                .into_iter()
+                .chain(accel)
+                .map(|(kind, dynamics)| {
+                    Ok(MapSlot {
+                        kind,
+                        gpu: GpuEvaluator::new(ctx.clone())?,
+                        dynamics,
+                        counts: PathCounts::default(),
+                    })
+                })
+                .collect::<Result<Vec<_>, GpuError>>()
+                .map_err(MapError::from)?;
+            let kinds: Vec<_> = slots.iter().map(|slot| slot.kind).collect();
+            let timed_runs = timed_each(
+                &kinds,
+                &label,
+                &backend,
+                samples,
+                repeats,
+                &mut slots,
+                |slot| {
+                    slot.gpu.take_summary_samples_evaluated();
+                    let (seconds, mut counts) =
+                        map_run(&mut slot.gpu, model, grid, full, slot.dynamics.as_ref())?;
+                    if !full {
+                        counts.evaluated = slot.gpu.take_summary_samples_evaluated();
+                    }
+                    slot.counts = counts;
+                    Ok(seconds)
+                },
+            )?;
             let floor_best = samples as f64 / floor.min_s;
-            let roofline = floor_best.min(best_gflops * 1e9 / flops_per_sample);
-            run.flops_per_sample = Some(flops_per_sample);
-            run.roofline_samples_per_s = Some(roofline);
-            run.roofline_fraction = Some(run.samples_per_s / roofline);
-            run.vs_cpu = Some(run.samples_per_s / cpu_rate);
-            run.evaluated_fraction = Some(counts.evaluated as f64 / counts.samples as f64);
-            run.reachable_fraction = Some(counts.reachable as f64 / counts.samples as f64);
+            let first_median = timed_runs[0].median_s;
             runs.push(floor);
-            runs.push(run);
+            for (mut run, slot) in timed_runs.into_iter().zip(&slots) {
+                let counts = slot.counts;
+                let flops_per_sample = if full {
+                    counts.full_flops()
+                } else {
+                    counts.summary_flops(tile, slot.dynamics.is_some())
+                };
+                let roofline = floor_best.min(best_gflops * 1e9 / flops_per_sample);
+                run.flops_per_sample = Some(flops_per_sample);
+                run.roofline_samples_per_s = Some(roofline);
+                run.roofline_fraction = Some(run.samples_per_s / roofline);
+                run.vs_cpu = Some(run.samples_per_s / cpu_rate);
+                run.evaluated_fraction = Some(counts.evaluated as f64 / counts.samples as f64);
+                run.reachable_fraction = Some(counts.reachable as f64 / counts.samples as f64);
+                if let Some(d) = slot.dynamics {
+                    run.accel_mm_s2 = Some(d.accel_mm_s2);
+                    run.time_vs_summary = Some(run.median_s / first_median);
+                }
+                runs.push(run);
+            }
         }
         runs.push(ceiling_run);
         runs.extend(op_runs);
@@ -357,7 +491,10 @@ mod tests {
         // CPU tile: 8 invocations of 32 rows, each running the tile's box test.
         let tile = TileShape::for_adapter("Cpu");
         let summary = (180.0 * 672.0 + 20.0 * 189.0 + 100.0 * 78.0) / 1000.0 + 350.0 * 8.0 / 256.0;
-        assert!((counts.summary_flops(tile) - summary).abs() < 1e-9);
+        assert!((counts.summary_flops(tile, false) - summary).abs() < 1e-9);
+        // With dynamics, only the reachable samples' path grows, by dynamics_at_rest's 506.
+        let accel = summary + 180.0 * 506.0 / 1000.0;
+        assert!((counts.summary_flops(tile, true) - accel).abs() < 1e-9);
         let full = (180.0 * 694.0 + 20.0 * 189.0 + 800.0 * 139.0) / 1000.0;
         assert!((counts.full_flops() - full).abs() < 1e-9);
         // Skipping tiles lowers the summary count; a full map evaluates everything.
@@ -365,6 +502,6 @@ mod tests {
             evaluated: 1000,
             ..counts
         };
-        assert!(unskipped.summary_flops(tile) > counts.summary_flops(tile));
+        assert!(unskipped.summary_flops(tile, false) > counts.summary_flops(tile, false));
     }
 }

@@ -15,8 +15,8 @@ pub use batch::{run_batch, BatchCounts, BatchSpec, RowFn};
 pub use check::{run_check, CheckOutcome, CheckRequest, FkCheck};
 pub use demo::{run_demo, DemoRequest, GALLERY_METRICS};
 pub use forces::{
-    effort_columns, run_forces, run_forces_batch, Dynamics, ForcesRequest, PayloadSource,
-    FORCES_INPUT_COLUMNS, PAYLOAD_COLUMN,
+    effort_columns, map_dynamics, run_forces, run_forces_batch, Dynamics, ForcesRequest,
+    PayloadSource, FORCES_INPUT_COLUMNS, PAYLOAD_COLUMN,
 };
 pub use jointmap::{run_jointmap, JointMapOutcome, JointMapRequest, JointSpacing};
 pub use map::{run_map, validate_thresholds, MapOutcome, MapRequest};

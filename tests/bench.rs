@@ -2,18 +2,18 @@
 
 mod common;
 
+/// The runs of `bench --size 16 --repeats 1 --json` with `extra` flags.
+fn bench_runs(extra: &[&str]) -> Vec<serde_json::Value> {
+    let mut args = vec!["bench", "--size", "16", "--repeats", "1", "--json"];
+    args.extend(extra);
+    let stdout = common::ok(&common::deltaspace(&args));
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    json["runs"].as_array().unwrap().clone()
+}
+
 #[test]
 fn bench_smoke() {
-    let stdout = common::ok(&common::deltaspace(&[
-        "bench",
-        "--size",
-        "16",
-        "--repeats",
-        "1",
-        "--json",
-    ]));
-    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
-    let runs = json["runs"].as_array().unwrap();
+    let runs = bench_runs(&[]);
     let kinds: Vec<&str> = runs.iter().map(|r| r["kind"].as_str().unwrap()).collect();
     assert!(kinds.contains(&"cpu"), "{kinds:?}");
     if std::env::var("DELTASPACE_REQUIRE_GPU").as_deref() == Ok("1") {
@@ -21,7 +21,7 @@ fn bench_smoke() {
             assert!(kinds.contains(&kind), "no {kind} run: {kinds:?}");
         }
     }
-    for run in runs {
+    for run in &runs {
         for field in ["adapter", "backend"] {
             assert!(run[field].is_string(), "{field}: {run}");
         }
@@ -56,18 +56,7 @@ fn bench_smoke() {
 /// sample above the summary's (the reachable samples' dynamics on top) and its time ratio.
 #[test]
 fn bench_accel_runs_beside_the_summary() {
-    let stdout = common::ok(&common::deltaspace(&[
-        "bench",
-        "--size",
-        "16",
-        "--repeats",
-        "1",
-        "--accel",
-        "9810",
-        "--json",
-    ]));
-    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
-    let runs = json["runs"].as_array().unwrap();
+    let runs = bench_runs(&["--accel", "9810"]);
     let of_kind = |kind: &str| -> Vec<&serde_json::Value> {
         runs.iter().filter(|r| r["kind"] == kind).collect()
     };

@@ -2,18 +2,18 @@
 
 mod common;
 
+/// The runs of `bench --size 16 --repeats 1 --json` with `extra` flags.
+fn bench_runs(extra: &[&str]) -> Vec<serde_json::Value> {
+    let mut args = vec!["bench", "--size", "16", "--repeats", "1", "--json"];
+    args.extend(extra);
+    let stdout = common::ok(&common::deltaspace(&args));
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    json["runs"].as_array().unwrap().clone()
+}
+
 #[test]
 fn bench_smoke() {
-    let stdout = common::ok(&common::deltaspace(&[
-        "bench",
-        "--size",
-        "16",
-        "--repeats",
-        "1",
-        "--json",
-    ]));
-    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
-    let runs = json["runs"].as_array().unwrap();
+    let runs = bench_runs(&[]);
     let kinds: Vec<&str> = runs.iter().map(|r| r["kind"].as_str().unwrap()).collect();
     assert!(kinds.contains(&"cpu"), "{kinds:?}");
     if std::env::var("DELTASPACE_REQUIRE_GPU").as_deref() == Ok("1") {
@@ -21,7 +21,7 @@ fn bench_smoke() {
             assert!(kinds.contains(&kind), "no {kind} run: {kinds:?}");
         }
     }
-    for run in runs {
+    for run in &runs {
         for field in ["adapter", "backend"] {
             assert!(run[field].is_string(), "{field}: {run}");
         }
@@ -49,5 +49,29 @@ fn bench_smoke() {
             "sweep" => assert!(run["designs_per_s"].as_f64().is_some_and(|v| v > 0.0)),
             _ => {}
         }
+    }
+}
+
+/// `bench --accel`: a summary_accel run beside every adapter's summary run, its flops per
+/// sample above the summary's (the reachable samples' dynamics on top) and its time ratio.
+#[test]
+fn bench_accel_runs_beside_the_summary() {
+    let runs = bench_runs(&["--accel", "9810"]);
+    let of_kind = |kind: &str| -> Vec<&serde_json::Value> {
+        runs.iter().filter(|r| r["kind"] == kind).collect()
+    };
+    let (summaries, accels) = (of_kind("summary"), of_kind("summary_accel"));
+    assert_eq!(summaries.len(), accels.len(), "{runs:?}");
+    if std::env::var("DELTASPACE_REQUIRE_GPU").as_deref() == Ok("1") {
+        assert!(!accels.is_empty(), "no summary_accel run: {runs:?}");
+    }
+    for (summary, accel) in summaries.iter().zip(&accels) {
+        assert_eq!(summary["adapter"], accel["adapter"]);
+        assert_eq!(accel["accel_mm_s2"].as_f64(), Some(9810.0));
+        assert!(accel["time_vs_summary"].as_f64().is_some_and(|v| v > 0.0));
+        assert!(accel["roofline_fraction"].as_f64().is_some_and(|v| v > 0.0));
+        let flops = |run: &serde_json::Value| run["flops_per_sample"].as_f64().unwrap();
+        assert!(flops(accel) > flops(summary), "{summary} {accel}");
+        assert!(summary.get("time_vs_summary").is_none());
     }
 }

@@ -3,7 +3,7 @@
 
 use deltaspace_model::{check_step, default_box, snapped_default_box, step_for_samples, GridSpec};
 
-use super::forces::map_dynamics;
+use super::forces::{map_dynamics, MAP_DYNAMICS_NAMES};
 use crate::contract::MapDynamics;
 use crate::jointmap::{compare_forward, joint_grid, run_routes, FkComparison, JointMapSummary};
 use crate::{
@@ -93,8 +93,10 @@ pub fn run_check(
         geometry.masses.is_some(),
     ) {
         (true, _, _) => None,
-        (false, Some(accel), _) => Some(map_dynamics(&geometry, accel, None)?),
-        (false, None, true) => Some(map_dynamics(&geometry, CHECK_ACCEL_MM_S2, None)?),
+        (false, Some(accel), _) => map_dynamics(&geometry, Some(accel), None, MAP_DYNAMICS_NAMES)?,
+        (false, None, true) => {
+            map_dynamics(&geometry, Some(CHECK_ACCEL_MM_S2), None, MAP_DYNAMICS_NAMES)?
+        }
         (false, None, false) => None,
     };
     let chosen = choose(Backend::Gpu, request.adapter.as_deref(), accelerator)?;

@@ -68,11 +68,12 @@ pub fn run_demo(
         full: true,
         memory_limit_bytes: 4096 << 20,
         roundtrip: false,
-        dynamics: Some(super::forces::map_dynamics(
+        dynamics: super::forces::map_dynamics(
             &geometry,
-            GALLERY_ACCEL_MM_S2,
+            Some(GALLERY_ACCEL_MM_S2),
             None,
-        )?),
+            super::forces::MAP_DYNAMICS_NAMES,
+        )?,
     };
     let mut evaluator = choose(Backend::Auto, adapter, accelerator)?.evaluator()?;
     let map = compute_map(evaluator.as_mut(), &model, &grid, &options, &NoProgress)?;

@@ -42,10 +42,10 @@ fn dynamics_at_rest(robot: Robot, d: DynamicsParams, p: vec3<f32>, q: vec3<f32>)
         t1 = min(t1, dot(hat[leg], robot.rail[leg].xyz));
     }
     let det = dot(hat[0], cross(hat[1], hat[2]));
+    let inf = bitcast<f32>(0x7f800000u);
     // At a singularity (the f64 reference's thresholds, SINGULAR_T1 and SINGULAR_T2) the
     // forces are infinite and no acceleration is allowed.
     if (!(abs(det) > 1e-12) || !(t1 > 1e-12)) {
-        let inf = bitcast<f32>(0x7f800000u);
         var at_singularity = DynamicsSample(inf, inf, inf, inf, 0.0);
         at_singularity.accel_max = select(bitcast<f32>(0x7fc00000u), 0.0, d.effort_max >= 0.0);
         return at_singularity;
@@ -57,7 +57,7 @@ fn dynamics_at_rest(robot: Robot, d: DynamicsParams, p: vec3<f32>, q: vec3<f32>)
     var out: DynamicsSample;
     var tension = -1e38;
     var compression = -1e38;
-    var accel_max = 1e38;
+    var accel_max = inf;
     for (var leg = 0u; leg < 3u; leg++) {
         let w = robot.rail[leg].xyz;
         let along = dot(hat[leg], w);
@@ -76,7 +76,8 @@ fn dynamics_at_rest(robot: Robot, d: DynamicsParams, p: vec3<f32>, q: vec3<f32>)
         out.effort_worst = max(out.effort_worst, hold + d.accel * k_effort);
         tension = max(tension, g_leg + d.accel * k_leg);
         compression = max(compression, -g_leg + d.accel * k_leg);
-        accel_max = min(accel_max, (d.effort_max - hold) / k_effort);
+        // A leg whose force no acceleration changes (no mass moves) limits nothing.
+        accel_max = min(accel_max, select((d.effort_max - hold) / k_effort, inf, k_effort <= 0.0));
     }
     out.leg_tension_worst = max(tension, 0.0);
     out.leg_compression_worst = max(compression, 0.0);

@@ -139,7 +139,9 @@ impl ViewArgs {
 #[derive(Debug, Clone, Args)]
 pub struct FigureArgs {
     /// Colour the figures by this metric (reasons: why a point is unreachable, as categories):
-    /// lci, sigma_max, t1, t2, ball_joint_deg, reasons.
+    /// lci, sigma_max, sigma_min, t1, t2, ball_joint_deg, stroke_margin, reasons; of a map
+    /// made with --accel also effort_hold, effort_worst, leg_tension_worst,
+    /// leg_compression_worst and (with [actuators] force_max_n) accel_max.
     #[arg(long, default_value = "lci", value_parser = parse_metric)]
     pub metric: Metric,
     /// z of the XY slice, mm (snapped to the nearest layer); default: the layer of the widest

@@ -325,4 +325,30 @@ fn map_accel_from_the_command_line() {
     }
     let run = common::deltaspace(&["map", "--robot", "igus-delta-360", "--payload", "1"]);
     assert_eq!(run.status.code(), Some(2), "--payload needs --accel");
+    // A robot that moves no mass has no dynamics to map (its accel_max would be infinite).
+    let mut weightless = Geometry::igus_delta_360();
+    weightless.masses = Some(deltaspace_model::Masses {
+        slider_kg: 0.0,
+        rod_kg: 0.0,
+        platform_kg: 0.0,
+        payload_kg: 0.0,
+    });
+    let robot = dir.path().join("weightless.toml");
+    std::fs::write(&robot, weightless.to_toml()).unwrap();
+    let run = common::deltaspace(&[
+        "map",
+        "--robot",
+        robot.to_str().unwrap(),
+        "--accel",
+        "100",
+        "--summary-only",
+        "--out",
+        out_arg,
+    ]);
+    assert_eq!(run.status.code(), Some(1));
+    assert!(
+        common::stderr(&run).contains("moving masses"),
+        "{}",
+        common::stderr(&run)
+    );
 }

@@ -273,6 +273,19 @@ fn bad_dynamics_input_is_refused_naming_the_key() {
         &SPEC.replace("dynamics.worst_max", "dynamics.worst_maks"),
         &["dynamics.worst_maks", "dynamics.worst_max, "],
     );
+    // accel_max's field without an effort limit in the base robot: refused before any design.
+    let unlimited = tempfile::tempdir().unwrap();
+    std::fs::write(
+        unlimited.path().join("robot.toml"),
+        Geometry::igus_delta_360().to_toml(),
+    )
+    .unwrap();
+    let asks_accel_max = SPEC.replace("dynamics.worst_max", "dynamics.accel_max_min_mm_s2");
+    let message = spec_in(unlimited.path(), &asks_accel_max)
+        .unwrap_err()
+        .to_string();
+    assert!(message.contains("force_max_n"), "{message}");
+    assert!(spec_in(robot.path(), &asks_accel_max).is_ok());
     // A base robot without [masses].
     let massless = robot_folder(false);
     let message = spec_in(massless.path(), SPEC).unwrap_err().to_string();

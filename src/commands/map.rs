@@ -73,7 +73,7 @@ pub struct MapArgs {
     /// acceleration possible in every direction (accel_max), mm/s². Needs [masses].
     #[arg(long, value_name = "MM_S2")]
     pub accel: Option<f64>,
-    /// The payload of --accel, kg, over the robot's [masses] payload_kg.
+    /// The payload of --accel, kg, in place of the robot's [masses] payload_kg.
     #[arg(long, value_name = "KG", requires = "accel")]
     pub payload: Option<f64>,
 }

@@ -36,12 +36,14 @@ impl<'a> MapScene<'a> {
         // The reasons, the metric drawn, and t1 and t2 (the near-singular hatching).
         if let Metric::Dynamics(index) = metric {
             if arrays.dynamics_value(index).is_empty() {
+                let why = if arrays.dynamics.iter().any(|values| !values.is_empty()) {
+                    "its robot has no [actuators] force_max_n, the limit accel_max is of"
+                } else {
+                    "it was made without `map --accel`"
+                };
                 return Err(Error::input(
                     "figure",
-                    format!(
-                        "this map has no {}: it was made without `map --accel`",
-                        metric.name()
-                    ),
+                    format!("this map has no {}: {why}", metric.name()),
                 ));
             }
         }

@@ -105,6 +105,9 @@ pub const MAP_DYNAMICS_NAMES: DynamicsNames = DynamicsNames {
 /// `[actuators]` force limit. A payload without an acceleration, an acceleration or payload
 /// out of range, and a robot without `[masses]` are refused, each parameter named as
 /// `names` says.
+/// The least moving mass a map's dynamics accepts, kg: below it f32 forces underflow.
+pub const MIN_MOVING_KG: f64 = 1e-6;
+
 pub fn map_dynamics(
     geometry: &Geometry,
     accel: Option<f64>,
@@ -141,6 +144,20 @@ pub fn map_dynamics(
     if let Some(kg) = payload {
         check_payload(names.payload, kg)?;
         masses.payload_kg = kg;
+    }
+    // A robot that moves no mass has no forces to map, and no acceleration it could not reach.
+    let moving =
+        3.0 * masses.slider_kg + 6.0 * masses.rod_kg + masses.platform_kg + masses.payload_kg;
+    if moving < MIN_MOVING_KG {
+        return Err(MapError::bad_parameter(
+            "masses",
+            moving,
+            format!(
+                "moving masses (3 carriages, 6 rods, platform and payload) of at least \
+                 {MIN_MOVING_KG:e} kg for the dynamics of a map"
+            ),
+        )
+        .into());
     }
     Ok(Some(MapDynamics {
         masses,

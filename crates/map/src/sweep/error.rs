@@ -54,6 +54,11 @@ pub enum SweepError {
          acceleration's magnitude) at the top of the spec, and [masses] in the base robot"
     )]
     NeedsAccel { role: &'static str, field: String },
+    #[error(
+        "{role} {field}: the largest acceleration an effort limit allows; needs \
+         [actuators] force_max_n in the base robot"
+    )]
+    NeedsForceLimit { role: &'static str, field: String },
     /// `accel_mm_s2` or `payload_kg` refused, or a base robot without `[masses]`.
     #[error("sweep spec: {message}")]
     Dynamics { message: String },

@@ -289,6 +289,13 @@ impl SweepSpec {
                     field: field.to_string(),
                 });
             }
+            let limit = self.robot.actuators.and_then(|a| a.force_max_n);
+            if field == "dynamics.accel_max_min_mm_s2" && limit.is_none() {
+                return Err(SweepError::NeedsForceLimit {
+                    role,
+                    field: field.to_string(),
+                });
+            }
         }
         if let Some(plot) = &self.plot {
             for axis in std::iter::once(&plot.x).chain(plot.y.as_ref()) {

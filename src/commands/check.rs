@@ -18,7 +18,10 @@ band: where moving the point by --band-mm along any axis changes its f64 class. 
 reachable: |Δq| <= --tol-q mm (default 1e-3), |Δlci| <= --tol-lci (default 1e-3), \
 |Δσ|/σmax <= --tol-sigma (default 1e-3), compared only where t1 >= --near-type1 (the Jacobian \
 rows scale as 1/t1, so f32 error grows without bound toward a type-1 singularity; those samples \
-are counted and reported separately). Exit code 1 when out of tolerance.";
+are counted and reported separately). Where the robot has [masses], the dynamics arrays of \
+map --accel too (at 2 g, or --accel; --no-dynamics leaves them out), where also t2 >= \
+--near-type2 (the leg forces are divided by det = ±t2): |Δ| <= --tol-dynamics (1e-4) of each \
+sample's scale; f32 carries about 6e-8/(t1·t2) of it. Exit code 1 when out of tolerance.";
 
 #[derive(Debug, clap::Args)]
 #[command(allow_negative_numbers = true)]

@@ -220,7 +220,7 @@ impl GpuContext {
         };
         // SAFETY: `create_shader_module_trusted` requires that, with loop bounding off, no
         // loop of the shader can run forever. The source is one of the crate's compute
-        // kernels (map_records, map_summary, joint_forward, dynamics_points and ceiling.wgsl with the parts they
+        // kernels (map_records, map_summary, joint_forward and ceiling.wgsl with the parts they
         // import), and every loop in them runs at most a constant number of times: the
         // three legs, SVD_SWEEPS, ROWS_PER_LANE and ROWS (at most 32, asserted by the hosts),
         // TILES_PER_GROUP (at most 32), the three neighbours of `nearest_axis_index`, and the

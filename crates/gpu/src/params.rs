@@ -105,18 +105,6 @@ impl DynamicsParams {
     }
 }
 
-/// WGSL `DynamicsSample` (shaders/dynamics_linear.wgsl), N and mm/s², NaN where the point is
-/// not reachable (and `accel_max` without a limit).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
-pub struct DynamicsRecord {
-    pub effort_hold: f32,
-    pub effort_worst: f32,
-    pub leg_tension_worst: f32,
-    pub leg_compression_worst: f32,
-    pub accel_max: f32,
-}
-
 /// WGSL `MapGrid` (shaders/map_grid.wgsl): the grid of both map kernels' dispatches.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]

@@ -11,7 +11,6 @@ use crate::contract_wgsl;
 const SVD: &str = include_str!("../../../shaders/svd.wgsl");
 const KINEMATICS_LINEAR: &str = include_str!("../../../shaders/kinematics_linear.wgsl");
 const DYNAMICS_LINEAR: &str = include_str!("../../../shaders/dynamics_linear.wgsl");
-const DYNAMICS_POINTS: &str = include_str!("../../../shaders/dynamics_points.wgsl");
 const MAP_GRID: &str = include_str!("../../../shaders/map_grid.wgsl");
 const FLOOR: &str = include_str!("../../../shaders/floor.wgsl");
 const MAP_RECORDS: &str = include_str!("../../../shaders/map_records.wgsl");
@@ -24,8 +23,6 @@ const RENDER_VIEW3D: &str = include_str!("../../../shaders/render_view3d.wgsl");
 
 /// Samples per workgroup of the records kernel.
 pub const RECORDS_WORKGROUP: u64 = 256;
-/// Points per workgroup of the dynamics points kernel.
-pub const DYNAMICS_WORKGROUP: u64 = 64;
 /// Joint triples per workgroup of the joint kernel.
 pub const FORWARD_WORKGROUP: u64 = 256;
 /// Chained steps of one invocation of the bench's compute ceiling.
@@ -132,19 +129,12 @@ pub enum ComputeKernel {
     Forward,
     /// The bench's compute ceiling (ceiling.rs).
     Ceiling,
-    /// The dynamics at rest of a list of points (dynamics_kernel.rs).
-    DynamicsPoints,
 }
 
 impl ComputeKernel {
     #[cfg(test)]
-    pub const ALL: [ComputeKernel; 5] = [
-        Self::Records,
-        Self::Summary,
-        Self::Forward,
-        Self::Ceiling,
-        Self::DynamicsPoints,
-    ];
+    pub const ALL: [ComputeKernel; 4] =
+        [Self::Records, Self::Summary, Self::Forward, Self::Ceiling];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -152,7 +142,6 @@ impl ComputeKernel {
             Self::Summary => "map_summary",
             Self::Forward => "joint_forward",
             Self::Ceiling => "ceiling",
-            Self::DynamicsPoints => "dynamics_points",
         }
     }
 
@@ -163,7 +152,6 @@ impl ComputeKernel {
             Self::Summary => (MAP_SUMMARY, &[]),
             Self::Forward => (JOINT_FORWARD, &[("WORKGROUP", FORWARD_WORKGROUP as u32)]),
             Self::Ceiling => (CEILING, &[("ITERATIONS", CEILING_ITERATIONS as u32)]),
-            Self::DynamicsPoints => (DYNAMICS_POINTS, &[("WORKGROUP", DYNAMICS_WORKGROUP as u32)]),
         };
         compose(self.name(), text, architecture, constants).unwrap_or_else(|err| {
             panic!(

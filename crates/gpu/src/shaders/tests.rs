@@ -5,14 +5,16 @@
 
 use std::mem::{offset_of, size_of};
 
-use deltaspace_map::contract::{LayerOp, ACCUM_WORDS, LAYER_REDUCTIONS, METRICS, RECORD_WORDS};
+use deltaspace_map::contract::{
+    DynamicsRecord, LayerOp, ACCUM_WORDS, DYNAMICS, LAYER_REDUCTIONS, METRICS, RECORD_WORDS,
+};
 use deltaspace_map::jointmap::FkRecord;
 use deltaspace_map::SampleRecord;
 use deltaspace_model::Architecture;
 
 use super::{all_kernels, compose, render_sources, ComputeKernel, ImportError};
 use crate::forward_kernel::JointGridParams;
-use crate::params::{DynamicsParams, DynamicsRecord, LayerAccum, MapGridParams, RobotParams};
+use crate::params::{DynamicsParams, LayerAccum, MapGridParams, RobotParams};
 use crate::render::robot::Primitive;
 use crate::render::shaders::Colours;
 use crate::render::slice::SliceParams;
@@ -286,29 +288,30 @@ fn layer_accum_layout_matches_the_contract() {
     }
 }
 
+/// The dynamics parameters and the dynamics record of both map kernels are the host's: the
+/// record one f32 per value of the contract's DYNAMICS, in order.
 #[test]
 fn dynamics_layouts_match_wgsl() {
-    let module = kernel(ComputeKernel::DynamicsPoints);
-    assert_layout(
-        &module,
-        "Robot",
-        size_of::<RobotParams>(),
-        &offsets!(RobotParams: radial, rail, home_dir, pivot_offset, rod_length, stroke_min,
-            stroke_max, cone_limit_deg, cone_cos),
-    );
-    assert_layout(
-        &module,
-        "DynamicsParams",
-        size_of::<DynamicsParams>(),
-        &offsets!(DynamicsParams: platform, pair, actuated, gravity, accel, effort_max),
-    );
-    assert_layout(
-        &module,
-        "DynamicsSample",
-        size_of::<DynamicsRecord>(),
-        &offsets!(DynamicsRecord: effort_hold, effort_worst, leg_tension_worst,
-            leg_compression_worst, accel_max),
-    );
+    for kernel in [ComputeKernel::Records, ComputeKernel::Summary] {
+        let module = self::kernel(kernel);
+        assert_layout(
+            &module,
+            "DynamicsParams",
+            size_of::<DynamicsParams>(),
+            &offsets!(DynamicsParams: platform, pair, actuated, gravity, accel, effort_max),
+        );
+        let fields: Vec<(&str, usize)> = DYNAMICS
+            .iter()
+            .enumerate()
+            .map(|(index, value)| (value.name, 4 * index))
+            .collect();
+        assert_layout(
+            &module,
+            "DynamicsSample",
+            size_of::<DynamicsRecord>(),
+            &fields,
+        );
+    }
 }
 
 #[test]

@@ -227,15 +227,18 @@ fn report_outputs(
     );
     let Some(best) = &finished.best else {
         let failing: Vec<String> = spec.constraints.iter().map(|c| c.describe()).collect();
-        println!(
-            "no design is feasible: none has a value of {} and satisfies {}",
-            spec.objective.field,
-            if failing.is_empty() {
-                "—".into()
-            } else {
+        if failing.is_empty() {
+            println!(
+                "no design is feasible: none has a value of {}",
+                spec.objective.field
+            );
+        } else {
+            println!(
+                "no design is feasible: none has a value of {} and satisfies {}",
+                spec.objective.field,
                 failing.join(", ")
-            }
-        );
+            );
+        }
         return;
     };
     let params = |row: &Row| {

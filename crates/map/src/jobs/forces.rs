@@ -129,6 +129,8 @@ pub fn map_dynamics(
         }
         (None, None) => return Ok(None),
     };
+    // −0 is 0 (and is written so).
+    let accel = accel + 0.0;
     if !(accel.is_finite() && (0.0..=MAX_RATE).contains(&accel)) {
         return Err(MapError::bad_parameter(
             names.accel,

@@ -1,5 +1,5 @@
 //! The layering of DESIGN §4, checked on the source text so that it needs no GPU and no
-//! build of anything but this file: the layers point down (model < map < gpu < the binary),
+//! build of anything but this test (its scanner is tests/layers_scan/): the layers point down (model < map < gpu < the binary),
 //! and inside each layer no files import from each other around a circle. A circle of
 //! imports is where a split into files stops meaning anything: none of its files can be
 //! read, changed or tested without all the others.

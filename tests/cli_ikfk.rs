@@ -1,5 +1,6 @@
 //! The built `deltaspace` binary, single points: ik/fk in text and --json, and unreachable
-//! points, which exit 1 naming the leg and the reason. Batch mode is in `cli_ikfk_batch.rs`.
+//! points, which exit 1 naming the leg and the reason. Batch mode is in `cli_ikfk_batch.rs`
+//! and `cli_ikfk_batch_stress.rs`.
 
 use deltaspace_model::Geometry;
 use deltaspace_model::{evaluate, fk, ik, Point};

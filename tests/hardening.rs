@@ -1,9 +1,9 @@
-//! Issue 13's items on the model, the map's report and the command line: each test here
-//! reproduces a defect of the first release (named in its comment) and fails on it.
+//! Issue 13's items on the map's report, its output folder and the names it prints: each test
+//! here reproduces a defect of the first release (named in its comment) and fails on it. The
+//! items on the model's and the command line's inputs are in `hardening_inputs.rs`.
 
 mod common;
-
-use std::path::Path;
+mod hardening_common;
 
 use deltaspace_map::contract::{metric_index, ARRAYS, METRICS};
 use deltaspace_map::export::{read_npy, OwnedArray};
@@ -12,7 +12,8 @@ use deltaspace_map::{
 };
 use deltaspace_model::{default_box, Geometry, GridSpec, Model};
 
-use common::{command, deltaspace, ok, stderr};
+use common::{deltaspace, ok, stderr};
+use hardening_common::{refused, write};
 
 /// A `map --backend cpu` into a new folder with `args`: the folder, stdout and the summary.
 fn cpu_map(args: &[&str]) -> (tempfile::TempDir, String, serde_json::Value) {
@@ -28,24 +29,6 @@ fn cpu_map(args: &[&str]) -> (tempfile::TempDir, String, serde_json::Value) {
     ));
     let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
     (dir, stdout, serde_json::from_str(&summary).unwrap())
-}
-
-/// A run that must fail with exit 1 and name each of `needles` on stderr.
-#[track_caller]
-fn refused(output: std::process::Output, needles: &[&str]) {
-    let err = stderr(&output);
-    assert_eq!(output.status.code(), Some(1), "{err}");
-    for needle in needles {
-        // Rust writes NaN where a user types nan.
-        let found = err.to_lowercase().contains(&needle.to_lowercase());
-        assert!(found, "{needle:?} not in: {err}");
-    }
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> String {
-    let path = dir.join(name);
-    std::fs::write(&path, text).unwrap();
-    path.to_str().unwrap().to_string()
 }
 
 // Item 2: `robots NAME` printed `name = "igus-delta-360"`, so an edited copy kept igus's
@@ -78,73 +61,6 @@ fn a_printed_preset_has_no_name_and_an_edited_copy_is_not_the_preset() {
     assert!(summary.get("preset").is_none(), "{summary}");
     assert!(summary.get("cylinder_at_diameter").is_none(), "{summary}");
     assert!(!stdout.contains("igus"), "{stdout}");
-}
-
-// Item 15: `robots ../x.toml` blamed `--robot`, a flag the user never typed.
-#[test]
-fn robots_names_itself_for_an_unknown_preset() {
-    let output = deltaspace(&["robots", "../x.toml"]);
-    refused(output, &["robots ../x.toml", "kossel-mini", "--robot FILE"]);
-    let err = stderr(&deltaspace(&["robots", "nope"]));
-    assert!(!err.contains("--robot nope"), "{err}");
-}
-
-// Item 9: a fourth and fifth azimuth were dropped without a word.
-#[test]
-fn azimuths_must_be_exactly_three() {
-    let text = ok(&deltaspace(&["robots", "kossel-mini"]));
-    let dir = tempfile::tempdir().unwrap();
-    for (list, count) in [("[210.0, 330.0, 90.0, 45.0]", "4"), ("[1.0, 2.0]", "2")] {
-        let path = write(
-            dir.path(),
-            "r.toml",
-            &text.replace("[210.0, 330.0, 90.0]", list),
-        );
-        assert_ne!(std::fs::read_to_string(&path).unwrap(), text);
-        refused(
-            deltaspace(&["ik", "0", "0", "300", "--robot", &path]),
-            &["azimuths_deg", &format!("holds {count} value"), "exactly 3"],
-        );
-    }
-}
-
-// Item 15: a rod_length of 1e30 was asked "is rod_length too short?".
-#[test]
-fn huge_lengths_are_refused_by_range() {
-    let mut geometry = Geometry::igus_delta_360();
-    geometry.rod_length = 1e30;
-    let message = Model::new(&geometry).unwrap_err().to_string();
-    assert!(
-        message.contains("rod_length") && message.contains("1e6"),
-        "{message}"
-    );
-    assert!(!message.contains("too short"), "{message}");
-}
-
-// Item 10: NaN, negative and zero values of check's numeric flags printed PASS.
-#[test]
-fn check_refuses_every_bad_numeric_flag() {
-    for (flag, value, accepted) in [
-        ("--band-mm", "nan", "[0, 1e6] mm"),
-        ("--band-mm", "-1", "[0, 1e6] mm"),
-        ("--near-type1", "nan", "[0, 1]"),
-        ("--near-type1", "5", "[0, 1]"),
-        ("--tol-q", "nan", ">= 0"),
-        ("--tol-lci", "-1", ">= 0"),
-        ("--tol-sigma", "inf", ">= 0"),
-        ("--samples", "0", ">= 1"),
-    ] {
-        let output = deltaspace(&["check", flag, value]);
-        refused(output, &[&format!("{flag} {value}"), accepted]);
-    }
-    refused(
-        deltaspace(&["check", "--fk", "--fk-steps", "1"]),
-        &["--fk-steps 1", "2 ≤ N"],
-    );
-    refused(
-        deltaspace(&["check", "--fk", "--tol-fk", "nan"]),
-        &["--tol-fk nan"],
-    );
 }
 
 // Item 11: a box smaller than the workspace was reported as "the widest reachable section".
@@ -287,90 +203,6 @@ fn float_arrays_hold_nan_where_there_is_no_value() {
     assert!(arrays.metric(metric_index("t1")).iter().all(|v| *v != 0.0));
 }
 
-// Item 15: `ik nan 0 400` said "discriminant NaN < 0".
-#[test]
-fn a_point_out_of_range_is_named_as_such() {
-    for point in [
-        ["nan", "0", "400"],
-        ["1e308", "0", "400"],
-        ["0", "inf", "400"],
-    ] {
-        let output = deltaspace(&[&["ik"], &point[..]].concat());
-        let err = stderr(&output);
-        assert_eq!(output.status.code(), Some(1), "{err}");
-        assert!(err.contains("point") && err.contains("1e6"), "{err}");
-        assert!(
-            !err.contains("discriminant") && !err.contains("leg "),
-            "{err}"
-        );
-    }
-}
-
-// Item 15: WGPU_BACKEND=bogus gave "adapters found: none" without naming the variable, and
-// an adapter asked for by name fell back to the CPU with exit 0.
-#[test]
-fn what_the_user_asked_of_the_gpu_is_a_requirement() {
-    let map = ["map", "--summary-only", "--step", "20", "--out"];
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("m");
-    let args = [&map[..], &[out.to_str().unwrap()]].concat();
-    let bogus = command(&args)
-        .env("WGPU_BACKEND", "bogus")
-        .output()
-        .unwrap();
-    refused(bogus, &["WGPU_BACKEND = 'bogus'", "vulkan, gl"]);
-    let named = [&args[..], &["--adapter", "no-such-adapter-here"]].concat();
-    refused(
-        deltaspace(&named),
-        &["--adapter = 'no-such-adapter-here'", "adapters found"],
-    );
-    let by_env = command(&args)
-        .env("WGPU_ADAPTER_NAME", "no-such-adapter-here")
-        .output()
-        .unwrap();
-    refused(by_env, &["WGPU_ADAPTER_NAME = 'no-such-adapter-here'"]);
-    assert!(!out.exists(), "a refused run leaves no folder");
-    // Without a name, auto still falls back to the CPU.
-    let plain = command(&args)
-        .env("WGPU_BACKEND", "vulkan")
-        .env("VK_ICD_FILENAMES", "/nonexistent.json")
-        .output()
-        .unwrap();
-    assert!(plain.status.success(), "{}", stderr(&plain));
-}
-
-// Item 15: `--adapter gl` found nothing although `info` lists "(Gl)".
-#[test]
-fn an_adapter_is_found_by_its_backend_name() {
-    if !common::has_gpu() {
-        return;
-    }
-    let info: serde_json::Value =
-        serde_json::from_str(&ok(&deltaspace(&["info", "--json"]))).unwrap();
-    let backend = info["adapters"][0]["backend"]
-        .as_str()
-        .unwrap()
-        .to_lowercase();
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("m");
-    let stdout = ok(&deltaspace(&[
-        "map",
-        "--summary-only",
-        "--backend",
-        "gpu",
-        "--step",
-        "20",
-        "--adapter",
-        &backend,
-        "--out",
-        out.to_str().unwrap(),
-    ]));
-    assert!(
-        stdout.to_lowercase().contains(&format!("({backend})")),
-        "{stdout}"
-    );
-}
-
 // Item 16: summary.json held peak_rss_mib at the top level, which differs between runs.
 #[test]
 fn identical_maps_differ_only_in_their_run() {
@@ -425,108 +257,4 @@ fn messages_name_what_the_user_wrote() {
     let err = stderr(&output);
     refused(output, &["box: x range [100, -100]"]);
     assert!(!err.contains("--box"), "{err}");
-}
-
-// A hostile review after the first fixes: each of these passed through before.
-#[test]
-fn every_value_is_bounded_and_every_message_short() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("m");
-    let out = out.to_str().unwrap();
-    // An endless header line is refused, not read forever.
-    refused(
-        deltaspace(&["ik", "--input", "/dev/zero"]),
-        &["line 1 goes on for more than 64 MiB"],
-    );
-    // clap's own refusals and huge numbers are printed short.
-    let long = "A".repeat(100_000);
-    let err = stderr(&deltaspace(&["map", "--step", &long]));
-    assert!(err.len() < 400 && err.contains("bytes in all"), "{err}");
-    for (args, needle) in [
-        (
-            vec!["map", "--cylinder-diameter", "1e300"],
-            "--cylinder-diameter 1e300",
-        ),
-        (vec!["check", "--band-mm", "1e308"], "--band-mm 1e308"),
-        (vec!["map", "--box=-1e7,1e7,-1,1,0,1"], "within ±1e6 mm"),
-        (vec!["pose", "--p=1e308,0,400"], "out of range"),
-        (vec!["jointmap", "--near-type2", "-1"], "--near-type2 -1"),
-        (
-            vec!["sweep", "--spec", "x.toml", "--max-batches", "0"],
-            "--max-batches 0",
-        ),
-        (
-            vec!["check", "--samples", "0", "--step", "20"],
-            "--samples 0",
-        ),
-        (vec!["check", "--tol-fk", "nan"], "--tol-fk NaN"),
-    ] {
-        let err = stderr(&deltaspace(&[&args[..], &["--out", out]].concat()[..]));
-        let err = if err.contains("unexpected argument '--out'") {
-            stderr(&deltaspace(&args))
-        } else {
-            err
-        };
-        assert!(err.contains(needle), "{args:?}: {needle:?} not in {err}");
-        assert!(err.len() < 400, "{err}");
-    }
-    // A check that compares nothing fails.
-    let output = deltaspace(&["check", "--samples", "1"]);
-    if common::has_gpu() {
-        assert_eq!(output.status.code(), Some(1));
-        assert!(ok_or_stdout(&output).contains("FAIL: nothing was compared"));
-    }
-    // WGPU_BACKEND set but empty searches no backend: an error, not a quiet CPU run; and a
-    // named adapter is required for the figures of a CPU map too.
-    let empty = command(&["map", "--step", "20", "--summary-only", "--out", out])
-        .env("WGPU_BACKEND", "")
-        .output()
-        .unwrap();
-    refused(empty, &["WGPU_BACKEND = ''"]);
-    refused(
-        deltaspace(&[
-            "map",
-            "--backend",
-            "cpu",
-            "--adapter",
-            "nvidia",
-            "--step",
-            "20",
-            "--out",
-            out,
-        ]),
-        &["--adapter = 'nvidia'"],
-    );
-    // The current folder is never swapped away.
-    let run = common::run_cli(
-        dir.path(),
-        &[
-            "map",
-            "--backend",
-            "cpu",
-            "--step",
-            "20",
-            "--no-render",
-            "--out",
-            ".",
-        ],
-        "",
-    );
-    run.assert_exit(1, &["is the current folder or holds it"]);
-    // A waypoint beyond 1e6 mm is named as such, not blamed on --dt.
-    let waypoints = write(
-        dir.path(),
-        "w.toml",
-        "points = [[1e308, 0, 400], [0, 0, 410]]\nv_max = 10\na_max = 100\n",
-    );
-    let err = stderr(&deltaspace(&["traj", "--waypoints", &waypoints]));
-    assert!(
-        err.contains("points[0][0]") && !err.contains("--dt"),
-        "{err}"
-    );
-}
-
-/// stdout of a run, whatever its exit.
-fn ok_or_stdout(output: &std::process::Output) -> String {
-    String::from_utf8_lossy(&output.stdout).into_owned()
 }

@@ -20,6 +20,7 @@ mod output;
 mod progress;
 mod robot_file;
 mod roundtrip;
+pub mod simulation;
 mod summary;
 mod swap;
 pub mod sweep;

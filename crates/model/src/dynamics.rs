@@ -44,14 +44,24 @@ pub struct Forces {
 }
 
 /// The legs' motion, and the efforts and leg forces without friction (kg·mm/s²).
-struct Solved {
-    legs: [LegMotion; 3],
-    effort: [f64; 3],
-    tension: [f64; 3],
+pub(crate) struct Solved {
+    pub legs: [LegMotion; 3],
+    pub effort: [f64; 3],
+    pub tension: [f64; 3],
+}
+
+/// c·q̇ + F_c·sign(q̇), N: none at rest.
+pub(crate) fn friction_effort(friction: Friction, rate: f64) -> f64 {
+    let coulomb = if rate == 0.0 {
+        0.0
+    } else {
+        friction.coulomb * rate.signum()
+    };
+    friction.viscous * rate + coulomb
 }
 
 /// [`Solved`] for `state`.
-fn solve(
+pub(crate) fn solve(
     model: &Model,
     masses: &Masses,
     state: &State,
@@ -91,13 +101,7 @@ pub fn inverse_dynamics(
         tension,
     } = solve(model, masses, state, rods, GRAVITY_MM_S2)?;
     let effort: [f64; 3] = std::array::from_fn(|i| {
-        let rate = legs[i].q_dot;
-        let coulomb = if rate == 0.0 {
-            0.0
-        } else {
-            friction.coulomb * rate.signum()
-        };
-        effort[i] * N_PER_KG_MM_S2 + friction.viscous * rate + coulomb
+        effort[i] * N_PER_KG_MM_S2 + friction_effort(friction, legs[i].q_dot)
     });
     let q_dot = legs.map(|leg| leg.q_dot);
     Ok(Forces {

@@ -6,6 +6,7 @@
 mod dynamics;
 mod errors;
 mod excerpt;
+mod forward_dynamics;
 mod geometry;
 mod grid;
 mod kinematics;
@@ -20,6 +21,7 @@ mod scan;
 pub use dynamics::{inverse_dynamics, rest_affine, DynamicsSample, Forces, Friction, RestAffine};
 pub use errors::{DynamicsError, FkError, GeometryError, GridError, IkError, IkFailure};
 pub use excerpt::{excerpt, toml_message, EXCERPT_CHARS};
+pub use forward_dynamics::{equation_of_motion, forward_dynamics, EquationOfMotion};
 pub use geometry::{
     check_mass, Actuators, Architecture, Geometry, Masses, MAX_FORCE_N, MAX_LENGTH_MM, MAX_MASS_KG,
     MIN_AZIMUTH_GAP_DEG,

@@ -11,12 +11,12 @@ use super::TrajectoryError;
 pub const MAX_NUMBER: f64 = 1e9;
 
 /// Field readers that turn every mistake into an error naming the field.
-pub(super) struct Reader<'a> {
+pub(crate) struct Reader<'a> {
     pub origin: &'a str,
 }
 
 impl Reader<'_> {
-    pub(super) fn reject_unknown(
+    pub(crate) fn reject_unknown(
         &self,
         table: &toml::Table,
         prefix: &str,
@@ -32,7 +32,7 @@ impl Reader<'_> {
         }
     }
 
-    pub(super) fn wrong_type(
+    pub(crate) fn wrong_type(
         &self,
         field: &str,
         expected: &str,
@@ -46,7 +46,7 @@ impl Reader<'_> {
         }
     }
 
-    pub(super) fn out_of_range(&self, field: &str, value: f64, accepted: &str) -> TrajectoryError {
+    pub(crate) fn out_of_range(&self, field: &str, value: f64, accepted: &str) -> TrajectoryError {
         TrajectoryError::OutOfRange {
             origin: self.origin.to_string(),
             field: field.to_string(),
@@ -55,7 +55,7 @@ impl Reader<'_> {
         }
     }
 
-    pub(super) fn choice(&self, field: &str, value: &str, accepted: &str) -> TrajectoryError {
+    pub(crate) fn choice(&self, field: &str, value: &str, accepted: &str) -> TrajectoryError {
         TrajectoryError::UnknownChoice {
             origin: self.origin.to_string(),
             field: field.to_string(),
@@ -64,7 +64,7 @@ impl Reader<'_> {
         }
     }
 
-    pub(super) fn conflict(&self, field: &str, message: &str) -> TrajectoryError {
+    pub(crate) fn conflict(&self, field: &str, message: &str) -> TrajectoryError {
         TrajectoryError::Conflict {
             origin: self.origin.to_string(),
             field: field.to_string(),
@@ -72,7 +72,7 @@ impl Reader<'_> {
         }
     }
 
-    pub(super) fn string<'v>(
+    pub(crate) fn string<'v>(
         &self,
         value: &'v toml::Value,
         field: &str,
@@ -84,7 +84,7 @@ impl Reader<'_> {
 
     /// A finite number of magnitude at most [`MAX_NUMBER`]; TOML integers are accepted
     /// (`v_max = [3, 7, 3]`).
-    pub(super) fn number(&self, value: &toml::Value, field: &str) -> Result<f64, TrajectoryError> {
+    pub(crate) fn number(&self, value: &toml::Value, field: &str) -> Result<f64, TrajectoryError> {
         let number = match value {
             toml::Value::Integer(int) => *int as f64,
             toml::Value::Float(float) => *float,
@@ -102,7 +102,7 @@ impl Reader<'_> {
 
     /// Three coordinates in mm, each of magnitude at most [`MAX_LENGTH_MM`] (what `ik`
     /// accepts).
-    pub(super) fn position(
+    pub(crate) fn position(
         &self,
         value: &toml::Value,
         field: &str,
@@ -121,7 +121,7 @@ impl Reader<'_> {
     }
 
     /// Three numbers; with `broadcast`, one number stands for all three axes.
-    pub(super) fn vec3(
+    pub(crate) fn vec3(
         &self,
         value: &toml::Value,
         field: &str,
@@ -151,7 +151,7 @@ impl Reader<'_> {
     }
 
     /// Three limits, each finite and > 0.
-    pub(super) fn limits(
+    pub(crate) fn limits(
         &self,
         value: &toml::Value,
         field: &str,
@@ -174,7 +174,7 @@ impl Reader<'_> {
         Ok(limits)
     }
 
-    pub(super) fn points(&self, table: &toml::Table) -> Result<Vec<DVec3>, TrajectoryError> {
+    pub(crate) fn points(&self, table: &toml::Table) -> Result<Vec<DVec3>, TrajectoryError> {
         let value = table
             .get("points")
             .ok_or_else(|| TrajectoryError::MissingField {

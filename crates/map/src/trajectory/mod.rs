@@ -11,7 +11,7 @@
 //! [`plot_forces`], [`plot_path`].
 
 mod error;
-mod fields;
+pub(crate) mod fields;
 mod figure;
 pub mod forces;
 pub mod plan;

@@ -128,6 +128,9 @@ pub struct Waypoints {
     pub joint_a_max: Option<[f64; 3]>,
     /// The payload of this trajectory, kg, in place of the robot's `[masses] payload_kg`.
     pub payload_kg: Option<f64>,
+    /// The `[control]` table, which `simulate` reads (`crate::simulation::ControlSpec`);
+    /// `traj` plans without it.
+    pub control: Option<toml::Table>,
 }
 
 /// Command-line replacements for the file's choices (the seed runs one example twice, once
@@ -138,7 +141,7 @@ pub struct Overrides {
     pub planner: Option<Planner>,
 }
 
-const TOP_KEYS: [&str; 14] = [
+const TOP_KEYS: [&str; 15] = [
     "name",
     "planner",
     "offset",
@@ -153,6 +156,7 @@ const TOP_KEYS: [&str; 14] = [
     "joint_a_max",
     "payload_kg",
     "segments",
+    "control",
 ];
 const SEGMENT_KEYS: [&str; 6] = ["mode", "v_max", "a_max", "j_max", "dwell", "blend"];
 
@@ -359,7 +363,18 @@ impl Waypoints {
             }
         };
 
+        let control = match table.get("control") {
+            None => None,
+            Some(value) => Some(
+                value
+                    .as_table()
+                    .ok_or_else(|| reader.wrong_type("control", "a table", value))?
+                    .clone(),
+            ),
+        };
+
         Ok(Waypoints {
+            control,
             origin: origin.to_string(),
             name,
             planner,

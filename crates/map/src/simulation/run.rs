@@ -1,0 +1,452 @@
+//! The closed loop in f64 (DESIGN §10): the plant integrated with RK4 in task coordinates
+//! (p, v), the joints from IK; the controller at its own period. Its f32 twin is
+//! `shaders/simulate_linear.wgsl` (many runs per dispatch, `simulate --batch`).
+//!
+//! Each integration step of h: at a control tick the controller reads the joints (quantised
+//! by the encoder, rates by backward difference where there is one) and holds its feedback
+//! kp·e + kd·ė for the control period; the feed-forward (the model's inverse dynamics of
+//! the command, or its holding effort at the commanded pose) is a function of time and is
+//! evaluated at every RK4 stage. The effort, feed-forward plus feedback, saturates at the
+//! limit. The plant's acceleration solves M(p)·a = E − h(p, v) with the plant's masses and
+//! friction ([`deltaspace_model::equation_of_motion`]).
+
+use glam::{DMat3, DVec3};
+
+use deltaspace_model::{
+    equation_of_motion, evaluate, ik, inverse_dynamics, jacobian, Friction, Masses, Model,
+    RodModel, State,
+};
+
+use super::command::{Command, Commanded};
+use super::control::Controller;
+
+/// Everything one run needs, resolved.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimSetup {
+    pub plant: Masses,
+    pub plant_friction: Friction,
+    /// The controller's model of the plant (no friction).
+    pub model_masses: Masses,
+    pub controller: Controller,
+    /// N/mm, N·s/mm.
+    pub kp: f64,
+    pub kd: f64,
+    /// The integration step, s.
+    pub dt: f64,
+    pub steps_per_control: u32,
+    pub controls_per_sample: u32,
+    /// The number of integration steps.
+    pub steps: u64,
+    /// Encoder resolution, mm (0: exact).
+    pub encoder_mm: f64,
+    pub effort_max: Option<f64>,
+    pub t2_min: f64,
+}
+
+/// One recorded instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimSample {
+    pub t: f64,
+    pub segment: usize,
+    pub p_cmd: DVec3,
+    pub p: DVec3,
+    pub v: DVec3,
+    pub q_cmd: [f64; 3],
+    pub q: [f64; 3],
+    /// The effort applied at this instant, N, after saturation.
+    pub effort: [f64; 3],
+    pub saturated: [bool; 3],
+}
+
+impl SimSample {
+    /// |p − p_cmd|, mm.
+    pub fn tracking_error(&self) -> f64 {
+        (self.p - self.p_cmd).length()
+    }
+}
+
+/// Why a run ended early.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stop {
+    pub t: f64,
+    pub p: DVec3,
+    /// "left_workspace", "near_type2" or "dynamics".
+    pub kind: &'static str,
+    pub message: String,
+}
+
+/// One stretch of time in which an actuator was saturated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Saturation {
+    /// 0-based actuator.
+    pub actuator: usize,
+    pub t_start: f64,
+    pub t_end: f64,
+    pub segment: usize,
+}
+
+/// Tracking error statistics over control ticks, mm.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ErrorStats {
+    pub max: f64,
+    pub sum_squares: f64,
+    pub count: u64,
+}
+
+impl ErrorStats {
+    pub fn add(&mut self, error: f64) {
+        self.max = self.max.max(error);
+        self.sum_squares += error * error;
+        self.count += 1;
+    }
+
+    pub fn rms(&self) -> f64 {
+        if self.count == 0 {
+            0.0
+        } else {
+            (self.sum_squares / self.count as f64).sqrt()
+        }
+    }
+}
+
+/// What a run produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimRun {
+    pub samples: Vec<SimSample>,
+    pub tracking: ErrorStats,
+    /// Per segment, then one for the settling phase.
+    pub per_segment: Vec<ErrorStats>,
+    /// |p − p_cmd| at the last instant, mm.
+    pub final_error: f64,
+    pub effort_max: [f64; 3],
+    pub saturated_s: [f64; 3],
+    pub saturations: Vec<Saturation>,
+    /// ∫ Σ Eᵢ·q̇ᵢ dt, J, and its positive part per actuator summed.
+    pub energy_j: f64,
+    pub positive_work_j: f64,
+    /// The simulated time, s (less than planned where it stopped).
+    pub simulated_s: f64,
+    pub stop: Option<Stop>,
+}
+
+/// Joint-space gains from a closed-loop frequency and damping: kp = m·ω², kd = 2ζ·m·ω, m
+/// the largest diagonal term of the model's joint-space mass matrix Kₐ·J⁻¹ at `p` (N/mm,
+/// N·s/mm).
+pub fn default_gains(
+    model: &Model,
+    masses: &Masses,
+    p: DVec3,
+    bandwidth_hz: f64,
+    damping_ratio: f64,
+) -> Result<(f64, f64), String> {
+    let eom = equation_of_motion(
+        model,
+        masses,
+        Friction::default(),
+        p,
+        DVec3::ZERO,
+        RodModel::Exact,
+    )
+    .map_err(|err| err.to_string())?;
+    let [j0, j1, j2] = jacobian(model, p, eom.q);
+    // q̇ = J·v with J's rows jᵢ: a = J⁻¹·q̈, so E = Kₐ·J⁻¹·q̈.
+    let j_inv = DMat3::from_cols(j0, j1, j2).transpose().inverse();
+    let [k0, k1, k2] = eom.mass_rows;
+    let joint_mass = DMat3::from_cols(k0, k1, k2).transpose() * j_inv;
+    let m = (0..3).map(|i| joint_mass.col(i)[i]).fold(0.0, f64::max);
+    let omega = 2.0 * std::f64::consts::PI * bandwidth_hz;
+    Ok((m * omega * omega, 2.0 * damping_ratio * m * omega))
+}
+
+/// The joints and their rates at (p, v).
+fn joints(model: &Model, p: DVec3, v: DVec3) -> Result<([f64; 3], [f64; 3]), String> {
+    let q = ik(model, p).map_err(|err| err.to_string())?;
+    let rows = jacobian(model, p, q);
+    Ok((q, rows.map(|row| row.dot(v))))
+}
+
+/// The controller's feed-forward at one commanded instant, N.
+fn feedforward(model: &Model, setup: &SimSetup, command: &Commanded) -> Result<[f64; 3], String> {
+    let state = match setup.controller {
+        Controller::None => return Ok([0.0; 3]),
+        Controller::PdGravity => State::at_rest(command.p),
+        Controller::ComputedEffort => State {
+            p: command.p,
+            v: command.v,
+            a: command.a,
+        },
+    };
+    inverse_dynamics(
+        model,
+        &setup.model_masses,
+        Friction::default(),
+        &state,
+        RodModel::Exact,
+    )
+    .map(|forces| forces.effort)
+    .map_err(|err| format!("the controller's model at the commanded pose: {err}"))
+}
+
+fn saturate(effort: [f64; 3], limit: Option<f64>) -> ([f64; 3], [bool; 3]) {
+    match limit {
+        None => (effort, [false; 3]),
+        Some(limit) => (
+            effort.map(|e| e.clamp(-limit, limit)),
+            effort.map(|e| e.abs() > limit),
+        ),
+    }
+}
+
+/// The plant's (v, a) and the power Σ Eᵢ·q̇ᵢ (W per actuator) at one stage.
+fn plant(
+    model: &Model,
+    setup: &SimSetup,
+    p: DVec3,
+    v: DVec3,
+    effort: [f64; 3],
+) -> Result<(DVec3, [f64; 3]), String> {
+    let eom = equation_of_motion(
+        model,
+        &setup.plant,
+        setup.plant_friction,
+        p,
+        v,
+        RodModel::Exact,
+    )
+    .map_err(|err| err.to_string())?;
+    let power = std::array::from_fn(|i| effort[i] * eom.q_dot[i] * 1e-3);
+    Ok((eom.acceleration(effort), power))
+}
+
+/// Runs the closed loop from the command's start at rest, `setup.steps` steps of `setup.dt`.
+pub fn simulate(model: &Model, command: &dyn Command, setup: &SimSetup) -> SimRun {
+    let h = setup.dt;
+    let mut run = SimRun {
+        samples: Vec::new(),
+        tracking: ErrorStats::default(),
+        per_segment: vec![ErrorStats::default(); command.segments() + 1],
+        final_error: 0.0,
+        effort_max: [0.0; 3],
+        saturated_s: [0.0; 3],
+        saturations: Vec::new(),
+        energy_j: 0.0,
+        positive_work_j: 0.0,
+        simulated_s: 0.0,
+        stop: None,
+    };
+    let start = match command.at(0.0) {
+        Ok(start) => start,
+        Err(message) => {
+            run.stop = Some(Stop {
+                t: 0.0,
+                p: DVec3::NAN,
+                kind: "dynamics",
+                message,
+            });
+            return run;
+        }
+    };
+    let (mut p, mut v) = (start.p, DVec3::ZERO);
+    let mut feedback = [0.0; 3];
+    let mut measured_prev: Option<[f64; 3]> = None;
+    let mut open: [Option<Saturation>; 3] = [None; 3];
+    let mut ff_cache: Option<(u64, Commanded, [f64; 3])> = None;
+    let ticks = setup.steps_per_control as u64;
+    let sample_every = ticks * setup.controls_per_sample as u64;
+    let mut last = None;
+    for step in 0..=setup.steps {
+        let t = step as f64 * h;
+        let stop = |kind, message| Stop {
+            t,
+            p,
+            kind,
+            message,
+        };
+        // The command and feed-forward at t (the previous step's end).
+        let (now, ff_now) = match ff_cache.take().filter(|(at, _, _)| *at == step) {
+            Some((_, now, ff)) => (now, ff),
+            None => match command
+                .at(t)
+                .and_then(|now| Ok((now, feedforward(model, setup, &now)?)))
+            {
+                Ok(pair) => pair,
+                Err(message) => {
+                    run.stop = Some(stop("dynamics", message));
+                    break;
+                }
+            },
+        };
+        let is_tick = step % ticks == 0;
+        let is_end = step == setup.steps;
+        if is_tick || is_end {
+            let sample = evaluate(model, p);
+            if !sample.reachable {
+                let why = ik(model, p)
+                    .err()
+                    .map_or("outside the stroke".into(), |e| e.to_string());
+                run.stop = Some(stop(
+                    "left_workspace",
+                    format!("the platform left the workspace: {why}"),
+                ));
+                break;
+            }
+            if sample.t2 < setup.t2_min {
+                run.stop = Some(stop(
+                    "near_type2",
+                    format!(
+                        "t2 = {:.4} fell below t2_min = {} (a type-2 singularity nears)",
+                        sample.t2, setup.t2_min
+                    ),
+                ));
+                break;
+            }
+            let (q, q_dot) = match joints(model, p, v) {
+                Ok(joints) => joints,
+                Err(message) => {
+                    run.stop = Some(stop("left_workspace", message));
+                    break;
+                }
+            };
+            let (q_cmd, q_dot_cmd) = match joints(model, now.p, now.v) {
+                Ok(joints) => joints,
+                Err(message) => {
+                    run.stop = Some(stop("dynamics", format!("the command: {message}")));
+                    break;
+                }
+            };
+            let error = (p - now.p).length();
+            run.tracking.add(error);
+            run.per_segment[now.segment].add(error);
+            run.final_error = error;
+            if is_tick && setup.controller != Controller::None {
+                let (q_m, q_dot_m) = if setup.encoder_mm > 0.0 {
+                    let q_m = q.map(|q| (q / setup.encoder_mm).round() * setup.encoder_mm);
+                    let period = h * ticks as f64;
+                    let rate = match measured_prev {
+                        Some(prev) => std::array::from_fn(|i| (q_m[i] - prev[i]) / period),
+                        None => [0.0; 3],
+                    };
+                    measured_prev = Some(q_m);
+                    (q_m, rate)
+                } else {
+                    (q, q_dot)
+                };
+                feedback = std::array::from_fn(|i| {
+                    setup.kp * (q_cmd[i] - q_m[i]) + setup.kd * (q_dot_cmd[i] - q_dot_m[i])
+                });
+            }
+            let (effort, saturated) = saturate(add(ff_now, feedback), setup.effort_max);
+            if step % sample_every == 0 || is_end {
+                run.samples.push(SimSample {
+                    t,
+                    segment: now.segment,
+                    p_cmd: now.p,
+                    p,
+                    v,
+                    q_cmd,
+                    q,
+                    effort,
+                    saturated,
+                });
+            }
+        }
+        run.simulated_s = t;
+        last = Some(now);
+        if is_end {
+            break;
+        }
+        // One RK4 step; stages at t, t + h/2 (twice) and t + h.
+        let mid = match command
+            .at(t + 0.5 * h)
+            .and_then(|c| Ok((c, feedforward(model, setup, &c)?)))
+        {
+            Ok(pair) => pair,
+            Err(message) => {
+                run.stop = Some(stop("dynamics", message));
+                break;
+            }
+        };
+        let end = match command
+            .at(t + h)
+            .and_then(|c| Ok((c, feedforward(model, setup, &c)?)))
+        {
+            Ok(pair) => pair,
+            Err(message) => {
+                run.stop = Some(stop("dynamics", message));
+                break;
+            }
+        };
+        let efforts =
+            [ff_now, mid.1, mid.1, end.1].map(|ff| saturate(add(ff, feedback), setup.effort_max));
+        let (effort0, saturated0) = efforts[0];
+        for i in 0..3 {
+            run.effort_max[i] = run.effort_max[i].max(effort0[i].abs());
+            account_saturation(&mut run, &mut open[i], i, saturated0[i], t, h, now.segment);
+        }
+        let stages = (|| -> Result<_, String> {
+            let (a1, w1) = plant(model, setup, p, v, efforts[0].0)?;
+            let (p2, v2) = (p + 0.5 * h * v, v + 0.5 * h * a1);
+            let (a2, w2) = plant(model, setup, p2, v2, efforts[1].0)?;
+            let (p3, v3) = (p + 0.5 * h * v2, v + 0.5 * h * a2);
+            let (a3, w3) = plant(model, setup, p3, v3, efforts[2].0)?;
+            let (p4, v4) = (p + h * v3, v + h * a3);
+            let (a4, w4) = plant(model, setup, p4, v4, efforts[3].0)?;
+            let dp = (h / 6.0) * (v + 2.0 * v2 + 2.0 * v3 + v4);
+            let dv = (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4);
+            let power = |i: usize| (w1[i] + 2.0 * w2[i] + 2.0 * w3[i] + w4[i]) * (h / 6.0);
+            Ok((dp, dv, [power(0), power(1), power(2)]))
+        })();
+        match stages {
+            Ok((dp, dv, work)) => {
+                p += dp;
+                v += dv;
+                run.energy_j += work.iter().sum::<f64>();
+                run.positive_work_j += work.iter().map(|w| w.max(0.0)).sum::<f64>();
+            }
+            Err(message) => {
+                run.stop = Some(stop("dynamics", format!("the plant: {message}")));
+                break;
+            }
+        }
+        ff_cache = Some((step + 1, end.0, end.1));
+    }
+    let t_end = run.simulated_s;
+    for (i, slot) in open.iter_mut().enumerate() {
+        if let Some(mut interval) = slot.take() {
+            interval.t_end = t_end;
+            run.saturations.push(interval);
+            let _ = i;
+        }
+    }
+    run.saturations
+        .sort_by(|a, b| a.t_start.total_cmp(&b.t_start));
+    let _ = last;
+    run
+}
+
+fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    std::array::from_fn(|i| a[i] + b[i])
+}
+
+fn account_saturation(
+    run: &mut SimRun,
+    open: &mut Option<Saturation>,
+    actuator: usize,
+    saturated: bool,
+    t: f64,
+    h: f64,
+    segment: usize,
+) {
+    if saturated {
+        run.saturated_s[actuator] += h;
+        open.get_or_insert(Saturation {
+            actuator,
+            t_start: t,
+            t_end: t,
+            segment,
+        });
+    } else if let Some(mut interval) = open.take() {
+        interval.t_end = t;
+        run.saturations.push(interval);
+    }
+}

@@ -7,7 +7,7 @@ use clap::{Parser, Subcommand};
 
 use crate::args::FRAME_HELP;
 use crate::commands::{
-    bench, check, demo, forces, ikfk, info, jointmap, map, render, robots, sweep, traj,
+    bench, check, demo, forces, ikfk, info, jointmap, map, render, robots, simulate, sweep, traj,
 };
 use crate::errors::CommandError;
 
@@ -60,6 +60,9 @@ pub enum Command {
     /// Plan a moveL/moveJ trajectory through waypoints and check every sample against the robot.
     #[command(long_about = FRAME_HELP)]
     Traj(traj::TrajArgs),
+    /// Follow a planned trajectory in closed loop with the robot's dynamics and a controller:
+    /// tracking error, efforts, saturation (or many runs of one with --batch).
+    Simulate(simulate::SimulateArgs),
 }
 
 impl Command {
@@ -81,6 +84,7 @@ impl Command {
             Command::Sweep(args) => sweep::run(args),
             Command::SweepMerge(args) => sweep::run_merge_command(args),
             Command::Traj(args) => traj::run(args),
+            Command::Simulate(args) => simulate::run(args),
         }
     }
 }

@@ -10,6 +10,7 @@ pub mod jointmap;
 pub mod map;
 pub mod render;
 pub mod robots;
+pub mod simulate;
 pub mod sweep;
 pub mod traj;
 

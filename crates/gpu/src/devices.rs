@@ -3,6 +3,7 @@
 
 use deltaspace_map::figures::FigureRenderer;
 use deltaspace_map::jointmap::ForwardEvaluator;
+use deltaspace_map::simulation::batch::BatchRunner;
 use deltaspace_map::{Accelerator, Device, Evaluator, GpuError};
 
 use crate::render::Renderer;
@@ -34,5 +35,13 @@ impl Device for GpuContext {
 
     fn renderer(&self) -> Result<Box<dyn FigureRenderer>, GpuError> {
         Ok(Box::new(Renderer { ctx: self.clone() }))
+    }
+
+    fn simulator(&self) -> Result<Box<dyn BatchRunner>, GpuError> {
+        // MERGE-PENDING: GpuBatch from the sim-gpu branch.
+        Err(GpuError::NoAdapter {
+            requested: " for simulate --batch".into(),
+            available: "pending".into(),
+        })
     }
 }

@@ -3,6 +3,7 @@
 
 use crate::figures::FigureRenderer;
 use crate::jointmap::ForwardEvaluator;
+use crate::simulation::batch::BatchRunner;
 use crate::{CpuEvaluator, Evaluator, GpuError};
 
 /// Where a map is computed.
@@ -50,6 +51,8 @@ pub trait Device {
     fn forward(&self) -> Result<Box<dyn ForwardEvaluator>, GpuError>;
     /// The figure renderer.
     fn renderer(&self) -> Result<Box<dyn FigureRenderer>, GpuError>;
+    /// The closed-loop batch simulator (`simulate --batch`).
+    fn simulator(&self) -> Result<Box<dyn BatchRunner>, GpuError>;
 }
 
 /// What [`choose`] decided: a device, or the CPU (with why, when `auto` fell back to it).

@@ -59,18 +59,19 @@ pub fn equation_of_motion(
     state.validate()?;
     masses.validate().map_err(DynamicsError::Masses)?;
     let bias = solve(model, masses, &state, rods, GRAVITY_MM_S2)?;
-    let mut mass_rows = [DVec3::ZERO; 3];
-    for axis in 0..3 {
+    // Column `axis` of M: the efforts of a unit acceleration along it, gravity off, at rest.
+    let mut columns = [[0.0; 3]; 3];
+    for (axis, column) in columns.iter_mut().enumerate() {
         let unit = State {
             p,
             v: DVec3::ZERO,
             a: DVec3::AXES[axis],
         };
-        let column = solve(model, masses, &unit, rods, 0.0)?;
-        for leg in 0..3 {
-            mass_rows[leg][axis] = column.effort[leg] * N_PER_KG_MM_S2;
-        }
+        let solved = solve(model, masses, &unit, rods, 0.0)?;
+        *column = solved.effort.map(|e| e * N_PER_KG_MM_S2);
     }
+    let mass_rows =
+        std::array::from_fn(|leg| DVec3::new(columns[0][leg], columns[1][leg], columns[2][leg]));
     let q_dot = bias.legs.map(|leg| leg.q_dot);
     Ok(EquationOfMotion {
         mass_rows,

@@ -70,7 +70,7 @@ fn output_columns(architecture: Architecture) -> [&'static str; 7] {
 }
 
 /// The `[masses]` fields an architecture needs.
-fn mass_fields(architecture: Architecture) -> &'static str {
+pub(crate) fn mass_fields(architecture: Architecture) -> &'static str {
     match architecture {
         Architecture::LinearDelta => "slider_kg, rod_kg, platform_kg",
     }

@@ -8,6 +8,8 @@ mod forces;
 mod jointmap;
 mod map;
 mod render;
+mod simulate;
+mod simulate_batch;
 mod sweep;
 mod traj;
 
@@ -22,5 +24,10 @@ pub use jointmap::{run_jointmap, JointMapOutcome, JointMapRequest, JointSpacing}
 pub use map::{run_map, validate_thresholds, MapOutcome, MapRequest};
 use render::renderer;
 pub use render::{draw_pose, render_folder, PoseOutcome};
+pub use simulate::{prepare, run_simulate, Prepared, SimulateOutcome, SimulateRequest};
+pub use simulate_batch::{
+    run_simulate_batch, BatchOutcome, BatchRate, BatchSummary, LaneDifferences,
+    SimulateBatchRequest,
+};
 pub use sweep::{run_merge, run_sweep, MergeOutcome, SweepOutcome, SweepRequest};
 pub use traj::{file_safe, run_traj, TrajOutcome, TrajRequest};

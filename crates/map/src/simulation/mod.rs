@@ -6,9 +6,14 @@
 //! deltaspace-gpu.
 
 pub mod batch;
+pub mod batch_spec;
 pub mod command;
 pub mod control;
+pub mod plot_efforts;
+pub mod plot_tracking;
+pub mod report;
 pub mod run;
+pub mod samples_csv;
 pub mod setup;
 
 pub use command::{Command, Commanded, PlanCommand};

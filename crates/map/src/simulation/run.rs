@@ -13,8 +13,8 @@
 use glam::{DMat3, DVec3};
 
 use deltaspace_model::{
-    equation_of_motion, evaluate, ik, inverse_dynamics, jacobian, Friction, Masses, Model,
-    RodModel, State,
+    equation_of_motion, evaluate, ik, inverse_dynamics, jacobian, DynamicsError, Friction, Masses,
+    Model, RodModel, State,
 };
 
 use super::command::{Command, Commanded};
@@ -204,7 +204,7 @@ fn plant(
     p: DVec3,
     v: DVec3,
     effort: [f64; 3],
-) -> Result<(DVec3, [f64; 3]), String> {
+) -> Result<(DVec3, [f64; 3]), DynamicsError> {
     let eom = equation_of_motion(
         model,
         &setup.plant,
@@ -212,8 +212,7 @@ fn plant(
         p,
         v,
         RodModel::Exact,
-    )
-    .map_err(|err| err.to_string())?;
+    )?;
     let power = std::array::from_fn(|i| effort[i] * eom.q_dot[i] * 1e-3);
     Ok((eom.acceleration(effort), power))
 }
@@ -253,7 +252,6 @@ pub fn simulate(model: &Model, command: &dyn Command, setup: &SimSetup) -> SimRu
     let mut ff_cache: Option<(u64, Commanded, [f64; 3])> = None;
     let ticks = setup.steps_per_control as u64;
     let sample_every = ticks * setup.controls_per_sample as u64;
-    let mut last = None;
     for step in 0..=setup.steps {
         let t = step as f64 * h;
         let stop = |kind, message| Stop {
@@ -351,7 +349,6 @@ pub fn simulate(model: &Model, command: &dyn Command, setup: &SimSetup) -> SimRu
             }
         }
         run.simulated_s = t;
-        last = Some(now);
         if is_end {
             break;
         }
@@ -383,7 +380,7 @@ pub fn simulate(model: &Model, command: &dyn Command, setup: &SimSetup) -> SimRu
             run.effort_max[i] = run.effort_max[i].max(effort0[i].abs());
             account_saturation(&mut run, &mut open[i], i, saturated0[i], t, h, now.segment);
         }
-        let stages = (|| -> Result<_, String> {
+        let stages = (|| -> Result<_, DynamicsError> {
             let (a1, w1) = plant(model, setup, p, v, efforts[0].0)?;
             let (p2, v2) = (p + 0.5 * h * v, v + 0.5 * h * a1);
             let (a2, w2) = plant(model, setup, p2, v2, efforts[1].0)?;
@@ -403,24 +400,28 @@ pub fn simulate(model: &Model, command: &dyn Command, setup: &SimSetup) -> SimRu
                 run.energy_j += work.iter().sum::<f64>();
                 run.positive_work_j += work.iter().map(|w| w.max(0.0)).sum::<f64>();
             }
-            Err(message) => {
-                run.stop = Some(stop("dynamics", format!("the plant: {message}")));
+            Err(err) => {
+                // Between ticks an RK4 stage may already be outside: the same stop as at a tick.
+                let kind = match err {
+                    DynamicsError::Unreachable(_) => "left_workspace",
+                    DynamicsError::TypeTwo { .. } => "near_type2",
+                    _ => "dynamics",
+                };
+                run.stop = Some(stop(kind, format!("the plant: {err}")));
                 break;
             }
         }
         ff_cache = Some((step + 1, end.0, end.1));
     }
     let t_end = run.simulated_s;
-    for (i, slot) in open.iter_mut().enumerate() {
+    for slot in open.iter_mut() {
         if let Some(mut interval) = slot.take() {
             interval.t_end = t_end;
             run.saturations.push(interval);
-            let _ = i;
         }
     }
     run.saturations
         .sort_by(|a, b| a.t_start.total_cmp(&b.t_start));
-    let _ = last;
     run
 }
 

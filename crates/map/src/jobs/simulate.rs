@@ -1,0 +1,153 @@
+//! `deltaspace simulate`: plan a waypoint file with `traj`'s planner, follow it in closed
+//! loop with the robot's dynamics, and write samples.csv, report.json, tracking.png and
+//! efforts.png.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use deltaspace_model::Masses;
+
+use super::forces::mass_fields;
+use super::traj::file_safe;
+use crate::output::parent_of;
+use crate::simulation::report::{ReportInputs, SimReport};
+use crate::simulation::{
+    plot_efforts, plot_tracking, resolve, samples_csv, simulate, ControlOverrides, ControlSpec,
+    PlanCommand, Resolved,
+};
+use crate::trajectory::{forces, plan, Dynamics, Overrides, Plan, Waypoints};
+use crate::{resolve_model, write_atomic, write_bytes_atomic, Error, InsideFolder, LockMode};
+
+/// What to simulate.
+#[derive(Debug, Clone)]
+pub struct SimulateRequest {
+    pub robot: String,
+    pub waypoints: PathBuf,
+    /// Output folder; default deltaspace-out/<robot>/simulate.
+    pub out: Option<PathBuf>,
+    pub overrides: Overrides,
+    /// `--payload`, kg: the trajectory's payload (the model's; the plant adds the error).
+    pub payload_kg: Option<f64>,
+    pub control: ControlOverrides,
+}
+
+/// What a run produced.
+pub struct SimulateOutcome {
+    pub report: SimReport,
+    /// report.json's text.
+    pub json: String,
+}
+
+/// Everything a simulation of a waypoint file starts from (shared with `simulate --batch`).
+pub struct Prepared {
+    pub geometry: deltaspace_model::Geometry,
+    pub model: deltaspace_model::Model,
+    pub waypoints: Waypoints,
+    pub plan: Plan,
+    /// The robot's masses with the trajectory's payload.
+    pub masses: Masses,
+    pub spec: ControlSpec,
+}
+
+/// Reads the robot and the waypoint file, plans, and checks the `[control]` table with the
+/// command line's replacements.
+pub fn prepare(
+    robot: &str,
+    waypoints: &std::path::Path,
+    overrides: Overrides,
+    payload_kg: Option<f64>,
+    control: &ControlOverrides,
+) -> Result<Prepared, Error> {
+    let (geometry, model) = resolve_model(robot)?;
+    let waypoints = Waypoints::from_file(waypoints, overrides)?;
+    let spec = ControlSpec::from_table(waypoints.control.as_ref(), &waypoints.origin, control)?;
+    let masses = match forces::setup(&geometry, waypoints.payload_kg, payload_kg)? {
+        Dynamics::Computed(setup) => setup.masses,
+        Dynamics::NotComputed(_) => {
+            return Err(Error::NoMasses {
+                robot: geometry.name.clone(),
+                fields: mass_fields(geometry.architecture),
+            })
+        }
+    };
+    let plan = plan(&model, &waypoints)?;
+    Ok(Prepared {
+        geometry,
+        model,
+        waypoints,
+        plan,
+        masses,
+        spec,
+    })
+}
+
+pub fn run_simulate(request: &SimulateRequest) -> Result<SimulateOutcome, Error> {
+    let prepared = prepare(
+        &request.robot,
+        &request.waypoints,
+        request.overrides,
+        request.payload_kg,
+        &request.control,
+    )?;
+    let Prepared {
+        geometry,
+        model,
+        waypoints,
+        plan,
+        masses,
+        spec,
+    } = &prepared;
+    let command = PlanCommand { model, plan };
+    let resolved: Resolved = resolve(
+        model,
+        &command,
+        *masses,
+        geometry.actuators.unwrap_or_default(),
+        spec,
+    )?;
+    let started = Instant::now();
+    let run = simulate(model, &command, &resolved.setup);
+    let wall_s = started.elapsed().as_secs_f64();
+    let mut report = SimReport::build(
+        &ReportInputs {
+            robot: &geometry.name,
+            waypoints: &waypoints.origin,
+            name: waypoints.name.clone(),
+            planner: plan.planner.name(),
+            planned_s: plan.duration,
+            segments: plan.segments.len(),
+            spec,
+            resolved: &resolved,
+            wall_s,
+        },
+        &run,
+    );
+    let out = request.out.clone().unwrap_or_else(|| {
+        PathBuf::from("deltaspace-out")
+            .join(file_safe(&geometry.name))
+            .join("simulate")
+    });
+    let folder = InsideFolder::open(&out, parent_of(&out), LockMode::Shared)?;
+    let csv_path = out.join("samples.csv");
+    write_atomic(&csv_path, |writer| {
+        samples_csv::write(writer, &run.samples, plan.segments.len())
+    })?;
+    let labels = plot_tracking::SimLabels {
+        robot: &geometry.name,
+        controller: resolved.setup.controller.name(),
+        title_note: waypoints.name.as_deref().unwrap_or(""),
+    };
+    let tracking_path = out.join("tracking.png");
+    plot_tracking::draw(&tracking_path, &labels, &run)?;
+    let efforts_path = out.join("efforts.png");
+    plot_efforts::draw(&efforts_path, &labels, &run, resolved.setup.effort_max)?;
+    let report_path = out.join("report.json");
+    report.files = [&csv_path, &report_path, &tracking_path, &efforts_path]
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect();
+    let json = serde_json::to_string_pretty(&report).expect("the report is plain data");
+    write_bytes_atomic(&report_path, format!("{json}\n").as_bytes())?;
+    folder.finish();
+    Ok(SimulateOutcome { report, json })
+}

@@ -1,0 +1,345 @@
+//! `deltaspace simulate --batch F.toml`: many closed-loop runs of one trajectory, one lane
+//! each, on the GPU or the CPU (`BatchRunner`), into results.csv and batch.json; with
+//! `compare_cpu` the f64 CPU runs too, for the rates side by side and the largest lane
+//! differences.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use serde::Serialize;
+
+use super::simulate::{prepare, Prepared};
+use super::traj::file_safe;
+use crate::output::parent_of;
+use crate::simulation::batch::{
+    BatchProblem, BatchRunner, CommandTable, CpuBatch, LaneResult, LaneSpec,
+};
+use crate::simulation::batch_spec::{BatchFile, Variation};
+use crate::simulation::{resolve, ControlOverrides, ControlSpec, PlanCommand};
+use crate::trajectory::spec::{payload_in_range, payload_range};
+use crate::trajectory::{Overrides, TrajectoryError};
+use crate::{write_atomic, write_bytes_atomic, Error, InsideFolder, LockMode};
+
+#[derive(Debug, Clone)]
+pub struct SimulateBatchRequest {
+    pub spec: PathBuf,
+    /// `--robot`, where the spec names none.
+    pub robot: String,
+    pub out: Option<PathBuf>,
+    pub overrides: Overrides,
+    pub control: ControlOverrides,
+    pub compare_cpu: bool,
+}
+
+/// The rate of one backend.
+#[derive(Debug, Clone, Serialize)]
+pub struct BatchRate {
+    pub backend: &'static str,
+    pub adapter: String,
+    pub runs: usize,
+    pub wall_s: f64,
+    pub runs_per_s: f64,
+    pub simulated_s_per_wall_s: f64,
+}
+
+/// The largest differences of the compared backend from the CPU's f64 lanes.
+#[derive(Debug, Clone, Serialize, Default)]
+pub struct LaneDifferences {
+    pub tracking_max_mm: f64,
+    pub tracking_rms_mm: f64,
+    pub final_error_mm: f64,
+    pub effort_max_n: f64,
+    pub saturated_s: f64,
+    pub stops_differ: usize,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct BatchSummary {
+    pub robot: String,
+    pub spec: String,
+    pub waypoints: String,
+    pub controller: &'static str,
+    pub step_s: f64,
+    pub steps: u64,
+    pub simulated_s_per_run: f64,
+    pub runs: usize,
+    pub saturated_runs: usize,
+    pub stopped_runs: usize,
+    pub rate: BatchRate,
+    pub cpu_rate: Option<BatchRate>,
+    pub cpu_differences: Option<LaneDifferences>,
+    pub files: Vec<String>,
+}
+
+pub struct BatchOutcome {
+    pub summary: BatchSummary,
+    pub json: String,
+    /// Every run followed without saturation or a stop.
+    pub clean: bool,
+}
+
+const COLUMNS: [&str; 22] = [
+    "run",
+    "payload_kg",
+    "payload_error_kg",
+    "model_mass_scale",
+    "kp",
+    "kd",
+    "effort_max_n",
+    "tracking_max_mm",
+    "tracking_rms_mm",
+    "final_error_mm",
+    "effort_max_1",
+    "effort_max_2",
+    "effort_max_3",
+    "saturated_s_1",
+    "saturated_s_2",
+    "saturated_s_3",
+    "energy_j",
+    "simulated_s",
+    "stopped",
+    "stop_x_mm",
+    "stop_y_mm",
+    "stop_z_mm",
+];
+
+/// One lane: the variation applied to the base spec and payload.
+fn lane(
+    prepared: &Prepared,
+    command: &PlanCommand,
+    base: &ControlSpec,
+    variation: &Variation,
+) -> Result<(LaneSpec, crate::simulation::SimSetup), Error> {
+    let mut spec = *base;
+    let mut masses = prepared.masses;
+    for &(key, value) in variation {
+        match key {
+            "payload_kg" => {
+                if !payload_in_range(value) {
+                    return Err(TrajectoryError::BadOption {
+                        option: "vary.payload_kg".into(),
+                        value,
+                        accepted: payload_range(),
+                    }
+                    .into());
+                }
+                masses.payload_kg = value;
+            }
+            "payload_error_kg" => spec.payload_error_kg = value,
+            "model_mass_scale" => spec.model_mass_scale = value,
+            "kp" => spec.kp = Some(value),
+            "kd" => spec.kd = Some(value),
+            "effort_max_n" => spec.effort_max_n = Some(value),
+            _ => unreachable!("VARY_KEYS"),
+        }
+    }
+    spec.check(&|field, value, accepted| TrajectoryError::BadOption {
+        option: format!("vary.{field}"),
+        value,
+        accepted: accepted.into(),
+    })?;
+    let actuators = prepared.geometry.actuators.unwrap_or_default();
+    let setup = resolve(&prepared.model, command, masses, actuators, &spec)?.setup;
+    Ok((
+        LaneSpec {
+            plant: setup.plant,
+            model_masses: setup.model_masses,
+            kp: setup.kp,
+            kd: setup.kd,
+            effort_max: setup.effort_max,
+        },
+        setup,
+    ))
+}
+
+fn rate(runner: &dyn BatchRunner, runs: usize, wall_s: f64, simulated: f64) -> BatchRate {
+    BatchRate {
+        backend: runner.backend_name(),
+        adapter: runner.adapter(),
+        runs,
+        wall_s,
+        runs_per_s: runs as f64 / wall_s.max(1e-9),
+        simulated_s_per_wall_s: simulated * runs as f64 / wall_s.max(1e-9),
+    }
+}
+
+fn differences(a: &[LaneResult], b: &[LaneResult]) -> LaneDifferences {
+    let mut d = LaneDifferences::default();
+    for (x, y) in a.iter().zip(b) {
+        d.tracking_max_mm = d
+            .tracking_max_mm
+            .max((x.tracking_max - y.tracking_max).abs());
+        d.tracking_rms_mm = d
+            .tracking_rms_mm
+            .max((x.tracking_rms - y.tracking_rms).abs());
+        d.final_error_mm = d.final_error_mm.max((x.final_error - y.final_error).abs());
+        for i in 0..3 {
+            d.effort_max_n = d
+                .effort_max_n
+                .max((x.effort_max[i] - y.effort_max[i]).abs());
+            d.saturated_s = d
+                .saturated_s
+                .max((x.saturated_s[i] - y.saturated_s[i]).abs());
+        }
+        d.stops_differ += usize::from(x.stop != y.stop);
+    }
+    d
+}
+
+pub fn run_simulate_batch(
+    request: &SimulateBatchRequest,
+    runner: &dyn BatchRunner,
+) -> Result<BatchOutcome, Error> {
+    let file = BatchFile::from_file(&request.spec)?;
+    let robot = file.robot.clone().unwrap_or_else(|| request.robot.clone());
+    let prepared = prepare(
+        &robot,
+        &file.waypoints,
+        request.overrides,
+        None,
+        &ControlOverrides::default(),
+    )?;
+    // The spec's [control] keys replace the waypoint file's; the flags replace both.
+    let mut control = prepared.waypoints.control.clone().unwrap_or_default();
+    for (key, value) in file.control.iter().flatten() {
+        control.insert(key.clone(), value.clone());
+    }
+    let base = ControlSpec::from_table(Some(&control), &file.origin, &request.control)?;
+    let command = PlanCommand {
+        model: &prepared.model,
+        plan: &prepared.plan,
+    };
+    let variations = file.variations();
+    let mut lanes = Vec::with_capacity(variations.len());
+    let mut first = None;
+    for variation in &variations {
+        let (spec, setup) = lane(&prepared, &command, &base, variation)?;
+        first.get_or_insert(setup);
+        lanes.push(spec);
+    }
+    let first = first.expect("a product has at least one run");
+    let table = CommandTable::new(&command, first.dt, first.steps).map_err(|message| {
+        TrajectoryError::BadOption {
+            option: "--step".into(),
+            value: first.dt,
+            accepted: message,
+        }
+    })?;
+    let problem = BatchProblem {
+        table,
+        controller: first.controller,
+        plant_friction: first.plant_friction,
+        dt: first.dt,
+        steps_per_control: first.steps_per_control,
+        steps: first.steps,
+        encoder_mm: first.encoder_mm,
+        t2_min: first.t2_min,
+        lanes,
+    };
+    let simulated = first.steps as f64 * first.dt;
+    let started = Instant::now();
+    let results = runner.run(&prepared.model, &problem)?;
+    let main_rate = rate(
+        runner,
+        results.len(),
+        started.elapsed().as_secs_f64(),
+        simulated,
+    );
+    let (cpu_rate, cpu_differences) = if request.compare_cpu && runner.backend_name() != "cpu" {
+        let started = Instant::now();
+        let cpu = CpuBatch.run(&prepared.model, &problem)?;
+        let cpu_rate = rate(
+            &CpuBatch,
+            cpu.len(),
+            started.elapsed().as_secs_f64(),
+            simulated,
+        );
+        (Some(cpu_rate), Some(differences(&results, &cpu)))
+    } else {
+        (None, None)
+    };
+    let out = request.out.clone().unwrap_or_else(|| {
+        PathBuf::from("deltaspace-out")
+            .join(file_safe(&prepared.geometry.name))
+            .join("simulate-batch")
+    });
+    let folder = InsideFolder::open(&out, parent_of(&out), LockMode::Shared)?;
+    let csv_path = out.join("results.csv");
+    write_atomic(&csv_path, |writer| {
+        let mut csv = csv::Writer::from_writer(writer);
+        csv.write_record(COLUMNS)?;
+        for (run, ((lane, result), variation)) in problem
+            .lanes
+            .iter()
+            .zip(&results)
+            .zip(&variations)
+            .enumerate()
+        {
+            let limit = lane.effort_max.map_or(String::new(), |l| l.to_string());
+            let scale = variation
+                .iter()
+                .find(|(key, _)| *key == "model_mass_scale")
+                .map_or(base.model_mass_scale, |(_, v)| *v);
+            let mut row = vec![
+                (run + 1).to_string(),
+                lane.model_masses.payload_kg.to_string(),
+                (lane.plant.payload_kg - lane.model_masses.payload_kg).to_string(),
+                scale.to_string(),
+                lane.kp.to_string(),
+                lane.kd.to_string(),
+                limit,
+            ];
+            row.extend(
+                [result.tracking_max, result.tracking_rms, result.final_error]
+                    .into_iter()
+                    .chain(result.effort_max)
+                    .chain(result.saturated_s)
+                    .chain([result.energy_j, result.simulated_s])
+                    .map(|x| format!("{x:.9e}")),
+            );
+            row.push(result.stop.map_or(String::new(), |s| s.name().into()));
+            row.extend(result.stop_p.to_array().map(|x| {
+                if x.is_nan() {
+                    String::new()
+                } else {
+                    format!("{x:.6}")
+                }
+            }));
+            csv.write_record(&row)?;
+        }
+        csv.flush()
+    })?;
+    let json_path = out.join("batch.json");
+    let saturated_runs = results
+        .iter()
+        .filter(|r| r.saturated_s.iter().any(|&s| s > 0.0))
+        .count();
+    let stopped_runs = results.iter().filter(|r| r.stop.is_some()).count();
+    let summary = BatchSummary {
+        robot: prepared.geometry.name.clone(),
+        spec: file.origin.clone(),
+        waypoints: prepared.waypoints.origin.clone(),
+        controller: problem.controller.name(),
+        step_s: problem.dt,
+        steps: problem.steps,
+        simulated_s_per_run: simulated,
+        runs: results.len(),
+        saturated_runs,
+        stopped_runs,
+        rate: main_rate,
+        cpu_rate,
+        cpu_differences,
+        files: vec![
+            csv_path.display().to_string(),
+            json_path.display().to_string(),
+        ],
+    };
+    let json = serde_json::to_string_pretty(&summary).expect("plain data");
+    write_bytes_atomic(&json_path, format!("{json}\n").as_bytes())?;
+    folder.finish();
+    Ok(BatchOutcome {
+        clean: saturated_runs == 0 && stopped_runs == 0,
+        summary,
+        json,
+    })
+}

@@ -1,0 +1,303 @@
+//! report.json of `simulate` (and what `--json` prints): the setup, the tracking error
+//! overall and per segment, the final settling error, peak efforts, time in saturation and
+//! where, the actuators' energy, why a run stopped, and the simulation rate.
+
+use serde::Serialize;
+
+use super::control::ControlSpec;
+use super::run::{SimRun, SimSetup};
+use super::setup::Resolved;
+
+/// The most saturation intervals listed (the count says how many there were).
+pub const MAX_LISTED: usize = 100;
+
+#[derive(Debug, Clone, Serialize)]
+pub struct SimReport {
+    pub robot: String,
+    pub waypoints: String,
+    pub name: Option<String>,
+    pub planner: &'static str,
+    pub controller: &'static str,
+    pub gains: Gains,
+    pub integration: Integration,
+    pub payload_kg: Payload,
+    pub model_mass_scale: f64,
+    /// The effort limit, N (null: none), and where it came from.
+    pub effort_limit_n: Option<f64>,
+    pub effort_limit_source: &'static str,
+    pub friction: Friction,
+    /// The plan's duration and what was simulated (less where the run stopped), s.
+    pub planned_s: f64,
+    pub simulated_s: f64,
+    pub tracking_error_mm: Errors,
+    pub segments: Vec<SegmentErrors>,
+    /// |p − p_cmd| at the end of the run (after `settle_s`), mm.
+    pub final_error_mm: f64,
+    pub effort_unit: &'static str,
+    pub effort_max: [f64; 3],
+    pub saturated_s: [f64; 3],
+    pub saturations: Vec<SaturationReport>,
+    pub saturation_count: usize,
+    /// ∫ Σ Fᵢ·q̇ᵢ dt (J) and the actuators' positive work alone.
+    pub energy_j: f64,
+    pub positive_work_j: f64,
+    pub stopped: Option<StopReport>,
+    /// "ok", "saturated" or "stopped" (exit 4 unless "ok").
+    pub outcome: &'static str,
+    pub rate: Rate,
+    pub files: Vec<String>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Gains {
+    pub kp_n_per_mm: f64,
+    pub kd_n_s_per_mm: f64,
+    /// "given", or "bandwidth" (kp = m·ω², kd = 2ζ·m·ω on the joint-space mass).
+    pub source: &'static str,
+    pub bandwidth_hz: f64,
+    pub damping_ratio: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Integration {
+    pub method: &'static str,
+    pub step_s: f64,
+    pub control_period_s: f64,
+    pub encoder_mm: f64,
+    pub settle_s: f64,
+    pub t2_min: f64,
+    pub sample_dt_s: f64,
+    pub steps: u64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Payload {
+    pub plant: f64,
+    pub model: f64,
+    pub error: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Friction {
+    pub viscous_n_s_per_mm: f64,
+    pub coulomb_n: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Errors {
+    pub max: f64,
+    pub rms: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct SegmentErrors {
+    /// 1-based, or "settle" for the time after the plan ends.
+    pub segment: String,
+    pub max_mm: f64,
+    pub rms_mm: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct SaturationReport {
+    /// 1-based.
+    pub actuator: usize,
+    pub t_start_s: f64,
+    pub t_end_s: f64,
+    pub duration_s: f64,
+    pub segment: String,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct StopReport {
+    pub kind: &'static str,
+    pub t_s: f64,
+    pub p_mm: [f64; 3],
+    pub message: String,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct Rate {
+    pub wall_s: f64,
+    pub simulated_s_per_wall_s: f64,
+}
+
+fn segment_name(segment: usize, segments: usize) -> String {
+    if segment >= segments {
+        "settle".into()
+    } else {
+        (segment + 1).to_string()
+    }
+}
+
+/// What report.json says about one run.
+pub struct ReportInputs<'a> {
+    pub robot: &'a str,
+    pub waypoints: &'a str,
+    pub name: Option<String>,
+    pub planner: &'static str,
+    pub planned_s: f64,
+    pub segments: usize,
+    pub spec: &'a ControlSpec,
+    pub resolved: &'a Resolved,
+    pub wall_s: f64,
+}
+
+impl SimReport {
+    pub fn build(inputs: &ReportInputs, run: &SimRun) -> Self {
+        let setup: &SimSetup = &inputs.resolved.setup;
+        let spec = inputs.spec;
+        let outcome = if run.stop.is_some() {
+            "stopped"
+        } else if run.saturated_s.iter().any(|&s| s > 0.0) {
+            "saturated"
+        } else {
+            "ok"
+        };
+        SimReport {
+            robot: inputs.robot.into(),
+            waypoints: inputs.waypoints.into(),
+            name: inputs.name.clone(),
+            planner: inputs.planner,
+            controller: setup.controller.name(),
+            gains: Gains {
+                kp_n_per_mm: setup.kp,
+                kd_n_s_per_mm: setup.kd,
+                source: inputs.resolved.gains_source,
+                bandwidth_hz: spec.bandwidth_hz,
+                damping_ratio: spec.damping_ratio,
+            },
+            integration: Integration {
+                method: "rk4",
+                step_s: setup.dt,
+                control_period_s: setup.dt * setup.steps_per_control as f64,
+                encoder_mm: setup.encoder_mm,
+                settle_s: spec.settle_s,
+                t2_min: setup.t2_min,
+                sample_dt_s: spec.sample_dt_s,
+                steps: setup.steps,
+            },
+            payload_kg: Payload {
+                plant: setup.plant.payload_kg,
+                model: setup.model_masses.payload_kg,
+                error: spec.payload_error_kg,
+            },
+            model_mass_scale: spec.model_mass_scale,
+            effort_limit_n: setup.effort_max,
+            effort_limit_source: inputs.resolved.effort_max_source,
+            friction: Friction {
+                viscous_n_s_per_mm: setup.plant_friction.viscous,
+                coulomb_n: setup.plant_friction.coulomb,
+            },
+            planned_s: inputs.planned_s,
+            simulated_s: run.simulated_s,
+            tracking_error_mm: Errors {
+                max: run.tracking.max,
+                rms: run.tracking.rms(),
+            },
+            segments: run
+                .per_segment
+                .iter()
+                .enumerate()
+                .filter(|(_, stats)| stats.count > 0)
+                .map(|(index, stats)| SegmentErrors {
+                    segment: segment_name(index, inputs.segments),
+                    max_mm: stats.max,
+                    rms_mm: stats.rms(),
+                })
+                .collect(),
+            final_error_mm: run.final_error,
+            effort_unit: "N",
+            effort_max: run.effort_max,
+            saturated_s: run.saturated_s,
+            saturations: run
+                .saturations
+                .iter()
+                .take(MAX_LISTED)
+                .map(|s| SaturationReport {
+                    actuator: s.actuator + 1,
+                    t_start_s: s.t_start,
+                    t_end_s: s.t_end,
+                    duration_s: s.t_end - s.t_start,
+                    segment: segment_name(s.segment, inputs.segments),
+                })
+                .collect(),
+            saturation_count: run.saturations.len(),
+            energy_j: run.energy_j,
+            positive_work_j: run.positive_work_j,
+            stopped: run.stop.as_ref().map(|stop| StopReport {
+                kind: stop.kind,
+                t_s: stop.t,
+                p_mm: stop.p.to_array(),
+                message: stop.message.clone(),
+            }),
+            outcome,
+            rate: Rate {
+                wall_s: inputs.wall_s,
+                simulated_s_per_wall_s: run.simulated_s / inputs.wall_s.max(1e-9),
+            },
+            files: Vec::new(),
+        }
+    }
+
+    /// A few lines for the terminal.
+    pub fn summary_text(&self) -> String {
+        let mut text = format!(
+            "{}: {} on {} ({} planner), kp {:.4} N/mm, kd {:.5} N·s/mm ({}), step {} s, control every {} s\n",
+            self.robot,
+            self.controller,
+            self.name.as_deref().unwrap_or(&self.waypoints),
+            self.planner,
+            self.gains.kp_n_per_mm,
+            self.gains.kd_n_s_per_mm,
+            self.gains.source,
+            self.integration.step_s,
+            self.integration.control_period_s,
+        );
+        text += &format!(
+            "payload: plant {} kg, model {} kg; model masses × {}; effort limit {}\n",
+            self.payload_kg.plant,
+            self.payload_kg.model,
+            self.model_mass_scale,
+            self.effort_limit_n.map_or("none".into(), |l| format!(
+                "{l} N ({})",
+                self.effort_limit_source
+            )),
+        );
+        text += &format!(
+            "tracking error: max {:.4e} mm, rms {:.4e} mm; final {:.3e} mm after {:.3} s of {:.3} s planned\n",
+            self.tracking_error_mm.max,
+            self.tracking_error_mm.rms,
+            self.final_error_mm,
+            self.simulated_s,
+            self.planned_s,
+        );
+        text += &format!(
+            "effort max [{:.3}, {:.3}, {:.3}] N; saturated [{:.4}, {:.4}, {:.4}] s; energy {:.4} J (positive work {:.4} J)\n",
+            self.effort_max[0],
+            self.effort_max[1],
+            self.effort_max[2],
+            self.saturated_s[0],
+            self.saturated_s[1],
+            self.saturated_s[2],
+            self.energy_j,
+            self.positive_work_j,
+        );
+        if let Some(first) = self.saturations.first() {
+            text += &format!(
+                "first saturation: actuator {} from {:.4} s to {:.4} s (segment {}); {} stretch(es) in all\n",
+                first.actuator, first.t_start_s, first.t_end_s, first.segment, self.saturation_count
+            );
+        }
+        if let Some(stop) = &self.stopped {
+            text += &format!(
+                "STOPPED at t = {:.4} s, p = ({:.3}, {:.3}, {:.3}) mm: {}\n",
+                stop.t_s, stop.p_mm[0], stop.p_mm[1], stop.p_mm[2], stop.message
+            );
+        }
+        text += &format!(
+            "{:.3} s simulated in {:.3} s ({:.1} simulated s per wall s)\n",
+            self.simulated_s, self.rate.wall_s, self.rate.simulated_s_per_wall_s
+        );
+        text
+    }
+}

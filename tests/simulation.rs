@@ -1,4 +1,4 @@
-//! The closed loop's identities (DESIGN §10): inverse then forward dynamics follows the plan
+//! The closed loop's identities (DESIGN §9): inverse then forward dynamics follows the plan
 //! open loop within a derived bound and drifts when a mass is wrong; the free platform
 //! conserves energy to RK4's order; PD on a small step follows the linearised model.
 

@@ -2,7 +2,8 @@
 //! igus-delta-360 map at `step` with its dynamics at 2 g, its slices and 3D view for seven
 //! metrics (three of the kinematics, four of the dynamics), the robot alone
 //! at home, and the map's summary.json; the seed's trajectory (velocities.png, forces.png,
-//! path.png, report.json) and the igus design sweep (heatmap, results.csv, best.toml). No .npy, .vti or
+//! path.png, report.json), four closed-loop simulations of it (simulate/: tracking.png,
+//! efforts.png, report.json) and the igus design sweep (heatmap, results.csv, best.toml). No .npy, .vti or
 //! per-sample CSV: the gallery stays small.
 
 use std::path::{Path, PathBuf};
@@ -10,9 +11,12 @@ use std::time::Instant;
 
 use deltaspace_model::{check_step, snapped_default_box, Geometry, GridSpec, Model};
 
-use super::{renderer, run_sweep, run_traj, SweepRequest, TrajRequest};
+use super::{
+    renderer, run_simulate, run_sweep, run_traj, SimulateRequest, SweepRequest, TrajRequest,
+};
 use crate::contract::dynamics_index;
 use crate::figures::{resolve_pose, FigureSettings, MapToDraw, Metric, PoseRequest, ViewOptions};
+use crate::simulation::ControlOverrides;
 use crate::sweep::DEFAULT_MAX_DESIGNS;
 use crate::trajectory::Overrides;
 use crate::{
@@ -154,6 +158,49 @@ pub fn run_demo(
         &request.checkout,
         log,
     )?;
+    // The README's "Simulation": the seed's example, the same move at 2 g, at 2 g under an
+    // assumed 6 N effort limit (the preset cites none), and at 2 g with 0.5 kg the
+    // controller does not know about.
+    let simulations: [(&str, &str, ControlOverrides); 4] = [
+        ("seed", "seed-pick.toml", ControlOverrides::default()),
+        ("2g", "seed-pick-2g.toml", ControlOverrides::default()),
+        (
+            "2g-limit-6n",
+            "seed-pick-2g.toml",
+            ControlOverrides {
+                effort_max_n: Some(6.0),
+                ..ControlOverrides::default()
+            },
+        ),
+        (
+            "2g-unknown-payload",
+            "seed-pick-2g.toml",
+            ControlOverrides {
+                payload_error_kg: Some(0.5),
+                ..ControlOverrides::default()
+            },
+        ),
+    ];
+    for (name, file, control) in simulations {
+        let sim_dir = scratch()?;
+        let waypoints = example(file);
+        require_example(&waypoints)?;
+        run_simulate(&SimulateRequest {
+            robot: "igus-delta-360".into(),
+            waypoints,
+            out: Some(sim_dir.path().to_path_buf()),
+            overrides: Overrides::default(),
+            payload_kg: None,
+            control,
+        })?;
+        copy_kept(
+            sim_dir.path(),
+            &request.out.join("simulate").join(name),
+            &["tracking.png", "efforts.png", "report.json"],
+            &request.checkout,
+            log,
+        )?;
+    }
     let sweep_dir = scratch()?;
     let spec = example("sweep-igus.toml");
     require_example(&spec)?;

@@ -1,4 +1,4 @@
-//! Closed-loop simulation (DESIGN §10), the seed's Simulink runs: a planned trajectory
+//! Closed-loop simulation (DESIGN §9), the seed's Simulink runs: a planned trajectory
 //! ([`command`]) followed by a joint-space controller ([`control`]) driving the dynamic
 //! model of the plant ([`run`], RK4 on the forward dynamics), set up by [`setup`] and
 //! reported by [`report`], [`samples_csv`], [`plot_tracking`] and [`plot_efforts`].

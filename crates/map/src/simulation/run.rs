@@ -1,4 +1,4 @@
-//! The closed loop in f64 (DESIGN §10): the plant integrated with RK4 in task coordinates
+//! The closed loop in f64 (DESIGN §9): the plant integrated with RK4 in task coordinates
 //! (p, v), the joints from IK; the controller at its own period. Its f32 twin is
 //! `shaders/simulate_linear.wgsl` (many runs per dispatch, `simulate --batch`).
 //!

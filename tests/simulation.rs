@@ -413,3 +413,36 @@ fn a_small_pd_step_follows_the_linearised_closed_loop() {
         run.final_error
     );
 }
+
+#[test]
+fn the_encoder_quantises_what_the_controller_sees() {
+    let (geometry, model) = igus();
+    let from = DVec3::new(10.0, 5.0, 390.0);
+    let command = Step {
+        from,
+        to: from + DVec3::new(0.0123, -0.0071, 0.0042),
+    };
+    let settle = |encoder_mm: f64, period: f64| {
+        let spec = ControlSpec {
+            controller: Controller::PdGravity,
+            encoder_mm,
+            control_period_s: Some(period),
+            settle_s: 0.3,
+            sample_dt_s: 0.01,
+            ..ControlSpec::default()
+        };
+        let setup = setup_for(&geometry, &model, &command, 0.0, &spec);
+        let run = simulate(&model, &command, &setup);
+        assert!(run.stop.is_none(), "{:?}", run.stop);
+        let last = run.samples.last().unwrap();
+        (0..3)
+            .map(|i| (last.q_cmd[i] - last.q[i]).abs())
+            .fold(0.0, f64::max)
+    };
+    let exact = settle(0.0, 1e-4);
+    let coarse = settle(0.01, 1e-3);
+    println!("final joint error: exact {exact:.2e} mm, 10 µm encoder at 1 kHz {coarse:.2e} mm");
+    assert!(exact < 1e-6, "{exact}");
+    // Rounded joints leave an error of up to about one count, and more than none.
+    assert!(coarse > 1e-4 && coarse < 0.015, "{coarse}");
+}

@@ -29,7 +29,7 @@ the commanded pose) | \"none\" (free carriages); kp (N/mm), kd (N·s/mm) (defaul
 bandwidth_hz = 20 and damping_ratio = 1 on the joint-space mass at the start); dt_s (1e-4 s); \
 control_period_s (a multiple of dt_s; default dt_s); encoder_mm (0: exact); payload_error_kg \
 (plant minus model); model_mass_scale (the model's carriage, rod and platform masses over the \
-plant's); settle_s (0.2 s after the plan); effort_max_n (else [actuators] force_max_n); t2_min \
+plant's) and model_slider_scale, model_rod_scale, model_platform_scale (one body's alone); settle_s (0.2 s after the plan); effort_max_n (else [actuators] force_max_n); t2_min \
 (0.02); sample_dt_s (1e-3 s). The flags below replace them.
 
 Outputs in --out: samples.csv (commanded and actual positions, velocity, tracking error, \
@@ -39,7 +39,8 @@ efforts, time in saturation and where, energy, a stop's reason), tracking.png, e
 
 --batch F.toml runs many variations of one trajectory, one per lane (GPU) or task (CPU): \
 waypoints = FILE (relative to F.toml), optional robot, [control] (the base), and [vary] \
-payload_kg, payload_error_kg, model_mass_scale, kp, kd, effort_max_n as lists or \
+payload_kg, payload_error_kg, model_mass_scale, model_slider_scale, model_rod_scale, \
+model_platform_scale, kp, kd, effort_max_n as lists or \
 { start, stop, step } (the Cartesian product). Writes results.csv and batch.json; \
 --compare-cpu also runs the f64 CPU lanes and reports both rates and the largest differences.
 
@@ -96,6 +97,15 @@ pub struct SimulateArgs {
     /// The controller model's carriage, rod and platform masses over the plant's.
     #[arg(long, value_name = "FACTOR")]
     pub model_mass_scale: Option<f64>,
+    /// A further factor on the model's carriage mass alone.
+    #[arg(long, value_name = "FACTOR")]
+    pub model_slider_scale: Option<f64>,
+    /// A further factor on the model's rod mass alone.
+    #[arg(long, value_name = "FACTOR")]
+    pub model_rod_scale: Option<f64>,
+    /// A further factor on the model's platform mass alone.
+    #[arg(long, value_name = "FACTOR")]
+    pub model_platform_scale: Option<f64>,
     /// Time simulated after the plan ends, s.
     #[arg(long, value_name = "S")]
     pub settle: Option<f64>,
@@ -144,6 +154,9 @@ pub fn run(args: SimulateArgs) -> Result<ExitCode, CommandError> {
         encoder_mm: args.encoder,
         payload_error_kg: args.payload_error,
         model_mass_scale: args.model_mass_scale,
+        model_slider_scale: args.model_slider_scale,
+        model_rod_scale: args.model_rod_scale,
+        model_platform_scale: args.model_platform_scale,
         settle_s: args.settle,
         effort_max_n: args.effort_max,
         sample_dt_s: args.dt,

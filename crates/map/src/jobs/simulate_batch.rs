@@ -78,11 +78,13 @@ pub struct BatchOutcome {
     pub clean: bool,
 }
 
-const COLUMNS: [&str; 22] = [
+const COLUMNS: [&str; 24] = [
     "run",
     "payload_kg",
     "payload_error_kg",
-    "model_mass_scale",
+    "model_slider_scale",
+    "model_rod_scale",
+    "model_platform_scale",
     "kp",
     "kd",
     "effort_max_n",
@@ -127,6 +129,9 @@ fn lane(
             }
             "payload_error_kg" => spec.payload_error_kg = value,
             "model_mass_scale" => spec.model_mass_scale = value,
+            "model_slider_scale" => spec.model_slider_scale = value,
+            "model_rod_scale" => spec.model_rod_scale = value,
+            "model_platform_scale" => spec.model_platform_scale = value,
             "kp" => spec.kp = Some(value),
             "kd" => spec.kd = Some(value),
             "effort_max_n" => spec.effort_max_n = Some(value),
@@ -268,23 +273,18 @@ pub fn run_simulate_batch(
     write_atomic(&csv_path, |writer| {
         let mut csv = csv::Writer::from_writer(writer);
         csv.write_record(COLUMNS)?;
-        for (run, ((lane, result), variation)) in problem
-            .lanes
-            .iter()
-            .zip(&results)
-            .zip(&variations)
-            .enumerate()
-        {
+        for (run, (lane, result)) in problem.lanes.iter().zip(&results).enumerate() {
             let limit = lane.effort_max.map_or(String::new(), |l| l.to_string());
-            let scale = variation
-                .iter()
-                .find(|(key, _)| *key == "model_mass_scale")
-                .map_or(base.model_mass_scale, |(_, v)| *v);
+            // The model's masses over the plant's, per body (model_mass_scale folded in).
+            let ratio = |model: f64, plant: f64| if plant == 0.0 { 1.0 } else { model / plant };
+            let (m, p) = (&lane.model_masses, &lane.plant);
             let mut row = vec![
                 (run + 1).to_string(),
                 lane.model_masses.payload_kg.to_string(),
                 (lane.plant.payload_kg - lane.model_masses.payload_kg).to_string(),
-                scale.to_string(),
+                ratio(m.slider_kg, p.slider_kg).to_string(),
+                ratio(m.rod_kg, p.rod_kg).to_string(),
+                ratio(m.platform_kg, p.platform_kg).to_string(),
                 lane.kp.to_string(),
                 lane.kd.to_string(),
                 limit,

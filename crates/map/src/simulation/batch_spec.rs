@@ -19,10 +19,13 @@ use crate::trajectory::fields::Reader;
 use crate::trajectory::TrajectoryError;
 
 /// The keys `[vary]` accepts, in the order of the product (the last varies fastest).
-pub const VARY_KEYS: [&str; 6] = [
+pub const VARY_KEYS: [&str; 9] = [
     "payload_kg",
     "payload_error_kg",
     "model_mass_scale",
+    "model_slider_scale",
+    "model_rod_scale",
+    "model_platform_scale",
     "kp",
     "kd",
     "effort_max_n",

@@ -62,6 +62,10 @@ pub struct ControlSpec {
     pub payload_error_kg: f64,
     /// The controller model's carriage, rod and platform masses over the plant's.
     pub model_mass_scale: f64,
+    /// Further factors on the model's carriage, rod and platform masses alone.
+    pub model_slider_scale: f64,
+    pub model_rod_scale: f64,
+    pub model_platform_scale: f64,
     /// Time simulated after the plan ends, s.
     pub settle_s: f64,
     /// The effort limit, N, in place of `[actuators] force_max_n`.
@@ -85,6 +89,9 @@ impl Default for ControlSpec {
             encoder_mm: 0.0,
             payload_error_kg: 0.0,
             model_mass_scale: 1.0,
+            model_slider_scale: 1.0,
+            model_rod_scale: 1.0,
+            model_platform_scale: 1.0,
             settle_s: 0.2,
             effort_max_n: None,
             t2_min: 0.02,
@@ -94,7 +101,7 @@ impl Default for ControlSpec {
 }
 
 /// The `[control]` keys, each with its accepted range (checked in [`ControlSpec::check`]).
-pub const CONTROL_KEYS: [&str; 14] = [
+pub const CONTROL_KEYS: [&str; 17] = [
     "controller",
     "kp",
     "kd",
@@ -105,6 +112,9 @@ pub const CONTROL_KEYS: [&str; 14] = [
     "encoder_mm",
     "payload_error_kg",
     "model_mass_scale",
+    "model_slider_scale",
+    "model_rod_scale",
+    "model_platform_scale",
     "settle_s",
     "effort_max_n",
     "t2_min",
@@ -122,6 +132,9 @@ pub struct ControlOverrides {
     pub encoder_mm: Option<f64>,
     pub payload_error_kg: Option<f64>,
     pub model_mass_scale: Option<f64>,
+    pub model_slider_scale: Option<f64>,
+    pub model_rod_scale: Option<f64>,
+    pub model_platform_scale: Option<f64>,
     pub settle_s: Option<f64>,
     pub effort_max_n: Option<f64>,
     pub sample_dt_s: Option<f64>,
@@ -164,6 +177,9 @@ impl ControlSpec {
             ("encoder_mm", o.encoder_mm),
             ("payload_error_kg", o.payload_error_kg),
             ("model_mass_scale", o.model_mass_scale),
+            ("model_slider_scale", o.model_slider_scale),
+            ("model_rod_scale", o.model_rod_scale),
+            ("model_platform_scale", o.model_platform_scale),
             ("settle_s", o.settle_s),
             ("effort_max_n", o.effort_max_n),
             ("sample_dt_s", o.sample_dt_s),
@@ -191,6 +207,9 @@ impl ControlSpec {
             "encoder_mm" => self.encoder_mm = value,
             "payload_error_kg" => self.payload_error_kg = value,
             "model_mass_scale" => self.model_mass_scale = value,
+            "model_slider_scale" => self.model_slider_scale = value,
+            "model_rod_scale" => self.model_rod_scale = value,
+            "model_platform_scale" => self.model_platform_scale = value,
             "settle_s" => self.settle_s = value,
             "effort_max_n" => self.effort_max_n = Some(value),
             "t2_min" => self.t2_min = value,
@@ -268,13 +287,14 @@ impl ControlSpec {
             mass,
             "a mass in [-1e4, 1e4] kg that leaves both payloads >= 0",
         )?;
-        in_range(
-            "model_mass_scale",
-            self.model_mass_scale,
-            1e-3,
-            1e3,
-            "a factor in [1e-3, 1e3]",
-        )?;
+        for (field, value) in [
+            ("model_mass_scale", self.model_mass_scale),
+            ("model_slider_scale", self.model_slider_scale),
+            ("model_rod_scale", self.model_rod_scale),
+            ("model_platform_scale", self.model_platform_scale),
+        ] {
+            in_range(field, value, 1e-3, 1e3, "a factor in [1e-3, 1e3]")?;
+        }
         in_range(
             "settle_s",
             self.settle_s,
@@ -331,6 +351,9 @@ pub fn flag_of(field: &str) -> &'static str {
         "encoder_mm" => "--encoder",
         "payload_error_kg" => "--payload-error",
         "model_mass_scale" => "--model-mass-scale",
+        "model_slider_scale" => "--model-slider-scale",
+        "model_rod_scale" => "--model-rod-scale",
+        "model_platform_scale" => "--model-platform-scale",
         "settle_s" => "--settle",
         "effort_max_n" => "--effort-max",
         "sample_dt_s" => "--dt",

@@ -21,7 +21,8 @@ pub struct SimReport {
     pub gains: Gains,
     pub integration: Integration,
     pub payload_kg: Payload,
-    pub model_mass_scale: f64,
+    /// The controller model's carriage, rod and platform masses over the plant's.
+    pub model_mass_ratio: [f64; 3],
     /// The effort limit, N (null: none), and where it came from.
     pub effort_limit_n: Option<f64>,
     pub effort_limit_source: &'static str,
@@ -181,7 +182,11 @@ impl SimReport {
                 model: setup.model_masses.payload_kg,
                 error: spec.payload_error_kg,
             },
-            model_mass_scale: spec.model_mass_scale,
+            model_mass_ratio: [
+                spec.model_mass_scale * spec.model_slider_scale,
+                spec.model_mass_scale * spec.model_rod_scale,
+                spec.model_mass_scale * spec.model_platform_scale,
+            ],
             effort_limit_n: setup.effort_max,
             effort_limit_source: inputs.resolved.effort_max_source,
             friction: Friction {
@@ -254,10 +259,10 @@ impl SimReport {
             self.integration.control_period_s,
         );
         text += &format!(
-            "payload: plant {} kg, model {} kg; model masses × {}; effort limit {}\n",
+            "payload: plant {} kg, model {} kg; model masses × {:?} (carriage, rod, platform); effort limit {}\n",
             self.payload_kg.plant,
             self.payload_kg.model,
-            self.model_mass_scale,
+            self.model_mass_ratio,
             self.effort_limit_n.map_or("none".into(), |l| format!(
                 "{l} N ({})",
                 self.effort_limit_source

@@ -44,9 +44,9 @@ pub fn resolve(
     };
     let scale = spec.model_mass_scale;
     let model_masses = Masses {
-        slider_kg: robot_masses.slider_kg * scale,
-        rod_kg: robot_masses.rod_kg * scale,
-        platform_kg: robot_masses.platform_kg * scale,
+        slider_kg: robot_masses.slider_kg * scale * spec.model_slider_scale,
+        rod_kg: robot_masses.rod_kg * scale * spec.model_rod_scale,
+        platform_kg: robot_masses.platform_kg * scale * spec.model_platform_scale,
         payload_kg: robot_masses.payload_kg,
     };
     let start = command

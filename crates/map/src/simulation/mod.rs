@@ -8,6 +8,8 @@
 pub mod batch;
 pub mod command;
 pub mod control;
+pub mod plot_efforts;
+pub mod plot_tracking;
 pub mod run;
 pub mod setup;
 

@@ -12,7 +12,7 @@
 
 mod error;
 pub(crate) mod fields;
-mod figure;
+pub(crate) mod figure;
 pub mod forces;
 pub mod plan;
 pub mod plot_forces;

@@ -13,10 +13,10 @@ use super::validate::{DriveLimits, Validation, Violation};
 use crate::font::FAMILY;
 use crate::Error;
 
-pub(super) const WIDTH: u32 = 1600;
-pub(super) const HEIGHT: u32 = 1000;
+pub(crate) const WIDTH: u32 = 1600;
+pub(crate) const HEIGHT: u32 = 1000;
 /// Enough points per curve for a 1600-pixel-wide plot; more only costs time.
-const MAX_POINTS: usize = 6000;
+pub(crate) const MAX_POINTS: usize = 6000;
 pub const AXIS_COLOURS: [RGBColor; 3] = [
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),

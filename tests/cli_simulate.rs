@@ -31,6 +31,13 @@ fn simulate(dir: &Path, waypoints: &str, args: &[&str]) -> (Run, Option<serde_js
     (run, json)
 }
 
+/// `deltaspace simulate --batch SPEC --backend cpu ARGS` in `dir`.
+fn batch(dir: &Path, spec: &Path, args: &[&str]) -> Run {
+    let spec = spec.display().to_string();
+    let base = ["simulate", "--batch", spec.as_str(), "--backend", "cpu"];
+    common::run_cli(dir, &[&base[..], args].concat(), "")
+}
+
 fn numbers(value: &serde_json::Value) -> Vec<f64> {
     value
         .as_array()
@@ -237,20 +244,7 @@ fn a_batch_on_the_cpu_writes_one_row_per_variation() {
     )
     .unwrap();
     let out = dir.path().join("batch").display().to_string();
-    let run = common::run_cli(
-        dir.path(),
-        &[
-            "simulate",
-            "--batch",
-            &spec.display().to_string(),
-            "--backend",
-            "cpu",
-            "--out",
-            &out,
-            "--json",
-        ],
-        "",
-    );
+    let run = batch(dir.path(), &spec, &["--out", &out, "--json"]);
     assert_eq!(run.code, Some(0), "{}", run.stderr);
     let summary: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
     assert_eq!(summary["runs"], 6);
@@ -298,16 +292,6 @@ fn a_batch_on_the_cpu_writes_one_row_per_variation() {
     );
     // A bad spec names its key.
     std::fs::write(&spec, "waypoints = \"x.toml\"\n[vary]\nmass = [1]\n").unwrap();
-    let run = common::run_cli(
-        dir.path(),
-        &[
-            "simulate",
-            "--batch",
-            &spec.display().to_string(),
-            "--backend",
-            "cpu",
-        ],
-        "",
-    );
+    let run = batch(dir.path(), &spec, &[]);
     run.assert_exit(1, &["unknown field `vary.mass`"]);
 }

@@ -23,6 +23,29 @@ fn open_loop() -> ControlSpec {
     }
 }
 
+/// A step of the commanded position at t = 0.
+struct Step {
+    from: DVec3,
+    to: DVec3,
+}
+
+impl Command for Step {
+    fn at(&self, t: f64) -> Result<Commanded, String> {
+        Ok(Commanded {
+            p: if t == 0.0 { self.from } else { self.to },
+            v: DVec3::ZERO,
+            a: DVec3::ZERO,
+            segment: 0,
+        })
+    }
+    fn duration(&self) -> f64 {
+        0.0
+    }
+    fn segments(&self) -> usize {
+        1
+    }
+}
+
 /// The open-loop error to first order. With E(t) the exact feed-forward the plan solves
 /// the plant's equation exactly, so the error comes only from RK4's quadrature of the plan's
 /// own motion where its acceleration is not smooth (trapezoid phases jump). Step k's
@@ -209,26 +232,6 @@ fn random_trajectories_follow_open_loop_as_predicted() {
     }
 }
 
-/// A platform that falls from rest, carriages free, nothing else.
-struct Rest(DVec3);
-
-impl Command for Rest {
-    fn at(&self, _t: f64) -> Result<Commanded, String> {
-        Ok(Commanded {
-            p: self.0,
-            v: DVec3::ZERO,
-            a: DVec3::ZERO,
-            segment: 0,
-        })
-    }
-    fn duration(&self) -> f64 {
-        0.0
-    }
-    fn segments(&self) -> usize {
-        1
-    }
-}
-
 /// T + V (kg·mm²/s²) by the rigid-body formulation of tests/dyn_common (rod centres and
 /// rotation rates, not the ends' mass matrix the model uses).
 fn energy(rig: &Rig, p: DVec3, v: DVec3) -> f64 {
@@ -242,7 +245,11 @@ fn a_free_fall_conserves_energy_to_the_fourth_order() {
     let (geometry, model) = igus();
     let rig = Rig::igus(0.0);
     let start = DVec3::new(20.0, -10.0, 380.0);
-    let command = Rest(start);
+    // Held at its start: with the controller `none` nothing holds it, and it falls.
+    let command = Step {
+        from: start,
+        to: start,
+    };
     let drift = |h: f64| {
         let spec = ControlSpec {
             controller: Controller::None,
@@ -276,29 +283,6 @@ fn a_free_fall_conserves_energy_to_the_fourth_order() {
         assert!((3.5..4.6).contains(&order), "order {order} from {pair:?}");
     }
     assert!(drifts[2] < 1e-9, "{:e}", drifts[2]);
-}
-
-/// A step of the commanded position at t = 0.
-struct Step {
-    from: DVec3,
-    to: DVec3,
-}
-
-impl Command for Step {
-    fn at(&self, t: f64) -> Result<Commanded, String> {
-        Ok(Commanded {
-            p: if t == 0.0 { self.from } else { self.to },
-            v: DVec3::ZERO,
-            a: DVec3::ZERO,
-            segment: 0,
-        })
-    }
-    fn duration(&self) -> f64 {
-        0.0
-    }
-    fn segments(&self) -> usize {
-        1
-    }
 }
 
 /// The closed loop linearised at the target p₁ at rest: with δ = p − p₁ and E the PD

@@ -89,14 +89,8 @@ pub fn run_simulate(request: &SimulateRequest) -> Result<SimulateOutcome, Error>
         request.payload_kg,
         &request.control,
     )?;
-    let Prepared {
-        geometry,
-        model,
-        waypoints,
-        plan,
-        masses,
-        spec,
-    } = &prepared;
+    let (geometry, model, waypoints) = (&prepared.geometry, &prepared.model, &prepared.waypoints);
+    let (plan, masses, spec) = (&prepared.plan, &prepared.masses, &prepared.spec);
     let command = PlanCommand { model, plan };
     let resolved: Resolved = resolve(
         model,

@@ -127,15 +127,8 @@ fn lane(
                 }
                 masses.payload_kg = value;
             }
-            "payload_error_kg" => spec.payload_error_kg = value,
-            "model_mass_scale" => spec.model_mass_scale = value,
-            "model_slider_scale" => spec.model_slider_scale = value,
-            "model_rod_scale" => spec.model_rod_scale = value,
-            "model_platform_scale" => spec.model_platform_scale = value,
-            "kp" => spec.kp = Some(value),
-            "kd" => spec.kd = Some(value),
-            "effort_max_n" => spec.effort_max_n = Some(value),
-            _ => unreachable!("VARY_KEYS"),
+            // Every other key of VARY_KEYS is a `[control]` key.
+            _ => spec.set(key, value),
         }
     }
     spec.check(&|field, value, accepted| TrajectoryError::BadOption {

@@ -82,15 +82,7 @@ impl BatchFile {
                 path.parent().unwrap_or(Path::new(".")).join(name)
             }
         };
-        let control = match table.get("control") {
-            None => None,
-            Some(value) => Some(
-                value
-                    .as_table()
-                    .ok_or_else(|| reader.wrong_type("control", "a table", value))?
-                    .clone(),
-            ),
-        };
+        let control = reader.sub_table(&table, "control")?;
         let mut vary = Vec::new();
         if let Some(value) = table.get("vary") {
             let vary_table = value

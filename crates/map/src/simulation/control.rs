@@ -196,7 +196,8 @@ impl ControlSpec {
         Ok(spec)
     }
 
-    fn set(&mut self, key: &str, value: f64) {
+    /// Sets the numeric `[control]` key `key` (one of [`CONTROL_KEYS`] but `controller`).
+    pub fn set(&mut self, key: &str, value: f64) {
         match key {
             "kp" => self.kp = Some(value),
             "kd" => self.kd = Some(value),

@@ -84,6 +84,23 @@ impl Reader<'_> {
 
     /// A finite number of magnitude at most [`MAX_NUMBER`]; TOML integers are accepted
     /// (`v_max = [3, 7, 3]`).
+    /// `table[key]` as a table, if present.
+    pub(crate) fn sub_table(
+        &self,
+        table: &toml::Table,
+        key: &str,
+    ) -> Result<Option<toml::Table>, TrajectoryError> {
+        match table.get(key) {
+            None => Ok(None),
+            Some(value) => Ok(Some(
+                value
+                    .as_table()
+                    .ok_or_else(|| self.wrong_type(key, "a table", value))?
+                    .clone(),
+            )),
+        }
+    }
+
     pub(crate) fn number(&self, value: &toml::Value, field: &str) -> Result<f64, TrajectoryError> {
         let number = match value {
             toml::Value::Integer(int) => *int as f64,

@@ -363,15 +363,7 @@ impl Waypoints {
             }
         };
 
-        let control = match table.get("control") {
-            None => None,
-            Some(value) => Some(
-                value
-                    .as_table()
-                    .ok_or_else(|| reader.wrong_type("control", "a table", value))?
-                    .clone(),
-            ),
-        };
+        let control = reader.sub_table(&table, "control")?;
 
         Ok(Waypoints {
             control,

@@ -220,11 +220,12 @@ impl GpuContext {
         };
         // SAFETY: `create_shader_module_trusted` requires that, with loop bounding off, no
         // loop of the shader can run forever. The source is one of the crate's compute
-        // kernels (map_records, map_summary, joint_forward and ceiling.wgsl with the parts they
-        // import), and every loop in them runs at most a constant number of times: the
-        // three legs, SVD_SWEEPS, ROWS_PER_LANE and ROWS (at most 32, asserted by the hosts),
-        // TILES_PER_GROUP (at most 32), the three neighbours of `nearest_axis_index`, and the
-        // ceiling's ITERATIONS; the loops over set bits of a mask break early within those
+        // kernels (map_records, map_summary, joint_forward, ceiling.wgsl and simulate_linear
+        // with the parts they import), and every loop in them runs at most a constant number
+        // of times: the three legs and axes, SVD_SWEEPS, ROWS_PER_LANE and ROWS (at most 32,
+        // asserted by the hosts), TILES_PER_GROUP (at most 32), the three neighbours of
+        // `nearest_axis_index`, the ceiling's ITERATIONS and the simulation's CHUNK_STEPS;
+        // the loops over set bits of a mask break early within those
         // counts. The unit test in src/shaders/tests.rs fails on any loop header that is not in
         // its reviewed list.
         unsafe { self.device.create_shader_module_trusted(desc, checks) }

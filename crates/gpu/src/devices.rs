@@ -1,12 +1,13 @@
 //! The map layer's `Accelerator` and `Device`, on wgpu: one context per opened adapter,
-//! shared by the evaluator, the FK kernel and the renderer made from it.
+//! shared by the evaluator, the FK kernel, the renderer and the simulation batch made from it.
 
 use deltaspace_map::figures::FigureRenderer;
 use deltaspace_map::jointmap::ForwardEvaluator;
+use deltaspace_map::simulation::batch::BatchRunner;
 use deltaspace_map::{Accelerator, Device, Evaluator, GpuError};
 
 use crate::render::Renderer;
-use crate::{GpuContext, GpuEvaluator, GpuForward};
+use crate::{GpuBatch, GpuContext, GpuEvaluator, GpuForward};
 
 /// Opens wgpu adapters (`--adapter NAME`, else WGPU_ADAPTER_NAME, WGPU_BACKEND and
 /// WGPU_POWER_PREF).
@@ -34,5 +35,9 @@ impl Device for GpuContext {
 
     fn renderer(&self) -> Result<Box<dyn FigureRenderer>, GpuError> {
         Ok(Box::new(Renderer { ctx: self.clone() }))
+    }
+
+    fn batch(&self) -> Result<Box<dyn BatchRunner>, GpuError> {
+        Ok(Box::new(GpuBatch::new(self.clone())?))
     }
 }

@@ -1,7 +1,7 @@
 //! deltaspace's GPU layer (DESIGN §4, layer 3): a headless wgpu context, the WGSL kernels, the
 //! Pod mirrors of the map layer's contract, and the figures. It implements the map layer's
-//! traits (`Accelerator`, `Device`, `Evaluator`, `ForwardEvaluator`, `FigureRenderer`) and
-//! owns no domain decision. Its public surface: [`Wgpu`] (what the command line hands the map
+//! traits (`Accelerator`, `Device`, `Evaluator`, `ForwardEvaluator`, `FigureRenderer`,
+//! `BatchRunner`) and owns no domain decision. Its public surface: [`Wgpu`] (what the command line hands the map
 //! layer), the evaluators and kernels by name (for benches and kernel tests), the adapter
 //! list, and the bench.
 
@@ -16,6 +16,8 @@ mod params;
 mod records_kernel;
 mod render;
 mod shaders;
+mod simulate_kernel;
+mod simulate_params;
 mod summary_kernel;
 #[doc(hidden)]
 pub mod test_gpu;
@@ -27,4 +29,5 @@ pub use forward_kernel::GpuForward;
 pub use params::DynamicsParams;
 pub use records_kernel::{lanes_for_adapter, GpuEvaluator, WORKGROUP};
 pub use render::Renderer;
+pub use simulate_kernel::GpuBatch;
 pub use summary_kernel::{SummaryKernel, TileShape};

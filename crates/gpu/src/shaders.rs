@@ -11,12 +11,14 @@ use crate::contract_wgsl;
 const SVD: &str = include_str!("../../../shaders/svd.wgsl");
 const KINEMATICS_LINEAR: &str = include_str!("../../../shaders/kinematics_linear.wgsl");
 const DYNAMICS_LINEAR: &str = include_str!("../../../shaders/dynamics_linear.wgsl");
+const DYNAMICS_MOTION: &str = include_str!("../../../shaders/dynamics_motion.wgsl");
 const MAP_GRID: &str = include_str!("../../../shaders/map_grid.wgsl");
 const FLOOR: &str = include_str!("../../../shaders/floor.wgsl");
 const MAP_RECORDS: &str = include_str!("../../../shaders/map_records.wgsl");
 const MAP_SUMMARY: &str = include_str!("../../../shaders/map_summary.wgsl");
 const JOINT_FORWARD: &str = include_str!("../../../shaders/joint_forward.wgsl");
 const CEILING: &str = include_str!("../../../shaders/ceiling.wgsl");
+const SIMULATE_LINEAR: &str = include_str!("../../../shaders/simulate_linear.wgsl");
 const RENDER_COMMON: &str = include_str!("../../../shaders/render_common.wgsl");
 const RENDER_SLICE: &str = include_str!("../../../shaders/render_slice.wgsl");
 const RENDER_VIEW3D: &str = include_str!("../../../shaders/render_view3d.wgsl");
@@ -27,6 +29,19 @@ pub const RECORDS_WORKGROUP: u64 = 256;
 pub const FORWARD_WORKGROUP: u64 = 256;
 /// Chained steps of one invocation of the bench's compute ceiling.
 pub const CEILING_ITERATIONS: u64 = 1024;
+/// Integration steps one dispatch of the simulation kernel runs per lane (the last
+/// dispatch's lanes break out after the final step).
+pub const SIMULATE_CHUNK_STEPS: u64 = 128;
+/// A simulation lane's status as the kernel writes it (its `STOP_*` constants).
+pub const STOP_RUNNING: u32 = 0;
+pub const STOP_DONE: u32 = 1;
+pub const STOP_LEFT_WORKSPACE: u32 = 2;
+pub const STOP_NEAR_TYPE_TWO: u32 = 3;
+pub const STOP_DYNAMICS: u32 = 4;
+/// The simulation kernel's controller codes (its `CONTROLLER_*` constants).
+pub const CONTROLLER_PD_GRAVITY: u32 = 0;
+pub const CONTROLLER_COMPUTED_EFFORT: u32 = 1;
+pub const CONTROLLER_NONE: u32 = 2;
 
 /// The source of part `name` for `architecture`, if there is one.
 fn part(name: &str, architecture: Architecture) -> Option<String> {
@@ -42,6 +57,9 @@ fn part(name: &str, architecture: Architecture) -> Option<String> {
         },
         "dynamics" => match architecture {
             Architecture::LinearDelta => DYNAMICS_LINEAR.into(),
+        },
+        "dynamics_motion" => match architecture {
+            Architecture::LinearDelta => DYNAMICS_MOTION.into(),
         },
         "map_grid" => MAP_GRID.into(),
         "floor" => FLOOR.into(),
@@ -129,12 +147,19 @@ pub enum ComputeKernel {
     Forward,
     /// The bench's compute ceiling (ceiling.rs).
     Ceiling,
+    /// The closed-loop simulation batch, one lane per invocation (simulate_kernel.rs).
+    Simulate,
 }
 
 impl ComputeKernel {
     #[cfg(test)]
-    pub const ALL: [ComputeKernel; 4] =
-        [Self::Records, Self::Summary, Self::Forward, Self::Ceiling];
+    pub const ALL: [ComputeKernel; 5] = [
+        Self::Records,
+        Self::Summary,
+        Self::Forward,
+        Self::Ceiling,
+        Self::Simulate,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -142,16 +167,31 @@ impl ComputeKernel {
             Self::Summary => "map_summary",
             Self::Forward => "joint_forward",
             Self::Ceiling => "ceiling",
+            Self::Simulate => "simulate",
         }
     }
 
     /// The kernel's source for `architecture`, its host constants written in front.
     pub fn source(self, architecture: Architecture) -> String {
+        let simulate = [
+            ("CHUNK_STEPS", SIMULATE_CHUNK_STEPS as u32),
+            ("STOP_RUNNING", STOP_RUNNING),
+            ("STOP_DONE", STOP_DONE),
+            ("STOP_LEFT_WORKSPACE", STOP_LEFT_WORKSPACE),
+            ("STOP_NEAR_TYPE_TWO", STOP_NEAR_TYPE_TWO),
+            ("STOP_DYNAMICS", STOP_DYNAMICS),
+            ("CONTROLLER_PD_GRAVITY", CONTROLLER_PD_GRAVITY),
+            ("CONTROLLER_COMPUTED_EFFORT", CONTROLLER_COMPUTED_EFFORT),
+            ("CONTROLLER_NONE", CONTROLLER_NONE),
+        ];
         let (text, constants): (&str, &[(&str, u32)]) = match self {
             Self::Records => (MAP_RECORDS, &[("WORKGROUP", RECORDS_WORKGROUP as u32)]),
             Self::Summary => (MAP_SUMMARY, &[]),
             Self::Forward => (JOINT_FORWARD, &[("WORKGROUP", FORWARD_WORKGROUP as u32)]),
             Self::Ceiling => (CEILING, &[("ITERATIONS", CEILING_ITERATIONS as u32)]),
+            Self::Simulate => match architecture {
+                Architecture::LinearDelta => (SIMULATE_LINEAR, &simulate),
+            },
         };
         compose(self.name(), text, architecture, constants).unwrap_or_else(|err| {
             panic!(

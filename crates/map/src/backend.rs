@@ -3,6 +3,7 @@
 
 use crate::figures::FigureRenderer;
 use crate::jointmap::ForwardEvaluator;
+use crate::simulation::batch::{BatchRunner, CpuBatch};
 use crate::{CpuEvaluator, Evaluator, GpuError};
 
 /// Where a map is computed.
@@ -50,6 +51,8 @@ pub trait Device {
     fn forward(&self) -> Result<Box<dyn ForwardEvaluator>, GpuError>;
     /// The figure renderer.
     fn renderer(&self) -> Result<Box<dyn FigureRenderer>, GpuError>;
+    /// The closed-loop simulation batch runner (`simulate --batch`, WGSL f32).
+    fn batch(&self) -> Result<Box<dyn BatchRunner>, GpuError>;
 }
 
 /// What [`choose`] decided: a device, or the CPU (with why, when `auto` fell back to it).
@@ -66,6 +69,14 @@ impl Chosen {
         match &self.device {
             Some(device) => device.evaluator(),
             None => Ok(Box::new(CpuEvaluator)),
+        }
+    }
+
+    /// The simulation batch runner of the choice: the device's, or the f64 loop over rayon.
+    pub fn batch(&self) -> Result<Box<dyn BatchRunner>, GpuError> {
+        match &self.device {
+            Some(device) => device.batch(),
+            None => Ok(Box::new(CpuBatch)),
         }
     }
 

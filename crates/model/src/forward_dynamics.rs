@@ -60,15 +60,15 @@ pub fn equation_of_motion(
     masses.validate().map_err(DynamicsError::Masses)?;
     let bias = solve(model, masses, &state, rods, GRAVITY_MM_S2)?;
     let mut mass_rows = [DVec3::ZERO; 3];
-    for axis in 0..3 {
+    for (axis, a) in DVec3::AXES.into_iter().enumerate() {
         let unit = State {
             p,
             v: DVec3::ZERO,
-            a: DVec3::AXES[axis],
+            a,
         };
         let column = solve(model, masses, &unit, rods, 0.0)?;
-        for leg in 0..3 {
-            mass_rows[leg][axis] = column.effort[leg] * N_PER_KG_MM_S2;
+        for (row, effort) in mass_rows.iter_mut().zip(column.effort) {
+            row[axis] = effort * N_PER_KG_MM_S2;
         }
     }
     let q_dot = bias.legs.map(|leg| leg.q_dot);

@@ -19,6 +19,7 @@ use crate::render::robot::Primitive;
 use crate::render::shaders::Colours;
 use crate::render::slice::SliceParams;
 use crate::render::view3d::ViewParams;
+use crate::simulate_params::{BodiesParams, CommandPoint, LaneParams, LaneState, SimParams};
 
 fn validate(name: &str, source: &str) -> Result<naga::Module, String> {
     let module = naga::front::wgsl::parse_str(source)
@@ -161,6 +162,7 @@ const REVIEWED_LOOPS: &[&str] = &[
     "for (var k = 0u; k < TILES_PER_GROUP; k++) {",
     "for (var row = 0u; row < ROWS; row++) {",
     "for (var i = 0u; i < ITERATIONS; i++) {",
+    "for (var k = 0u; k < CHUNK_STEPS; k++) {",
 ];
 
 /// Lines of `source` with a loop that is not a reviewed constant-count `for`.
@@ -334,6 +336,53 @@ fn joint_grid_and_fk_record_layouts_match_wgsl() {
             ("z", offset_of!(FkRecord, p) + 8),
             ("status", offset_of!(FkRecord, status)),
         ],
+    );
+}
+
+/// The simulation kernel's parameters, command table entries, lanes and lane states are the
+/// host's.
+#[test]
+fn simulate_layouts_match_wgsl() {
+    let module = kernel(ComputeKernel::Simulate);
+    assert_layout(
+        &module,
+        "SimParams",
+        size_of::<SimParams>(),
+        &offsets!(SimParams: lanes, steps, steps_per_control, controller, dt, encoder_mm,
+            t2_min, gravity, viscous, coulomb, one),
+    );
+    assert_layout(
+        &module,
+        "CommandPoint",
+        size_of::<CommandPoint>(),
+        &offsets!(CommandPoint: p_hi, p_lo, v, a),
+    );
+    assert_layout(
+        &module,
+        "Bodies",
+        size_of::<BodiesParams>(),
+        &offsets!(BodiesParams: platform, pair, actuated, valid),
+    );
+    assert_layout(
+        &module,
+        "LaneParams",
+        size_of::<LaneParams>(),
+        &offsets!(LaneParams: plant, model, kp, kd, effort_max),
+    );
+    assert_layout(
+        &module,
+        "LaneState",
+        size_of::<LaneState>(),
+        &offsets!(LaneState: p_hi, p_lo, v_hi, v_lo, feedback, ff_next, counts_prev,
+            effort_max, saturated, stop_p, step, status, simulated_steps, ticks, tracking_max,
+            sum_squares_hi, sum_squares_lo, final_error, energy_hi, energy_lo),
+    );
+    assert_layout(
+        &module,
+        "Robot",
+        size_of::<RobotParams>(),
+        &offsets!(RobotParams: radial, rail, home_dir, pivot_offset, rod_length, stroke_min,
+            stroke_max, cone_limit_deg, cone_cos),
     );
 }
 

@@ -243,7 +243,7 @@ impl ControlSpec {
         )?;
         let period = self.control_period_s.unwrap_or(self.dt_s);
         let ticks = period / self.dt_s;
-        if !(period.is_finite() && ticks >= 1.0 - 1e-9 && ticks <= 1e4 && whole(ticks)) {
+        if !(period.is_finite() && (1.0 - 1e-9..=1e4).contains(&ticks) && whole(ticks)) {
             return Err(error(
                 "control_period_s",
                 period,
@@ -294,8 +294,7 @@ impl ControlSpec {
         in_range("t2_min", self.t2_min, 0.0, 1.0, "a threshold in [0, 1]")?;
         let samples = self.sample_dt_s / period;
         if !(self.sample_dt_s.is_finite()
-            && samples >= 1.0 - 1e-9
-            && samples <= 1e6
+            && (1.0 - 1e-9..=1e6).contains(&samples)
             && whole(samples))
         {
             return Err(error(

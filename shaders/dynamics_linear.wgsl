@@ -1,11 +1,15 @@
-// The linear delta's dynamics at rest in f32, the twin of crates/model/src/dynamics.rs and
-// linear_dynamics.rs (DESIGN §8): E = K·a + G for the efforts and T = K_T·a + G_T for the leg
-// forces, and what a map records of them. One part per architecture, imported as `dynamics`.
+// The linear delta's dynamics in f32, the one WGSL twin of crates/model/src/dynamics.rs
+// (`solve`), linear_dynamics.rs (`leg_motions`, `efforts`) and rods.rs (`rods_and_platform`,
+// exact and lumped rods) (DESIGN §8): efforts and leg forces from (p, v, a), gravity on or
+// off, velocity terms included (`leg_dynamics`); and what a map records at rest, from the
+// affine form E = K·a + G, T = K_T·a + G_T of `rest_affine`, its gradient written out
+// (`dynamics_at_rest`). One part per architecture, imported as `dynamics`; the closed loop's
+// equation of motion is `dynamics_motion`, which imports this.
 //
-// At rest q̈ᵢ = Jᵢ·a with Jᵢ = ρᵢ/(ρᵢ·wᵢ), and a leg's axial force μᵢ = rᵢ·rhs, rᵢ the rows of
-// [ρ̂₁ ρ̂₂ ρ̂₃]⁻¹ and rhs = (M + m)a + (m/6)Σⱼ wⱼ(Jⱼ·a) − (M + 3m/2)g ẑ (M the platform, m one
-// rod pair). Then Fᵢ = (mc + m/3)q̈ᵢ + (m/6)a·wᵢ − (mc + m/2)g wᵢ_z + μᵢ ρ̂ᵢ·wᵢ and
-// Tᵢ = (m/6)(q̈ᵢ ρ̂ᵢ·wᵢ + 2a·ρ̂ᵢ) − (m/2)g ρ̂ᵢ_z − μᵢ.
+// With ρᵢ = p − cᵢ(qᵢ): q̇ᵢ = ρᵢ·v/(ρᵢ·wᵢ), q̈ᵢ = (ρᵢ·a + |v − q̇ᵢwᵢ|²)/(ρᵢ·wᵢ); the platform's
+// M(a − g) = Σ fᵢ solved for the axial μᵢ (rows of [ρ̂₁ ρ̂₂ ρ̂₃]⁻¹); then
+// Fᵢ = m_c(q̈ᵢ − g·wᵢ_z) + F_aᵢ·wᵢ with F_aᵢ = (m/6)(2q̈ᵢwᵢ + a) − (m/2)g + μᵢρ̂ᵢ, and
+// Tᵢ = (m/6)(q̈ᵢwᵢ + 2a)·ρ̂ᵢ − (m/2)g ρ̂ᵢ_z − μᵢ.
 #import kinematics
 #import dynamics_record
 
@@ -31,6 +35,109 @@ struct DynamicsParams {
 // Newtons per kg·mm/s².
 const N_PER_KG_MM_S2: f32 = 0.001;
 
+// A rate within this fraction of the rounding of ρᵢ·v (f32's, ~1.2e-7·|ρ||v|) is none, as
+// the reference's 1e-12 is for f64: Coulomb friction then takes sign 0.
+const RATE_AT_REST: f32 = 1e-6;
+
+// Why the dynamics refuse a state, as the reference's DynamicsError says it: IK fails
+// (Unreachable), a type-1 singularity (TypeOne), a type-2 one (TypeTwo), anything else.
+const MOTION_OK: u32 = 0u;
+const MOTION_UNREACHABLE: u32 = 1u;
+const MOTION_TYPE_ONE: u32 = 2u;
+const MOTION_TYPE_TWO: u32 = 3u;
+const MOTION_OTHER: u32 = 4u;
+
+// The legs at (p, q): rods, units, ρᵢ·wᵢ, det[ρ̂₁ ρ̂₂ ρ̂₃]; `ok` false at the reference's
+// singularities (t1 ≤ 1e-12: SINGULAR_T1, |det| ≤ 1e-12: SINGULAR_T2), `failure` the
+// first of them in its order.
+struct Legs {
+    q: vec3<f32>,
+    rod: array<vec3<f32>, 3>,
+    hat: array<vec3<f32>, 3>,
+    along: vec3<f32>,
+    det: f32,
+    ok: bool,
+    failure: u32,
+}
+
+fn legs_at(robot: Robot, p: vec3<f32>, q: vec3<f32>) -> Legs {
+    var out: Legs;
+    out.ok = true;
+    out.failure = MOTION_OK;
+    out.q = q;
+    for (var leg = 0u; leg < 3u; leg++) {
+        let rod = p - sphere_centre(robot, leg, q[leg]);
+        let length_of_rod = length(rod);
+        out.rod[leg] = rod;
+        out.hat[leg] = rod / length_of_rod;
+        out.along[leg] = dot(rod, robot.rail[leg].xyz);
+        let regular = out.along[leg] > 1e-12 * length_of_rod;
+        out.failure = select(out.failure, MOTION_TYPE_ONE, out.ok && !regular);
+        out.ok = out.ok && regular;
+    }
+    out.det = dot(out.hat[0], cross(out.hat[1], out.hat[2]));
+    let holds = abs(out.det) > 1e-12;
+    out.failure = select(out.failure, MOTION_TYPE_TWO, out.ok && !holds);
+    out.ok = out.ok && holds;
+    return out;
+}
+
+// The masses of one evaluation (kg), as `Bodies::new` assigns them.
+struct RodBodies {
+    platform: f32,
+    pair: f32,
+    actuated: f32,
+}
+
+// The efforts and leg forces of motion (v, a) without friction (kg·mm/s²), and the rates.
+struct LegDynamics {
+    effort: vec3<f32>,
+    tension: vec3<f32>,
+    q_dot: vec3<f32>,
+}
+
+fn leg_dynamics(robot: Robot, b: RodBodies, legs: Legs, v: vec3<f32>, a: vec3<f32>, gravity: f32) -> LegDynamics {
+    var out: LegDynamics;
+    var q_ddot: vec3<f32>;
+    let speed = length(v);
+    for (var leg = 0u; leg < 3u; leg++) {
+        let w = robot.rail[leg].xyz;
+        let rod = legs.rod[leg];
+        var rate = dot(rod, v) / legs.along[leg];
+        if (abs(rate) <= RATE_AT_REST * length(rod) * speed / legs.along[leg]) {
+            rate = 0.0;
+        }
+        let rod_rate = v - rate * w;
+        out.q_dot[leg] = rate;
+        q_ddot[leg] = (dot(rod, a) + dot(rod_rate, rod_rate)) / legs.along[leg];
+    }
+    let g = vec3<f32>(0.0, 0.0, gravity);
+    let m = b.pair;
+    var rhs = b.platform * (a - g);
+    for (var leg = 0u; leg < 3u; leg++) {
+        rhs += (m / 6.0) * (q_ddot[leg] * robot.rail[leg].xyz + 2.0 * a) - (m / 2.0) * g;
+    }
+    for (var leg = 0u; leg < 3u; leg++) {
+        let w = robot.rail[leg].xyz;
+        let hat = legs.hat[leg];
+        let mu = dot(cross(legs.hat[(leg + 1u) % 3u], legs.hat[(leg + 2u) % 3u]), rhs) / legs.det;
+        let at_end = (m / 6.0) * (2.0 * q_ddot[leg] * w + a) - (m / 2.0) * g + mu * hat;
+        out.effort[leg] = b.actuated * (q_ddot[leg] - gravity * w.z) + dot(at_end, w);
+        out.tension[leg] = (m / 6.0) * dot(q_ddot[leg] * w + 2.0 * a, hat) - (m / 2.0) * gravity * hat.z - mu;
+    }
+    return out;
+}
+
+// A map's values at rest at (p, q), as `RestAffine::sample` gives them, in closed form:
+// `leg_dynamics` at v = 0 is affine in a, and its gradient is written out. At rest
+// q̈ᵢ = Jᵢ·a with Jᵢ = ρᵢ/(ρᵢ·wᵢ), and a leg's axial force μᵢ = rᵢ·rhs, rᵢ the rows of
+// [ρ̂₁ ρ̂₂ ρ̂₃]⁻¹ and rhs = (M + m)a + (m/6)Σⱼ wⱼ(Jⱼ·a) − (M + 3m/2)g ẑ (M the platform, m one
+// rod pair). Then Fᵢ = (mc + m/3)q̈ᵢ + (m/6)a·wᵢ − (mc + m/2)g wᵢ_z + μᵢ ρ̂ᵢ·wᵢ and
+// Tᵢ = (m/6)(q̈ᵢ ρ̂ᵢ·wᵢ + 2a·ρ̂ᵢ) − (m/2)g ρ̂ᵢ_z − μᵢ. This costs a third of four calls of
+// `leg_dynamics` (506 flops against about 1300, `bench`'s count; its legs are computed here
+// as `legs_at` does, with the kinematics' joints), and maps evaluate it at every reachable
+// sample; tests/map_dynamics.rs holds it to the f64 `rest_affine`, and
+// tests/simulate_gpu.rs holds `leg_dynamics` to the f64 loop.
 fn dynamics_at_rest(robot: Robot, d: DynamicsParams, p: vec3<f32>, q: vec3<f32>) -> DynamicsSample {
     var hat: array<vec3<f32>, 3>;
     var jac: array<vec3<f32>, 3>;

@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use deltaspace_map::jobs::{
     run_simulate, run_simulate_batch, BatchRate, SimulateBatchRequest, SimulateRequest,
 };
-use deltaspace_map::simulation::batch::{BatchRunner, CpuBatch};
+use deltaspace_map::simulation::batch::BatchRunner;
 use deltaspace_map::simulation::{ControlOverrides, Controller};
 use deltaspace_map::trajectory::{Mode, Overrides, Planner};
 use deltaspace_map::{choose, Backend};
@@ -177,10 +177,7 @@ pub fn run(args: SimulateArgs) -> Result<ExitCode, CommandError> {
         if let Some(err) = &chosen.fallback {
             eprintln!("note: no GPU ({err}); the batch runs on the CPU");
         }
-        let runner: Box<dyn BatchRunner> = match &chosen.device {
-            Some(device) => device.simulator()?,
-            None => Box::new(CpuBatch),
-        };
+        let runner: Box<dyn BatchRunner> = chosen.batch()?;
         let request = SimulateBatchRequest {
             spec,
             robot: args.robot,

@@ -251,3 +251,52 @@ fn a_mismatched_problem_is_refused() {
     }
     assert_eq!(gpu.run(&model, &base).unwrap().len(), 1);
 }
+
+/// The command line's GPU batch: `--compare-cpu` runs the f64 lanes too and reports both
+/// rates and the largest lane differences, which stay within the lane tolerance's scale
+/// (tracking 1e-4 mm, efforts 1e-3 N on these runs: see [`Tolerance::new`]).
+#[test]
+fn the_command_line_batch_on_the_gpu_matches_the_cpu() {
+    if !common::has_gpu() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("batch.toml");
+    let waypoints =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/seed-pick-2g.toml");
+    std::fs::write(
+        &spec,
+        format!(
+            "waypoints = {:?}\n[vary]\npayload_error_kg = [0, 0.5]\nkp = [5, 20]\neffort_max_n = [6, 100]\n",
+            waypoints.display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = dir.path().join("out").display().to_string();
+    let spec = spec.display().to_string();
+    let args = [
+        "simulate",
+        "--batch",
+        &spec,
+        "--backend",
+        "gpu",
+        "--compare-cpu",
+        "--out",
+        &out,
+        "--json",
+    ];
+    let run = common::run_cli(dir.path(), &args, "");
+    // Four of the eight runs saturate at 6 N: exit 4.
+    assert_eq!(run.code, Some(4), "{}", run.stderr);
+    let summary: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
+    assert_eq!(summary["runs"], 8);
+    assert_eq!(summary["rate"]["backend"], "gpu");
+    assert_eq!(summary["cpu_rate"]["backend"], "cpu");
+    assert_eq!(summary["saturated_runs"], 4);
+    let d = &summary["cpu_differences"];
+    println!("GPU vs CPU over the CLI batch: {d}");
+    assert_eq!(d["stops_differ"], 0);
+    assert!(d["tracking_max_mm"].as_f64().unwrap() < 1e-4, "{d}");
+    assert!(d["effort_max_n"].as_f64().unwrap() < 1e-3, "{d}");
+    assert!(d["saturated_s"].as_f64().unwrap() <= 3e-4, "{d}");
+}

@@ -202,7 +202,11 @@ pub fn run(args: SimulateArgs) -> Result<ExitCode, CommandError> {
                 summary.saturated_runs,
                 summary.stopped_runs
             );
-            println!("{}", rate_line(&summary.rate));
+            println!(
+                "{} (kernel built in {:.3} s beforehand, not counted)",
+                rate_line(&summary.rate),
+                summary.prepare_s
+            );
             if let Some(cpu) = &summary.cpu_rate {
                 println!("{}", rate_line(cpu));
                 println!(

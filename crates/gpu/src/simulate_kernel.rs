@@ -38,6 +38,24 @@ pub struct GpuBatch {
 }
 
 impl GpuBatch {
+    /// The kernel for `architecture`, built on first use.
+    fn pipeline<'p>(
+        &self,
+        pipelines: &'p mut Pipelines<Architecture>,
+        architecture: Architecture,
+    ) -> &'p wgpu::ComputePipeline {
+        pipelines.get(architecture, || {
+            let constants = [("WORKGROUP", self.workgroup as f64)];
+            self.ctx.compute_pipeline(
+                ComputeKernel::Simulate,
+                architecture,
+                "simulate",
+                Some(&self.pipeline_layout),
+                &constants,
+            )
+        })
+    }
+
     /// The batch runner of `ctx`, as [`crate::GpuEvaluator::new`] makes the map evaluator.
     pub fn new(ctx: GpuContext) -> Result<Self, GpuError> {
         let read = wgpu::BufferBindingType::Storage { read_only: true };
@@ -144,6 +162,12 @@ impl BatchRunner for GpuBatch {
         format!("{} (f32)", self.ctx.adapter.label())
     }
 
+    fn prepare(&self, model: &Model) -> Result<(), Error> {
+        let mut pipelines = self.pipelines.lock().unwrap_or_else(|err| err.into_inner());
+        self.pipeline(&mut pipelines, model.geometry.architecture);
+        Ok(self.ctx.check()?)
+    }
+
     fn run(&self, model: &Model, problem: &BatchProblem) -> Result<Vec<LaneResult>, Error> {
         self.check(problem)?;
         if problem.lanes.is_empty() {
@@ -192,19 +216,8 @@ impl BatchRunner for GpuBatch {
                 &state_buffer,
             ],
         );
-        let architecture = model.geometry.architecture;
         let mut pipelines = self.pipelines.lock().unwrap_or_else(|err| err.into_inner());
-        let pipeline = pipelines.get(architecture, || {
-            let constants = [("WORKGROUP", self.workgroup as f64)];
-            let kernel = ComputeKernel::Simulate;
-            self.ctx.compute_pipeline(
-                kernel,
-                architecture,
-                "simulate",
-                Some(&self.pipeline_layout),
-                &constants,
-            )
-        });
+        let pipeline = self.pipeline(&mut pipelines, model.geometry.architecture);
         self.ctx.check()?;
         // Steps 0 ..= steps, CHUNK_STEPS per dispatch.
         let dispatches = (problem.steps + 1).div_ceil(SIMULATE_CHUNK_STEPS);

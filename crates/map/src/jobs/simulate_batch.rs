@@ -65,6 +65,8 @@ pub struct BatchSummary {
     pub runs: usize,
     pub saturated_runs: usize,
     pub stopped_runs: usize,
+    /// Building the backend's kernel, s (not in `rate`).
+    pub prepare_s: f64,
     pub rate: BatchRate,
     pub cpu_rate: Option<BatchRate>,
     pub cpu_differences: Option<LaneDifferences>,
@@ -235,6 +237,9 @@ pub fn run_simulate_batch(
         lanes,
     };
     let simulated = first.steps as f64 * first.dt;
+    let prepared_at = Instant::now();
+    runner.prepare(&prepared.model)?;
+    let prepare_s = prepared_at.elapsed().as_secs_f64();
     let started = Instant::now();
     let results = runner.run(&prepared.model, &problem)?;
     let main_rate = rate(
@@ -319,6 +324,7 @@ pub fn run_simulate_batch(
         runs: results.len(),
         saturated_runs,
         stopped_runs,
+        prepare_s,
         rate: main_rate,
         cpu_rate,
         cpu_differences,

@@ -162,6 +162,11 @@ pub trait BatchRunner {
     fn backend_name(&self) -> &'static str;
     /// The adapter or thread pool.
     fn adapter(&self) -> String;
+    /// Builds what `run` needs for `model`'s architecture (a GPU's kernel), so that timing
+    /// `run` times the runs alone.
+    fn prepare(&self, _model: &Model) -> Result<(), Error> {
+        Ok(())
+    }
     fn run(&self, model: &Model, problem: &BatchProblem) -> Result<Vec<LaneResult>, Error>;
 }
 

@@ -14,6 +14,7 @@ use deltaspace_map::{choose, Backend};
 
 use crate::args::{parse_backend, AdapterArg};
 use crate::errors::CommandError;
+use crate::progress::Bar;
 
 /// Exit code when an effort saturated or the run stopped (it left the workspace, or came
 /// within t2_min of a type-2 singularity).
@@ -186,7 +187,7 @@ pub fn run(args: SimulateArgs) -> Result<ExitCode, CommandError> {
             control,
             compare_cpu: args.compare_cpu,
         };
-        let outcome = run_simulate_batch(&request, runner.as_ref())?;
+        let outcome = run_simulate_batch(&request, runner.as_ref(), &Bar::new(!args.json))?;
         let summary = &outcome.summary;
         if args.json {
             println!("{}", outcome.json);
@@ -235,7 +236,7 @@ pub fn run(args: SimulateArgs) -> Result<ExitCode, CommandError> {
         payload_kg: args.payload,
         control,
     };
-    let outcome = run_simulate(&request)?;
+    let outcome = run_simulate(&request, &Bar::new(!args.json))?;
     if args.json {
         println!("{}", outcome.json);
     } else {

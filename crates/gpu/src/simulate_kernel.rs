@@ -8,7 +8,7 @@
 use std::sync::Mutex;
 
 use deltaspace_map::simulation::batch::{BatchProblem, BatchRunner, LaneResult};
-use deltaspace_map::{Error, GpuError, MapError};
+use deltaspace_map::{Error, GpuError, MapError, Progress};
 use deltaspace_model::{Architecture, Model};
 
 use crate::context::{
@@ -168,7 +168,12 @@ impl BatchRunner for GpuBatch {
         Ok(self.ctx.check()?)
     }
 
-    fn run(&self, model: &Model, problem: &BatchProblem) -> Result<Vec<LaneResult>, Error> {
+    fn run_reporting(
+        &self,
+        model: &Model,
+        problem: &BatchProblem,
+        progress: &dyn Progress,
+    ) -> Result<Vec<LaneResult>, Error> {
         self.check(problem)?;
         if problem.lanes.is_empty() {
             return Ok(Vec::new());
@@ -224,6 +229,8 @@ impl BatchRunner for GpuBatch {
         let groups = (lanes.len() as u64).div_ceil(self.workgroup as u64) as u32;
         let mut done = 0;
         let mut submits = 0;
+        // Progress in integration steps, as far as the submitted work has been waited for.
+        progress.start("simulating", "steps", problem.steps + 1);
         while done < dispatches {
             let count = DISPATCHES_PER_SUBMIT.min(dispatches - done);
             let mut encoder = device.create_command_encoder(&Default::default());
@@ -234,9 +241,15 @@ impl BatchRunner for GpuBatch {
             done += count;
             submits += 1;
             if submits % SUBMITS_PER_WAIT == 0 {
-                self.ctx.wait()?;
+                let waited = self.ctx.wait();
+                if waited.is_err() {
+                    progress.finish();
+                }
+                waited?;
+                progress.set((done * SIMULATE_CHUNK_STEPS).min(problem.steps + 1));
             }
         }
+        progress.finish();
         let finished: Vec<LaneState> = self.ctx.read_buffer(
             &state_buffer,
             &staging,

@@ -185,14 +185,17 @@ pub fn run_demo(
         let sim_dir = scratch()?;
         let waypoints = example(file);
         require_example(&waypoints)?;
-        run_simulate(&SimulateRequest {
-            robot: "igus-delta-360".into(),
-            waypoints,
-            out: Some(sim_dir.path().to_path_buf()),
-            overrides: Overrides::default(),
-            payload_kg: None,
-            control,
-        })?;
+        run_simulate(
+            &SimulateRequest {
+                robot: "igus-delta-360".into(),
+                waypoints,
+                out: Some(sim_dir.path().to_path_buf()),
+                overrides: Overrides::default(),
+                payload_kg: None,
+                control,
+            },
+            &NoProgress,
+        )?;
         copy_kept(
             sim_dir.path(),
             &request.out.join("simulate").join(name),

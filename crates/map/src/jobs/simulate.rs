@@ -12,11 +12,13 @@ use super::traj::file_safe;
 use crate::output::parent_of;
 use crate::simulation::report::{ReportInputs, SimReport};
 use crate::simulation::{
-    plot_efforts, plot_tracking, resolve, samples_csv, simulate, ControlOverrides, ControlSpec,
-    PlanCommand, Resolved,
+    plot_efforts, plot_tracking, resolve, samples_csv, simulate_reporting, ControlOverrides,
+    ControlSpec, PlanCommand, Resolved,
 };
 use crate::trajectory::{forces, plan, Dynamics, Overrides, Plan, Waypoints};
-use crate::{resolve_model, write_atomic, write_bytes_atomic, Error, InsideFolder, LockMode};
+use crate::{
+    resolve_model, write_atomic, write_bytes_atomic, Error, InsideFolder, LockMode, Progress,
+};
 
 /// What to simulate.
 #[derive(Debug, Clone)]
@@ -81,7 +83,10 @@ pub fn prepare(
     })
 }
 
-pub fn run_simulate(request: &SimulateRequest) -> Result<SimulateOutcome, Error> {
+pub fn run_simulate(
+    request: &SimulateRequest,
+    progress: &dyn Progress,
+) -> Result<SimulateOutcome, Error> {
     let prepared = prepare(
         &request.robot,
         &request.waypoints,
@@ -100,7 +105,7 @@ pub fn run_simulate(request: &SimulateRequest) -> Result<SimulateOutcome, Error>
         spec,
     )?;
     let started = Instant::now();
-    let run = simulate(model, &command, &resolved.setup);
+    let run = simulate_reporting(model, &command, &resolved.setup, progress);
     let wall_s = started.elapsed().as_secs_f64();
     let mut report = SimReport::build(
         &ReportInputs {

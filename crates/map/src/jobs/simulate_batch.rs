@@ -18,7 +18,7 @@ use crate::simulation::batch_spec::{BatchFile, Variation};
 use crate::simulation::{resolve, ControlOverrides, ControlSpec, PlanCommand};
 use crate::trajectory::spec::{payload_in_range, payload_range};
 use crate::trajectory::{Overrides, TrajectoryError};
-use crate::{write_atomic, write_bytes_atomic, Error, InsideFolder, LockMode};
+use crate::{write_atomic, write_bytes_atomic, Error, InsideFolder, LockMode, Progress};
 
 #[derive(Debug, Clone)]
 pub struct SimulateBatchRequest {
@@ -189,6 +189,7 @@ fn differences(a: &[LaneResult], b: &[LaneResult]) -> LaneDifferences {
 pub fn run_simulate_batch(
     request: &SimulateBatchRequest,
     runner: &dyn BatchRunner,
+    progress: &dyn Progress,
 ) -> Result<BatchOutcome, Error> {
     let file = BatchFile::from_file(&request.spec)?;
     let robot = file.robot.clone().unwrap_or_else(|| request.robot.clone());
@@ -241,7 +242,7 @@ pub fn run_simulate_batch(
     runner.prepare(&prepared.model)?;
     let prepare_s = prepared_at.elapsed().as_secs_f64();
     let started = Instant::now();
-    let results = runner.run(&prepared.model, &problem)?;
+    let results = runner.run_reporting(&prepared.model, &problem, progress)?;
     let main_rate = rate(
         runner,
         results.len(),
@@ -250,7 +251,7 @@ pub fn run_simulate_batch(
     );
     let (cpu_rate, cpu_differences) = if request.compare_cpu && runner.backend_name() != "cpu" {
         let started = Instant::now();
-        let cpu = CpuBatch.run(&prepared.model, &problem)?;
+        let cpu = CpuBatch.run_reporting(&prepared.model, &problem, progress)?;
         let cpu_rate = rate(
             &CpuBatch,
             cpu.len(),

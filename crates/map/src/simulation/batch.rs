@@ -5,6 +5,8 @@
 //! (deltaspace-gpu's `GpuBatch`, `shaders/simulate_linear.wgsl`, one lane per invocation,
 //! a fixed chunk of steps per dispatch).
 
+use std::sync::atomic::{AtomicU64, Ordering};
+
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -13,10 +15,11 @@ use deltaspace_model::{Friction, Masses, Model};
 use super::command::{Command, Commanded};
 use super::control::Controller;
 use super::run::{simulate, SimSetup};
-use crate::Error;
+use crate::{Error, NoProgress, Progress};
 
 /// The most half-step entries a batch's command table may hold (2 per step).
-pub const MAX_TABLE_ENTRIES: u64 = 2_000_001;
+/// (80 bytes each on the host, 48 on a GPU: 80 MB and 48 MB at the most.)
+pub const MAX_TABLE_ENTRIES: u64 = 1_000_001;
 
 /// One lane's variation of the base run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -167,7 +170,17 @@ pub trait BatchRunner {
     fn prepare(&self, _model: &Model) -> Result<(), Error> {
         Ok(())
     }
-    fn run(&self, model: &Model, problem: &BatchProblem) -> Result<Vec<LaneResult>, Error>;
+    /// Runs every lane, reporting its progress (lanes or steps) to `progress`.
+    fn run_reporting(
+        &self,
+        model: &Model,
+        problem: &BatchProblem,
+        progress: &dyn Progress,
+    ) -> Result<Vec<LaneResult>, Error>;
+    /// Runs every lane.
+    fn run(&self, model: &Model, problem: &BatchProblem) -> Result<Vec<LaneResult>, Error> {
+        self.run_reporting(model, problem, &NoProgress)
+    }
 }
 
 /// The f64 loop over rayon, one lane per task.
@@ -182,11 +195,19 @@ impl BatchRunner for CpuBatch {
         format!("{} threads (f64)", rayon::current_num_threads())
     }
 
-    fn run(&self, model: &Model, problem: &BatchProblem) -> Result<Vec<LaneResult>, Error> {
-        Ok((0..problem.lanes.len())
+    fn run_reporting(
+        &self,
+        model: &Model,
+        problem: &BatchProblem,
+        progress: &dyn Progress,
+    ) -> Result<Vec<LaneResult>, Error> {
+        progress.start("simulating", "runs", problem.lanes.len() as u64);
+        let done = AtomicU64::new(0);
+        let results = (0..problem.lanes.len())
             .into_par_iter()
             .map(|lane| {
                 let run = simulate(model, &problem.table, &problem.setup(lane));
+                progress.set(done.fetch_add(1, Ordering::Relaxed) + 1);
                 LaneResult {
                     tracking_max: run.tracking.max,
                     tracking_rms: run.tracking.rms(),
@@ -199,6 +220,8 @@ impl BatchRunner for CpuBatch {
                     stop_p: run.stop.as_ref().map_or(DVec3::NAN, |stop| stop.p),
                 }
             })
-            .collect())
+            .collect();
+        progress.finish();
+        Ok(results)
     }
 }

@@ -41,6 +41,9 @@ impl Controller {
 pub const DT_RANGE: (f64, f64) = (1e-6, 1e-3);
 /// The most integration steps one run may take.
 pub const MAX_STEPS: u64 = 2_000_000;
+/// The most instants one run records (samples.csv and the figures; about 170 bytes each,
+/// 85 MB at the most).
+pub const MAX_SAMPLES: u64 = 500_000;
 
 /// A validated control and integration setup. Gains are per joint, N/mm and N·s/mm; `None`
 /// gains come from `bandwidth_hz` and `damping_ratio` on the joint-space mass at the start.

@@ -18,5 +18,5 @@ pub mod setup;
 
 pub use command::{Command, Commanded, PlanCommand};
 pub use control::{ControlOverrides, ControlSpec, Controller};
-pub use run::{default_gains, simulate, SimRun, SimSample, SimSetup, Stop};
+pub use run::{default_gains, simulate, simulate_reporting, SimRun, SimSample, SimSetup, Stop};
 pub use setup::{resolve, Resolved};

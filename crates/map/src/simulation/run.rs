@@ -19,6 +19,7 @@ use deltaspace_model::{
 
 use super::command::{Command, Commanded};
 use super::control::Controller;
+use crate::{NoProgress, Progress};
 
 /// Everything one run needs, resolved.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -219,6 +220,28 @@ fn plant(
 
 /// Runs the closed loop from the command's start at rest, `setup.steps` steps of `setup.dt`.
 pub fn simulate(model: &Model, command: &dyn Command, setup: &SimSetup) -> SimRun {
+    simulate_reporting(model, command, setup, &NoProgress)
+}
+
+/// [`simulate`], reporting the steps done to `progress`.
+pub fn simulate_reporting(
+    model: &Model,
+    command: &dyn Command,
+    setup: &SimSetup,
+    progress: &dyn Progress,
+) -> SimRun {
+    progress.start("simulating", "steps", setup.steps + 1);
+    let run = integrate(model, command, setup, progress);
+    progress.finish();
+    run
+}
+
+fn integrate(
+    model: &Model,
+    command: &dyn Command,
+    setup: &SimSetup,
+    progress: &dyn Progress,
+) -> SimRun {
     let h = setup.dt;
     let mut run = SimRun {
         samples: Vec::new(),
@@ -253,6 +276,9 @@ pub fn simulate(model: &Model, command: &dyn Command, setup: &SimSetup) -> SimRu
     let ticks = setup.steps_per_control as u64;
     let sample_every = ticks * setup.controls_per_sample as u64;
     for step in 0..=setup.steps {
+        if step % 4096 == 0 {
+            progress.set(step);
+        }
         let t = step as f64 * h;
         let stop = |kind, message| Stop {
             t,

@@ -4,7 +4,7 @@
 use deltaspace_model::{Actuators, Friction, Masses, Model, MAX_MASS_KG};
 
 use super::command::Command;
-use super::control::{ControlSpec, MAX_STEPS};
+use super::control::{ControlSpec, MAX_SAMPLES, MAX_STEPS};
 use super::run::{default_gains, SimSetup};
 use crate::trajectory::TrajectoryError;
 
@@ -93,6 +93,18 @@ pub fn resolve(
                 "a step that integrates the {total:.3} s run in at most {MAX_STEPS} steps \
                  (>= {:.3e} s)",
                 total / MAX_STEPS as f64
+            ),
+        });
+    }
+    let samples = steps / (spec.steps_per_control() as f64 * spec.controls_per_sample() as f64);
+    if samples + 2.0 > MAX_SAMPLES as f64 {
+        return Err(TrajectoryError::BadOption {
+            option: "--dt".into(),
+            value: spec.sample_dt_s,
+            accepted: format!(
+                "a sample step that records the {total:.3} s run in at most {MAX_SAMPLES} \
+                 samples (>= {:.3e} s)",
+                total / (MAX_SAMPLES as f64 - 2.0)
             ),
         });
     }

@@ -176,18 +176,30 @@ fn joint_offsets(q_cmd: vec3<f32>, c: CommandPoint, offset: vec3<f32>) -> vec3<f
     return out;
 }
 
-// A control tick or the last step: the stop checks in the reference's order, the tracking
-// error, and at a tick the feedback. False where the lane stopped.
-fn tick(lane: LaneParams, s: ptr<function, LaneState>, now: CommandPoint, p: vec3<f32>, v: vec3<f32>, is_tick: bool) -> bool {
+// Every step: the state's stop checks in the reference's order. False where the lane
+// stopped; else the evaluation, for a tick.
+struct Checked {
+    sample: Prepared,
+    ok: bool,
+}
+
+fn check_state(s: ptr<function, LaneState>, p: vec3<f32>) -> Checked {
     let sample = prepare_roots(robot, p, leg_roots(robot, p), false);
     if (!position_in_range(p) || sample.sample.reasons != 0u) {
         stop_lane(s, STOP_LEFT_WORKSPACE, p);
-        return false;
+        return Checked(sample, false);
     }
     if (sample.sample.t2 < params.t2_min) {
         stop_lane(s, STOP_NEAR_TYPE_TWO, p);
-        return false;
+        return Checked(sample, false);
     }
+    return Checked(sample, true);
+}
+
+// A control tick or the last step: the tracking error, and at a tick the feedback. False
+// where the lane stopped.
+fn tick(lane: LaneParams, s: ptr<function, LaneState>, now: CommandPoint, sample: Prepared, v: vec3<f32>, is_tick: bool) -> bool {
+    let p = (*s).p_hi.xyz + (*s).p_lo.xyz;
     var q_dot: vec3<f32>;
     for (var leg = 0u; leg < 3u; leg++) {
         q_dot[leg] = dot(sample.rows[leg], v);
@@ -265,7 +277,11 @@ fn advance(lane: LaneParams, s: ptr<function, LaneState>) {
     }
     let is_tick = step % params.steps_per_control == 0u;
     let is_end = step == params.steps;
-    if ((is_tick || is_end) && !tick(lane, s, now, p, v, is_tick)) {
+    let checked = check_state(s, p);
+    if (!checked.ok) {
+        return;
+    }
+    if ((is_tick || is_end) && !tick(lane, s, now, checked.sample, v, is_tick)) {
         return;
     }
     (*s).simulated_steps = step;

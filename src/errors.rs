@@ -77,6 +77,7 @@ fn flag_of(parameter: &str) -> Option<&'static str> {
         "fk_steps" => "--fk-steps",
         "tol_fk" => "--tol-fk",
         "max_batches" => "--max-batches",
+        "out" => "--out",
         _ => return None,
     })
 }

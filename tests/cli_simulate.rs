@@ -218,6 +218,69 @@ fn control_tables_and_flags_are_checked_and_named() {
         let (run, _) = simulate(dir.path(), &path.display().to_string(), args);
         run.assert_exit(1, needles);
     }
+    // Refused before any work: a plan that leaves the workspace, gains too stiff for the
+    // step, flags of batches on a single run, and an --out that is a file.
+    let outside = dir.path().join("outside.toml");
+    std::fs::write(
+        &outside,
+        "planner = \"trapezoid\"\nmode = \"linear\"\nv_max = [100, 100, 100]\n\
+         a_max = [1000, 1000, 1000]\npoints = [[0, 0, 400], [300, 0, 400]]\n",
+    )
+    .unwrap();
+    let (run, _) = simulate(dir.path(), &outside.display().to_string(), &[]);
+    run.assert_exit(
+        1,
+        &[
+            "`points`",
+            "leaves the workspace at t = 2.049",
+            "stroke_max",
+        ],
+    );
+    let (run, _) = simulate(
+        dir.path(),
+        &example("seed-pick-2g.toml"),
+        &["--kp", "1e6", "--kd", "1"],
+    );
+    run.assert_exit(
+        1,
+        &["--step = 0.0001", "an integration step <=", "softer gains"],
+    );
+    let (run, _) = simulate(
+        dir.path(),
+        &example("seed-pick-2g.toml"),
+        &[
+            "--kp",
+            "100",
+            "--kd",
+            "0.1",
+            "--control-period",
+            "0.01",
+            "--dt",
+            "0.01",
+        ],
+    );
+    run.assert_exit(1, &["--control-period = 0.01", "a control period <="]);
+    let (run, _) = simulate(
+        dir.path(),
+        &example("seed-pick-2g.toml"),
+        &["--compare-cpu"],
+    );
+    run.assert_exit(1, &["--compare-cpu", "only with --batch"]);
+    let file = dir.path().join("a-file");
+    std::fs::write(&file, "x").unwrap();
+    let file = file.display().to_string();
+    let run = common::run_cli(
+        dir.path(),
+        &[
+            "simulate",
+            "--waypoints",
+            &example("seed-pick-2g.toml"),
+            "--out",
+            &file,
+        ],
+        "",
+    );
+    run.assert_exit(1, &["--out", "exists and is not a folder"]);
     // A robot without [masses] has no dynamics to simulate.
     let robot = dir.path().join("bare.toml");
     let printed = common::run_cli(dir.path(), &["robots", "igus-delta-360"], "").stdout;

@@ -114,11 +114,11 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "N")]
     pub effort_max: Option<f64>,
     /// The step of samples.csv and the figures, s (a multiple of the control period).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", conflicts_with = "batch")]
     pub dt: Option<f64>,
-    /// Where a batch runs.
-    #[arg(long, default_value = "auto", value_parser = parse_backend)]
-    pub backend: Backend,
+    /// Where a batch runs [default: auto].
+    #[arg(long, value_parser = parse_backend)]
+    pub backend: Option<Backend>,
     #[command(flatten)]
     pub adapter: AdapterArg,
     /// With --batch on the GPU: also run the f64 CPU lanes, for the rates and differences.
@@ -169,9 +169,36 @@ pub fn run(args: SimulateArgs) -> Result<ExitCode, CommandError> {
             ExitCode::from(EXIT_SATURATED_OR_STOPPED)
         }
     };
+    if args.batch.is_none() {
+        // A single run is the f64 loop: these choose where a batch runs.
+        for (flag, given) in [
+            ("--backend", args.backend.is_some()),
+            ("--adapter", args.adapter.adapter.is_some()),
+            ("--compare-cpu", args.compare_cpu),
+        ] {
+            if given {
+                return Err(CommandError::flag(
+                    flag,
+                    "given",
+                    "only with --batch (a single run is the f64 loop on the CPU)",
+                ));
+            }
+        }
+    }
+    let backend = args.backend.unwrap_or(Backend::Auto);
     if let Some(spec) = args.batch {
+        if args.adapter.adapter.is_some() && backend == Backend::Cpu {
+            return Err(CommandError::flag(
+                "--adapter",
+                args.adapter.adapter.unwrap_or_default(),
+                "a GPU adapter, with --backend auto or gpu (--backend cpu opens none)",
+            ));
+        }
+        if args.compare_cpu && backend == Backend::Cpu {
+            eprintln!("note: --compare-cpu with --backend cpu: the batch runs on the CPU once");
+        }
         let chosen = choose(
-            args.backend,
+            backend,
             args.adapter.adapter.as_deref(),
             &deltaspace_gpu::Wgpu,
         )?;

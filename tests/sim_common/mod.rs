@@ -37,12 +37,17 @@ pub fn setup_for(
         payload_kg,
         ..geometry.masses.expect("the robot has masses")
     };
+    let origin = Origin {
+        file: "test.toml",
+        payload_error: "payload_error_kg",
+    };
     resolve(
         model,
         command,
         masses,
         geometry.actuators.unwrap_or_default(),
         spec,
+        origin,
     )
     .expect("a valid setup")
     .setup

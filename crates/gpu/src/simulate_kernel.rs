@@ -1,9 +1,9 @@
-//! The GPU twin of the closed-loop simulation batch (`simulate --batch`, DESIGN §10):
+//! The GPU twin of the closed-loop simulation batch (`simulate --batch`, DESIGN §9):
 //! `shaders/simulate_linear.wgsl`, one lane per invocation, [`SIMULATE_CHUNK_STEPS`] steps
 //! per dispatch, every lane's state kept on the device between dispatches and read back
 //! once. Its f64 reference is the map layer's `CpuBatch` (crates/map/src/simulation/run.rs
 //! `simulate` per lane). Device memory is the command table (64 bytes per half step) plus
-//! 256 bytes per lane.
+//! each lane's parameters and state (`LaneParams`, `LaneState`: a few hundred bytes).
 
 use std::sync::Mutex;
 

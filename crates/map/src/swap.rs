@@ -221,6 +221,14 @@ pub struct InsideFolder {
 impl InsideFolder {
     /// Prepares `dir`, which sits in (or is) `holder`, locking `holder` as `mode`.
     pub fn open(dir: &Path, holder: &Path, mode: LockMode) -> Result<InsideFolder, Error> {
+        for folder in [holder, dir] {
+            if std::fs::metadata(folder).is_ok_and(|meta| !meta.is_dir()) {
+                return Err(Error::input(
+                    "out",
+                    format!("{} exists and is not a folder", folder.display()),
+                ));
+            }
+        }
         let holder_dirs = NewDirs::create(holder)?;
         let lock = lock_folder(holder, holder, mode)?;
         if holder_dirs.made(holder) {

@@ -12,10 +12,10 @@ use super::traj::file_safe;
 use crate::output::parent_of;
 use crate::simulation::report::{ReportInputs, SimReport};
 use crate::simulation::{
-    plot_efforts, plot_tracking, resolve, samples_csv, simulate_reporting, ControlOverrides,
-    ControlSpec, PlanCommand, Resolved,
+    check_plan, plot_efforts, plot_tracking, resolve, samples_csv, simulate_reporting,
+    ControlOverrides, ControlSpec, Origin, PlanCommand, Resolved,
 };
-use crate::trajectory::{forces, plan, Dynamics, Overrides, Plan, Waypoints};
+use crate::trajectory::{forces, plan, Dynamics, Overrides, Plan, TrajectoryError, Waypoints};
 use crate::{
     resolve_model, write_atomic, write_bytes_atomic, Error, InsideFolder, LockMode, Progress,
 };
@@ -97,13 +97,32 @@ pub fn run_simulate(
     let (geometry, model, waypoints) = (&prepared.geometry, &prepared.model, &prepared.waypoints);
     let (plan, masses, spec) = (&prepared.plan, &prepared.masses, &prepared.spec);
     let command = PlanCommand { model, plan };
+    let total = plan.duration + spec.settle_s;
+    check_plan(model, &command, total, spec.sample_dt_s.max(1e-3)).map_err(|message| {
+        TrajectoryError::Conflict {
+            origin: waypoints.origin.clone(),
+            field: "points".into(),
+            message,
+        }
+    })?;
     let resolved: Resolved = resolve(
         model,
         &command,
         *masses,
         geometry.actuators.unwrap_or_default(),
         spec,
+        Origin {
+            file: &waypoints.origin,
+            payload_error: "--payload-error",
+        },
     )?;
+    // The output folder first: a bad --out is refused before the work.
+    let out = request.out.clone().unwrap_or_else(|| {
+        PathBuf::from("deltaspace-out")
+            .join(file_safe(&geometry.name))
+            .join("simulate")
+    });
+    let folder = InsideFolder::open(&out, parent_of(&out), LockMode::Shared)?;
     let started = Instant::now();
     let run = simulate_reporting(model, &command, &resolved.setup, progress);
     let wall_s = started.elapsed().as_secs_f64();
@@ -121,12 +140,6 @@ pub fn run_simulate(
         },
         &run,
     );
-    let out = request.out.clone().unwrap_or_else(|| {
-        PathBuf::from("deltaspace-out")
-            .join(file_safe(&geometry.name))
-            .join("simulate")
-    });
-    let folder = InsideFolder::open(&out, parent_of(&out), LockMode::Shared)?;
     let csv_path = out.join("samples.csv");
     write_atomic(&csv_path, |writer| {
         samples_csv::write(writer, &run.samples, plan.segments.len())

@@ -15,7 +15,7 @@ use crate::simulation::batch::{
     BatchProblem, BatchRunner, CommandTable, CpuBatch, LaneResult, LaneSpec,
 };
 use crate::simulation::batch_spec::{BatchFile, Variation};
-use crate::simulation::{resolve, ControlOverrides, ControlSpec, PlanCommand};
+use crate::simulation::{check_plan, resolve, ControlOverrides, ControlSpec, Origin, PlanCommand};
 use crate::trajectory::spec::{payload_in_range, payload_range};
 use crate::trajectory::{Overrides, TrajectoryError};
 use crate::{write_atomic, write_bytes_atomic, Error, InsideFolder, LockMode, Progress};
@@ -107,12 +107,14 @@ const COLUMNS: [&str; 24] = [
     "stop_z_mm",
 ];
 
-/// One lane: the variation applied to the base spec and payload.
+/// One lane: the variation applied to the base spec and payload; `origin` names the spec
+/// and the run in errors.
 fn lane(
     prepared: &Prepared,
     command: &PlanCommand,
     base: &ControlSpec,
     variation: &Variation,
+    origin: &str,
 ) -> Result<(LaneSpec, crate::simulation::SimSetup), Error> {
     let mut spec = *base;
     let mut masses = prepared.masses;
@@ -121,7 +123,7 @@ fn lane(
             "payload_kg" => {
                 if !payload_in_range(value) {
                     return Err(TrajectoryError::BadOption {
-                        option: "vary.payload_kg".into(),
+                        option: format!("{origin}: vary.payload_kg"),
                         value,
                         accepted: payload_range(),
                     }
@@ -134,12 +136,17 @@ fn lane(
         }
     }
     spec.check(&|field, value, accepted| TrajectoryError::BadOption {
-        option: format!("vary.{field}"),
+        option: format!("{origin}: vary.{field}"),
         value,
         accepted: accepted.into(),
     })?;
     let actuators = prepared.geometry.actuators.unwrap_or_default();
-    let setup = resolve(&prepared.model, command, masses, actuators, &spec)?.setup;
+    let payload_error = format!("{origin}: vary.payload_error_kg");
+    let names = Origin {
+        file: origin,
+        payload_error: &payload_error,
+    };
+    let setup = resolve(&prepared.model, command, masses, actuators, &spec, names)?.setup;
     Ok((
         LaneSpec {
             plant: setup.plant,
@@ -152,14 +159,17 @@ fn lane(
     ))
 }
 
-fn rate(runner: &dyn BatchRunner, runs: usize, wall_s: f64, simulated: f64) -> BatchRate {
+/// The rate of `results`: runs, and the time each lane really simulated (less where it
+/// stopped), per wall second.
+fn rate(runner: &dyn BatchRunner, results: &[LaneResult], wall_s: f64) -> BatchRate {
+    let simulated: f64 = results.iter().map(|r| r.simulated_s).sum();
     BatchRate {
         backend: runner.backend_name(),
         adapter: runner.adapter(),
-        runs,
+        runs: results.len(),
         wall_s,
-        runs_per_s: runs as f64 / wall_s.max(1e-9),
-        simulated_s_per_wall_s: simulated * runs as f64 / wall_s.max(1e-9),
+        runs_per_s: results.len() as f64 / wall_s.max(1e-9),
+        simulated_s_per_wall_s: simulated / wall_s.max(1e-9),
     }
 }
 
@@ -213,17 +223,26 @@ pub fn run_simulate_batch(
     let variations = file.variations();
     let mut lanes = Vec::with_capacity(variations.len());
     let mut first = None;
-    for variation in &variations {
-        let (spec, setup) = lane(&prepared, &command, &base, variation)?;
+    let total = prepared.plan.duration + base.settle_s;
+    check_plan(&prepared.model, &command, total, base.sample_dt_s.max(1e-3)).map_err(
+        |message| TrajectoryError::Conflict {
+            origin: prepared.waypoints.origin.clone(),
+            field: "points".into(),
+            message,
+        },
+    )?;
+    for (run, variation) in variations.iter().enumerate() {
+        let origin = format!("{} (run {})", file.origin, run + 1);
+        let (spec, setup) = lane(&prepared, &command, &base, variation, &origin)?;
         first.get_or_insert(setup);
         lanes.push(spec);
     }
     let first = first.expect("a product has at least one run");
     let table = CommandTable::new(&command, first.dt, first.steps).map_err(|message| {
-        TrajectoryError::BadOption {
-            option: "--step".into(),
-            value: first.dt,
-            accepted: message,
+        TrajectoryError::Conflict {
+            origin: file.origin.clone(),
+            field: "control.dt_s".into(),
+            message,
         }
     })?;
     let problem = BatchProblem {
@@ -238,36 +257,27 @@ pub fn run_simulate_batch(
         lanes,
     };
     let simulated = first.steps as f64 * first.dt;
-    let prepared_at = Instant::now();
-    runner.prepare(&prepared.model)?;
-    let prepare_s = prepared_at.elapsed().as_secs_f64();
-    let started = Instant::now();
-    let results = runner.run_reporting(&prepared.model, &problem, progress)?;
-    let main_rate = rate(
-        runner,
-        results.len(),
-        started.elapsed().as_secs_f64(),
-        simulated,
-    );
-    let (cpu_rate, cpu_differences) = if request.compare_cpu && runner.backend_name() != "cpu" {
-        let started = Instant::now();
-        let cpu = CpuBatch.run_reporting(&prepared.model, &problem, progress)?;
-        let cpu_rate = rate(
-            &CpuBatch,
-            cpu.len(),
-            started.elapsed().as_secs_f64(),
-            simulated,
-        );
-        (Some(cpu_rate), Some(differences(&results, &cpu)))
-    } else {
-        (None, None)
-    };
+    // The output folder first: a bad --out is refused before the work.
     let out = request.out.clone().unwrap_or_else(|| {
         PathBuf::from("deltaspace-out")
             .join(file_safe(&prepared.geometry.name))
             .join("simulate-batch")
     });
     let folder = InsideFolder::open(&out, parent_of(&out), LockMode::Shared)?;
+    let prepared_at = Instant::now();
+    runner.prepare(&prepared.model)?;
+    let prepare_s = prepared_at.elapsed().as_secs_f64();
+    let started = Instant::now();
+    let results = runner.run_reporting(&prepared.model, &problem, progress)?;
+    let main_rate = rate(runner, &results, started.elapsed().as_secs_f64());
+    let (cpu_rate, cpu_differences) = if request.compare_cpu && runner.backend_name() != "cpu" {
+        let started = Instant::now();
+        let cpu = CpuBatch.run_reporting(&prepared.model, &problem, progress)?;
+        let cpu_rate = rate(&CpuBatch, &cpu, started.elapsed().as_secs_f64());
+        (Some(cpu_rate), Some(differences(&results, &cpu)))
+    } else {
+        (None, None)
+    };
     let csv_path = out.join("results.csv");
     write_atomic(&csv_path, |writer| {
         let mut csv = csv::Writer::from_writer(writer);

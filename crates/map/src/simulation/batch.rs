@@ -18,7 +18,7 @@ use super::run::{simulate, SimSetup};
 use crate::{Error, NoProgress, Progress};
 
 /// The most half-step entries a batch's command table may hold (2 per step).
-/// (80 bytes each on the host, 48 on a GPU: 80 MB and 48 MB at the most.)
+/// (80 bytes each on the host, 64 on a GPU: 80 MB and 64 MB at the most.)
 pub const MAX_TABLE_ENTRIES: u64 = 1_000_001;
 
 /// One lane's variation of the base run.

@@ -18,5 +18,7 @@ pub mod setup;
 
 pub use command::{Command, Commanded, PlanCommand};
 pub use control::{ControlOverrides, ControlSpec, Controller};
-pub use run::{default_gains, simulate, simulate_reporting, SimRun, SimSample, SimSetup, Stop};
-pub use setup::{resolve, Resolved};
+pub use run::{
+    default_gains, joint_masses, simulate, simulate_reporting, SimRun, SimSample, SimSetup, Stop,
+};
+pub use setup::{check_plan, resolve, Origin, Resolved};

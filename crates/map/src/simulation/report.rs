@@ -35,7 +35,10 @@ pub struct SimReport {
     /// |p − p_cmd| at the end of the run (after `settle_s`), mm.
     pub final_error_mm: f64,
     pub effort_unit: &'static str,
+    /// The largest |effort| applied, after saturation, N.
     pub effort_max: [f64; 3],
+    /// The largest |effort| the controller asked for, before saturation, N.
+    pub effort_demand_max: [f64; 3],
     pub saturated_s: [f64; 3],
     pub saturations: Vec<SaturationReport>,
     pub saturation_count: usize,
@@ -94,8 +97,9 @@ pub struct Errors {
 pub struct SegmentErrors {
     /// 1-based, or "settle" for the time after the plan ends.
     pub segment: String,
-    pub max_mm: f64,
-    pub rms_mm: f64,
+    /// None where no control tick fell in the segment (a period longer than it).
+    pub max_mm: Option<f64>,
+    pub rms_mm: Option<f64>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -203,16 +207,18 @@ impl SimReport {
                 .per_segment
                 .iter()
                 .enumerate()
-                .filter(|(_, stats)| stats.count > 0)
+                // The settling phase only where the run reached it.
+                .filter(|(index, stats)| *index < inputs.segments || stats.count > 0)
                 .map(|(index, stats)| SegmentErrors {
                     segment: segment_name(index, inputs.segments),
-                    max_mm: stats.max,
-                    rms_mm: stats.rms(),
+                    max_mm: (stats.count > 0).then_some(stats.max),
+                    rms_mm: (stats.count > 0).then(|| stats.rms()),
                 })
                 .collect(),
             final_error_mm: run.final_error,
             effort_unit: "N",
             effort_max: run.effort_max,
+            effort_demand_max: run.effort_demand_max,
             saturated_s: run.saturated_s,
             saturations: run
                 .saturations
@@ -287,6 +293,12 @@ impl SimReport {
             self.energy_j,
             self.positive_work_j,
         );
+        if self.saturation_count > 0 {
+            text += &format!(
+                "asked for up to [{:.3}, {:.3}, {:.3}] N before saturation\n",
+                self.effort_demand_max[0], self.effort_demand_max[1], self.effort_demand_max[2]
+            );
+        }
         if let Some(first) = self.saturations.first() {
             text += &format!(
                 "first saturation: actuator {} from {:.4} s to {:.4} s (segment {}); {} stretch(es) in all\n",

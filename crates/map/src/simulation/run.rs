@@ -120,6 +120,8 @@ pub struct SimRun {
     /// |p − p_cmd| at the last instant, mm.
     pub final_error: f64,
     pub effort_max: [f64; 3],
+    /// The largest |effort| the controller asked for, before saturation, N.
+    pub effort_demand_max: [f64; 3],
     pub saturated_s: [f64; 3],
     pub saturations: Vec<Saturation>,
     /// ∫ Σ Eᵢ·q̇ᵢ dt, J, and its positive part per actuator summed.
@@ -130,16 +132,9 @@ pub struct SimRun {
     pub stop: Option<Stop>,
 }
 
-/// Joint-space gains from a closed-loop frequency and damping: kp = m·ω², kd = 2ζ·m·ω, m
-/// the largest diagonal term of the model's joint-space mass matrix Kₐ·J⁻¹ at `p` (N/mm,
-/// N·s/mm).
-pub fn default_gains(
-    model: &Model,
-    masses: &Masses,
-    p: DVec3,
-    bandwidth_hz: f64,
-    damping_ratio: f64,
-) -> Result<(f64, f64), String> {
+/// The diagonal of the joint-space mass matrix Kₐ·J⁻¹ of `masses` at `p` (N per mm/s²):
+/// q̇ = J·v with J's rows jᵢ, so a = J⁻¹·q̈ and E = Kₐ·J⁻¹·q̈ at rest.
+pub fn joint_masses(model: &Model, masses: &Masses, p: DVec3) -> Result<[f64; 3], String> {
     let eom = equation_of_motion(
         model,
         masses,
@@ -150,11 +145,31 @@ pub fn default_gains(
     )
     .map_err(|err| err.to_string())?;
     let [j0, j1, j2] = jacobian(model, p, eom.q);
-    // q̇ = J·v with J's rows jᵢ: a = J⁻¹·q̈, so E = Kₐ·J⁻¹·q̈.
     let j_inv = DMat3::from_cols(j0, j1, j2).transpose().inverse();
     let [k0, k1, k2] = eom.mass_rows;
     let joint_mass = DMat3::from_cols(k0, k1, k2).transpose() * j_inv;
-    let m = (0..3).map(|i| joint_mass.col(i)[i]).fold(0.0, f64::max);
+    Ok(std::array::from_fn(|i| joint_mass.col(i)[i]))
+}
+
+/// Joint-space gains from a closed-loop frequency and damping: kp = m·ω², kd = 2ζ·m·ω, m
+/// the largest diagonal term of the model's joint-space mass matrix at `p` (N/mm,
+/// N·s/mm); an error where the model has no mass to tune for.
+pub fn default_gains(
+    model: &Model,
+    masses: &Masses,
+    p: DVec3,
+    bandwidth_hz: f64,
+    damping_ratio: f64,
+) -> Result<(f64, f64), String> {
+    let m = joint_masses(model, masses, p)?
+        .into_iter()
+        .fold(f64::NEG_INFINITY, f64::max);
+    if !(m.is_finite() && m > 0.0) {
+        return Err(format!(
+            "the controller's model has no joint-space mass to tune for (largest {m:e} N·s²/mm): \
+             give kp and kd"
+        ));
+    }
     let omega = 2.0 * std::f64::consts::PI * bandwidth_hz;
     Ok((m * omega * omega, 2.0 * damping_ratio * m * omega))
 }
@@ -249,6 +264,7 @@ fn integrate(
         per_segment: vec![ErrorStats::default(); command.segments() + 1],
         final_error: 0.0,
         effort_max: [0.0; 3],
+        effort_demand_max: [0.0; 3],
         saturated_s: [0.0; 3],
         saturations: Vec::new(),
         energy_j: 0.0,
@@ -302,28 +318,29 @@ fn integrate(
         };
         let is_tick = step % ticks == 0;
         let is_end = step == setup.steps;
+        // The state's checks at every step, the controller's work at its ticks.
+        let sample = evaluate(model, p);
+        if !sample.reachable {
+            let why = ik(model, p)
+                .err()
+                .map_or("outside the stroke".into(), |e| e.to_string());
+            run.stop = Some(stop(
+                "left_workspace",
+                format!("the platform left the workspace: {why}"),
+            ));
+            break;
+        }
+        if sample.t2 < setup.t2_min {
+            run.stop = Some(stop(
+                "near_type2",
+                format!(
+                    "t2 = {:.4} fell below t2_min = {} (a type-2 singularity nears)",
+                    sample.t2, setup.t2_min
+                ),
+            ));
+            break;
+        }
         if is_tick || is_end {
-            let sample = evaluate(model, p);
-            if !sample.reachable {
-                let why = ik(model, p)
-                    .err()
-                    .map_or("outside the stroke".into(), |e| e.to_string());
-                run.stop = Some(stop(
-                    "left_workspace",
-                    format!("the platform left the workspace: {why}"),
-                ));
-                break;
-            }
-            if sample.t2 < setup.t2_min {
-                run.stop = Some(stop(
-                    "near_type2",
-                    format!(
-                        "t2 = {:.4} fell below t2_min = {} (a type-2 singularity nears)",
-                        sample.t2, setup.t2_min
-                    ),
-                ));
-                break;
-            }
             let (q, q_dot) = match joints(model, p, v) {
                 Ok(joints) => joints,
                 Err(message) => {
@@ -402,8 +419,10 @@ fn integrate(
         let efforts =
             [ff_now, mid.1, mid.1, end.1].map(|ff| saturate(add(ff, feedback), setup.effort_max));
         let (effort0, saturated0) = efforts[0];
+        let demand0 = add(ff_now, feedback);
         for i in 0..3 {
             run.effort_max[i] = run.effort_max[i].max(effort0[i].abs());
+            run.effort_demand_max[i] = run.effort_demand_max[i].max(demand0[i].abs());
             account_saturation(&mut run, &mut open[i], i, saturated0[i], t, h, now.segment);
         }
         let stages = (|| -> Result<_, DynamicsError> {

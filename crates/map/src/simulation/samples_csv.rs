@@ -1,7 +1,8 @@
 //! samples.csv of `simulate`: one row per recorded instant (every `sample_dt_s`, and the
-//! last), units in the column names: the commanded and actual platform position, the
-//! velocity, the tracking error, the commanded and actual joints and their errors, the
-//! applied efforts and whether each saturated.
+//! last), units in the column names (F1..F3 are N, as `forces` and `traj` name them; sat1..3
+//! are 0 or 1): the commanded and actual platform position, the velocity, the tracking error,
+//! the commanded and actual joints and their errors, the applied efforts and whether each
+//! saturated.
 
 use super::run::SimSample;
 

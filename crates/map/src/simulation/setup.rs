@@ -1,11 +1,11 @@
 //! From a robot, a command and a [`ControlSpec`] to the [`SimSetup`] of one run: the plant's
 //! and the controller model's masses, the gains, the effort limit and the step count.
 
-use deltaspace_model::{Actuators, Friction, Masses, Model, MAX_MASS_KG};
+use deltaspace_model::{evaluate, ik, Actuators, Friction, Masses, Model, MAX_MASS_KG};
 
 use super::command::Command;
 use super::control::{ControlSpec, MAX_SAMPLES, MAX_STEPS};
-use super::run::{default_gains, SimSetup};
+use super::run::{default_gains, joint_masses, SimSetup};
 use crate::trajectory::TrajectoryError;
 
 /// A [`SimSetup`] and where its values came from, for the report.
@@ -18,19 +18,39 @@ pub struct Resolved {
     pub effort_max_source: &'static str,
 }
 
+/// Where the values of a run came from, for its errors: the waypoint file (or batch spec
+/// and run) and the name that sets the payload error.
+#[derive(Debug, Clone, Copy)]
+pub struct Origin<'a> {
+    pub file: &'a str,
+    pub payload_error: &'a str,
+}
+
+/// RK4 is stable for h·|λ| up to about 2.8 on the real and imaginary axes; a closed loop
+/// whose fastest rate times the step (or the control period) exceeds this is refused.
+pub const MAX_RATE_STEP: f64 = 2.0;
+
 /// The run of `command` for a robot with `robot_masses` (its payload already the
-/// trajectory's) and `actuators`.
+/// trajectory's) and `actuators`. Refused: a start outside the workspace, a plant without
+/// mass, default gains for a model without mass, and gains too stiff for the step or the
+/// control period.
 pub fn resolve(
     model: &Model,
     command: &dyn Command,
     robot_masses: Masses,
     actuators: Actuators,
     spec: &ControlSpec,
+    origin: Origin,
 ) -> Result<Resolved, TrajectoryError> {
+    let conflict = |field: &str, message: String| TrajectoryError::Conflict {
+        origin: origin.file.to_string(),
+        field: field.to_string(),
+        message,
+    };
     let plant_payload = robot_masses.payload_kg + spec.payload_error_kg;
     if !(plant_payload.is_finite() && (0.0..=MAX_MASS_KG).contains(&plant_payload)) {
         return Err(TrajectoryError::BadOption {
-            option: "--payload-error".into(),
+            option: origin.payload_error.into(),
             value: spec.payload_error_kg,
             accepted: format!(
                 "a payload error that leaves the plant's payload ({} kg + error) in [0, {MAX_MASS_KG:e}] kg",
@@ -49,13 +69,25 @@ pub fn resolve(
         platform_kg: robot_masses.platform_kg * scale * spec.model_platform_scale,
         payload_kg: robot_masses.payload_kg,
     };
+    let total = command.duration() + spec.settle_s;
+    // The start (a job checks the whole plan once, with `check_plan`).
+    check_plan(model, command, 0.0, 1.0).map_err(|message| conflict("points[0]", message))?;
     let start = command
         .at(0.0)
-        .map_err(|message| TrajectoryError::BadOption {
-            option: "waypoints".into(),
-            value: 0.0,
-            accepted: message,
-        })?;
+        .map_err(|message| conflict("points[0]", message))?;
+    let plant_mass = joint_masses(model, &plant, start.p)
+        .map_err(|message| conflict("points[0]", message))?
+        .into_iter()
+        .fold(f64::INFINITY, f64::min);
+    if !(plant_mass.is_finite() && plant_mass > 0.0) {
+        return Err(conflict(
+            "[masses]",
+            format!(
+                "the plant's joint-space mass at the start is {plant_mass:e} N·s²/mm: its \
+                 carriages, rods and platform need a mass for it to move"
+            ),
+        ));
+    }
     let (kp, kd, gains_source) = match (spec.kp, spec.kd) {
         (Some(kp), Some(kd)) => (kp, kd, "given"),
         (kp, kd) => {
@@ -66,11 +98,7 @@ pub fn resolve(
                 spec.bandwidth_hz,
                 spec.damping_ratio,
             )
-            .map_err(|message| TrajectoryError::BadOption {
-                option: "waypoints".into(),
-                value: 0.0,
-                accepted: format!("a start pose where the dynamics hold: {message}"),
-            })?;
+            .map_err(|message| conflict("control.kp", message))?;
             (
                 kp.unwrap_or(kp_default),
                 kd.unwrap_or(kd_default),
@@ -78,12 +106,32 @@ pub fn resolve(
             )
         }
     };
+    // The loop's fastest rate on the plant's lightest joint: ω = √(kp/m), or kd/m where
+    // the damping dominates.
+    let rate = (kp / plant_mass).sqrt().max(kd / plant_mass);
+    let period = spec.control_period_s.unwrap_or(spec.dt_s);
+    for (option, value, what) in [
+        ("--step", spec.dt_s, "an integration step"),
+        ("--control-period", period, "a control period"),
+    ] {
+        if rate * value > MAX_RATE_STEP {
+            return Err(TrajectoryError::BadOption {
+                option: option.into(),
+                value,
+                accepted: format!(
+                    "{what} <= {:.3e} s for kp {kp} N/mm and kd {kd} N·s/mm on the plant's \
+                     lightest joint ({plant_mass:.4e} N·s²/mm: its fastest rate {rate:.4e} /s \
+                     times it must stay <= {MAX_RATE_STEP}), or softer gains",
+                    MAX_RATE_STEP / rate
+                ),
+            });
+        }
+    }
     let (effort_max, effort_max_source) = match (spec.effort_max_n, actuators.force_max_n) {
         (Some(limit), _) => (Some(limit), "--effort-max"),
         (None, Some(limit)) => (Some(limit), "[actuators] force_max_n"),
         (None, None) => (None, "none"),
     };
-    let total = command.duration() + spec.settle_s;
     let steps = (total / spec.dt_s - 1e-9).ceil().max(1.0);
     if steps > MAX_STEPS as f64 {
         return Err(TrajectoryError::BadOption {
@@ -130,4 +178,34 @@ pub fn resolve(
         gains_source,
         effort_max_source,
     })
+}
+
+/// The commanded motion inside the workspace at every `every` seconds over `total` (and at
+/// its end): else where it leaves it.
+pub fn check_plan(
+    model: &Model,
+    command: &dyn Command,
+    total: f64,
+    every: f64,
+) -> Result<(), String> {
+    let count = (total / every).ceil() as u64;
+    for k in 0..=count {
+        let t = (k as f64 * every).min(total);
+        let commanded = command.at(t)?;
+        if !evaluate(model, commanded.p).reachable {
+            let why = ik(model, commanded.p)
+                .err()
+                .map_or_else(|| "the assembly mode".to_string(), |err| err.to_string());
+            let p = commanded.p;
+            return Err(format!(
+                "the plan leaves the workspace at t = {t:.4} s (segment {}), p = ({:.3}, \
+                 {:.3}, {:.3}) mm: {why}; `deltaspace traj` shows where",
+                commanded.segment + 1,
+                p.x,
+                p.y,
+                p.z
+            ));
+        }
+    }
+    Ok(())
 }

@@ -147,7 +147,7 @@ pub fn run_simulate(
     let labels = plot_tracking::SimLabels {
         robot: &geometry.name,
         controller: resolved.setup.controller.name(),
-        title_note: waypoints.name.as_deref().unwrap_or(""),
+        title_note: &title_note(waypoints.name.as_deref(), &resolved),
     };
     let tracking_path = out.join("tracking.png");
     plot_tracking::draw(&tracking_path, &labels, &run)?;
@@ -162,4 +162,35 @@ pub fn run_simulate(
     write_bytes_atomic(&report_path, format!("{json}\n").as_bytes())?;
     folder.finish();
     Ok(SimulateOutcome { report, json })
+}
+
+/// The figures' title note: the waypoint file's name and what differs from a plain run (the
+/// plant's payload where the model's differs, the effort limit, a wrong model mass, an
+/// encoder, a slower controller).
+fn title_note(name: Option<&str>, resolved: &Resolved) -> String {
+    let setup = &resolved.setup;
+    let mut parts: Vec<String> = name.map(str::to_string).into_iter().collect();
+    let (plant, model) = (setup.plant.payload_kg, setup.model_masses.payload_kg);
+    if plant != model {
+        parts.push(format!("plant payload {plant} kg, model's {model} kg"));
+    }
+    if let Some(limit) = setup.effort_max {
+        parts.push(format!("effort limit {limit} N"));
+    }
+    if setup.model_masses.slider_kg != setup.plant.slider_kg
+        || setup.model_masses.rod_kg != setup.plant.rod_kg
+        || setup.model_masses.platform_kg != setup.plant.platform_kg
+    {
+        parts.push("model masses off".into());
+    }
+    if setup.encoder_mm > 0.0 {
+        parts.push(format!("encoder {} mm", setup.encoder_mm));
+    }
+    if setup.steps_per_control > 1 {
+        parts.push(format!(
+            "control every {} s",
+            setup.dt * setup.steps_per_control as f64
+        ));
+    }
+    parts.join("; ")
 }

@@ -66,15 +66,23 @@ fn problems(command: &dyn Command) -> Vec<(&'static str, BatchProblem)> {
     ]
 }
 
+/// The test adapter's batch runner, igus and the 2 g plan; `None` skips the test (see
+/// `common::gpu_ctx`).
+fn rig() -> Option<(GpuBatch, Model, Plan)> {
+    let gpu = GpuBatch::new(common::gpu_ctx()?).expect("a batch runner");
+    let (_, model) = igus();
+    let plan = plan_2g(&model);
+    Some((gpu, model, plan))
+}
+
 /// Every lane of every problem agrees with the f64 loop within [`Tolerance::new`], the stop
 /// kinds and times included: `left_workspace` (the falling lanes, in four problems: an RK4
 /// stage's IK or a tick meets the stroke end) and `near_type2` (the t2 limit).
 #[test]
 fn gpu_batch_agrees_with_the_f64_loop() {
-    let Some(ctx) = common::gpu_ctx() else { return };
-    let gpu = GpuBatch::new(ctx).expect("a batch runner");
-    let (_, model) = igus();
-    let plan = plan_2g(&model);
+    let Some((gpu, model, plan)) = rig() else {
+        return;
+    };
     let command = PlanCommand {
         model: &model,
         plan: &plan,
@@ -115,10 +123,9 @@ fn gpu_batch_agrees_with_the_f64_loop() {
 /// tolerance (on most lanes; the lanes whose statistics do not move are named).
 #[test]
 fn the_comparison_catches_a_perturbed_lane() {
-    let Some(ctx) = common::gpu_ctx() else { return };
-    let gpu = GpuBatch::new(ctx).expect("a batch runner");
-    let (_, model) = igus();
-    let plan = plan_2g(&model);
+    let Some((gpu, model, plan)) = rig() else {
+        return;
+    };
     let command = PlanCommand {
         model: &model,
         plan: &plan,
@@ -154,9 +161,7 @@ fn the_comparison_catches_a_perturbed_lane() {
 /// less than twice the single pick's worst ratio to it (a random walk would give √12).
 #[test]
 fn errors_do_not_grow_with_the_step_count() {
-    let Some(ctx) = common::gpu_ctx() else { return };
-    let gpu = GpuBatch::new(ctx).expect("a batch runner");
-    let (_, model) = igus();
+    let Some((gpu, model, _)) = rig() else { return };
     let lanes: Vec<LaneSpec> = [0, 3, 5, 8].iter().map(|&i| lanes()[i]).collect();
     let mut worst = Vec::new();
     for cycles in [0, 10] {
@@ -188,10 +193,9 @@ fn errors_do_not_grow_with_the_step_count() {
 /// 0.5 kg, model masses ×0.9 to ×1.1), GPU against CPU; printed, not asserted.
 #[test]
 fn batch_rates() {
-    let Some(ctx) = common::gpu_ctx() else { return };
-    let gpu = GpuBatch::new(ctx).expect("a batch runner");
-    let (_, model) = igus();
-    let plan = plan_2g(&model);
+    let Some((gpu, model, plan)) = rig() else {
+        return;
+    };
     let command = PlanCommand {
         model: &model,
         plan: &plan,
@@ -232,10 +236,9 @@ fn batch_rates() {
 /// table that is not its steps', a table of another step.
 #[test]
 fn a_mismatched_problem_is_refused() {
-    let Some(ctx) = common::gpu_ctx() else { return };
-    let gpu = GpuBatch::new(ctx).expect("a batch runner");
-    let (_, model) = igus();
-    let plan = plan_2g(&model);
+    let Some((gpu, model, plan)) = rig() else {
+        return;
+    };
     let command = PlanCommand {
         model: &model,
         plan: &plan,

@@ -1,4 +1,4 @@
-// The records kernel: a full map, one slab of z layers per dispatch, every sample's record
+// The records kernel: a full map, one slab of z layers per dispatch, every sample's values
 // written for the exports (summary-only maps run map_summary.wgsl for one design).
 #import kinematics
 #import map_grid
@@ -17,6 +17,8 @@ override ROUNDTRIP: bool = false;
 // Pipeline constant for `deltaspace bench`'s memory floor: the same dispatch, reductions,
 // writes and readback, with the kinematics replaced by a few operations on the position.
 override NULL_KINEMATICS: bool = false;
+// Pipeline constant of `check`: the joint values too (no export needs them).
+override JOINTS: bool = false;
 // Pipeline constant of `map --accel`: each sample's dynamics record (NaN where unreachable)
 // and each layer's dynamics extremes too.
 override DYNAMICS: bool = false;
@@ -35,7 +37,8 @@ override ROWS: u32 = 1u;
 override PAIRED: bool = ROWS > 1u;
 
 @group(0) @binding(0) var<uniform> robot: Robot;
-@group(0) @binding(2) var<storage, read_write> samples: array<SampleRecord>;
+// The slab's per-sample values, column by column (`write_columns`).
+@group(0) @binding(2) var<storage, read_write> samples: array<u32>;
 @group(0) @binding(3) var<storage, read_write> layers: array<LayerAccum>;
 @group(0) @binding(4) var<uniform> dyn_params: DynamicsParams;
 @group(0) @binding(5) var<storage, read_write> dyn_samples: array<DynamicsSample>;
@@ -45,19 +48,19 @@ fn position_of(index: u32, iz: u32) -> vec3<f32> {
     return position(index % grid.nx, index / grid.nx, iz);
 }
 
-// Writes sample `index` of `layer` (and its dynamics, folded into `dyn_sums`).
-// `reachable_path` is a constant at each call, so that the round trip and the dynamics
-// compile out of the call for samples already known to be unreachable.
-fn write_record(layer: u32, index: u32, s: Sample, p: vec3<f32>, reachable_path: bool,
+// Writes sample `index` of `layer` of a slab of `n` samples (and its dynamics, folded into
+// `dyn_sums`). `reachable_path` is a constant at each call, so that the round trip and the
+// dynamics compile out of the call for samples already known to be unreachable.
+fn write_record(layer: u32, index: u32, n: u32, s: Sample, p: vec3<f32>, reachable_path: bool,
                 dyn_sums: ptr<function, DynamicsSums>) {
-    var record = record_of(s);
+    var roundtrip_mm = 0.0;
     if (ROUNDTRIP && reachable_path && s.reasons == 0u) {
         let back = forward(robot, s.q);
-        record.roundtrip_mm = select(length(back.p - p), -1.0,
+        roundtrip_mm = select(length(back.p - p), -1.0,
             back.status == FK_NO_INTERSECTION || back.status == FK_DEGENERATE);
     }
     let at = layer * grid.nx * grid.ny + index;
-    samples[at] = record;
+    write_columns(at, n, s, roundtrip_mm);
     if (DYNAMICS) {
         var d = dynamics_none();
         if (reachable_path && s.reasons == 0u) {
@@ -84,6 +87,8 @@ fn main(
 
     let layer = wg.y;
     let layer_len = grid.nx * grid.ny;
+    // Samples in the slab: one dispatch row of workgroups per layer.
+    let n = num_wg.y * layer_len;
     let iz = grid.z_begin + layer;
     let base = (wg.x + wg.z * num_wg.x) * WORKGROUP + lid;
     var sums: Sums;
@@ -100,13 +105,13 @@ fn main(
         if (NULL_KINEMATICS) {
             let s = floor_sample(p);
             add_sample(&sums, s, p, grid.near_type1, grid.near_type2);
-            write_record(layer, index, s, p, false, &dyn_sums);
+            write_record(layer, index, n, s, p, false, &dyn_sums);
             continue;
         }
         if (!PAIRED) {
             let s = evaluate(robot, p, true);
             add_sample(&sums, s, p, grid.near_type1, grid.near_type2);
-            write_record(layer, index, s, p, true, &dyn_sums);
+            write_record(layer, index, n, s, p, true, &dyn_sums);
             continue;
         }
         let prepared = prepare_roots(robot, p, leg_roots(robot, p), true);
@@ -114,7 +119,7 @@ fn main(
             todo |= 1u << row;
         } else {
             add_sample(&sums, prepared.sample, p, grid.near_type1, grid.near_type2);
-            write_record(layer, index, prepared.sample, p, false, &dyn_sums);
+            write_record(layer, index, n, prepared.sample, p, false, &dyn_sums);
         }
     }
     // Then the reachable ones, two at a time (evaluate_pair; a lane with one left evaluates
@@ -134,10 +139,10 @@ fn main(
         let p1 = position_of(i1, iz);
         let pair = evaluate_pair(robot, p0, p1, true);
         add_sample(&sums, pair[0], p0, grid.near_type1, grid.near_type2);
-        write_record(layer, i0, pair[0], p0, true, &dyn_sums);
+        write_record(layer, i0, n, pair[0], p0, true, &dyn_sums);
         if (has_second) {
             add_sample(&sums, pair[1], p1, grid.near_type1, grid.near_type2);
-            write_record(layer, i1, pair[1], p1, true, &dyn_sums);
+            write_record(layer, i1, n, pair[1], p1, true, &dyn_sums);
         }
     }
     add_to_workgroup(sums);

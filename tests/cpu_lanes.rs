@@ -411,8 +411,10 @@ fn cpu_slab(model: &Model, grid: &GridSpec, records: Option<&mut SlabRecords>) -
         thresholds: Thresholds::default(),
         roundtrip: false,
         dynamics: None,
+        joints: true,
     };
-    CpuEvaluator.evaluate_slab(&slab, records).unwrap()
+    let columns = records.map(|records| records.columns(&slab));
+    CpuEvaluator.evaluate_slab(&slab, columns).unwrap()
 }
 
 #[test]
@@ -439,9 +441,10 @@ fn cpu_maps_match_the_scalar_oracle() {
             model.geometry
         );
         // The records' classes and reason bits are the oracle's.
-        for (record, p) in records.samples.iter().zip(grid_points(&grid)) {
+        assert_eq!(records.arrays.len(), grid.len() as usize);
+        for (&reasons, p) in records.arrays.reasons.iter().zip(grid_points(&grid)) {
             let sample = oracle::evaluate(&model, Point::from_array(p));
-            assert_eq!(record.reasons(), sample.reasons as u32, "at {p:?}");
+            assert_eq!(reasons, sample.reasons, "at {p:?}");
         }
         checked[model.geometry.ball_joint_cone_deg.is_some() as usize] += 1;
     }
@@ -469,16 +472,16 @@ fn the_layer_comparison_can_fail() {
     assert_eq!(layer_mismatches(&counted, &expected).len(), 1);
 }
 
-/// Every layer value's bits and every record's words.
+/// Every layer value's bits and every per-sample value's bits (the reason bits first).
 fn map_bits(layers: &[LayerStats], records: &SlabRecords) -> (Vec<u64>, Vec<u32>) {
     let values = layers
         .iter()
         .flat_map(|layer| layer.values.map(f64::to_bits))
         .collect();
-    let words = records
-        .samples
-        .iter()
-        .flat_map(|record| record.words)
+    let arrays = &records.arrays;
+    let words = (arrays.reasons.iter().map(|&r| r as u32))
+        .chain(arrays.metrics.iter().flatten().map(|v| v.to_bits()))
+        .chain(records.joints.iter().flatten().map(|v| v.to_bits()))
         .collect();
     (values, words)
 }

@@ -217,23 +217,23 @@ fn pipelined_slabs_equal_slabs_one_at_a_time() {
                 thresholds: Thresholds::default(),
                 roundtrip: false,
                 dynamics: None,
+                joints: true,
             })
             .collect();
         assert!(slabs.len() >= 3, "{} slabs", slabs.len());
-        let mut pipelined = Vec::new();
-        gpu.evaluate_slabs(&slabs, with_samples, &mut |slab, stats, records| {
-            pipelined.push((slab.z_begin, stats, records.map(|r| r.samples.clone())));
-            Ok(())
-        })
-        .unwrap();
+        let mut output = Collect {
+            with_samples,
+            current: SlabRecords::default(),
+            got: Vec::new(),
+        };
+        gpu.evaluate_slabs(&slabs, &mut output).unwrap();
+        let pipelined = output.got;
         assert_eq!(pipelined.len(), slabs.len());
         for (slab, (z_begin, stats, records)) in slabs.iter().zip(&pipelined) {
             assert_eq!(*z_begin, slab.z_begin);
             let mut alone = SlabRecords::default();
-            let alone_stats = gpu
-                .evaluate_slab(slab, with_samples.then_some(&mut alone))
-                .unwrap();
-            let alone = alone.samples;
+            let columns = with_samples.then(|| alone.columns(slab));
+            let alone_stats = gpu.evaluate_slab(slab, columns).unwrap();
             assert_eq!(stats, &alone_stats, "slab at layer {z_begin}");
             if with_samples {
                 assert!(
@@ -271,6 +271,33 @@ fn a_refused_command_is_not_a_lost_device() {
     assert_eq!(ctx.check(), Err(err));
 }
 
+/// Each slab's reductions and (with samples) a copy of its values, in the order they came.
+struct Collect {
+    with_samples: bool,
+    current: SlabRecords,
+    got: Vec<(u32, Vec<deltaspace_map::LayerStats>, Option<SlabRecords>)>,
+}
+
+impl deltaspace_map::SlabOutput for Collect {
+    fn per_sample(&self) -> bool {
+        self.with_samples
+    }
+
+    fn columns(&mut self, slab: &deltaspace_map::Slab) -> Option<deltaspace_map::SlabColumns<'_>> {
+        self.with_samples.then(|| self.current.columns(slab))
+    }
+
+    fn finish(
+        &mut self,
+        slab: &deltaspace_map::Slab,
+        stats: Vec<deltaspace_map::LayerStats>,
+    ) -> Result<(), deltaspace_map::MapError> {
+        let records = self.with_samples.then(|| self.current.clone());
+        self.got.push((slab.z_begin, stats, records));
+        Ok(())
+    }
+}
+
 /// The map kernel's two shapes (8 lanes of 32 samples in two passes, reachable samples in
 /// pairs, for llvmpipe; one sample per invocation through `evaluate` for GPUs) write the same
 /// records and reductions bit for bit, round trip included, over random robots (some with a ball-joint cone) on a grid whose layers end in
@@ -305,9 +332,12 @@ fn map_kernel_shapes_agree_bit_for_bit() {
                     thresholds: Thresholds::default(),
                     roundtrip: true,
                     dynamics: None,
+                    joints: true,
                 };
                 let mut records = SlabRecords::default();
-                let stats = evaluator.evaluate_slab(&slab, Some(&mut records)).unwrap();
+                let stats = evaluator
+                    .evaluate_slab(&slab, Some(records.columns(&slab)))
+                    .unwrap();
                 (stats, records)
             })
             .collect();
@@ -319,14 +349,8 @@ fn map_kernel_shapes_agree_bit_for_bit() {
         .map(|l| l.reachable())
         .sum();
     assert!(reachable > 0);
-    let bits = |records: &[deltaspace_map::SampleRecord]| -> Vec<u8> {
-        bytemuck::cast_slice(records).to_vec()
-    };
     for (i, (a, b)) in results[0].iter().zip(&results[1]).enumerate() {
         assert_eq!(a.0, b.0, "robot {i}: layer stats");
-        assert!(
-            bits(&a.1.samples) == bits(&b.1.samples),
-            "robot {i}: records"
-        );
+        assert!(a.1 == b.1, "robot {i}: per-sample values");
     }
 }

@@ -192,7 +192,14 @@ fn float_arrays_hold_nan_where_there_is_no_value() {
     // The files hold the same NaN: t1 = 0 means singular, NaN means no value.
     let dir = tempfile::tempdir().unwrap();
     let summary = map.summary(&model, options.thresholds, None);
-    deltaspace_map::write_map_folder(dir.path(), &map, &summary, &model.geometry).unwrap();
+    deltaspace_map::write_map_folder(
+        dir.path(),
+        &map,
+        &summary,
+        &model.geometry,
+        &deltaspace_map::NoProgress,
+    )
+    .unwrap();
     let t1 = read_npy(&dir.path().join("t1.npy")).unwrap();
     let OwnedArray::F32(t1) = t1.data else {
         panic!("t1 is f32")

@@ -85,11 +85,12 @@ fn the_dynamics_comparison_can_fail() {
             thresholds: Thresholds::default(),
             roundtrip: false,
             dynamics: Some(planted),
+            joints: true,
         };
         let mut records = SlabRecords::default();
-        gpu.evaluate_slab(&slab, Some(&mut records)).unwrap();
-        let dynamics = Some((records.dynamics.as_slice(), &reference));
-        let report = compare_slab(&model, &grid, 0, &records.samples, dynamics, &tol);
+        gpu.evaluate_slab(&slab, Some(records.columns(&slab)))
+            .unwrap();
+        let report = compare_slab(&model, &grid, 0, &records, Some(&reference), &tol);
         assert!(report.dynamics_compared > 0);
         assert!(
             !report.passes(&tol),

@@ -101,8 +101,9 @@ fn an_impossible_allocation_is_an_error() {
     assert!(!out.exists(), "{err}");
 }
 
-// The limit holds the whole estimate, not the arrays alone: at 2 mm the arrays take 166 MiB
-// of a peak near 560 MiB, so a 300 MiB limit refuses the map (the first release ran it).
+// The limit holds the whole estimate, not the arrays alone: at 2 mm the arrays take 188 MiB
+// of an estimated peak near 240 MiB (CPU, no figures), so a 200 MiB limit refuses the map (the
+// first release ran it).
 #[test]
 fn the_limit_holds_the_whole_estimate() {
     let dir = tempfile::tempdir().unwrap();
@@ -123,11 +124,11 @@ fn the_limit_holds_the_whole_estimate() {
         .output()
         .unwrap()
     };
-    let refused = run("300");
+    let refused = run("200");
     let err = stderr(&refused);
     assert_eq!(refused.status.code(), Some(1), "{err}");
     assert!(
-        err.contains("its estimated peak is") && err.contains("300 MiB limit"),
+        err.contains("its estimated peak is") && err.contains("200 MiB limit"),
         "{err}"
     );
     assert!(!out.exists(), "{err}");

@@ -22,6 +22,10 @@ pub struct BenchArgs {
     /// accelerations up to this, mm/s² (igus masses), beside the kinematics summary map.
     #[arg(long, value_name = "MM_S2")]
     pub accel: Option<f64>,
+    /// Leave out the `main` run (the README's main command, `map --robot igus-delta-360`,
+    /// end to end in a child process, phase by phase).
+    #[arg(long)]
+    pub no_main: bool,
     #[arg(long)]
     pub json: bool,
 }
@@ -33,7 +37,10 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CommandError> {
     if !(1..=100).contains(&args.repeats) {
         return Err(CommandError::flag("--repeats", args.repeats, "1 ≤ R ≤ 100"));
     }
-    let (grid, runs) = bench::run_igus(args.size, args.repeats, args.accel)?;
+    let (grid, mut runs) = bench::run_igus(args.size, args.repeats, args.accel)?;
+    if !args.no_main {
+        runs.push(main_run(args.repeats)?);
+    }
     let step = grid.step;
     if args.json {
         print_json(&json!({ "grid": { "dims": grid.dims, "step_mm": step }, "runs": runs }));
@@ -75,10 +82,76 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CommandError> {
             (None, Some(op)) => format!("{}({op})", run.kind),
             (None, None) => run.kind.to_string(),
         };
+        if let Some(fraction) = run.memcpy_fraction {
+            extra += &format!(", {fraction:.2} of memcpy");
+        }
+        if let (Some(readback), Some(fraction)) = (run.readback_s, run.readback_memcpy_fraction)
+        {
+            extra += &format!(", readback {readback:.4} s at {fraction:.2} of memcpy bandwidth");
+        }
+        if let Some(gbytes) = run.gbytes_per_s {
+            extra += &format!(", {gbytes:.1} GB/s read + write");
+        }
         println!(
             "{kind:21} {:32} {:7} {:.4} s [{:.4}–{:.4}]  {rate}{extra}",
             run.adapter, run.backend, run.median_s, run.min_s, run.max_s
         );
+        if let Some(phases) = &run.phases {
+            let phases: Vec<String> = phases
+                .iter()
+                .map(|phase| format!("{} {:.3} s", phase.name, phase.seconds))
+                .collect();
+            println!("{:21} phases: {}", "", phases.join(", "));
+        }
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// The README's main command, `deltaspace map --robot igus-delta-360`, end to end: this very
+/// executable run as a child process into a temporary folder, after one warm-up, `repeats`
+/// times; the row's time is the child's wall time and its phases are those that the median
+/// run's summary.json records.
+fn main_run(repeats: usize) -> Result<bench::BenchRun, CommandError> {
+    let failed = |what: &str, message: String| {
+        CommandError::from(deltaspace_map::Error::Io {
+            path: format!("bench main: {what}"),
+            message,
+        })
+    };
+    let exe = std::env::current_exe().map_err(|err| failed("this executable", err.to_string()))?;
+    let dir = tempfile::tempdir().map_err(|err| failed("a temporary folder", err.to_string()))?;
+    let out = dir.path().join("igus-delta-360");
+    let mut runs = Vec::new();
+    for _ in 0..=repeats {
+        let started = std::time::Instant::now();
+        let child = std::process::Command::new(&exe)
+            .args(["map", "--robot", "igus-delta-360", "--out"])
+            .arg(&out)
+            .stdout(std::process::Stdio::null())
+            .output()
+            .map_err(|err| failed("map --robot igus-delta-360", err.to_string()))?;
+        let seconds = started.elapsed().as_secs_f64();
+        if !child.status.success() {
+            return Err(failed(
+                "map --robot igus-delta-360",
+                String::from_utf8_lossy(&child.stderr).trim().to_string(),
+            ));
+        }
+        let summary = deltaspace_map::load_map_folder(&out)?.summary;
+        runs.push((seconds, summary));
+    }
+    // The warm-up brings the executable and the driver into the page cache.
+    let mut timed: Vec<_> = runs.into_iter().skip(1).collect();
+    timed.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut times: Vec<f64> = timed.iter().map(|(seconds, _)| *seconds).collect();
+    let (median_s, min_s, max_s) = bench::stats(&mut times);
+    let (_, summary) = &timed[timed.len() / 2];
+    Ok(bench::BenchRun {
+        min_s,
+        max_s,
+        median_s,
+        samples_per_s: summary.samples as f64 / median_s,
+        phases: Some(summary.run.phases.clone()),
+        ..bench::BenchRun::new("main", &summary.adapter, &summary.backend, summary.samples)
+    })
 }

@@ -309,11 +309,21 @@ fn print_report(s: &Summary, out: &Path) {
         }
     }
     println!(
-        "{:.3} s, {:.2} M samples/s ({:.1} s in all)",
+        "{:.1} M samples in {:.3} s ({:.1} M/s); {:.2} s in all",
+        s.samples as f64 / 1e6,
         s.seconds,
         s.samples_per_s / 1e6,
         s.run.total_seconds
     );
+    if !s.run.phases.is_empty() {
+        let phases: Vec<String> = s
+            .run
+            .phases
+            .iter()
+            .map(|phase| format!("{} {:.3} s", phase.name, phase.seconds))
+            .collect();
+        println!("  phases: {}", phases.join(", "));
+    }
     if let (Some(estimate), Some(peak)) = (s.run.estimated_peak_mib, s.run.peak_rss_mib) {
         println!(
             "memory: peak {peak:.0} MiB resident (estimated before the run: {estimate:.0} MiB)"

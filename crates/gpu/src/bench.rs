@@ -18,7 +18,7 @@ use deltaspace_map::contract::{layer_reduction_index, MapDynamics};
 use deltaspace_map::jobs::{map_dynamics, MAP_DYNAMICS_NAMES};
 use deltaspace_map::{
     compute_map, CpuEvaluator, Error, Evaluator, GpuError, LayerStats, MapError, MapOptions,
-    NoProgress, Thresholds, CPU_TILE_SAMPLES,
+    NoProgress, Thresholds, CPU_TILE_SAMPLES, FULL_MAP_BYTES_PER_SAMPLE,
 };
 use deltaspace_model::{
     snapped_default_box, step_for_samples, Geometry, GeometryError, GridSpec, Model,
@@ -26,6 +26,7 @@ use deltaspace_model::{
 
 use crate::ceiling::{Ceiling, CeilingOp};
 use crate::cpu_ceiling::CpuCeiling;
+use crate::memcpy_floor::MemcpyFloor;
 use crate::summary_kernel::{SummaryKernel, TileShape};
 use crate::{GpuContext, GpuEvaluator};
 
@@ -189,6 +190,22 @@ pub struct BenchRun {
     pub evaluated_fraction: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reachable_fraction: Option<f64>,
+    /// GPU full-map runs: the median seconds of the readback (the copy of the slabs' values
+    /// from staging into the map's arrays, overlapped with the next slab's dispatch), and its
+    /// bytes per second (read and written) over the memcpy floor's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub readback_s: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub readback_memcpy_fraction: Option<f64>,
+    /// Full-map runs: samples/s over the memcpy floor's (a copy of the map's host bytes).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub memcpy_fraction: Option<f64>,
+    /// The memcpy floor: GB/s moved, read plus write.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gbytes_per_s: Option<f64>,
+    /// The `main` run: its phases (of its median run), s.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub phases: Option<Vec<deltaspace_map::PhaseTime>>,
 }
 
 /// Median, min and max of `times` (s).
@@ -251,6 +268,13 @@ fn timed_each<T>(
         .collect())
 }
 
+impl BenchRun {
+    /// A row of `samples` samples with no time yet and no derived value.
+    pub fn new(kind: &'static str, adapter: &str, backend: &str, samples: u64) -> Self {
+        row(kind, adapter, backend, samples, &mut [f64::NAN])
+    }
+}
+
 /// The row of `times` (s) of `samples` each.
 fn row(
     kind: &'static str,
@@ -281,17 +305,23 @@ fn row(
         time_vs_summary: None,
         evaluated_fraction: None,
         reachable_fraction: None,
+        readback_s: None,
+        readback_memcpy_fraction: None,
+        memcpy_fraction: None,
+        gbytes_per_s: None,
+        phases: None,
     }
 }
 
-/// (evaluation seconds, path counts) of one map; `evaluated` is filled in by the caller.
+/// (evaluation seconds, readback seconds, path counts) of one map; `evaluated` is filled in
+/// by the caller.
 fn map_run(
     evaluator: &mut dyn Evaluator,
     model: &Model,
     grid: &GridSpec,
     full: bool,
     dynamics: Option<&MapDynamics>,
-) -> Result<(f64, PathCounts), MapError> {
+) -> Result<(f64, f64, PathCounts), MapError> {
     let options = MapOptions {
         dynamics: dynamics.copied(),
         ..MapOptions::unlimited(Thresholds::default(), full)
@@ -307,7 +337,7 @@ fn map_run(
             .map(|layer| layer.count(ASSEMBLY_MODE))
             .sum(),
     };
-    Ok((map.seconds, counts))
+    Ok((map.seconds, map.readback_seconds, counts))
 }
 
 const ASSEMBLY_MODE: usize = layer_reduction_index("assembly_mode");
@@ -352,6 +382,8 @@ struct MapSlot {
     gpu: GpuEvaluator,
     dynamics: Option<MapDynamics>,
     counts: PathCounts,
+    /// Each run's readback seconds, the warm-up's first.
+    readbacks: Vec<f64>,
 }
 
 /// Every run of `deltaspace bench` on `grid` for the igus preset `model`; with `dynamics`,
@@ -364,8 +396,14 @@ pub fn run(
 ) -> Result<Vec<BenchRun>, Error> {
     let samples = grid.len();
     let mut runs = Vec::new();
-    let cpu_runs = cpu_rows(model, grid, repeats)?;
+    let mut cpu_runs = cpu_rows(model, grid, repeats)?;
     let cpu_rate = cpu_runs[1].samples_per_s;
+    let memcpy = memcpy_row(samples, repeats)?;
+    // The bound uses the floor's fastest run, as the compute ceilings do.
+    let memcpy_bytes_per_s = 2.0 * (samples * FULL_MAP_BYTES_PER_SAMPLE) as f64 / memcpy.min_s / 1e9;
+    for run in cpu_runs.iter_mut().filter(|run| run.kind == "cpu_full") {
+        run.memcpy_fraction = Some(run.samples_per_s / memcpy.samples_per_s);
+    }
     for ctx in GpuContext::all().map_err(MapError::from)? {
         let ctx = ctx.map_err(MapError::from)?;
         let label = ctx.adapter.name.clone();
@@ -412,6 +450,7 @@ pub fn run(
                         gpu: GpuEvaluator::new(ctx.clone())?,
                         dynamics,
                         counts: PathCounts::default(),
+                        readbacks: Vec::new(),
                     })
                 })
                 .collect::<Result<Vec<_>, GpuError>>()
@@ -426,12 +465,13 @@ pub fn run(
                 &mut slots,
                 |slot| {
                     slot.gpu.take_summary_samples_evaluated();
-                    let (seconds, mut counts) =
+                    let (seconds, readback, mut counts) =
                         map_run(&mut slot.gpu, model, grid, full, slot.dynamics.as_ref())?;
                     if !full {
                         counts.evaluated = slot.gpu.take_summary_samples_evaluated();
                     }
                     slot.counts = counts;
+                    slot.readbacks.push(readback);
                     Ok(seconds)
                 },
             )?;
@@ -455,6 +495,15 @@ pub fn run(
                 if let Some(d) = slot.dynamics {
                     run.accel_mm_s2 = Some(d.accel_mm_s2);
                     run.time_vs_summary = Some(run.median_s / first_median);
+                }
+                if full {
+                    let mut readbacks = slot.readbacks[1..].to_vec();
+                    let readback = stats(&mut readbacks).0;
+                    run.readback_s = Some(readback);
+                    run.memcpy_fraction = Some(run.samples_per_s / memcpy.samples_per_s);
+                    let moved = (samples * READBACK_BYTES_PER_SAMPLE) as f64 / readback;
+                    run.readback_memcpy_fraction =
+                        Some(moved / (memcpy_bytes_per_s * 1e9).max(f64::MIN_POSITIVE));
                 }
                 runs.push(run);
             }
@@ -480,7 +529,24 @@ pub fn run(
         runs.push(sweep);
     }
     runs.extend(cpu_runs);
+    runs.push(memcpy);
     Ok(runs)
+}
+
+/// Bytes a full map's readback moves per sample: the staging's values read (reasons and
+/// metrics, a word each) and the host arrays' bytes written.
+const READBACK_BYTES_PER_SAMPLE: u64 =
+    4 * deltaspace_map::sample_words(false, false) as u64 + FULL_MAP_BYTES_PER_SAMPLE;
+
+/// The memcpy floor: the full map's host bytes ([`FULL_MAP_BYTES_PER_SAMPLE`] a sample)
+/// copied once, on every thread; `samples_per_s` is the samples whose bytes it copies per
+/// second, `gbytes_per_s` what it moves (read plus write).
+fn memcpy_row(samples: u64, repeats: usize) -> Result<BenchRun, MapError> {
+    let mut floor = MemcpyFloor::new((samples * FULL_MAP_BYTES_PER_SAMPLE) as usize);
+    let adapter = format!("host memory, {} threads", rayon::current_num_threads());
+    let mut run = timed("memcpy", &adapter, "cpu", samples, repeats, || Ok(floor.run()))?;
+    run.gbytes_per_s = Some(2.0 * floor.bytes() as f64 / run.median_s / 1e9);
+    Ok(run)
 }
 
 /// The CPU rows: its f64 FMA ceiling ("cpu_ceiling", both cores), the summary-only map
@@ -507,7 +573,7 @@ fn cpu_rows(model: &Model, grid: &GridSpec, repeats: usize) -> Result<Vec<BenchR
     for (kind, full) in [("cpu", false), ("cpu_full", true)] {
         let mut counts = PathCounts::default();
         let mut run = timed(kind, &adapter, "cpu", samples, repeats, || {
-            let (seconds, map_counts) = map_run(&mut CpuEvaluator, model, grid, full, None)?;
+            let (seconds, _, map_counts) = map_run(&mut CpuEvaluator, model, grid, full, None)?;
             counts = map_counts;
             Ok(seconds)
         })?;

@@ -9,7 +9,7 @@
 use std::fmt::Write;
 
 use deltaspace_map::contract::{
-    Extreme, LayerOp, Threshold, ACCUM_WORDS, DYNAMICS, LAYER_REDUCTIONS, METRICS, RECORD_WORDS,
+    Extreme, LayerOp, Threshold, ACCUM_WORDS, DYNAMICS, LAYER_REDUCTIONS, METRICS,
     SUM_SCALE,
 };
 use deltaspace_map::jointmap::{
@@ -55,23 +55,57 @@ pub fn constants() -> String {
     out
 }
 
-/// The `record` part: `SampleRecord` ([`RECORD_WORDS`] words, the map layer's layout) and
-/// `record_of`.
+/// The `record` part: `write_columns`, which writes one full-map sample's values into the
+/// kernel's `samples` words column by column, as the map layer's arrays hold them
+/// ([`deltaspace_map::SlabColumns`]): the reason bits, each metric of [`METRICS`] (NaN where
+/// it has no value), the round trip (pipeline constant ROUNDTRIP) and the joint values
+/// (JOINTS, for `check`). A slab of `n` samples is [`deltaspace_map::sample_words`] columns
+/// of `n` words, so that the host copies each column into its array with one copy.
 pub fn record() -> String {
     let mut out = String::from(
-        "// Written from crates/map/src/contract: one full-map sample, no vec3 (16-byte \
-         alignment).\nstruct SampleRecord {\n    q0: f32,\n    q1: f32,\n    q2: f32,\n    reasons: u32,\n",
+        "// Written from crates/map/src/contract: one full-map sample's values, a column of the
+         // slab's `n` words each, in the order of the host's arrays.
+         const NAN_BITS: u32 = 0x7fc00000u;
+
+         // Sample `at` of `n`: `roundtrip_mm` < 0 where FK failed (then NaN, as where unreachable).
+         fn write_columns(at: u32, n: u32, s: Sample, roundtrip_mm: f32) {
+             let reachable = s.reasons == 0u;
+             samples[at] = s.reasons;
+",
     );
-    for metric in METRICS {
-        let _ = writeln!(out, "    {}: f32,", metric.name);
+    for (index, metric) in METRICS.iter().enumerate() {
+        let column = 1 + index;
+        if metric.everywhere {
+            let _ = writeln!(
+                out,
+                "    samples[{column}u * n + at] = bitcast<u32>(s.{});",
+                metric.name
+            );
+        } else {
+            let _ = writeln!(
+                out,
+                "    samples[{column}u * n + at] = select(NAN_BITS, bitcast<u32>(s.{}), reachable);",
+                metric.name
+            );
+        }
     }
-    out += "    roundtrip_mm: f32,\n}\n\n";
-    out += "// The record of sample `s` (round trip 0: the kernel fills it in).\nfn record_of(s: Sample) -> SampleRecord {\n    var r: SampleRecord;\n    r.q0 = s.q.x;\n    r.q1 = s.q.y;\n    r.q2 = s.q.z;\n    r.reasons = s.reasons;\n";
-    for metric in METRICS {
-        let _ = writeln!(out, "    r.{0} = s.{0};", metric.name);
-    }
-    out += "    r.roundtrip_mm = 0.0;\n    return r;\n}\n";
-    debug_assert_eq!(RECORD_WORDS, 5 + METRICS.len());
+    let next = 1 + METRICS.len();
+    let _ = write!(
+        out,
+        "    if (ROUNDTRIP) {{
+                 samples[{next}u * n + at] = select(NAN_BITS, bitcast<u32>(roundtrip_mm),
+                     reachable && roundtrip_mm >= 0.0);
+    }}
+             if (JOINTS) {{
+                 let first = ({next}u + u32(ROUNDTRIP)) * n + at;
+                 samples[first] = bitcast<u32>(s.q.x);
+                 samples[first + n] = bitcast<u32>(s.q.y);
+                 samples[first + 2u * n] = bitcast<u32>(s.q.z);
+    }}
+}}
+"
+    );
+    debug_assert_eq!(deltaspace_map::sample_words(true, true), next + 4);
     out
 }
 

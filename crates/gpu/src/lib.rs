@@ -8,8 +8,10 @@
 pub mod bench;
 mod ceiling;
 mod context;
+mod columns;
 mod contract_wgsl;
 pub mod cpu_ceiling;
+pub mod memcpy_floor;
 mod devices;
 mod dispatch;
 mod forward_kernel;

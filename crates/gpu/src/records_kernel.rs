@@ -5,8 +5,8 @@
 
 use deltaspace_map::contract::{DynamicsRecord, DynamicsStats, MapDynamics, DYNAMICS_WORDS};
 use deltaspace_map::{
-    Evaluator, EvaluatorMemory, GpuError, LayerStats, MapError, SampleRecord, Slab, SlabRecords,
-    SlabSink, Thresholds,
+    sample_words, Evaluator, EvaluatorMemory, GpuError, LayerStats, MapError, Slab, SlabColumns,
+    SlabOutput, Thresholds, MAP_SAMPLE_BYTES,
 };
 use deltaspace_model::{Architecture, GridSpec, Model};
 
@@ -37,9 +37,12 @@ pub fn lanes_for_adapter(device_type: &str) -> (u32, u32) {
 const GPU_BATCH_SAMPLES: u64 = 1 << 26;
 /// Samples per dispatch, so that one dispatch stays well under a driver's watchdog.
 const MAX_DISPATCH_SAMPLES: u64 = 1 << 26;
-/// Bytes of per-sample records one slab may hold, to bound host and device memory (the device
+/// Bytes of per-sample values one slab may hold, to bound host and device memory (the device
 /// buffer and two staging buffers: 384 MiB at most).
 const MAX_SLAB_SAMPLE_BYTES: u64 = 128 << 20;
+/// Bytes per sample that slab sizes are counted in: the widest output (the round trip and
+/// the joint values), so that a map's slabs and a check's are the same.
+const WIDEST_SAMPLE_BYTES: u64 = 4 * sample_words(true, true) as u64;
 
 struct Buffers {
     samples_capacity: u64,
@@ -74,8 +77,8 @@ pub struct GpuEvaluator {
     layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
     /// Full-map pipelines by architecture, without and with the round trip, without and
-    /// with dynamics.
-    pipelines: Pipelines<(Architecture, bool, bool)>,
+    /// with dynamics, without and with the joint values.
+    pipelines: Pipelines<(Architecture, bool, bool, bool)>,
     null_kinematics: bool,
     /// The map kernel's (LANES, ROWS).
     lanes: (u32, u32),
@@ -87,6 +90,8 @@ pub struct GpuEvaluator {
     grid: wgpu::Buffer,
     dynamics: wgpu::Buffer,
     buffers: Option<Buffers>,
+    /// Seconds spent copying slabs' values from staging into their columns.
+    readback_seconds: std::cell::Cell<f64>,
 }
 
 impl GpuEvaluator {
@@ -152,6 +157,7 @@ impl GpuEvaluator {
             grid,
             dynamics,
             buffers: None,
+            readback_seconds: std::cell::Cell::new(0.0),
         })
     }
 
@@ -239,6 +245,10 @@ impl Evaluator for GpuEvaluator {
         GPU_BATCH_SAMPLES
     }
 
+    fn readback_seconds(&self) -> f64 {
+        self.readback_seconds.get()
+    }
+
     /// Many designs per dispatch: the summary kernel with the robots in a storage buffer.
     fn evaluate_designs(
         &mut self,
@@ -267,64 +277,59 @@ impl Evaluator for GpuEvaluator {
                 .max_storage_buffer_binding_size
                 .min(limits.max_buffer_size)
                 .min(MAX_SLAB_SAMPLE_BYTES);
-            layers = layers.min(binding / (layer_len * size_of::<SampleRecord>() as u64));
+            layers = layers.min(binding / (layer_len * WIDEST_SAMPLE_BYTES));
         }
         layers.max(1) as u32
     }
 
-    /// A full map: the records buffer, two staging buffers (slabs N and N + 1 in flight)
-    /// and the host copy of one slab, each a slab's records. The records buffer is host
-    /// memory only on a CPU adapter (llvmpipe, lavapipe). A driver may keep the largest
-    /// buffer pooled after the evaluator is dropped (Mesa's GL does). A summary-only map
-    /// holds a few kilobytes of per-layer sums.
+    /// A full map: the values buffer and two staging buffers (slabs N and N + 1 in
+    /// flight), each a slab's values ([`MAP_SAMPLE_BYTES`] a sample); the staging buffers
+    /// are copied straight into the map's arrays. The values buffer is host memory only on
+    /// a CPU adapter (llvmpipe, lavapipe). Mesa's GL keeps the largest buffer pooled after
+    /// the evaluator is dropped (Vulkan does not). A summary-only map holds a few kilobytes
+    /// of per-layer sums.
     fn host_memory(&self, grid: &GridSpec, with_samples: bool) -> EvaluatorMemory {
         if !with_samples {
             return EvaluatorMemory::default();
         }
-        let slab = self.max_slab_layers(grid, true) as u64
-            * grid.layer_len()
-            * size_of::<SampleRecord>() as u64;
+        let slab = self.max_slab_layers(grid, true) as u64 * grid.layer_len() * MAP_SAMPLE_BYTES;
         let on_host = if self.ctx.adapter.device_type == "Cpu" {
-            4
-        } else {
             3
+        } else {
+            2
         };
+        // Mesa's GL keeps the largest buffer pooled after it is dropped; Vulkan frees it.
+        let pooled = self.ctx.adapter.backend.eq_ignore_ascii_case("gl") as u64;
         EvaluatorMemory {
             during: on_host * slab,
-            after: slab,
+            after: pooled * slab,
         }
     }
 
     fn evaluate_slab(
         &mut self,
         slab: &Slab,
-        records: Option<&mut SlabRecords>,
+        out: Option<SlabColumns<'_>>,
     ) -> Result<Vec<LayerStats>, MapError> {
-        let pending = self.start(slab, records.is_some(), 0)?;
-        let mut unused = SlabRecords::default();
-        Ok(self.finish(pending, records.unwrap_or(&mut unused))?)
+        let pending = self.start(slab, out.is_some(), 0)?;
+        Ok(self.finish(pending, out)?)
     }
 
-    fn evaluate_slabs(
-        &mut self,
-        slabs: &[Slab],
-        with_samples: bool,
-        sink: &mut SlabSink,
-    ) -> Result<(), MapError> {
+    fn evaluate_slabs(&mut self, slabs: &[Slab], out: &mut dyn SlabOutput) -> Result<(), MapError> {
         // Slab i runs in staging slot i % 2; slab i + 1 is queued before slab i is waited for,
-        // so the device computes it while the host copies out and decodes slab i.
-        let mut records = SlabRecords::default();
+        // so the device computes it while the host copies slab i into its columns.
+        let per_sample = out.per_sample();
         let mut pending: Option<(&Slab, Pending)> = None;
         for (index, slab) in slabs.iter().enumerate() {
-            let next = self.start(slab, with_samples, index % 2)?;
+            let next = self.start(slab, per_sample, index % 2)?;
             if let Some((previous, work)) = pending.replace((slab, next)) {
-                let stats = self.finish(work, &mut records)?;
-                sink(previous, stats, with_samples.then_some(&records))?;
+                let stats = self.finish(work, out.columns(previous))?;
+                out.finish(previous, stats)?;
             }
         }
         if let Some((last, work)) = pending {
-            let stats = self.finish(work, &mut records)?;
-            sink(last, stats, with_samples.then_some(&records))?;
+            let stats = self.finish(work, out.columns(last))?;
+            out.finish(last, stats)?;
         }
         Ok(())
     }
@@ -345,15 +350,18 @@ impl GpuEvaluator {
         })
     }
 
-    /// Waits for a slab; a full one's records replace `records`.
+    /// Waits for a slab; a full one's values go into `out` (given for a full slab).
     fn finish(
         &mut self,
         pending: Pending,
-        records: &mut SlabRecords,
+        out: Option<SlabColumns<'_>>,
     ) -> Result<Vec<LayerStats>, GpuError> {
-        match pending {
-            Pending::Summary(layers) => self.finish_summary(layers),
-            Pending::Full(slab) => self.finish_full(slab, records),
+        match (pending, out) {
+            (Pending::Summary(layers), _) => self.finish_summary(layers),
+            (Pending::Full(slab), Some(out)) => self.finish_full(slab, out),
+            (Pending::Full(_), None) => Err(GpuError::Readback {
+                message: "a full-map slab was given nowhere to write its values".into(),
+            }),
         }
     }
 }
@@ -380,7 +388,7 @@ impl GpuEvaluator {
         let grid = slab.grid;
         let layer_len = grid.layer_len();
         let sample_count = layer_len * slab.layers as u64;
-        let sample_bytes = sample_count * size_of::<SampleRecord>() as u64;
+        let sample_bytes = sample_count * 4 * slab.sample_words() as u64;
         let layer_bytes = slab.layers as u64 * size_of::<LayerAccum>() as u64;
         let with_dynamics = slab.dynamics.is_some();
         let dyn_sample_bytes =
@@ -396,13 +404,15 @@ impl GpuEvaluator {
             slab.model.geometry.architecture,
             slab.roundtrip,
             with_dynamics,
+            slab.joints,
         );
         let (ctx, layout) = (&self.ctx, &self.pipeline_layout);
         let (null_kinematics, (lanes, rows)) = (self.null_kinematics, self.lanes);
         let pipeline = self.pipelines.get(key, || {
-            let (architecture, roundtrip, dynamics) = key;
+            let (architecture, roundtrip, dynamics, joints) = key;
             let constants = [
                 ("ROUNDTRIP", roundtrip as u32 as f64),
+                ("JOINTS", joints as u32 as f64),
                 ("NULL_KINEMATICS", null_kinematics as u32 as f64),
                 ("LANES", lanes as f64),
                 ("ROWS", rows as f64),
@@ -483,23 +493,33 @@ impl GpuEvaluator {
         })
     }
 
-    /// Waits for a full-map slab; its records replace `records`.
+    /// Waits for a full-map slab and copies its values into `out`.
     fn finish_full(
         &self,
         pending: PendingSlab,
-        records: &mut SlabRecords,
+        mut out: SlabColumns<'_>,
     ) -> Result<Vec<LayerStats>, GpuError> {
         let accums: Vec<LayerAccum> = self
             .ctx
             .finish_read(pending.layers, bytemuck::pod_collect_to_vec)?;
-        let samples = &mut records.samples;
-        samples.clear();
-        samples.resize(pending.sample_count, SampleRecord::default());
+        if out.len() != pending.sample_count {
+            return Err(GpuError::Readback {
+                message: format!(
+                    "a slab of {} samples was given columns of {}",
+                    pending.sample_count,
+                    out.len()
+                ),
+            });
+        }
+        let dynamics = std::mem::take(&mut out.dynamics);
+        let n = pending.sample_count;
         self.ctx.finish_read(pending.samples, |bytes| {
-            bytemuck::cast_slice_mut::<SampleRecord, u8>(samples).copy_from_slice(bytes)
+            let started = std::time::Instant::now();
+            crate::columns::copy_samples(bytes, n, out);
+            let seconds = self.readback_seconds.get() + started.elapsed().as_secs_f64();
+            self.readback_seconds.set(seconds);
         })?;
         let mut stats: Vec<LayerStats> = accums.iter().map(LayerAccum::stats).collect();
-        records.dynamics.clear();
         if let Some((dyn_samples, dyn_layers)) = pending.dynamics {
             let words: Vec<u32> = self
                 .ctx
@@ -507,9 +527,9 @@ impl GpuEvaluator {
             for (layer, words) in stats.iter_mut().zip(words.chunks(DYNAMICS_WORDS)) {
                 layer.dynamics = DynamicsStats::from_gpu_words(words);
             }
-            records.dynamics = self
-                .ctx
-                .finish_read(dyn_samples, bytemuck::pod_collect_to_vec)?;
+            self.ctx.finish_read(dyn_samples, |bytes| {
+                crate::columns::copy_dynamics(bytes, dynamics)
+            })?;
         }
         Ok(stats)
     }

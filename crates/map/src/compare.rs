@@ -16,8 +16,10 @@
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::contract::{Check, DynamicsRecord, MapDynamics, DYNAMICS, METRICS};
-use crate::{Evaluator, MapError, SampleRecord, Slab, Thresholds};
+use crate::contract::{Check, MapDynamics, DYNAMICS, METRICS};
+use crate::{
+    Evaluator, LayerStats, MapError, Slab, SlabColumns, SlabOutput, SlabRecords, Thresholds,
+};
 use deltaspace_model::GridSpec;
 use deltaspace_model::{evaluate, Model, Point, Sample};
 
@@ -295,7 +297,7 @@ fn compare_dynamics(
     model: &Model,
     p: Point,
     reference: &Sample,
-    gpu: &DynamicsRecord,
+    gpu: &GpuSample,
     dynamics: &MapDynamics,
     report: &mut CheckReport,
 ) {
@@ -305,7 +307,7 @@ fn compare_dynamics(
         .iter()
         .enumerate()
         .map(|(index, value)| {
-            let (got, want_value) = (gpu.value(index) as f64, (value.of)(&want));
+            let (got, want_value) = (gpu.dynamics(index) as f64, (value.of)(&want));
             if want_value.is_nan() && got.is_nan() {
                 return 0.0;
             }
@@ -329,7 +331,7 @@ fn compare_unreachable(
     model: &Model,
     p: Point,
     reference: &Sample,
-    gpu: &SampleRecord,
+    gpu: &GpuSample,
     tol: &Tolerances,
     report: &mut CheckReport,
 ) {
@@ -349,12 +351,40 @@ fn compare_unreachable(
     }
 }
 
+/// Sample `index` of an evaluator's slab.
+struct GpuSample<'a> {
+    records: &'a SlabRecords,
+    index: usize,
+}
+
+impl GpuSample<'_> {
+    fn reasons(&self) -> u32 {
+        self.records.arrays.reasons[self.index] as u32
+    }
+
+    fn reachable(&self) -> bool {
+        self.reasons() == 0
+    }
+
+    fn q(&self) -> [f32; 3] {
+        self.records.q(self.index)
+    }
+
+    fn metric(&self, metric: usize) -> f32 {
+        self.records.arrays.metric(metric)[self.index]
+    }
+
+    fn dynamics(&self, value: usize) -> f32 {
+        self.records.arrays.dynamics_value(value)[self.index]
+    }
+}
+
 fn compare_one(
     model: &Model,
     p: Point,
     reference: &Sample,
-    gpu: &SampleRecord,
-    gpu_dynamics: Option<(&DynamicsRecord, &MapDynamics)>,
+    gpu: &GpuSample,
+    gpu_dynamics: Option<&MapDynamics>,
     tol: &Tolerances,
 ) -> CheckReport {
     let mut report = CheckReport {
@@ -396,38 +426,69 @@ fn compare_one(
             _ => delta,
         };
     }
-    if let Some((record, dynamics)) = gpu_dynamics {
+    if let Some(dynamics) = gpu_dynamics {
         if reference.t2 >= tol.near_type2 {
-            compare_dynamics(model, p, reference, record, dynamics, &mut report);
+            compare_dynamics(model, p, reference, gpu, dynamics, &mut report);
         }
     }
     report
 }
 
-/// Compares the records of layers `z_begin..` (x fastest) with the f64 reference, and
-/// their dynamics records (one per record, or none) with its dynamics.
+/// Compares an evaluator's values of layers `z_begin..` (x fastest, with their joint values)
+/// with the f64 reference, and their dynamics (where `dynamics` is given) with its dynamics.
 pub fn compare_slab(
     model: &Model,
     grid: &GridSpec,
     z_begin: u32,
-    records: &[SampleRecord],
-    dynamics: Option<(&[DynamicsRecord], &MapDynamics)>,
+    records: &SlabRecords,
+    dynamics: Option<&MapDynamics>,
     tol: &Tolerances,
 ) -> CheckReport {
     let layer_len = grid.layer_len() as usize;
     let nx = grid.nx() as usize;
-    records
-        .par_iter()
-        .enumerate()
-        .map(|(index, record)| {
+    (0..records.arrays.len())
+        .into_par_iter()
+        .map(|index| {
             let k = z_begin + (index / layer_len) as u32;
             let in_layer = index % layer_len;
             let p =
                 Point::from_array(grid.position((in_layer % nx) as u32, (in_layer / nx) as u32, k));
-            let gpu_dynamics = dynamics.map(|(records, request)| (&records[index], request));
-            compare_one(model, p, &evaluate(model, p), record, gpu_dynamics, tol)
+            let gpu = GpuSample { records, index };
+            compare_one(model, p, &evaluate(model, p), &gpu, dynamics, tol)
         })
         .reduce(CheckReport::default, CheckReport::merge)
+}
+
+/// A check's slabs: each one's values in one reused buffer, compared as it arrives.
+struct CheckOutput<'a> {
+    reference: &'a Model,
+    dynamics: Option<MapDynamics>,
+    tol: &'a Tolerances,
+    records: SlabRecords,
+    report: CheckReport,
+}
+
+impl SlabOutput for CheckOutput<'_> {
+    fn per_sample(&self) -> bool {
+        true
+    }
+
+    fn columns(&mut self, slab: &Slab) -> Option<SlabColumns<'_>> {
+        Some(self.records.columns(slab))
+    }
+
+    fn finish(&mut self, slab: &Slab, _stats: Vec<LayerStats>) -> Result<(), MapError> {
+        let slab_report = compare_slab(
+            self.reference,
+            slab.grid,
+            slab.z_begin,
+            &self.records,
+            self.dynamics.as_ref(),
+            self.tol,
+        );
+        self.report = std::mem::take(&mut self.report).merge(slab_report);
+        Ok(())
+    }
 }
 
 /// Runs `evaluator` over `grid` slab by slab (on `model`, which a test may perturb) and
@@ -441,7 +502,7 @@ pub fn check_grid(
     tol: &Tolerances,
 ) -> Result<CheckReport, MapError> {
     let slab_layers = evaluator.max_slab_layers(grid, true);
-    let slabs = Slab::cover(
+    let mut slabs = Slab::cover(
         model,
         grid,
         slab_layers,
@@ -449,23 +510,16 @@ pub fn check_grid(
         false,
         dynamics,
     );
-    let mut report = CheckReport::default();
-    evaluator.evaluate_slabs(&slabs, true, &mut |slab, _, records| {
-        let empty = crate::SlabRecords::default();
-        let records = records.unwrap_or(&empty);
-        let with_dynamics = dynamics
-            .as_ref()
-            .map(|request| (records.dynamics.as_slice(), request));
-        let slab_report = compare_slab(
-            reference,
-            grid,
-            slab.z_begin,
-            &records.samples,
-            with_dynamics,
-            tol,
-        );
-        report = std::mem::take(&mut report).merge(slab_report);
-        Ok(())
-    })?;
-    Ok(report)
+    for slab in &mut slabs {
+        slab.joints = true;
+    }
+    let mut output = CheckOutput {
+        reference,
+        dynamics,
+        tol,
+        records: SlabRecords::default(),
+        report: CheckReport::default(),
+    };
+    evaluator.evaluate_slabs(&slabs, &mut output)?;
+    Ok(output.report)
 }

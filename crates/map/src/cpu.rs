@@ -11,9 +11,10 @@ use deltaspace_model::{
 };
 
 use crate::contract::{DynamicsRecord, MapDynamics};
-use crate::{Evaluator, EvaluatorMemory, LayerStats, MapError, SampleRecord, Slab, SlabRecords};
+use crate::{Evaluator, EvaluatorMemory, LayerStats, MapError, Slab, SlabColumns};
 
-/// Most samples one CPU slab holds, to bound host memory.
+/// Most samples one CPU slab holds, so that progress moves and a slab buffer (a check's)
+/// stays bounded.
 const MAX_SLAB_SAMPLES: u64 = 1 << 24;
 /// Samples of one tile.
 pub const CPU_TILE_SAMPLES: usize = TILE;
@@ -111,122 +112,98 @@ impl Evaluator for CpuEvaluator {
         (MAX_SLAB_SAMPLES / grid.layer_len().max(1)).clamp(1, grid.nz() as u64) as u32
     }
 
-    /// One slab's records (a summary-only map keeps none).
-    fn host_memory(&self, grid: &GridSpec, with_samples: bool) -> EvaluatorMemory {
-        let slab = self.max_slab_layers(grid, with_samples) as u64 * grid.layer_len();
-        EvaluatorMemory {
-            during: with_samples as u64 * slab * size_of::<SampleRecord>() as u64,
-            after: 0,
-        }
+    /// Nothing beyond a few tiles' lanes per thread: the evaluator writes each sample's
+    /// values straight into the map's arrays.
+    fn host_memory(&self, _grid: &GridSpec, _with_samples: bool) -> EvaluatorMemory {
+        EvaluatorMemory::default()
     }
 
     fn evaluate_slab(
         &mut self,
         slab: &Slab,
-        records: Option<&mut SlabRecords>,
+        out: Option<SlabColumns<'_>>,
     ) -> Result<Vec<LayerStats>, MapError> {
         let grid = slab.grid;
         let layer_len = grid.layer_len() as usize;
         let model = slab.model;
         // Only a summary-only map skips tiles (`summary_skips`).
-        let summary = records.is_none();
-        let needs = if records.is_some() {
-            LaneNeeds::ALL
-        } else {
+        let summary = out.is_none();
+        let needs = if summary {
             LaneNeeds::SUMMARY
+        } else {
+            LaneNeeds::ALL
         };
-        let evaluate_layer =
-            |k: u32,
-             mut out: Option<&mut [SampleRecord]>,
-             mut dynamics_out: Option<&mut [DynamicsRecord]>| {
-                let mut stats = LayerStats::default();
-                let mut lanes = LaneSamples::<TILE>::default();
-                for tile in tiles(grid, k) {
-                    let ([ix0, ix1], [iy0, iy1]) = (tile.ix, tile.iy);
-                    if summary && summary_skips(model, &tile) {
-                        stats.add_leg_failures(tile_min_r2(grid, tile.ix, tile.iy, k));
-                        continue;
-                    }
-                    let mut points = LanePoints::<TILE>::default();
-                    for j in iy0..=iy1 {
-                        for i in ix0..=ix1 {
-                            points.push(grid.position(i, j, k));
-                        }
-                    }
-                    evaluate_lanes(model, &points, needs, &mut lanes);
-                    let mut lane = 0;
-                    for j in iy0..=iy1 {
-                        for i in ix0..=ix1 {
-                            let p = [points.x[lane], points.y[lane], points.z[lane]];
-                            let index = (i + j * grid.nx()) as usize;
-                            let reasons = lanes.reasons[lane];
-                            let sample =
-                                (reasons == 0 || out.is_some()).then(|| lanes.sample(lane));
-                            lane += 1;
-                            let Some(sample) = sample else {
-                                stats.add_unreachable(reasons as u32, p[0] * p[0] + p[1] * p[1]);
-                                continue;
-                            };
-                            stats.add_sample(&sample, p, &slab.thresholds);
-                            if let Some(dynamics) = &slab.dynamics {
-                                let record = if sample.reachable {
-                                    let values = dynamics.sample(model, Point::from_array(p));
-                                    stats.dynamics.add(&values);
-                                    DynamicsRecord::from_sample(&values)
-                                } else {
-                                    MapDynamics::none()
-                                };
-                                if let Some(out) = dynamics_out.as_deref_mut() {
-                                    out[index] = record;
-                                }
-                            }
-                            if let Some(out) = out.as_deref_mut() {
-                                let mut record = SampleRecord::from_sample(&sample);
-                                if slab.roundtrip && sample.reachable {
-                                    record.set_roundtrip_mm(
-                                        match sphere_intersection(model, sample.q) {
-                                            Ok(back) => {
-                                                (back - Point::from_array(p)).length() as f32
-                                            }
-                                            Err(_) => -1.0,
-                                        },
-                                    );
-                                }
-                                out[index] = record;
-                            }
-                        }
+        let evaluate_layer = |k: u32, mut out: Option<SlabColumns>| {
+            let mut stats = LayerStats::default();
+            let mut lanes = LaneSamples::<TILE>::default();
+            for tile in tiles(grid, k) {
+                let ([ix0, ix1], [iy0, iy1]) = (tile.ix, tile.iy);
+                if summary && summary_skips(model, &tile) {
+                    stats.add_leg_failures(tile_min_r2(grid, tile.ix, tile.iy, k));
+                    continue;
+                }
+                let mut points = LanePoints::<TILE>::default();
+                for j in iy0..=iy1 {
+                    for i in ix0..=ix1 {
+                        points.push(grid.position(i, j, k));
                     }
                 }
-                stats
-            };
-        let layers: Vec<u32> = (slab.z_begin..slab.z_begin + slab.layers).collect();
-        let stats = match records {
-            Some(out) => {
-                let len = layer_len * slab.layers as usize;
-                out.samples.clear();
-                out.samples.resize(len, SampleRecord::default());
-                out.dynamics.clear();
-                if slab.dynamics.is_some() {
-                    out.dynamics.resize(len, MapDynamics::none());
-                    out.samples
-                        .par_chunks_mut(layer_len)
-                        .zip(out.dynamics.par_chunks_mut(layer_len))
-                        .zip(layers.par_iter())
-                        .map(|((chunk, dynamics), &k)| {
-                            evaluate_layer(k, Some(chunk), Some(dynamics))
-                        })
-                        .collect()
-                } else {
-                    out.samples
-                        .par_chunks_mut(layer_len)
-                        .zip(layers.par_iter())
-                        .map(|(chunk, &k)| evaluate_layer(k, Some(chunk), None))
-                        .collect()
+                evaluate_lanes(model, &points, needs, &mut lanes);
+                let mut lane = 0;
+                for j in iy0..=iy1 {
+                    for i in ix0..=ix1 {
+                        let p = [points.x[lane], points.y[lane], points.z[lane]];
+                        let index = (i + j * grid.nx()) as usize;
+                        let reasons = lanes.reasons[lane];
+                        let sample = (reasons == 0 || out.is_some()).then(|| lanes.sample(lane));
+                        lane += 1;
+                        let Some(sample) = sample else {
+                            stats.add_unreachable(reasons as u32, p[0] * p[0] + p[1] * p[1]);
+                            continue;
+                        };
+                        stats.add_sample(&sample, p, &slab.thresholds);
+                        if let Some(dynamics) = &slab.dynamics {
+                            let record = if sample.reachable {
+                                let values = dynamics.sample(model, Point::from_array(p));
+                                stats.dynamics.add(&values);
+                                DynamicsRecord::from_sample(&values)
+                            } else {
+                                MapDynamics::none()
+                            };
+                            if let Some(out) = out.as_mut() {
+                                out.write_dynamics(index, &record);
+                            }
+                        }
+                        let Some(out) = out.as_mut() else {
+                            continue;
+                        };
+                        out.write_sample(index, &sample);
+                        if slab.roundtrip {
+                            let back = sample
+                                .reachable
+                                .then(|| sphere_intersection(model, sample.q).ok())
+                                .flatten();
+                            out.write_roundtrip(
+                                index,
+                                back.map(|back| (back - Point::from_array(p)).length() as f32),
+                            );
+                        }
+                    }
                 }
             }
+            stats
+        };
+        let layers: Vec<u32> = (slab.z_begin..slab.z_begin + slab.layers).collect();
+        let stats = match out {
+            Some(out) => out
+                .split(layer_len)
+                .into_par_iter()
+                .zip(layers.par_iter())
+                .map(|(columns, &k)| evaluate_layer(k, Some(columns)))
+                .collect(),
             None => layers
                 .par_iter()
-                .map(|&k| evaluate_layer(k, None, None))
+                .map(|&k| evaluate_layer(k, None))
                 .collect(),
         };
         Ok(stats)

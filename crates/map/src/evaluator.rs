@@ -1,11 +1,15 @@
 //! The evaluator contract: one slab of z layers in, per-layer reductions (and optionally the
-//! per-sample records) out. Two implementations: `CpuEvaluator` (the f64 reference over rayon)
+//! per-sample values) out. Two implementations: `CpuEvaluator` (the f64 reference over rayon)
 //! and deltaspace-gpu's evaluator (WGSL f32); both evaluate exactly the same grid indices.
+//!
+//! Per-sample values are written column by column straight into their destination
+//! ([`SlabColumns`]): a full map's final arrays, or a check's slab buffer. There is no record
+//! in between, so a full map copies each value once on its way from the evaluator.
 
-use deltaspace_model::{GridSpec, Model};
+use deltaspace_model::{GridSpec, Model, Sample};
 
-use crate::contract::{DynamicsRecord, MapDynamics};
-use crate::{LayerStats, MapError, SampleRecord, Thresholds};
+use crate::contract::{DynamicsRecord, MapArrays, MapDynamics, DYNAMICS, METRICS};
+use crate::{LayerStats, MapError, Thresholds};
 
 /// One slab request: layers `z_begin .. z_begin + layers` of `grid`.
 #[derive(Debug, Clone, Copy)]
@@ -15,19 +19,203 @@ pub struct Slab<'a> {
     pub z_begin: u32,
     pub layers: u32,
     pub thresholds: Thresholds,
-    /// Per-sample records also carry |FK(IK(p)) − p| (full maps only).
+    /// Per-sample values also carry |FK(IK(p)) − p| (full maps only).
     pub roundtrip: bool,
-    /// A `map --accel`: each reachable sample's dynamics too (its record, and the layers'
+    /// A `map --accel`: each reachable sample's dynamics too (its values, and the layers'
     /// dynamics extremes).
     pub dynamics: Option<MapDynamics>,
+    /// Per-sample values also carry the joint values (`check` compares them; no export
+    /// does, so a map leaves them out).
+    pub joints: bool,
 }
 
-/// One slab's per-sample records, x fastest: the kinematic records and, with dynamics, one
-/// dynamics record per sample (empty without).
+impl Slab<'_> {
+    /// Samples of the slab.
+    pub fn len(&self) -> usize {
+        self.grid.layer_len() as usize * self.layers as usize
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The slab's first sample in the grid (x fastest, then y, then z).
+    pub fn first_sample(&self) -> usize {
+        self.grid.layer_len() as usize * self.z_begin as usize
+    }
+
+    /// u32 words per sample of the GPU's per-sample output: the reason bits, one per metric,
+    /// and the round trip and the joint values where the slab asks for them.
+    pub fn sample_words(&self) -> usize {
+        sample_words(self.roundtrip, self.joints)
+    }
+}
+
+/// u32 words per sample of per-sample output with or without the round trip and the joints.
+pub const fn sample_words(roundtrip: bool, joints: bool) -> usize {
+    1 + METRICS.len() + roundtrip as usize + 3 * joints as usize
+}
+
+/// Bytes per sample of a map's per-sample output as evaluators count it in
+/// [`Evaluator::host_memory`]: the widest a map writes (with the round trip; only `check`
+/// adds the joint values).
+pub const MAP_SAMPLE_BYTES: u64 = 4 * sample_words(true, false) as u64;
+
+/// Where an evaluator writes one slab's per-sample values (x fastest), each slice as long as
+/// the slab: the reason bits, every metric of [`METRICS`] (NaN where it has no value: at an
+/// unreachable sample, but for a metric defined `everywhere`), and, where the slab asks for
+/// them, the round trip (NaN where unreachable or where FK failed), every dynamics value of
+/// [`DYNAMICS`] (NaN where unreachable) and the joint values.
+pub struct SlabColumns<'a> {
+    pub reasons: &'a mut [u16],
+    pub metrics: Vec<&'a mut [f32]>,
+    pub roundtrip: Option<&'a mut [f32]>,
+    pub dynamics: Vec<&'a mut [f32]>,
+    pub joints: Option<[&'a mut [f32]; 3]>,
+}
+
+impl<'a> SlabColumns<'a> {
+    /// Samples in each column.
+    pub fn len(&self) -> usize {
+        self.reasons.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.reasons.is_empty()
+    }
+
+    /// Writes sample `index`: its reason bits, its metrics (NaN where it has none) and its
+    /// joint values where the columns keep them (the round trip and the dynamics have their
+    /// own writers).
+    pub fn write_sample(&mut self, index: usize, sample: &Sample) {
+        self.reasons[index] = sample.reasons;
+        let reachable = sample.reasons == 0;
+        for (column, metric) in self.metrics.iter_mut().zip(METRICS) {
+            column[index] = if reachable || metric.everywhere {
+                (metric.of)(sample) as f32
+            } else {
+                f32::NAN
+            };
+        }
+        if let Some(joints) = &mut self.joints {
+            for (column, q) in joints.iter_mut().zip(sample.q) {
+                column[index] = q as f32;
+            }
+        }
+    }
+
+    /// Writes sample `index`'s round trip, mm (`None`: no value, NaN), where the columns
+    /// keep one.
+    pub fn write_roundtrip(&mut self, index: usize, value: Option<f32>) {
+        if let Some(column) = &mut self.roundtrip {
+            column[index] = value.unwrap_or(f32::NAN);
+        }
+    }
+
+    /// Writes sample `index`'s dynamics, where the columns keep them.
+    pub fn write_dynamics(&mut self, index: usize, record: &DynamicsRecord) {
+        for (value, column) in self.dynamics.iter_mut().enumerate() {
+            column[index] = record.value(value);
+        }
+    }
+
+    /// The columns cut into pieces of `chunk` samples (the last one shorter), in order: e.g.
+    /// one per layer, for threads to fill side by side.
+    pub fn split(self, chunk: usize) -> Vec<SlabColumns<'a>> {
+        fn pieces<T>(slice: &mut [T], chunk: usize) -> std::collections::VecDeque<&mut [T]> {
+            slice.chunks_mut(chunk.max(1)).collect()
+        }
+        let count = self.len().div_ceil(chunk.max(1));
+        let mut reasons = pieces(self.reasons, chunk);
+        let mut metrics: Vec<_> = self.metrics.into_iter().map(|m| pieces(m, chunk)).collect();
+        let mut roundtrip = self.roundtrip.map(|r| pieces(r, chunk));
+        let mut dynamics: Vec<_> = self
+            .dynamics
+            .into_iter()
+            .map(|d| pieces(d, chunk))
+            .collect();
+        let mut joints = self.joints.map(|j| j.map(|q| pieces(q, chunk)));
+        let mut take = |column: &mut std::collections::VecDeque<&'a mut [f32]>| {
+            column.pop_front().unwrap_or_default()
+        };
+        let mut out = Vec::with_capacity(count);
+        for _ in 0..count {
+            out.push(SlabColumns {
+                reasons: reasons.pop_front().unwrap_or_default(),
+                metrics: metrics.iter_mut().map(&mut take).collect(),
+                roundtrip: roundtrip.as_mut().map(&mut take),
+                dynamics: dynamics.iter_mut().map(&mut take).collect(),
+                joints: joints.as_mut().map(|j| j.each_mut().map(&mut take)),
+            });
+        }
+        out
+    }
+}
+
+/// One slab's per-sample values, owned: what `check` compares and tests look at. The same
+/// columns as [`MapArrays`] (NaN in the same places), plus the joint values of a slab that
+/// asks for them. Equality compares the floats' bits, as [`MapArrays`]'s does.
 #[derive(Debug, Clone, Default)]
 pub struct SlabRecords {
-    pub samples: Vec<SampleRecord>,
-    pub dynamics: Vec<DynamicsRecord>,
+    pub arrays: MapArrays,
+    /// q₁, q₂, q₃ by sample (empty unless the slab asked for the joints).
+    pub joints: [Vec<f32>; 3],
+}
+
+impl PartialEq for SlabRecords {
+    fn eq(&self, other: &Self) -> bool {
+        let bits = |q: &[Vec<f32>; 3]| -> Vec<Vec<u32>> {
+            q.iter()
+                .map(|column| column.iter().map(|v| v.to_bits()).collect())
+                .collect()
+        };
+        self.arrays == other.arrays && bits(&self.joints) == bits(&other.joints)
+    }
+}
+
+impl SlabRecords {
+    /// Columns as long as `slab`, for an evaluator to fill (their old values are kept where
+    /// the length does not change: every value is written).
+    pub fn columns(&mut self, slab: &Slab) -> SlabColumns<'_> {
+        let len = slab.len();
+        let arrays = &mut self.arrays;
+        arrays.reasons.resize(len, 0);
+        arrays.metrics.resize_with(METRICS.len(), Vec::new);
+        let sized = |array: &mut Vec<f32>, wanted: bool| {
+            array.resize(if wanted { len } else { 0 }, 0.0);
+        };
+        for metric in &mut arrays.metrics {
+            sized(metric, true);
+        }
+        sized(&mut arrays.roundtrip_mm, slab.roundtrip);
+        arrays.dynamics.resize_with(
+            if slab.dynamics.is_some() {
+                DYNAMICS.len()
+            } else {
+                0
+            },
+            Vec::new,
+        );
+        for value in &mut arrays.dynamics {
+            sized(value, true);
+        }
+        for q in &mut self.joints {
+            sized(q, slab.joints);
+        }
+        let [q0, q1, q2] = &mut self.joints;
+        SlabColumns {
+            reasons: &mut arrays.reasons,
+            metrics: arrays.metrics.iter_mut().map(Vec::as_mut_slice).collect(),
+            roundtrip: slab.roundtrip.then_some(arrays.roundtrip_mm.as_mut_slice()),
+            dynamics: arrays.dynamics.iter_mut().map(Vec::as_mut_slice).collect(),
+            joints: slab.joints.then_some([q0, q1, q2].map(Vec::as_mut_slice)),
+        }
+    }
+
+    /// The joint values of sample `index` (0 where the slab did not ask for them).
+    pub fn q(&self, index: usize) -> [f32; 3] {
+        std::array::from_fn(|leg| self.joints[leg].get(index).copied().unwrap_or(0.0))
+    }
 }
 
 impl<'a> Slab<'a> {
@@ -52,6 +240,7 @@ impl<'a> Slab<'a> {
                 thresholds,
                 roundtrip,
                 dynamics,
+                joints: false,
             });
             z_begin += layers;
         }
@@ -68,6 +257,38 @@ pub struct EvaluatorMemory {
     pub after: u64,
 }
 
+/// Where [`Evaluator::evaluate_slabs`] puts its results: each slab's per-sample values (when
+/// it keeps them) and then its layer reductions.
+pub trait SlabOutput {
+    /// Whether slabs keep per-sample values (a full map, a check), or only reductions.
+    fn per_sample(&self) -> bool;
+    /// Where slab `slab`'s values go; `None` (a summary-only output) keeps none.
+    fn columns(&mut self, slab: &Slab) -> Option<SlabColumns<'_>>;
+    /// Slab `slab` is done: its values are in its columns, and these are its reductions.
+    fn finish(&mut self, slab: &Slab, stats: Vec<LayerStats>) -> Result<(), MapError>;
+}
+
+/// A summary-only output: the layer reductions of every slab, in order.
+#[derive(Debug, Default)]
+pub struct LayersOnly {
+    pub layers: Vec<LayerStats>,
+}
+
+impl SlabOutput for LayersOnly {
+    fn per_sample(&self) -> bool {
+        false
+    }
+
+    fn columns(&mut self, _slab: &Slab) -> Option<SlabColumns<'_>> {
+        None
+    }
+
+    fn finish(&mut self, _slab: &Slab, stats: Vec<LayerStats>) -> Result<(), MapError> {
+        self.layers.extend(stats);
+        Ok(())
+    }
+}
+
 pub trait Evaluator {
     /// "gpu" or "cpu".
     fn backend_name(&self) -> &'static str;
@@ -78,29 +299,26 @@ pub trait Evaluator {
     /// The host memory this evaluator holds for a map of `grid`: at most while it
     /// evaluates, and what it still holds afterwards (see [`crate::MemoryEstimate`]).
     fn host_memory(&self, grid: &GridSpec, with_samples: bool) -> EvaluatorMemory;
-    /// Evaluates a slab. When `records` is given it is filled with `layers × nx × ny` records
-    /// in x-fastest order (and as many dynamics records where the slab asks for dynamics).
+    /// Evaluates a slab; with `out`, also writes every sample's values there.
     fn evaluate_slab(
         &mut self,
         slab: &Slab,
-        records: Option<&mut SlabRecords>,
+        out: Option<SlabColumns<'_>>,
     ) -> Result<Vec<LayerStats>, MapError>;
-    /// Evaluates `slabs` in order and hands each one's results to `sink` (records only with
-    /// `with_samples`). An evaluator may start a slab before the previous one's results are
-    /// back (the GPU overlaps slab N+1's dispatch with slab N's readback); the default runs
-    /// them one at a time.
-    fn evaluate_slabs(
-        &mut self,
-        slabs: &[Slab],
-        with_samples: bool,
-        sink: &mut SlabSink,
-    ) -> Result<(), MapError> {
-        let mut records = SlabRecords::default();
+    /// Evaluates `slabs` in order into `out`. An evaluator may start a slab before the
+    /// previous one's results are back (the GPU overlaps slab N+1's dispatch with slab N's
+    /// readback); the default runs them one at a time.
+    fn evaluate_slabs(&mut self, slabs: &[Slab], out: &mut dyn SlabOutput) -> Result<(), MapError> {
         for slab in slabs {
-            let stats = self.evaluate_slab(slab, with_samples.then_some(&mut records))?;
-            sink(slab, stats, with_samples.then_some(&records))?;
+            let stats = self.evaluate_slab(slab, out.columns(slab))?;
+            out.finish(slab, stats)?;
         }
         Ok(())
+    }
+    /// Seconds spent so far copying per-sample values from the device into their columns
+    /// (the readback; 0 for an evaluator that writes them in place, as the CPU does).
+    fn readback_seconds(&self) -> f64 {
+        0.0
     }
     /// Samples one batch of a design sweep should hold: about a second of work.
     fn design_batch_samples(&self) -> u64;
@@ -118,17 +336,10 @@ pub trait Evaluator {
         let mut out = Vec::with_capacity(models.len());
         for model in models {
             let slabs = Slab::cover(model, grid, slab_layers, thresholds, false, dynamics);
-            let mut layers = Vec::with_capacity(grid.nz() as usize);
-            self.evaluate_slabs(&slabs, false, &mut |_, stats, _| {
-                layers.extend(stats);
-                Ok(())
-            })?;
-            out.push(layers);
+            let mut layers = LayersOnly::default();
+            self.evaluate_slabs(&slabs, &mut layers)?;
+            out.push(layers.layers);
         }
         Ok(out)
     }
 }
-
-/// Receives one slab's layer reductions and, for full maps, its records.
-pub type SlabSink<'s> =
-    dyn FnMut(&Slab, Vec<LayerStats>, Option<&SlabRecords>) -> Result<(), MapError> + 's;

@@ -5,6 +5,9 @@
 //! (`crate::swap`); [`owns`] names the entries a new map replaces.
 
 use std::path::Path;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use rayon::prelude::*;
 
 use deltaspace_model::{Geometry, GridSpec, Model};
 
@@ -13,7 +16,7 @@ use crate::export::{
     read_npy, read_vti, write_npy, write_vti, ArrayData, GridFrame, NamedArray, OwnedArray,
 };
 use crate::input::{read_capped, TOML_CAP};
-use crate::{write_atomic, Error, MapArrays, Summary, WorkspaceMap};
+use crate::{write_atomic, Error, MapArrays, Progress, Summary, WorkspaceMap};
 
 const NEAR_TYPE1: usize = layer_reduction_index("near_type1");
 const NEAR_TYPE2: usize = layer_reduction_index("near_type2");
@@ -68,6 +71,7 @@ pub fn write(
     map: &WorkspaceMap,
     summary: &Summary,
     geometry: &Geometry,
+    progress: &dyn Progress,
 ) -> Result<(), Error> {
     write_summary(out, summary)?;
     let grid = &map.grid;
@@ -116,7 +120,7 @@ pub fn write(
         Ok(())
     })?;
     if let Some(arrays) = &map.arrays {
-        write_arrays(out, grid, arrays)?;
+        write_arrays(out, grid, arrays, progress)?;
     }
     write_atomic(&out.join("robot.toml"), |w| {
         w.write_all(geometry.to_toml().as_bytes())
@@ -131,8 +135,15 @@ pub fn write_summary(out: &Path, summary: &Summary) -> Result<(), Error> {
     write_atomic(&out.join("summary.json"), |w| writeln!(w, "{json}")).map_err(Error::from)
 }
 
-/// workspace.vti and one .npy per array of [`ARRAYS`] (`roundtrip_mm` in round-trip maps).
-fn write_arrays(out: &Path, grid: &GridSpec, arrays: &MapArrays) -> Result<(), Error> {
+/// workspace.vti and one .npy per array of [`ARRAYS`] (`roundtrip_mm` in round-trip maps),
+/// the files side by side on the thread pool (each is written whole and renamed, so their
+/// order does not matter), the files done shown as progress.
+fn write_arrays(
+    out: &Path,
+    grid: &GridSpec,
+    arrays: &MapArrays,
+    progress: &dyn Progress,
+) -> Result<(), Error> {
     let dims = grid.dims.map(|n| n as usize);
     let reachable = arrays.reachable();
     let named: Vec<NamedArray> = ARRAYS
@@ -155,15 +166,31 @@ fn write_arrays(out: &Path, grid: &GridSpec, arrays: &MapArrays) -> Result<(), E
             })
         })
         .collect();
-    for array in &named {
-        write_npy(&out.join(format!("{}.npy", array.name)), dims, &array.data)?;
-    }
     let frame = GridFrame {
         dims,
         origin: grid.origin,
         spacing: [grid.step; 3],
     };
-    write_vti(&out.join("workspace.vti"), &frame, &named)
+    progress.start("exports", "files", named.len() as u64 + 1);
+    let done = AtomicU64::new(0);
+    let file_done = || progress.set(done.fetch_add(1, Ordering::Relaxed) + 1);
+    // The VTI (as large as all the NumPy files together) beside the NumPy files.
+    let (npy, vti) = rayon::join(
+        || {
+            named.par_iter().try_for_each(|array| {
+                write_npy(&out.join(format!("{}.npy", array.name)), dims, &array.data)?;
+                file_done();
+                Ok::<(), Error>(())
+            })
+        },
+        || {
+            write_vti(&out.join("workspace.vti"), &frame, &named)?;
+            file_done();
+            Ok::<(), Error>(())
+        },
+    );
+    progress.finish();
+    npy.and(vti)
 }
 
 /// Loads the map folder `dir`.

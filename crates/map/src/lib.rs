@@ -20,6 +20,7 @@ pub mod jobs;
 pub mod jointmap;
 pub mod mesh;
 mod output;
+mod phases;
 mod progress;
 mod robot_file;
 mod roundtrip;
@@ -34,15 +35,18 @@ pub use backend::{choose, Accelerator, Backend, Chosen, Device};
 pub use compare::{
     check_grid, compare_slab, in_boundary_band, CheckReport, Tolerances, MODE_MARGIN,
 };
-pub use contract::{LayerStats, MapArrays, SampleRecord, Thresholds};
+pub use contract::{LayerStats, MapArrays, Thresholds};
 pub use cpu::{CpuEvaluator, CPU_TILE_SAMPLES};
 pub use errors::{GpuError, MapError};
 pub use evaluator::EvaluatorMemory;
-pub use evaluator::{Evaluator, Slab, SlabRecords, SlabSink};
+pub use evaluator::{
+    sample_words, Evaluator, MAP_SAMPLE_BYTES, LayersOnly, Slab, SlabColumns, SlabOutput, SlabRecords,
+};
 pub use folder::write_summary as write_map_summary;
 pub use folder::{load as load_map_folder, write as write_map_folder, SavedMap};
 pub use folder::{owns as map_folder_owns, FIGURES as MAP_FIGURES};
 pub use output::{remove_stale_partials, write_atomic, write_bytes_atomic, WriteError};
+pub use phases::{PhaseClock, PhaseTime};
 pub use progress::{NoProgress, Progress};
 pub use robot_file::{resolve_model, resolve_robot};
 pub use roundtrip::{round_trip, ErrorStats, RoundTrip};

@@ -149,7 +149,7 @@ impl DynamicsSummary {
 }
 
 /// The run of a map, the part of summary.json that differs between identical maps.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunStats {
     /// Evaluation and reduction time, s (no export, no set-up), as top-level `seconds`.
     pub seconds: f64,
@@ -164,6 +164,11 @@ pub struct RunStats {
     /// (`--max-memory-mib` is held against it); `None` where no estimate was made.
     #[serde(default)]
     pub estimated_peak_mib: Option<f64>,
+    /// The run's phases in order and each one's wall time, s (`map` fills them in: set-up,
+    /// adapter, evaluation, readback, summary, exports, meshes, each figure, the summary's
+    /// last write); they add up to `total_seconds`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub phases: Vec<crate::PhaseTime>,
 }
 
 /// The six faces of a box, as `clipped_faces` names them.

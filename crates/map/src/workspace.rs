@@ -8,9 +8,9 @@ use deltaspace_model::{GridSpec, Model};
 use crate::contract::{dynamics_index, DynamicsRecord, MapDynamics};
 use crate::progress::Progress;
 use crate::summary::{self, RunStats, Summary};
-use crate::SampleRecord;
 use crate::{
-    roundtrip, Evaluator, EvaluatorMemory, LayerStats, MapArrays, MapError, Slab, Thresholds,
+    roundtrip, Evaluator, EvaluatorMemory, LayerStats, MapArrays, MapError, Slab, SlabColumns,
+    SlabOutput, Thresholds,
 };
 
 /// Host bytes a full map keeps per sample: reasons (u16) and one f32 per metric.
@@ -60,8 +60,11 @@ pub struct WorkspaceMap {
     pub grid: GridSpec,
     pub layers: Vec<LayerStats>,
     pub arrays: Option<MapArrays>,
-    /// Evaluation and reduction time, s (no export, no set-up).
+    /// Evaluation and reduction time, s (no export, no set-up), the readback included.
     pub seconds: f64,
+    /// Of `seconds`, the time spent copying per-sample values from the device into the
+    /// arrays (0 on the CPU, which writes them in place).
+    pub readback_seconds: f64,
     pub backend: String,
     pub adapter: String,
     /// The dynamics the map was asked for (`map --accel`).
@@ -104,7 +107,7 @@ impl MemoryEstimate {
         // Dynamics records go with the sample records, slab for slab and buffer for buffer.
         let mut evaluation = evaluator.host_memory(grid, options.full);
         if options.dynamics.is_some() {
-            let record = size_of::<SampleRecord>() as u64;
+            let record = crate::MAP_SAMPLE_BYTES;
             let more = |bytes: u64| bytes + bytes / record * size_of::<DynamicsRecord>() as u64;
             evaluation.during = more(evaluation.during);
             evaluation.after = more(evaluation.after);
@@ -179,6 +182,29 @@ pub fn current_rss_bytes() -> Option<u64> {
     Some(kib << 10)
 }
 
+/// A map's slabs go into its arrays (a full map) and its layers, each slab's progress shown.
+struct MapOutput<'a> {
+    arrays: Option<&'a mut MapArrays>,
+    layers: Vec<LayerStats>,
+    progress: &'a dyn Progress,
+}
+
+impl SlabOutput for MapOutput<'_> {
+    fn per_sample(&self) -> bool {
+        self.arrays.is_some()
+    }
+
+    fn columns(&mut self, slab: &Slab) -> Option<SlabColumns<'_>> {
+        self.arrays.as_mut().map(|arrays| arrays.columns(slab))
+    }
+
+    fn finish(&mut self, slab: &Slab, stats: Vec<LayerStats>) -> Result<(), MapError> {
+        self.layers.extend(stats);
+        self.progress.set((slab.z_begin + slab.layers) as u64);
+        Ok(())
+    }
+}
+
 /// Streams `grid` through `evaluator` in z slabs, reporting the layers done to `progress`.
 pub fn compute_map(
     evaluator: &mut dyn Evaluator,
@@ -198,15 +224,16 @@ pub fn compute_map(
     let mut arrays = match options.full {
         false => None,
         true => Some(
-            MapArrays::try_with_capacity(grid.len() as usize, options.dynamics.is_some()).map_err(
-                |_| MapError::OutOfMemory {
+            MapArrays::try_zeroed(grid.len() as usize, roundtrip, options.dynamics.is_some())
+                .map_err(|_| MapError::OutOfMemory {
                     what: "the per-sample arrays",
                     mib: grid
                         .len()
-                        .saturating_mul(bytes_per_sample(options.dynamics.is_some()))
+                        .saturating_mul(
+                            bytes_per_sample(options.dynamics.is_some()) + 4 * roundtrip as u64,
+                        )
                         .div_ceil(1 << 20),
-                },
-            )?,
+                })?,
         ),
     };
     let slabs = Slab::cover(
@@ -217,16 +244,15 @@ pub fn compute_map(
         roundtrip,
         options.dynamics,
     );
-    let mut layers = Vec::with_capacity(grid.nz() as usize);
     let start = Instant::now();
-    let result = evaluator.evaluate_slabs(&slabs, options.full, &mut |slab, stats, records| {
-        layers.extend(stats);
-        if let (Some(arrays), Some(records)) = (arrays.as_mut(), records) {
-            arrays.push(records, roundtrip);
-        }
-        progress.set((slab.z_begin + slab.layers) as u64);
-        Ok(())
-    });
+    let readback_before = evaluator.readback_seconds();
+    let mut output = MapOutput {
+        arrays: arrays.as_mut(),
+        layers: Vec::with_capacity(grid.nz() as usize),
+        progress,
+    };
+    let result = evaluator.evaluate_slabs(&slabs, &mut output);
+    let layers = output.layers;
     progress.finish();
     result?;
     // accel_max is the effort limit's: without one there is no array.
@@ -243,6 +269,7 @@ pub fn compute_map(
         layers,
         arrays,
         seconds,
+        readback_seconds: evaluator.readback_seconds() - readback_before,
         backend: evaluator.backend_name().to_string(),
         adapter: evaluator.adapter(),
         dynamics: options.dynamics,
@@ -280,6 +307,7 @@ impl WorkspaceMap {
                 peak_rss_mib: summary::peak_rss_mib(),
                 total_seconds: self.seconds,
                 estimated_peak_mib: None,
+                phases: Vec::new(),
             },
             roundtrip: self.arrays.as_ref().and_then(|arrays| {
                 roundtrip::round_trip(

@@ -6,10 +6,9 @@
 use std::mem::{offset_of, size_of};
 
 use deltaspace_map::contract::{
-    DynamicsRecord, LayerOp, ACCUM_WORDS, DYNAMICS, LAYER_REDUCTIONS, METRICS, RECORD_WORDS,
+    DynamicsRecord, LayerOp, ACCUM_WORDS, DYNAMICS, LAYER_REDUCTIONS, METRICS,
 };
 use deltaspace_map::jointmap::FkRecord;
-use deltaspace_map::SampleRecord;
 use deltaspace_model::Architecture;
 
 use super::{all_kernels, compose, render_sources, ComputeKernel, ImportError};
@@ -234,29 +233,29 @@ fn map_grid_layout_matches_wgsl() {
     }
 }
 
-/// The record the kernel writes is the map layer's: the joint values, the reasons, each
-/// metric of the contract in order, the round trip.
+/// The kernel writes the map layer's columns in the map layer's order: the reason bits, each
+/// metric of the contract (NaN at an unreachable sample unless it is defined everywhere),
+/// then the round trip and the joint values, each behind its pipeline constant. (The GPU
+/// against CPU tests compare every column's values; this pins the order and the NaN rule.)
 #[test]
-fn sample_record_layout_matches_the_contract() {
-    let mut members = vec![
-        ("q0".to_string(), 0),
-        ("q1".to_string(), 4),
-        ("q2".to_string(), 8),
-        ("reasons".to_string(), 12),
-    ];
+fn the_kernel_writes_the_contracts_columns_in_order() {
+    let part = crate::contract_wgsl::record();
+    assert!(part.contains("samples[at] = s.reasons;"), "{part}");
     for (index, metric) in METRICS.iter().enumerate() {
-        members.push((metric.name.to_string(), 16 + 4 * index));
+        let target = format!("samples[{}u * n + at] = ", 1 + index);
+        let line = part
+            .lines()
+            .find(|line| line.contains(&target))
+            .unwrap_or_else(|| panic!("no column {} in {part}", 1 + index));
+        assert!(line.contains(&format!("s.{})", metric.name)), "{line}");
+        assert_eq!(line.contains("NAN_BITS"), !metric.everywhere, "{line}");
     }
-    members.push(("roundtrip_mm".to_string(), 4 * (RECORD_WORDS - 1)));
-    let expected: Vec<(&str, usize)> = members.iter().map(|(n, o)| (n.as_str(), *o)).collect();
-    let module = kernel(ComputeKernel::Records);
-    assert_layout(
-        &module,
-        "SampleRecord",
-        size_of::<SampleRecord>(),
-        &expected,
-    );
-    assert_eq!(layout(&module, "SampleRecord").1.len(), RECORD_WORDS);
+    let roundtrip = 1 + METRICS.len();
+    assert!(part.contains(&format!("samples[{roundtrip}u * n + at]")), "{part}");
+    assert!(part.contains(&format!("({roundtrip}u + u32(ROUNDTRIP)) * n + at")), "{part}");
+    assert_eq!(deltaspace_map::sample_words(true, true), roundtrip + 4);
+    // The kernel that uses it validates.
+    let _ = kernel(ComputeKernel::Records);
 }
 
 /// Both map kernels' LayerAccum: one word per reduction (two for a sum), then `evaluated`,

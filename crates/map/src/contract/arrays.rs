@@ -2,10 +2,44 @@
 //! VTK writer and the folder reader all use.
 
 use super::{DYNAMICS, METRICS};
-use crate::SlabRecords;
+use crate::{Slab, SlabColumns};
 
-/// Records taken column by column at a time: 4096 × 48 bytes stay in a core's L2 cache.
-const COLUMN_CHUNK: usize = 4096;
+/// The allocator could not give an array its memory.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ZeroedError;
+
+/// `len` zeros, from zeroed memory (`alloc_zeroed`: for a large array, fresh pages the system
+/// gives zero-filled on first touch), or [`ZeroedError`] where the allocator refuses.
+fn try_zeroed_vec<T: bytemuck::Zeroable>(len: usize) -> Result<Vec<T>, ZeroedError> {
+    if len == 0 || size_of::<T>() == 0 {
+        return Ok(Vec::new());
+    }
+    let layout = std::alloc::Layout::array::<T>(len).map_err(|_| ZeroedError)?;
+    // SAFETY: the layout has a non-zero size (checked above); a non-null pointer is `len`
+    // zeroed Ts from the global allocator with this very layout, which is what
+    // Vec::from_raw_parts requires, and all-zero bytes are a valid T (Zeroable).
+    let ptr = unsafe { std::alloc::alloc_zeroed(layout) }.cast::<T>();
+    if ptr.is_null() {
+        return Err(ZeroedError);
+    }
+    huge_pages(ptr.cast(), layout.size());
+    Ok(unsafe { Vec::from_raw_parts(ptr, len, len) })
+}
+
+/// Asks Linux for transparent huge pages over a large array not yet touched: its first
+/// writes then take one page fault per 2 MiB instead of one per 4 KiB (at 2 mm a map's
+/// arrays are 200 MiB, 50 000 faults of a few µs each otherwise). Advice only: where it is
+/// refused (THP off, another system) nothing changes.
+fn huge_pages(ptr: *mut u8, bytes: usize) {
+    const HUGE: usize = 2 << 20;
+    if cfg!(target_os = "linux") && bytes >= 2 * HUGE {
+        // SAFETY: madvise only advises on the range, which this allocation owns; an error
+        // return leaves the memory as it was.
+        unsafe {
+            libc::madvise(ptr.cast(), bytes, libc::MADV_HUGEPAGE);
+        }
+    }
+}
 
 /// The per-sample arrays of a full map, x fastest, then y, then z. A float array holds NaN
 /// where it has no value: every metric at an unreachable sample (`reasons` says why) but those
@@ -51,7 +85,7 @@ impl PartialEq for MapArrays {
 
 impl MapArrays {
     /// Empty arrays with room for `samples` samples (aborts where that memory cannot be had:
-    /// for small or already-checked sizes; see [`MapArrays::try_with_capacity`]).
+    /// for small or already-checked sizes; see [`MapArrays::try_zeroed`]).
     pub fn with_capacity(samples: usize) -> Self {
         MapArrays {
             reasons: Vec::with_capacity(samples),
@@ -64,63 +98,57 @@ impl MapArrays {
         }
     }
 
-    /// Arrays with room for `samples` samples (and the dynamics' with `dynamics`), or the
-    /// allocator's refusal: an allocation that can fail is an error, not an abort.
-    pub fn try_with_capacity(
-        samples: usize,
-        dynamics: bool,
-    ) -> Result<Self, std::collections::TryReserveError> {
-        let mut arrays = MapArrays {
-            reasons: Vec::new(),
-            metrics: vec![Vec::new(); METRICS.len()],
-            roundtrip_mm: Vec::new(),
-            dynamics: vec![Vec::new(); if dynamics { DYNAMICS.len() } else { 0 }],
-        };
-        arrays.reasons.try_reserve_exact(samples)?;
-        for array in arrays.metrics.iter_mut().chain(&mut arrays.dynamics) {
-            array.try_reserve_exact(samples)?;
-        }
-        Ok(arrays)
+    /// Arrays of `samples` zeros for an evaluator to fill (the round trip's with
+    /// `roundtrip`, the dynamics' with `dynamics`), or the allocator's refusal: an
+    /// allocation that can fail is an error, not an abort. The memory comes from the
+    /// allocator already zero (fresh pages of the system), so no pass writes it before the
+    /// evaluator does, and the evaluator's threads take its page faults side by side.
+    pub fn try_zeroed(samples: usize, roundtrip: bool, dynamics: bool) -> Result<Self, ZeroedError> {
+        Ok(MapArrays {
+            reasons: try_zeroed_vec(samples)?,
+            metrics: (0..METRICS.len())
+                .map(|_| try_zeroed_vec(samples))
+                .collect::<Result<_, _>>()?,
+            roundtrip_mm: try_zeroed_vec(if roundtrip { samples } else { 0 })?,
+            dynamics: (0..if dynamics { DYNAMICS.len() } else { 0 })
+                .map(|_| try_zeroed_vec(samples))
+                .collect::<Result<_, _>>()?,
+        })
     }
 
-    /// Appends `records` (their dynamics where they have them); with `roundtrip`, their
-    /// round-trip errors too. NaN replaces the records' 0 (metrics) and −1 (round trip)
-    /// where they hold no value.
-    pub fn push(&mut self, slab: &SlabRecords, roundtrip: bool) {
-        let records = slab.samples.as_slice();
-        if !slab.dynamics.is_empty() {
-            self.dynamics.resize_with(DYNAMICS.len(), Vec::new);
-            for chunk in slab.dynamics.chunks(COLUMN_CHUNK) {
-                for (index, array) in self.dynamics.iter_mut().enumerate() {
-                    array.extend(chunk.iter().map(|record| record.value(index)));
-                }
-            }
+    /// Samples in the arrays.
+    pub fn len(&self) -> usize {
+        self.reasons.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.reasons.is_empty()
+    }
+
+    /// The window of `slab`'s samples in arrays over its whole grid (made by
+    /// [`MapArrays::try_zeroed`] with the slab's round trip and dynamics), for its
+    /// evaluator to fill.
+    pub fn columns(&mut self, slab: &Slab) -> SlabColumns<'_> {
+        let range = slab.first_sample()..slab.first_sample() + slab.len();
+        fn window<T>(array: &mut [T], range: std::ops::Range<usize>) -> &mut [T] {
+            array.get_mut(range).unwrap_or_default()
         }
-        self.metrics.resize_with(METRICS.len(), Vec::new);
-        self.reasons
-            .extend(records.iter().map(|record| record.reasons() as u16));
-        // Column by column over chunks that stay in cache: one pass over the records' memory.
-        for chunk in records.chunks(COLUMN_CHUNK) {
-            for (index, array) in self.metrics.iter_mut().enumerate() {
-                let everywhere = METRICS[index].everywhere;
-                array.extend(chunk.iter().map(|record| {
-                    if everywhere || record.reasons() == 0 {
-                        record.metric(index)
-                    } else {
-                        f32::NAN
-                    }
-                }));
-            }
-        }
-        if roundtrip {
-            self.roundtrip_mm.extend(records.iter().map(|record| {
-                let value = record.roundtrip_mm();
-                if record.reasons() == 0 && value >= 0.0 {
-                    value
-                } else {
-                    f32::NAN
-                }
-            }));
+        SlabColumns {
+            reasons: window(&mut self.reasons, range.clone()),
+            metrics: self
+                .metrics
+                .iter_mut()
+                .map(|m| window(m, range.clone()))
+                .collect(),
+            roundtrip: slab
+                .roundtrip
+                .then(|| window(&mut self.roundtrip_mm, range.clone())),
+            dynamics: self
+                .dynamics
+                .iter_mut()
+                .map(|d| window(d, range.clone()))
+                .collect(),
+            joints: None,
         }
     }
 

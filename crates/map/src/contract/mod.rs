@@ -1,7 +1,7 @@
 //! The evaluation contract that the CPU and the GPU share (DESIGN §3), declared once in this
-//! file. Everything else derives from these two tables: the per-sample record (its host
-//! layout here, its WGSL struct in deltaspace-gpu), the per-sample arrays and their exports,
-//! the figure metrics, the per-layer reductions (the CPU evaluator's, both GPU kernels' WGSL
+//! file. Everything else derives from these two tables: the per-sample columns (the
+//! arrays here, the WGSL that writes them in deltaspace-gpu) and their exports, the figure
+//! metrics, the per-layer reductions (the CPU evaluator's, both GPU kernels' WGSL
 //! and their decoders), the summary's metric extremes, the sweep's fields and `check`'s
 //! GPU-vs-CPU tolerances.
 //!
@@ -14,20 +14,18 @@ mod arrays;
 mod decl;
 mod dynamics;
 mod layer;
-mod record;
 
-pub use arrays::{ArrayDecl, ArrayKind, ArraySource, MapArrays, ARRAYS};
+pub use arrays::{ArrayDecl, ArrayKind, ArraySource, MapArrays, ZeroedError, ARRAYS};
 pub use decl::{Check, LayerOp, LayerReduction, MetricDecl, Threshold, Thresholds};
 pub use dynamics::{
     dynamics_index, DynamicsDecl, DynamicsRecord, DynamicsStats, Extreme, MapDynamics, DYNAMICS,
     DYNAMICS_WORDS,
 };
 pub use layer::{LayerStats, ACCUM_WORDS, LAYER_VALUES, SUM_SCALE};
-pub use record::{SampleRecord, RECORD_WORDS};
 
 use deltaspace_model::{REASON_ASSEMBLY_MODE_BIT, REASON_BALL_JOINT};
 
-/// The per-sample metrics, in record order (after the joint values and the reason bits).
+/// The per-sample metrics, in column order (after the reason bits).
 /// `name` is also the field of `Sample` on both sides.
 pub const METRICS: &[MetricDecl] = &[
     MetricDecl {

@@ -1,7 +1,6 @@
 //! `deltaspace map`: a robot's workspace map, its folder and its figures.
 
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 use deltaspace_model::{check_step, snapped_default_box, BoxMm, GridSpec, MAX_LENGTH_MM};
 
@@ -12,7 +11,7 @@ use crate::mesh::{write_meshes, MeshRequest};
 use crate::{
     check_memory, choose, compute_map, peak_rss_mib, resolve_model, write_map_folder,
     write_map_summary, Accelerator, Backend, Error, MapError, MapFolder, MapOptions,
-    MemoryEstimate, Progress, Summary, Thresholds,
+    MemoryEstimate, PhaseClock, Progress, Summary, Thresholds,
 };
 
 /// What to map, as the command line gives it.
@@ -82,6 +81,7 @@ pub fn run_map(
     accelerator: &dyn Accelerator,
     progress: &dyn Progress,
 ) -> Result<MapOutcome, Error> {
+    let mut clock = PhaseClock::start();
     let (geometry, model) = resolve_model(&request.robot)?;
     validate_thresholds(request.thresholds)?;
     if let Some(value) = request.cylinder_diameter {
@@ -121,7 +121,6 @@ pub fn run_map(
             "--mesh-where and --z-up shape the meshes: name a format with --mesh stl|glb|vtp",
         ));
     }
-    let started = Instant::now();
     let full = !request.summary_only;
     let memory_limit_bytes = request.max_memory_mib.saturating_mul(1 << 20);
     // The arrays alone over the limit: refused before any device opens (the whole run is
@@ -150,6 +149,7 @@ pub fn run_map(
     }
     // From here until the swap no other run writes `out`; a failure removes what it made.
     let folder = MapFolder::open(&out)?;
+    clock.mark("set-up");
     let mut notes = Vec::new();
     let chosen = choose(request.backend, request.adapter.as_deref(), accelerator)?;
     if let Some(err) = &chosen.fallback {
@@ -188,9 +188,11 @@ pub fn run_map(
     };
     let estimate = MemoryEstimate::new(&grid, &options, evaluator.as_ref(), figure_bytes);
     estimate.check(memory_limit_bytes)?;
+    clock.mark("adapter");
     let map = compute_map(evaluator.as_mut(), &model, &grid, &options, progress)?;
     // The evaluator's slabs go before the figures' volume comes.
     drop(evaluator);
+    clock.mark_with_part("evaluation", "readback", map.readback_seconds);
     let mut summary = map.summary(&model, request.thresholds, diameter);
     if let Some(area) = &request.area {
         summary.area = Some(crate::area::fit_area(&grid, map.arrays.as_ref(), area)?);
@@ -202,10 +204,12 @@ pub fn run_map(
             &grid,
         )?);
     }
+    clock.mark("summary");
     let staging = folder.stage()?;
     let new = staging.path().to_path_buf();
-    write_map_folder(&new, &map, &summary, &geometry)?;
-    if let Some(arrays) = &map.arrays {
+    write_map_folder(&new, &map, &summary, &geometry, progress)?;
+    clock.mark("exports");
+    if let Some(arrays) = map.arrays.as_ref().filter(|_| !request.mesh.formats.is_empty()) {
         summary.meshes = write_meshes(&new, &grid, arrays, &summary, &request.mesh)?;
         for mesh in summary.meshes.iter().filter(|mesh| mesh.triangles == 0) {
             notes.push(format!(
@@ -217,6 +221,7 @@ pub fn run_map(
                 }
             ));
         }
+        clock.mark("meshes");
     }
     let mut figures = Vec::new();
     if let (Some((settings, renderer)), Some(arrays)) = (drawing, &map.arrays) {
@@ -230,6 +235,7 @@ pub fn run_map(
                     model: &model,
                 };
                 figures = renderer.map_figures(&new, map, settings)?;
+                clock.mark("figures");
             }
             // An adapter the user named is a requirement, for the figures too.
             Err(err) if err.is_unmet_request() => return Err(err.into()),
@@ -239,7 +245,8 @@ pub fn run_map(
         }
     }
     // The run's whole time and memory, arrays and figures included, and the estimate.
-    summary.run.total_seconds = started.elapsed().as_secs_f64();
+    summary.run.total_seconds = clock.total_seconds();
+    summary.run.phases = clock.phases().to_vec();
     summary.run.peak_rss_mib = peak_rss_mib();
     summary.run.estimated_peak_mib = Some(estimate.peak_mib());
     write_map_summary(&new, &summary)?;

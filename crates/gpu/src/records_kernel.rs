@@ -38,8 +38,11 @@ const GPU_BATCH_SAMPLES: u64 = 1 << 26;
 /// Samples per dispatch, so that one dispatch stays well under a driver's watchdog.
 const MAX_DISPATCH_SAMPLES: u64 = 1 << 26;
 /// Bytes of per-sample values one slab may hold, to bound host and device memory (the device
-/// buffer and two staging buffers: 384 MiB at most).
-const MAX_SLAB_SAMPLE_BYTES: u64 = 128 << 20;
+/// buffer and two staging buffers: 48 MiB at most). Small slabs cost little: every buffer is
+/// made once and reused, so a map pays the first touch of its buffers' pages only once
+/// (on a CPU adapter a 2 mm map's evaluation and readback took 0.43 s with 128 MiB slabs,
+/// 0.30 s with 16 MiB ones, and 290 MiB less memory).
+const MAX_SLAB_SAMPLE_BYTES: u64 = 16 << 20;
 /// Bytes per sample that slab sizes are counted in: the widest output (the round trip and
 /// the joint values), so that a map's slabs and a check's are the same.
 const WIDEST_SAMPLE_BYTES: u64 = 4 * sample_words(true, true) as u64;

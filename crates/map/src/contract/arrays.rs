@@ -22,23 +22,7 @@ fn try_zeroed_vec<T: bytemuck::Zeroable>(len: usize) -> Result<Vec<T>, ZeroedErr
     if ptr.is_null() {
         return Err(ZeroedError);
     }
-    huge_pages(ptr.cast(), layout.size());
     Ok(unsafe { Vec::from_raw_parts(ptr, len, len) })
-}
-
-/// Asks Linux for transparent huge pages over a large array not yet touched: its first
-/// writes then take one page fault per 2 MiB instead of one per 4 KiB (at 2 mm a map's
-/// arrays are 200 MiB, 50 000 faults of a few µs each otherwise). Advice only: where it is
-/// refused (THP off, another system) nothing changes.
-fn huge_pages(ptr: *mut u8, bytes: usize) {
-    const HUGE: usize = 2 << 20;
-    if cfg!(target_os = "linux") && bytes >= 2 * HUGE {
-        // SAFETY: madvise only advises on the range, which this allocation owns; an error
-        // return leaves the memory as it was.
-        unsafe {
-            libc::madvise(ptr.cast(), bytes, libc::MADV_HUGEPAGE);
-        }
-    }
 }
 
 /// The per-sample arrays of a full map, x fastest, then y, then z. A float array holds NaN
@@ -101,8 +85,9 @@ impl MapArrays {
     /// Arrays of `samples` zeros for an evaluator to fill (the round trip's with
     /// `roundtrip`, the dynamics' with `dynamics`), or the allocator's refusal: an
     /// allocation that can fail is an error, not an abort. The memory comes from the
-    /// allocator already zero (fresh pages of the system), so no pass writes it before the
-    /// evaluator does, and the evaluator's threads take its page faults side by side.
+    /// allocator already zero (for a large array, fresh pages of the system), so no pass
+    /// writes it before the evaluator does, and the evaluator's threads take its page faults
+    /// side by side.
     pub fn try_zeroed(samples: usize, roundtrip: bool, dynamics: bool) -> Result<Self, ZeroedError> {
         Ok(MapArrays {
             reasons: try_zeroed_vec(samples)?,

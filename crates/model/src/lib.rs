@@ -17,6 +17,11 @@ mod linear_lanes;
 mod presets;
 mod robot;
 mod rods;
+mod rotary;
+mod rotary_errors;
+mod rotary_fk;
+mod rotary_geometry;
+mod rotary_metrics;
 mod scan;
 
 pub use dynamics::{inverse_dynamics, rest_affine, DynamicsSample, Forces, Friction, RestAffine};
@@ -42,6 +47,21 @@ pub use robot::{
     REASON_NO_SOLUTION,
 };
 pub use rods::{Bodies, RodModel, State, GRAVITY_MM_S2, MAX_RATE, N_PER_KG_MM_S2, SINGULAR_T2};
+pub use rotary::{
+    ik as rotary_ik, ik_deg as rotary_ik_deg, jacobian as rotary_jacobian,
+    leg_root as rotary_leg_root, ArmAngles, RotaryLegRoot, RotaryModel,
+};
+pub use rotary_errors::{BallJoint, RotaryFkError, RotaryIkError, RotaryIkFailure};
+pub use rotary_fk::{
+    fk as rotary_fk, fk_deg as rotary_fk_deg, sphere_intersection as rotary_sphere_intersection,
+};
+pub use rotary_geometry::{
+    RotaryActuators, RotaryArchitecture, RotaryGeometry, RotaryMasses, MAX_INERTIA_KGM2,
+};
+pub use rotary_metrics::{
+    angle_deg as rotary_ball_joint_angle_deg, evaluate as rotary_evaluate,
+    leg_slacks as rotary_leg_slacks, RotaryLegSlacks,
+};
 pub use scan::{
     capsule_box, default_box, design_box, reach_box, snap_box, snapped_default_box,
     step_for_samples, ReachScan, DESIGN_SCAN_CELLS,

@@ -85,8 +85,7 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CommandError> {
         if let Some(fraction) = run.memcpy_fraction {
             extra += &format!(", {fraction:.2} of memcpy");
         }
-        if let (Some(readback), Some(fraction)) = (run.readback_s, run.readback_memcpy_fraction)
-        {
+        if let (Some(readback), Some(fraction)) = (run.readback_s, run.readback_memcpy_fraction) {
             extra += &format!(", readback {readback:.4} s at {fraction:.2} of memcpy bandwidth");
         }
         if let Some(gbytes) = run.gbytes_per_s {

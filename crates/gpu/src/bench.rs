@@ -400,7 +400,8 @@ pub fn run(
     let cpu_rate = cpu_runs[1].samples_per_s;
     let memcpy = memcpy_row(samples, repeats)?;
     // The bound uses the floor's fastest run, as the compute ceilings do.
-    let memcpy_bytes_per_s = 2.0 * (samples * FULL_MAP_BYTES_PER_SAMPLE) as f64 / memcpy.min_s / 1e9;
+    let memcpy_bytes_per_s =
+        2.0 * (samples * FULL_MAP_BYTES_PER_SAMPLE) as f64 / memcpy.min_s / 1e9;
     for run in cpu_runs.iter_mut().filter(|run| run.kind == "cpu_full") {
         run.memcpy_fraction = Some(run.samples_per_s / memcpy.samples_per_s);
     }
@@ -544,7 +545,9 @@ const READBACK_BYTES_PER_SAMPLE: u64 =
 fn memcpy_row(samples: u64, repeats: usize) -> Result<BenchRun, MapError> {
     let mut floor = MemcpyFloor::new((samples * FULL_MAP_BYTES_PER_SAMPLE) as usize);
     let adapter = format!("host memory, {} threads", rayon::current_num_threads());
-    let mut run = timed("memcpy", &adapter, "cpu", samples, repeats, || Ok(floor.run()))?;
+    let mut run = timed("memcpy", &adapter, "cpu", samples, repeats, || {
+        Ok(floor.run())
+    })?;
     run.gbytes_per_s = Some(2.0 * floor.bytes() as f64 / run.median_s / 1e9);
     Ok(run)
 }

@@ -9,8 +9,7 @@
 use std::fmt::Write;
 
 use deltaspace_map::contract::{
-    Extreme, LayerOp, Threshold, ACCUM_WORDS, DYNAMICS, LAYER_REDUCTIONS, METRICS,
-    SUM_SCALE,
+    Extreme, LayerOp, Threshold, ACCUM_WORDS, DYNAMICS, LAYER_REDUCTIONS, METRICS, SUM_SCALE,
 };
 use deltaspace_map::jointmap::{
     COUNT_NEAR_TYPE2, COUNT_OUTSIDE_BOX, FK_BALL_JOINT, FK_COUNTS, FK_DEGENERATE,

@@ -7,14 +7,14 @@
 
 pub mod bench;
 mod ceiling;
-mod context;
 mod columns;
+mod context;
 mod contract_wgsl;
 pub mod cpu_ceiling;
-pub mod memcpy_floor;
 mod devices;
 mod dispatch;
 mod forward_kernel;
+pub mod memcpy_floor;
 mod params;
 mod records_kernel;
 mod render;

@@ -152,6 +152,35 @@ impl<'a> SlabColumns<'a> {
     }
 }
 
+impl MapArrays {
+    /// The window of `slab`'s samples in arrays over its whole grid (made by
+    /// [`MapArrays::try_zeroed`] with the slab's round trip and dynamics), for its
+    /// evaluator to fill.
+    pub fn columns(&mut self, slab: &Slab) -> SlabColumns<'_> {
+        let range = slab.first_sample()..slab.first_sample() + slab.len();
+        fn window<T>(array: &mut [T], range: std::ops::Range<usize>) -> &mut [T] {
+            array.get_mut(range).unwrap_or_default()
+        }
+        SlabColumns {
+            reasons: window(&mut self.reasons, range.clone()),
+            metrics: self
+                .metrics
+                .iter_mut()
+                .map(|m| window(m, range.clone()))
+                .collect(),
+            roundtrip: slab
+                .roundtrip
+                .then(|| window(&mut self.roundtrip_mm, range.clone())),
+            dynamics: self
+                .dynamics
+                .iter_mut()
+                .map(|d| window(d, range.clone()))
+                .collect(),
+            joints: None,
+        }
+    }
+}
+
 /// One slab's per-sample values, owned: what `check` compares and tests look at. The same
 /// columns as [`MapArrays`] (NaN in the same places), plus the joint values of a slab that
 /// asks for them. Equality compares the floats' bits, as [`MapArrays`]'s does.

@@ -40,7 +40,8 @@ pub use cpu::{CpuEvaluator, CPU_TILE_SAMPLES};
 pub use errors::{GpuError, MapError};
 pub use evaluator::EvaluatorMemory;
 pub use evaluator::{
-    sample_words, Evaluator, MAP_SAMPLE_BYTES, LayersOnly, Slab, SlabColumns, SlabOutput, SlabRecords,
+    sample_words, Evaluator, LayersOnly, Slab, SlabColumns, SlabOutput, SlabRecords,
+    MAP_SAMPLE_BYTES,
 };
 pub use folder::write_summary as write_map_summary;
 pub use folder::{load as load_map_folder, write as write_map_folder, SavedMap};

@@ -21,6 +21,7 @@ mod rotary;
 mod rotary_errors;
 mod rotary_fk;
 mod rotary_geometry;
+mod rotary_ik;
 mod rotary_metrics;
 mod scan;
 
@@ -48,16 +49,15 @@ pub use robot::{
 };
 pub use rods::{Bodies, RodModel, State, GRAVITY_MM_S2, MAX_RATE, N_PER_KG_MM_S2, SINGULAR_T2};
 pub use rotary::{
-    ik as rotary_ik, ik_deg as rotary_ik_deg, jacobian as rotary_jacobian,
-    leg_root as rotary_leg_root, ArmAngles, RotaryLegRoot, RotaryModel,
+    jacobian as rotary_jacobian, leg_root as rotary_leg_root,
+    sphere_intersection as rotary_sphere_intersection, ArmAngles, RotaryLegRoot, RotaryModel,
 };
 pub use rotary_errors::{BallJoint, RotaryFkError, RotaryIkError, RotaryIkFailure};
-pub use rotary_fk::{
-    fk as rotary_fk, fk_deg as rotary_fk_deg, sphere_intersection as rotary_sphere_intersection,
-};
+pub use rotary_fk::{fk as rotary_fk, fk_deg as rotary_fk_deg};
 pub use rotary_geometry::{
     RotaryActuators, RotaryArchitecture, RotaryGeometry, RotaryMasses, MAX_INERTIA_KGM2,
 };
+pub use rotary_ik::{ik as rotary_ik, ik_deg as rotary_ik_deg};
 pub use rotary_metrics::{
     angle_deg as rotary_ball_joint_angle_deg, evaluate as rotary_evaluate,
     leg_slacks as rotary_leg_slacks, RotaryLegSlacks,

@@ -10,12 +10,9 @@
 use glam::DVec3;
 
 use crate::errors::GeometryError;
-use crate::geometry::MAX_LENGTH_MM;
 use crate::robot::Point;
-use crate::rotary_errors::{BallJoint, RotaryIkError, RotaryIkFailure};
-use crate::rotary_fk::sphere_intersection;
+use crate::rotary_errors::RotaryFkError;
 use crate::rotary_geometry::RotaryGeometry;
-use crate::rotary_metrics::{assembly_slack, cone_slack_mm, holds, leg_check, BallJointCos};
 
 /// Arm angles of legs 1–3, radians (degrees at the interface).
 pub type ArmAngles = [f64; 3];
@@ -187,89 +184,6 @@ pub fn leg_root(model: &RotaryModel, leg: usize, p: Point) -> RotaryLegRoot {
     }
 }
 
-/// Inverse kinematics with every limit checked, radians: each leg's root, joint range and
-/// ball-joint cones (first failing leg reported), then the assembly mode, so that `ik`
-/// succeeds exactly where [`crate::rotary_evaluate`] calls the point reachable. A point with
-/// a coordinate that is not finite or beyond [`MAX_LENGTH_MM`] is refused first.
-pub fn ik(model: &RotaryModel, p: Point) -> Result<ArmAngles, RotaryIkError> {
-    if !p.to_array().iter().all(|c| c.abs() <= MAX_LENGTH_MM) {
-        let (x, y, z) = (p.x, p.y, p.z);
-        let limit_mm = MAX_LENGTH_MM;
-        return Err(point_error(RotaryIkFailure::PointOutOfRange {
-            x,
-            y,
-            z,
-            limit_mm,
-        }));
-    }
-    let mut q = [0.0; 3];
-    for (leg, slot) in q.iter_mut().enumerate() {
-        let check = leg_check(model, leg, p);
-        let fail = |failure| RotaryIkError {
-            leg: leg + 1,
-            failure,
-        };
-        if !check.solved() {
-            return Err(fail(RotaryIkFailure::NoRealSolution {
-                discriminant: check.root.discriminant,
-            }));
-        }
-        let q_deg = check.root.q.to_degrees();
-        if !holds(check.slack_joint_mm) {
-            let geometry = &model.geometry;
-            return Err(fail(if check.offset < 0.0 {
-                let joint_min_deg = geometry.joint_min_deg;
-                RotaryIkFailure::BelowJointMin {
-                    q_deg,
-                    joint_min_deg,
-                }
-            } else {
-                let joint_max_deg = geometry.joint_max_deg;
-                RotaryIkFailure::AboveJointMax {
-                    q_deg,
-                    joint_max_deg,
-                }
-            }));
-        }
-        if let Some((joint, angle_deg, limit_deg)) = cone_excess(model, &check.cos) {
-            return Err(fail(RotaryIkFailure::BallJointCone {
-                joint,
-                angle_deg,
-                limit_deg,
-            }));
-        }
-        *slot = check.root.q;
-    }
-    let slack_mm = assembly_slack(model, p, q);
-    if !holds(slack_mm) {
-        return Err(point_error(RotaryIkFailure::AssemblyMode { slack_mm }));
-    }
-    Ok(q)
-}
-
-fn point_error(failure: RotaryIkFailure) -> RotaryIkError {
-    RotaryIkError { leg: 0, failure }
-}
-
-/// [`ik`] in degrees, the interface unit.
-pub fn ik_deg(model: &RotaryModel, p: Point) -> Result<ArmAngles, RotaryIkError> {
-    ik(model, p).map(|q| q.map(f64::to_degrees))
-}
-
-/// The wider ball joint where it is beyond the cone (its slack not ≥ 0, the test
-/// [`crate::rotary_evaluate`] makes): (joint, angle°, limit°).
-pub(crate) fn cone_excess(
-    model: &RotaryModel,
-    cos: &BallJointCos,
-) -> Option<(BallJoint, f64, f64)> {
-    let limit_deg = model.geometry.ball_joint_cone_deg?;
-    if holds(cone_slack_mm(model, cos)) {
-        return None;
-    }
-    let (joint, angle_deg) = cos.widest();
-    Some((joint, angle_deg, limit_deg))
-}
-
 /// J = dq/dp at `p` with arm angles `q` (radians): row i is ρᵢ / (ρᵢ·bᵢ), rad/mm, from
 /// differentiating |ρᵢ|² = L_b² (q̇ᵢ = ρᵢ·ṗ / ρᵢ·bᵢ).
 pub fn jacobian(model: &RotaryModel, p: Point, q: ArmAngles) -> [DVec3; 3] {
@@ -278,4 +192,43 @@ pub fn jacobian(model: &RotaryModel, p: Point, q: ArmAngles) -> [DVec3; 3] {
         let (_, normal) = model.arm_frame(leg, q[leg]);
         rod / (rod.dot(normal) * model.geometry.upper_arm_length)
     })
+}
+
+/// The intersection of the three rod spheres (centres Bᵢ − r·uᵢ, radius L_b) for any
+/// azimuths, the root with larger z; no limit or branch check. The linear delta's
+/// construction: a frame on the centres, the radical planes, one square root.
+pub fn sphere_intersection(model: &RotaryModel, q: ArmAngles) -> Result<Point, RotaryFkError> {
+    let c: [DVec3; 3] = std::array::from_fn(|leg| model.sphere_centre(leg, q[leg]));
+    let geometry = &model.geometry;
+    let scale = geometry.rod_length + model.pivot_offset.abs() + geometry.upper_arm_length;
+    let e21 = c[1] - c[0];
+    let d = e21.length();
+    if d.is_nan() || d <= 1e-12 * scale {
+        return Err(RotaryFkError::Degenerate {
+            what: "two sphere centres coincide",
+        });
+    }
+    let ex = e21 / d;
+    let e31 = c[2] - c[0];
+    let i = ex.dot(e31);
+    let ey_raw = e31 - i * ex;
+    let j = ey_raw.length();
+    if j.is_nan() || j <= 1e-12 * scale {
+        return Err(RotaryFkError::Degenerate {
+            what: "the three sphere centres are collinear",
+        });
+    }
+    let ey = ey_raw / j;
+    let ez = ex.cross(ey);
+    // Equal radii: the radical plane of spheres 1 and 2 is x = d/2.
+    let x = 0.5 * d;
+    let y = (i * i + j * j) / (2.0 * j) - (i / j) * x;
+    let rod = geometry.rod_length;
+    let height_squared = rod * rod - x * x - y * y;
+    if height_squared.is_nan() || height_squared < 0.0 {
+        return Err(RotaryFkError::NoIntersection { height_squared });
+    }
+    let h = height_squared.sqrt();
+    let down = if ez.z >= 0.0 { ez } else { -ez };
+    Ok(c[0] + x * ex + y * ey + h * down)
 }

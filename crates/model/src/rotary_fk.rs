@@ -2,11 +2,10 @@
 //! larger z (the platform below the elbows), then the checks that put the result on IK's
 //! branch, so that IK of FK's result gives the arm angles back.
 
-use glam::DVec3;
-
 use crate::robot::Point;
-use crate::rotary::{cone_excess, ArmAngles, RotaryModel};
+use crate::rotary::{sphere_intersection, ArmAngles, RotaryModel};
 use crate::rotary_errors::RotaryFkError;
+use crate::rotary_ik::cone_excess;
 use crate::rotary_metrics::BallJointCos;
 
 /// Forward kinematics, radians: arm angles finite and inside the joint range, the platform on
@@ -57,43 +56,4 @@ pub fn fk(model: &RotaryModel, q: ArmAngles) -> Result<Point, RotaryFkError> {
 /// [`fk`] with arm angles in degrees, the interface unit.
 pub fn fk_deg(model: &RotaryModel, q_deg: ArmAngles) -> Result<Point, RotaryFkError> {
     fk(model, q_deg.map(f64::to_radians))
-}
-
-/// The intersection of the three rod spheres (centres Bᵢ − r·uᵢ, radius L_b) for any
-/// azimuths, the root with larger z; no limit or branch check. The linear delta's
-/// construction: a frame on the centres, the radical planes, one square root.
-pub fn sphere_intersection(model: &RotaryModel, q: ArmAngles) -> Result<Point, RotaryFkError> {
-    let c: [DVec3; 3] = std::array::from_fn(|leg| model.sphere_centre(leg, q[leg]));
-    let geometry = &model.geometry;
-    let scale = geometry.rod_length + model.pivot_offset.abs() + geometry.upper_arm_length;
-    let e21 = c[1] - c[0];
-    let d = e21.length();
-    if d.is_nan() || d <= 1e-12 * scale {
-        return Err(RotaryFkError::Degenerate {
-            what: "two sphere centres coincide",
-        });
-    }
-    let ex = e21 / d;
-    let e31 = c[2] - c[0];
-    let i = ex.dot(e31);
-    let ey_raw = e31 - i * ex;
-    let j = ey_raw.length();
-    if j.is_nan() || j <= 1e-12 * scale {
-        return Err(RotaryFkError::Degenerate {
-            what: "the three sphere centres are collinear",
-        });
-    }
-    let ey = ey_raw / j;
-    let ez = ex.cross(ey);
-    // Equal radii: the radical plane of spheres 1 and 2 is x = d/2.
-    let x = 0.5 * d;
-    let y = (i * i + j * j) / (2.0 * j) - (i / j) * x;
-    let rod = geometry.rod_length;
-    let height_squared = rod * rod - x * x - y * y;
-    if height_squared.is_nan() || height_squared < 0.0 {
-        return Err(RotaryFkError::NoIntersection { height_squared });
-    }
-    let h = height_squared.sqrt();
-    let down = if ez.z >= 0.0 { ez } else { -ez };
-    Ok(c[0] + x * ex + y * ey + h * down)
 }

@@ -251,8 +251,14 @@ fn the_kernel_writes_the_contracts_columns_in_order() {
         assert_eq!(line.contains("NAN_BITS"), !metric.everywhere, "{line}");
     }
     let roundtrip = 1 + METRICS.len();
-    assert!(part.contains(&format!("samples[{roundtrip}u * n + at]")), "{part}");
-    assert!(part.contains(&format!("({roundtrip}u + u32(ROUNDTRIP)) * n + at")), "{part}");
+    assert!(
+        part.contains(&format!("samples[{roundtrip}u * n + at]")),
+        "{part}"
+    );
+    assert!(
+        part.contains(&format!("({roundtrip}u + u32(ROUNDTRIP)) * n + at")),
+        "{part}"
+    );
     assert_eq!(deltaspace_map::sample_words(true, true), roundtrip + 4);
     // The kernel that uses it validates.
     let _ = kernel(ComputeKernel::Records);

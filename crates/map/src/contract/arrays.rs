@@ -2,7 +2,6 @@
 //! VTK writer and the folder reader all use.
 
 use super::{DYNAMICS, METRICS};
-use crate::{Slab, SlabColumns};
 
 /// The allocator could not give an array its memory.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -88,7 +87,11 @@ impl MapArrays {
     /// allocator already zero (for a large array, fresh pages of the system), so no pass
     /// writes it before the evaluator does, and the evaluator's threads take its page faults
     /// side by side.
-    pub fn try_zeroed(samples: usize, roundtrip: bool, dynamics: bool) -> Result<Self, ZeroedError> {
+    pub fn try_zeroed(
+        samples: usize,
+        roundtrip: bool,
+        dynamics: bool,
+    ) -> Result<Self, ZeroedError> {
         Ok(MapArrays {
             reasons: try_zeroed_vec(samples)?,
             metrics: (0..METRICS.len())
@@ -108,33 +111,6 @@ impl MapArrays {
 
     pub fn is_empty(&self) -> bool {
         self.reasons.is_empty()
-    }
-
-    /// The window of `slab`'s samples in arrays over its whole grid (made by
-    /// [`MapArrays::try_zeroed`] with the slab's round trip and dynamics), for its
-    /// evaluator to fill.
-    pub fn columns(&mut self, slab: &Slab) -> SlabColumns<'_> {
-        let range = slab.first_sample()..slab.first_sample() + slab.len();
-        fn window<T>(array: &mut [T], range: std::ops::Range<usize>) -> &mut [T] {
-            array.get_mut(range).unwrap_or_default()
-        }
-        SlabColumns {
-            reasons: window(&mut self.reasons, range.clone()),
-            metrics: self
-                .metrics
-                .iter_mut()
-                .map(|m| window(m, range.clone()))
-                .collect(),
-            roundtrip: slab
-                .roundtrip
-                .then(|| window(&mut self.roundtrip_mm, range.clone())),
-            dynamics: self
-                .dynamics
-                .iter_mut()
-                .map(|d| window(d, range.clone()))
-                .collect(),
-            joints: None,
-        }
     }
 
     /// Metric `index` of [`METRICS`] at every sample (empty if the arrays lack it).

@@ -209,7 +209,11 @@ pub fn run_map(
     let new = staging.path().to_path_buf();
     write_map_folder(&new, &map, &summary, &geometry, progress)?;
     clock.mark("exports");
-    if let Some(arrays) = map.arrays.as_ref().filter(|_| !request.mesh.formats.is_empty()) {
+    if let Some(arrays) = map
+        .arrays
+        .as_ref()
+        .filter(|_| !request.mesh.formats.is_empty())
+    {
         summary.meshes = write_meshes(&new, &grid, arrays, &summary, &request.mesh)?;
         for mesh in summary.meshes.iter().filter(|mesh| mesh.triangles == 0) {
             notes.push(format!(

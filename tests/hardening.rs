@@ -235,6 +235,45 @@ fn identical_maps_differ_only_in_their_run() {
     assert!(summary.run.total_seconds >= summary.seconds);
 }
 
+// The run's phases partition its time: in order, each ≥ 0, adding up to no more than the
+// whole (the summary's last write comes after), and the report prints them with the rate.
+#[test]
+fn the_run_records_its_phases_in_order() {
+    let (_dir, stdout, summary) = cpu_map(&["--step", "12"]);
+    let run = &summary["run"];
+    let phases = run["phases"].as_array().expect("run.phases");
+    let names: Vec<&str> = phases.iter().map(|p| p["name"].as_str().unwrap()).collect();
+    assert_eq!(
+        names,
+        [
+            "set-up",
+            "adapter",
+            "evaluation",
+            "readback",
+            "summary",
+            "exports"
+        ],
+        "{run}"
+    );
+    let seconds: Vec<f64> = phases
+        .iter()
+        .map(|p| p["seconds"].as_f64().unwrap())
+        .collect();
+    assert!(seconds.iter().all(|&s| s >= 0.0), "{seconds:?}");
+    let total = run["total_seconds"].as_f64().unwrap();
+    assert!(
+        seconds.iter().sum::<f64>() <= total + 1e-9,
+        "{seconds:?} > {total}"
+    );
+    // The CPU writes its values in place: no readback.
+    assert_eq!(seconds[3], 0.0);
+    assert!(
+        stdout.contains("M samples in ") && stdout.contains(" s in all"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("  phases: set-up "), "{stdout}");
+}
+
 // Item 15: `render` on a folder without robot.toml, and a spec's `box`, named flags the user
 // never typed (`--robot`, `--box`).
 #[test]

@@ -90,9 +90,13 @@ impl<'a> SlabColumns<'a> {
     pub fn write_sample(&mut self, index: usize, sample: &Sample) {
         self.reasons[index] = sample.reasons;
         let reachable = sample.reasons == 0;
-        for (column, metric) in self.metrics.iter_mut().zip(METRICS) {
-            column[index] = if reachable || metric.everywhere {
-                (metric.of)(sample) as f32
+        // A loop of constant trip count over the constant table, so that the compiler
+        // unrolls it and calls each metric's accessor directly (inlined), not through a
+        // pointer per value.
+        for metric in 0..METRICS.len() {
+            let decl = &METRICS[metric];
+            self.metrics[metric][index] = if reachable || decl.everywhere {
+                (decl.of)(sample) as f32
             } else {
                 f32::NAN
             };

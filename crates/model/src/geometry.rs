@@ -144,29 +144,7 @@ impl Geometry {
                 "[0, 90] degrees",
             ));
         }
-        for (index, azimuth) in self.azimuths_deg.iter().enumerate() {
-            // Beyond two turns an f64 angle loses the precision that sets the leg's place.
-            if !(azimuth.is_finite() && azimuth.abs() <= 720.0) {
-                return Err(out_of_range(
-                    &format!("azimuths_deg[{index}]"),
-                    *azimuth,
-                    "an angle in [−720, 720] degrees",
-                ));
-            }
-        }
-        for a in 0..3 {
-            for b in a + 1..3 {
-                let gap = angle_gap_deg(self.azimuths_deg[a], self.azimuths_deg[b]);
-                if gap < MIN_AZIMUTH_GAP_DEG {
-                    return Err(GeometryError::RepeatedAzimuth {
-                        first: a + 1,
-                        second: b + 1,
-                        first_deg: self.azimuths_deg[a],
-                        second_deg: self.azimuths_deg[b],
-                    });
-                }
-            }
-        }
+        check_azimuths(&self.azimuths_deg)?;
         for (field, value) in [
             ("stroke_min", self.stroke_min),
             ("stroke_max", self.stroke_max),
@@ -293,8 +271,39 @@ pub const MAX_NAME_CHARS: usize = 100;
 /// squares of lengths lose the millimetre, and nothing built is that large.
 pub const MAX_LENGTH_MM: f64 = 1e6;
 
+/// Each azimuth finite and within two turns, and no two legs closer than
+/// [`MIN_AZIMUTH_GAP_DEG`]: the check every architecture's robot file makes.
+pub(crate) fn check_azimuths(azimuths_deg: &[f64; 3]) -> Result<(), GeometryError> {
+    for (index, azimuth) in azimuths_deg.iter().enumerate() {
+        // Beyond two turns an f64 angle loses the precision that sets the leg's place.
+        if !(azimuth.is_finite() && azimuth.abs() <= 720.0) {
+            return Err(out_of_range(
+                &format!("azimuths_deg[{index}]"),
+                *azimuth,
+                "an angle in [−720, 720] degrees",
+            ));
+        }
+    }
+    for a in 0..3 {
+        for b in a + 1..3 {
+            let gap = angle_gap_deg(azimuths_deg[a], azimuths_deg[b]);
+            if gap < MIN_AZIMUTH_GAP_DEG {
+                return Err(GeometryError::RepeatedAzimuth {
+                    first: a + 1,
+                    second: b + 1,
+                    first_deg: azimuths_deg[a],
+                    second_deg: azimuths_deg[b],
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
 /// `azimuths_deg` must hold exactly one azimuth per leg (a longer list is not cut short).
-fn three_azimuths<'de, D: serde::Deserializer<'de>>(input: D) -> Result<[f64; 3], D::Error> {
+pub(crate) fn three_azimuths<'de, D: serde::Deserializer<'de>>(
+    input: D,
+) -> Result<[f64; 3], D::Error> {
     let values = Vec::<f64>::deserialize(input)?;
     let count = values.len();
     values.try_into().map_err(|_| {
@@ -304,7 +313,7 @@ fn three_azimuths<'de, D: serde::Deserializer<'de>>(input: D) -> Result<[f64; 3]
     })
 }
 
-fn out_of_range(field: &str, value: f64, accepted: &str) -> GeometryError {
+pub(crate) fn out_of_range(field: &str, value: f64, accepted: &str) -> GeometryError {
     GeometryError::OutOfRange {
         field: field.to_string(),
         value,
@@ -313,7 +322,7 @@ fn out_of_range(field: &str, value: f64, accepted: &str) -> GeometryError {
 }
 
 /// The smallest angle between two azimuths, degrees in [0, 180].
-fn angle_gap_deg(a: f64, b: f64) -> f64 {
+pub(crate) fn angle_gap_deg(a: f64, b: f64) -> f64 {
     let gap = (a - b).rem_euclid(360.0);
     gap.min(360.0 - gap)
 }

@@ -8,7 +8,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::errors::GeometryError;
 use crate::geometry::{
-    check_mass, MAX_FORCE_N, MAX_LENGTH_MM, MAX_NAME_CHARS, MIN_AZIMUTH_GAP_DEG,
+    check_azimuths, check_mass, out_of_range, three_azimuths, MAX_FORCE_N, MAX_LENGTH_MM,
+    MAX_NAME_CHARS,
 };
 
 /// The `architecture` key of a rotary robot file. Only `"rotary-delta"` parses, so that a
@@ -145,7 +146,7 @@ impl RotaryGeometry {
                 return Err(out_of_range(field, value, &accepted));
             }
         }
-        self.validate_azimuths()?;
+        check_azimuths(&self.azimuths_deg)?;
         // (−180, 180]: one value per arm pose, so that a joint value printed, read back and
         // compared with a limit means the same pose.
         for (field, value) in [
@@ -188,33 +189,6 @@ impl RotaryGeometry {
         }
         if let Some(actuators) = self.actuators {
             actuators.validate()?;
-        }
-        Ok(())
-    }
-
-    fn validate_azimuths(&self) -> Result<(), GeometryError> {
-        for (index, azimuth) in self.azimuths_deg.iter().enumerate() {
-            // Beyond two turns an f64 angle loses the precision that sets the leg's place.
-            if !(azimuth.is_finite() && azimuth.abs() <= 720.0) {
-                return Err(out_of_range(
-                    &format!("azimuths_deg[{index}]"),
-                    *azimuth,
-                    "an angle in [−720, 720] degrees",
-                ));
-            }
-        }
-        for a in 0..3 {
-            for b in a + 1..3 {
-                let gap = angle_gap_deg(self.azimuths_deg[a], self.azimuths_deg[b]);
-                if gap < MIN_AZIMUTH_GAP_DEG {
-                    return Err(GeometryError::RepeatedAzimuth {
-                        first: a + 1,
-                        second: b + 1,
-                        first_deg: self.azimuths_deg[a],
-                        second_deg: self.azimuths_deg[b],
-                    });
-                }
-            }
         }
         Ok(())
     }
@@ -283,32 +257,4 @@ impl RotaryActuators {
         }
         Ok(())
     }
-}
-
-// The three helpers below mirror geometry.rs's private ones (same messages), so that both
-// robot files read and refuse alike.
-
-/// `azimuths_deg` must hold exactly one azimuth per leg (a longer list is not cut short).
-fn three_azimuths<'de, D: serde::Deserializer<'de>>(input: D) -> Result<[f64; 3], D::Error> {
-    let values = Vec::<f64>::deserialize(input)?;
-    let count = values.len();
-    values.try_into().map_err(|_| {
-        serde::de::Error::custom(format!(
-            "azimuths_deg holds {count} value(s): accepted exactly 3, one per leg"
-        ))
-    })
-}
-
-fn out_of_range(field: &str, value: f64, accepted: &str) -> GeometryError {
-    GeometryError::OutOfRange {
-        field: field.to_string(),
-        value,
-        accepted: accepted.to_string(),
-    }
-}
-
-/// The smallest angle between two azimuths, degrees in [0, 180].
-fn angle_gap_deg(a: f64, b: f64) -> f64 {
-    let gap = (a - b).rem_euclid(360.0);
-    gap.min(360.0 - gap)
 }

@@ -99,8 +99,10 @@ impl LayerStats {
             return;
         }
         let metric = |index: usize| (METRICS[index].of)(sample);
-        for (value, reduction) in self.values.iter_mut().zip(LAYER_REDUCTIONS) {
-            match reduction.op {
+        // Constant trip count over the constant table: unrolled, each accessor inlined.
+        for index in 0..LAYER_REDUCTIONS.len() {
+            let value = &mut self.values[index];
+            match LAYER_REDUCTIONS[index].op {
                 LayerOp::CountReachable => *value += 1.0,
                 LayerOp::CountReachableBelow {
                     metric: m,

@@ -376,3 +376,95 @@ pub trait Evaluator {
         Ok(out)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use deltaspace_model::Geometry;
+
+    /// A slab of `layers` layers of a 5 × 2 grid.
+    fn with_slab<R>(layers: u32, roundtrip: bool, joints: bool, run: impl FnOnce(&Slab) -> R) -> R {
+        let model = Model::new(&Geometry::igus_delta_360()).unwrap();
+        let grid = GridSpec::from_box([0.0, 4.0, 0.0, 1.0, 0.0, 9.0], 1.0).unwrap();
+        let slab = Slab {
+            model: &model,
+            grid: &grid,
+            z_begin: 2,
+            layers,
+            thresholds: Thresholds::default(),
+            roundtrip,
+            dynamics: None,
+            joints,
+        };
+        run(&slab)
+    }
+
+    #[test]
+    fn split_pieces_cover_the_columns_in_order() {
+        with_slab(3, true, true, |slab| {
+            let mut records = SlabRecords::default();
+            let pieces = records.columns(slab).split(4);
+            assert_eq!(
+                pieces.iter().map(SlabColumns::len).collect::<Vec<_>>(),
+                [4, 4, 4, 4, 4, 4, 4, 2]
+            );
+            for (piece, mut columns) in pieces.into_iter().enumerate() {
+                for at in 0..columns.len() {
+                    let index = (piece * 4 + at) as f32;
+                    columns.reasons[at] = index as u16;
+                    for column in columns.metrics.iter_mut() {
+                        column[at] = index;
+                    }
+                    columns.roundtrip.as_mut().unwrap()[at] = index;
+                    for q in columns.joints.as_mut().unwrap().iter_mut() {
+                        q[at] = index;
+                    }
+                }
+            }
+            let expected: Vec<f32> = (0..30).map(|i| i as f32).collect();
+            assert_eq!(records.arrays.reasons, (0..30).collect::<Vec<u16>>());
+            assert!(records.arrays.metrics.iter().all(|m| m == &expected));
+            assert_eq!(records.arrays.roundtrip_mm, expected);
+            assert!(records.joints.iter().all(|q| q == &expected));
+        });
+    }
+
+    #[test]
+    fn a_maps_window_is_its_slabs_samples() {
+        with_slab(3, false, false, |slab| {
+            let mut arrays = MapArrays::try_zeroed(slab.grid.len() as usize, false, false).unwrap();
+            assert_eq!(arrays.len(), 100);
+            let columns = arrays.columns(slab);
+            assert_eq!((columns.len(), slab.first_sample()), (30, 20));
+            assert!(columns.roundtrip.is_none() && columns.joints.is_none());
+            columns.reasons.fill(7);
+            let written: Vec<usize> = (0..100).filter(|&i| arrays.reasons[i] == 7).collect();
+            assert_eq!(written, (20..50).collect::<Vec<_>>());
+        });
+    }
+
+    #[test]
+    fn write_sample_puts_nan_where_a_metric_has_no_value() {
+        with_slab(1, true, false, |slab| {
+            let mut records = SlabRecords::default();
+            let mut columns = records.columns(slab);
+            let sample = Sample {
+                reasons: 1,
+                lci: 0.5,
+                reach_margin: -2.0,
+                ..Sample::default()
+            };
+            columns.write_sample(3, &sample);
+            columns.write_roundtrip(3, None);
+            for (metric, decl) in METRICS.iter().enumerate() {
+                let value = records.arrays.metric(metric)[3];
+                if decl.everywhere {
+                    assert_eq!(value, (decl.of)(&sample) as f32, "{}", decl.name);
+                } else {
+                    assert!(value.is_nan(), "{}", decl.name);
+                }
+            }
+            assert!(records.arrays.roundtrip_mm[3].is_nan());
+        });
+    }
+}

@@ -18,6 +18,9 @@ mod forward_kernel;
 mod params;
 mod records_kernel;
 mod render;
+mod rotary_params;
+#[cfg(test)]
+mod rotary_twin_tests;
 mod shaders;
 mod simulate_kernel;
 mod simulate_params;
@@ -32,5 +35,6 @@ pub use forward_kernel::GpuForward;
 pub use params::DynamicsParams;
 pub use records_kernel::{lanes_for_adapter, GpuEvaluator, WORKGROUP};
 pub use render::Renderer;
+pub use rotary_params::RotaryRobotParams;
 pub use simulate_kernel::GpuBatch;
 pub use summary_kernel::{SummaryKernel, TileShape};

@@ -2,7 +2,8 @@
 //! from the map layer's tables) and the kernels that import them. A line `#import NAME`
 //! stands for part NAME and everything it imports, each part included once, before the
 //! importing text; `kinematics` is the robot's architecture's part. `cargo test` validates
-//! every composed kernel with naga.
+//! every composed kernel with naga. The rotary delta's twin is the part `kinematics_rotary`,
+//! by name, until [`Architecture`] has the rotary delta: only its test kernel imports it.
 
 use deltaspace_model::Architecture;
 
@@ -10,6 +11,7 @@ use crate::contract_wgsl;
 
 const SVD: &str = include_str!("../../../shaders/svd.wgsl");
 const KINEMATICS_LINEAR: &str = include_str!("../../../shaders/kinematics_linear.wgsl");
+const KINEMATICS_ROTARY: &str = include_str!("../../../shaders/kinematics_rotary.wgsl");
 const DYNAMICS_LINEAR: &str = include_str!("../../../shaders/dynamics_linear.wgsl");
 const DYNAMICS_MOTION: &str = include_str!("../../../shaders/dynamics_motion.wgsl");
 const MAP_GRID: &str = include_str!("../../../shaders/map_grid.wgsl");
@@ -55,6 +57,7 @@ fn part(name: &str, architecture: Architecture) -> Option<String> {
         "kinematics" => match architecture {
             Architecture::LinearDelta => KINEMATICS_LINEAR.into(),
         },
+        "kinematics_rotary" => KINEMATICS_ROTARY.into(),
         "dynamics" => match architecture {
             Architecture::LinearDelta => DYNAMICS_LINEAR.into(),
         },
@@ -214,8 +217,19 @@ pub fn render_sources() -> [(&'static str, String); 2] {
     ]
 }
 
+/// The rotary twin's test kernel (shaders/rotary_probe.wgsl; its host is
+/// rotary_twin_tests/probe.rs).
 #[cfg(test)]
-/// Every kernel the crate builds, by name, for every architecture (for validation).
+pub fn rotary_probe_source() -> String {
+    const ROTARY_PROBE: &str = include_str!("../../../shaders/rotary_probe.wgsl");
+    compose("rotary_probe", ROTARY_PROBE, Architecture::LinearDelta, &[]).unwrap_or_else(|err| {
+        panic!("rotary_probe: the crate's own WGSL does not compose: {err:?}")
+    })
+}
+
+#[cfg(test)]
+/// Every kernel the crate builds, by name, for every architecture, and the rotary twin's
+/// test kernel (for validation).
 pub fn all_kernels() -> Vec<(String, String)> {
     let mut kernels: Vec<(String, String)> = Architecture::ALL
         .iter()
@@ -229,6 +243,7 @@ pub fn all_kernels() -> Vec<(String, String)> {
         })
         .collect();
     kernels.extend(render_sources().map(|(name, source)| (name.to_string(), source)));
+    kernels.push(("rotary_probe".to_string(), rotary_probe_source()));
     kernels
 }
 

@@ -11,13 +11,17 @@ use deltaspace_map::contract::{
 use deltaspace_map::jointmap::FkRecord;
 use deltaspace_model::Architecture;
 
-use super::{all_kernels, compose, render_sources, ComputeKernel, ImportError};
+use super::{
+    all_kernels, compose, render_sources, rotary_probe_source, ComputeKernel, ImportError,
+    KINEMATICS_ROTARY,
+};
 use crate::forward_kernel::JointGridParams;
 use crate::params::{DynamicsParams, LayerAccum, MapGridParams, RobotParams};
 use crate::render::robot::Primitive;
 use crate::render::shaders::Colours;
 use crate::render::slice::SliceParams;
 use crate::render::view3d::ViewParams;
+use crate::rotary_params::RotaryRobotParams;
 use crate::simulate_params::{BodiesParams, CommandPoint, LaneParams, LaneState, SimParams};
 
 fn validate(name: &str, source: &str) -> Result<naga::Module, String> {
@@ -162,6 +166,7 @@ const REVIEWED_LOOPS: &[&str] = &[
     "for (var row = 0u; row < ROWS; row++) {",
     "for (var i = 0u; i < ITERATIONS; i++) {",
     "for (var k = 0u; k < CHUNK_STEPS; k++) {",
+    "for (var k = 0u; k < 8u; k++) {",
 ];
 
 /// Lines of `source` with a loop that is not a reviewed constant-count `for`.
@@ -192,6 +197,14 @@ fn compute_kernels_have_only_reviewed_constant_loops() {
     }
 }
 
+/// The rotary delta's part, which no compute kernel imports until the architecture enum has
+/// it, holds only reviewed loops too (the map kernels will run it without loop bounding).
+#[test]
+fn the_rotary_part_has_only_reviewed_constant_loops() {
+    assert_eq!(unreviewed_loops(KINEMATICS_ROTARY), Vec::<String>::new());
+    assert!(KINEMATICS_ROTARY.contains("for (var k = 0u; k < 8u; k++) {"));
+}
+
 /// The scan catches an unlisted `for`, a `loop` and a `while`, and ignores comments.
 #[test]
 fn unreviewed_loops_are_found() {
@@ -216,6 +229,43 @@ fn robot_params_layout_matches_wgsl() {
         );
     }
     assert_eq!(size_of::<RobotParams>(), 176);
+}
+
+/// The rotary twin's robot block, read by its test kernel, and that kernel's records.
+#[test]
+fn rotary_robot_params_layout_matches_wgsl() {
+    use crate::rotary_twin_tests::probe::{RotaryProbeForward, RotaryProbeSample};
+    let module =
+        validate("rotary_probe", &rotary_probe_source()).unwrap_or_else(|err| panic!("{err}"));
+    assert_layout(
+        &module,
+        "RotaryRobot",
+        size_of::<RotaryRobotParams>(),
+        &offsets!(RotaryRobotParams: radial, home_dir, home_in_arm, pivot_offset,
+            upper_arm_length, rod_length, centre_cos, centre_sin, half_range, cone_limit_deg,
+            cone_cos),
+    );
+    assert_eq!(size_of::<RotaryRobotParams>(), size_of::<RobotParams>());
+    assert_layout(
+        &module,
+        "ProbeSample",
+        size_of::<RotaryProbeSample>(),
+        &[
+            ("q0", offset_of!(RotaryProbeSample, q)),
+            ("reasons", offset_of!(RotaryProbeSample, reasons)),
+            ("reach_margin", offset_of!(RotaryProbeSample, reach_margin)),
+        ],
+    );
+    assert_layout(
+        &module,
+        "ProbeForward",
+        size_of::<RotaryProbeForward>(),
+        &[
+            ("x", offset_of!(RotaryProbeForward, p)),
+            ("t2", offset_of!(RotaryProbeForward, t2)),
+            ("status", offset_of!(RotaryProbeForward, status)),
+        ],
+    );
 }
 
 /// One grid header for both map kernels; the summary kernel's `robots` array strides by the
@@ -251,8 +301,14 @@ fn the_kernel_writes_the_contracts_columns_in_order() {
         assert_eq!(line.contains("NAN_BITS"), !metric.everywhere, "{line}");
     }
     let roundtrip = 1 + METRICS.len();
-    assert!(part.contains(&format!("samples[{roundtrip}u * n + at]")), "{part}");
-    assert!(part.contains(&format!("({roundtrip}u + u32(ROUNDTRIP)) * n + at")), "{part}");
+    assert!(
+        part.contains(&format!("samples[{roundtrip}u * n + at]")),
+        "{part}"
+    );
+    assert!(
+        part.contains(&format!("({roundtrip}u + u32(ROUNDTRIP)) * n + at")),
+        "{part}"
+    );
     assert_eq!(deltaspace_map::sample_words(true, true), roundtrip + 4);
     // The kernel that uses it validates.
     let _ = kernel(ComputeKernel::Records);

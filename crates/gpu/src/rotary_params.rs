@@ -1,0 +1,69 @@
+//! The Pod mirror of the rotary delta's WGSL `RotaryRobot` (shaders/kinematics_rotary.wgsl):
+//! what the f32 twin reads of a [`RotaryModel`]. Keep in sync with the WGSL struct; the
+//! layout test in shaders/tests.rs checks sizes and offsets against naga's layout. Every
+//! value is rounded from the f64 model once, here, so that the kernel computes nothing of
+//! the robot's constants in f32 (the joint range's middle arrives as its cosine and sine).
+
+use bytemuck::{Pod, Zeroable};
+
+use deltaspace_model::RotaryModel;
+
+use crate::params::ROBOT_BYTES;
+
+/// WGSL `RotaryRobot`: vec3s padded to vec4, 4-byte scalars only.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Pod, Zeroable)]
+pub struct RotaryRobotParams {
+    /// uᵢ, the radial unit vectors.
+    pub radial: [[f32; 4]; 3],
+    /// Unit rod directions at home, base frame (the platform joints' reference).
+    pub home_dir: [[f32; 4]; 3],
+    /// The same directions along (arm, arm normal, shoulder axis) at home (the elbow joints'
+    /// reference, carried with the arm).
+    pub home_in_arm: [[f32; 4]; 3],
+    /// R − r, mm.
+    pub pivot_offset: f32,
+    /// L_a, mm.
+    pub upper_arm_length: f32,
+    /// L_b, mm.
+    pub rod_length: f32,
+    /// cos and sin of the joint range's middle.
+    pub centre_cos: f32,
+    pub centre_sin: f32,
+    /// Half the joint range, radians.
+    pub half_range: f32,
+    /// Negative when the robot has no ball-joint cone.
+    pub cone_limit_deg: f32,
+    /// cos(cone_limit_deg), or −2 (never reached) when there is no cone.
+    pub cone_cos: f32,
+}
+
+/// The rotary block is exactly a linear one's size, so that a sweep's array of robot blocks
+/// can hold either once the architecture enum has both.
+const _: () = assert!(size_of::<RotaryRobotParams>() == ROBOT_BYTES);
+
+fn vec4(v: glam::DVec3) -> [f32; 4] {
+    [v.x as f32, v.y as f32, v.z as f32, 0.0]
+}
+
+impl RotaryRobotParams {
+    pub fn new(model: &RotaryModel) -> Self {
+        let geometry = &model.geometry;
+        let (centre_sin, centre_cos) = model.joint_centre_rad.sin_cos();
+        RotaryRobotParams {
+            radial: model.radial.map(vec4),
+            home_dir: model.home_rod_dir.map(vec4),
+            home_in_arm: model.home_rod_in_arm.map(vec4),
+            pivot_offset: model.pivot_offset as f32,
+            upper_arm_length: geometry.upper_arm_length as f32,
+            rod_length: geometry.rod_length as f32,
+            centre_cos: centre_cos as f32,
+            centre_sin: centre_sin as f32,
+            half_range: model.joint_half_range_rad as f32,
+            cone_limit_deg: geometry.ball_joint_cone_deg.map_or(-1.0, |deg| deg as f32),
+            cone_cos: geometry
+                .ball_joint_cone_deg
+                .map_or(-2.0, |deg| deg.to_radians().cos() as f32),
+        }
+    }
+}

@@ -21,6 +21,7 @@ const CEILING: &str = include_str!("../../../shaders/ceiling.wgsl");
 const SIMULATE_LINEAR: &str = include_str!("../../../shaders/simulate_linear.wgsl");
 const RENDER_COMMON: &str = include_str!("../../../shaders/render_common.wgsl");
 const RENDER_SLICE: &str = include_str!("../../../shaders/render_slice.wgsl");
+const RENDER_SHAPES: &str = include_str!("../../../shaders/render_shapes.wgsl");
 const RENDER_VIEW3D: &str = include_str!("../../../shaders/render_view3d.wgsl");
 
 /// Samples per workgroup of the records kernel.
@@ -64,6 +65,7 @@ fn part(name: &str, architecture: Architecture) -> Option<String> {
         "map_grid" => MAP_GRID.into(),
         "floor" => FLOOR.into(),
         "render_common" => RENDER_COMMON.into(),
+        "render_shapes" => RENDER_SHAPES.into(),
         _ => return None,
     })
 }

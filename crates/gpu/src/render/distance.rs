@@ -4,6 +4,15 @@
 //! it barely moves the surface while it flattens the layer-by-layer terraces of the grid:
 //! lightly for where the surface is, strongly for how it is shaded (its normal), since any
 //! terrace left in the normal shows as rings.
+//!
+//! Every pass is separable and runs line by line on rayon ([`super::lines`]); the distances
+//! are exact integers (texels², [`super::distance_transform`]), so the fields do not depend
+//! on the threads that compute them.
+
+use rayon::prelude::*;
+
+use super::distance_transform::squared_distance;
+use super::lines::{Bundle, Passes};
 
 /// Half-width of the band over which the surface field ramps from 0 to 1, texels.
 const BAND: f64 = 4.0;
@@ -13,182 +22,123 @@ const SHADING_BAND: f64 = 10.0;
 const SMOOTHING_PASSES: usize = 2;
 /// Radius and passes of the box blur for the shading field: σ ≈ 3.5 texels.
 const SHADING_BLUR: (usize, usize) = (3, 3);
-/// The squared distance of "no seed on this line yet"; finite, so the arithmetic stays exact.
-const FAR: f64 = 1e20;
-
-/// The squared distance along one line to the nearest zero of `f` (0 at seeds, FAR
-/// elsewhere), through the lower envelope of parabolas rooted at every sample.
-fn squared_distance_line(
-    f: &[f64],
-    out: &mut [f64],
-    roots: &mut Vec<usize>,
-    bounds: &mut Vec<f64>,
-) {
-    roots.clear();
-    bounds.clear();
-    roots.push(0);
-    bounds.push(f64::NEG_INFINITY);
-    bounds.push(f64::INFINITY);
-    let key = |q: usize| f[q] + (q * q) as f64;
-    for q in 1..f.len() {
-        let mut s;
-        loop {
-            let p = *roots.last().expect("one root at least");
-            s = (key(q) - key(p)) / (2.0 * (q - p) as f64);
-            if s <= bounds[roots.len() - 1] {
-                roots.pop();
-                bounds.pop();
-            } else {
-                break;
-            }
-        }
-        let last = bounds.len() - 1;
-        bounds[last] = s;
-        roots.push(q);
-        bounds.push(f64::INFINITY);
-    }
-    let mut k = 0;
-    for (q, slot) in out.iter_mut().enumerate() {
-        while bounds[k + 1] < q as f64 {
-            k += 1;
-        }
-        let p = roots[k];
-        *slot = (q as f64 - p as f64).powi(2) + f[p];
-    }
-}
-
-/// Squared distance (texels²) from every texel to the nearest texel where `seed` holds.
-pub fn squared_distance(seed: &[bool], dims: [usize; 3]) -> Vec<f64> {
-    let mut field: Vec<f64> = seed.iter().map(|&s| if s { 0.0 } else { FAR }).collect();
-    let strides = [1, dims[0], dims[0] * dims[1]];
-    let longest = dims.iter().copied().max().unwrap_or(0);
-    let (mut line, mut out) = (vec![0.0; longest], vec![0.0; longest]);
-    let (mut roots, mut bounds) = (Vec::new(), Vec::new());
-    for axis in 0..3 {
-        let n = dims[axis];
-        for start in 0..field.len() {
-            if !(start / strides[axis]).is_multiple_of(n) {
-                continue;
-            }
-            for (i, value) in line[..n].iter_mut().enumerate() {
-                *value = field[start + i * strides[axis]];
-            }
-            squared_distance_line(&line[..n], &mut out[..n], &mut roots, &mut bounds);
-            for (i, value) in out[..n].iter().enumerate() {
-                field[start + i * strides[axis]] = *value;
-            }
-        }
-    }
-    field
-}
 
 /// The surface and shading fields: 0.5 half-way between a reachable texel (`occupancy` ≥
 /// 0.5) and an unreachable neighbour, ramping linearly toward 1 inside and 0 outside.
 pub fn surface_fields(occupancy: &[f32], dims: [usize; 3]) -> (Vec<f32>, Vec<f32>) {
-    let inside: Vec<bool> = occupancy.iter().map(|&o| o >= 0.5).collect();
-    let outside: Vec<bool> = inside.iter().map(|&i| !i).collect();
-    let to_outside = squared_distance(&outside, dims);
-    let to_inside = squared_distance(&inside, dims);
-    let signed = |cap: f64| -> Vec<f32> {
-        (0..inside.len())
-            .map(|t| {
-                let distance = if inside[t] {
-                    to_outside[t].sqrt().min(cap) - 0.5
-                } else {
-                    -(to_inside[t].sqrt().min(cap) - 0.5)
-                };
-                distance as f32
-            })
-            .collect()
+    let mut work = Passes::default();
+    let inside: Vec<bool> = occupancy.par_iter().map(|&o| o >= 0.5).collect();
+    let outside: Vec<bool> = inside.par_iter().map(|&i| !i).collect();
+    // One after the other, each on every thread: two at once would hold both transforms'
+    // working buffers.
+    let to_outside = squared_distance(&outside, dims, &mut work);
+    drop(outside);
+    let to_inside = squared_distance(&inside, dims, &mut work);
+    let signed = |inside: bool, to_outside: f32, to_inside: f32, cap: f64| {
+        let distance = if inside {
+            (to_outside as f64).sqrt().min(cap) - 0.5
+        } else {
+            -((to_inside as f64).sqrt().min(cap) - 0.5)
+        };
+        distance as f32
     };
-    let ramp = |field: Vec<f32>, band: f64| -> Vec<f32> {
-        field
-            .iter()
-            .map(|&d| (0.5 + d as f64 / (2.0 * band)).clamp(0.0, 1.0) as f32)
-            .collect()
-    };
-    let mut surface = signed(2.0 * BAND);
+    let mut surface: Vec<f32> = (&inside, &to_outside, &to_inside)
+        .into_par_iter()
+        .map(|(&inside, &to_outside, &to_inside)| signed(inside, to_outside, to_inside, 2.0 * BAND))
+        .collect();
+    // The shading field takes the place of the distances to the outside.
+    let mut shading = to_outside;
+    (&mut shading, &inside, &to_inside)
+        .into_par_iter()
+        .for_each(|(slot, &inside, &to_inside)| {
+            *slot = signed(inside, *slot, to_inside, 2.0 * SHADING_BAND);
+        });
+    drop((inside, to_inside));
     for _ in 0..SMOOTHING_PASSES {
-        surface = smooth(&surface, dims);
+        smooth_in(&mut surface, dims, &mut work);
     }
-    let mut shading = signed(2.0 * SHADING_BAND);
     for _ in 0..SHADING_BLUR.1 {
-        shading = box_blur(&shading, dims, SHADING_BLUR.0);
+        box_blur_in(&mut shading, dims, SHADING_BLUR.0, &mut work);
     }
-    (ramp(surface, BAND), ramp(shading, SHADING_BAND))
+    let ramp = |field: &mut Vec<f32>, band: f64| {
+        field
+            .par_iter_mut()
+            .for_each(|d| *d = (0.5 + *d as f64 / (2.0 * band)).clamp(0.0, 1.0) as f32);
+    };
+    ramp(&mut surface, BAND);
+    ramp(&mut shading, SHADING_BAND);
+    (surface, shading)
 }
 
-/// The mean over a (2·radius + 1)-texel window along each axis in turn, edges clamped.
-fn box_blur(values: &[f32], dims: [usize; 3], radius: usize) -> Vec<f32> {
-    let mut current = values.to_vec();
-    let strides = [1, dims[0], dims[0] * dims[1]];
+/// The mean over a (2·radius + 1)-texel window along each axis in turn, edges clamped: a
+/// running sum in f64 along each line.
+fn box_blur_in(field: &mut Vec<f32>, dims: [usize; 3], radius: usize, work: &mut Passes) {
     let width = (2 * radius + 1) as f64;
-    let mut line = Vec::new();
+    let r = radius as isize;
     for axis in 0..3 {
-        let n = dims[axis];
-        let mut next = current.clone();
-        for start in 0..current.len() {
-            if !(start / strides[axis]).is_multiple_of(n) {
-                continue;
+        work.pass(field, dims, axis, |bundle, out| {
+            let Bundle {
+                values,
+                n,
+                width: lines,
+            } = bundle;
+            let row = |m: isize| &values[m.clamp(0, n as isize - 1) as usize * lines..][..lines];
+            let mut sums = vec![0f64; lines];
+            for m in -r..=r {
+                for (sum, &value) in sums.iter_mut().zip(row(m)) {
+                    *sum += value as f64;
+                }
             }
-            line.clear();
-            line.extend((0..n).map(|i| current[start + i * strides[axis]] as f64));
-            let at = |i: isize| line[i.clamp(0, n as isize - 1) as usize];
-            let mut sum: f64 = (-(radius as isize)..=radius as isize).map(at).sum();
-            for i in 0..n {
-                next[start + i * strides[axis]] = (sum / width) as f32;
-                sum += at(i as isize + radius as isize + 1) - at(i as isize - radius as isize);
+            for (m, out_row) in out.chunks_mut(lines).enumerate() {
+                let m = m as isize;
+                let (entering, leaving) = (row(m + r + 1), row(m - r));
+                for (((slot, sum), &enter), &leave) in
+                    out_row.iter_mut().zip(&mut sums).zip(entering).zip(leaving)
+                {
+                    *slot = (*sum / width) as f32;
+                    *sum += enter as f64 - leave as f64;
+                }
             }
-        }
-        current = next;
+        });
     }
-    current
 }
 
 /// A [1, 2, 1]/4 blur along each axis (a linear field stays as it is).
-pub fn smooth(values: &[f32], dims: [usize; 3]) -> Vec<f32> {
-    let mut current = values.to_vec();
-    let strides = [1, dims[0], dims[0] * dims[1]];
+#[cfg(test)]
+fn smooth(values: &[f32], dims: [usize; 3]) -> Vec<f32> {
+    let mut field = values.to_vec();
+    smooth_in(&mut field, dims, &mut Passes::default());
+    field
+}
+
+fn smooth_in(field: &mut Vec<f32>, dims: [usize; 3], work: &mut Passes) {
     for axis in 0..3 {
-        let mut next = vec![0f32; current.len()];
-        for (index, slot) in next.iter_mut().enumerate() {
-            let coordinate = (index / strides[axis]) % dims[axis];
-            let before = if coordinate > 0 {
-                index - strides[axis]
-            } else {
-                index
-            };
-            let after = if coordinate + 1 < dims[axis] {
-                index + strides[axis]
-            } else {
-                index
-            };
-            *slot = 0.25 * current[before] + 0.5 * current[index] + 0.25 * current[after];
-        }
-        current = next;
+        work.pass(field, dims, axis, |bundle, out| {
+            let Bundle { values, n, width } = bundle;
+            if width == 1 {
+                let last = n - 1;
+                for (i, slot) in out.iter_mut().enumerate() {
+                    let before = values[i.saturating_sub(1)];
+                    let after = values[(i + 1).min(last)];
+                    *slot = 0.25 * before + 0.5 * values[i] + 0.25 * after;
+                }
+                return;
+            }
+            let row = |m: usize| &values[m * width..][..width];
+            for (m, out_row) in out.chunks_mut(width).enumerate() {
+                let (before, here, after) =
+                    (row(m.saturating_sub(1)), row(m), row((m + 1).min(n - 1)));
+                for (((slot, &b), &h), &a) in out_row.iter_mut().zip(before).zip(here).zip(after) {
+                    *slot = 0.25 * b + 0.5 * h + 0.25 * a;
+                }
+            }
+        });
     }
-    current
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn distances_are_euclidean() {
-        let dims = [7, 5, 3];
-        let mut seed = vec![false; 7 * 5 * 3];
-        seed[0] = true; // (0, 0, 0)
-        let field = squared_distance(&seed, dims);
-        let at = |i: usize, j: usize, k: usize| field[i + 7 * (j + 5 * k)];
-        assert_eq!(at(0, 0, 0), 0.0);
-        assert_eq!(at(3, 4, 0), 25.0);
-        assert_eq!(at(6, 4, 2), 36.0 + 16.0 + 4.0);
-        // A second seed takes over where it is nearer.
-        seed[6 + 7 * (4 + 5 * 2)] = true;
-        let field = squared_distance(&seed, dims);
-        assert_eq!(field[5 + 7 * (4 + 5 * 2)], 1.0);
-    }
 
     #[test]
     fn the_half_level_lies_between_the_classes() {
@@ -204,6 +154,83 @@ mod tests {
             assert!(((at(19) + at(20)) / 2.0 - 0.5).abs() < 1e-4);
             assert!(at(18) > at(19) && at(21) < at(20), "it ramps");
         }
+    }
+
+    /// A field of `dims` with a few hundred pseudo-random seeds.
+    fn scattered_seeds(dims: [usize; 3]) -> Vec<bool> {
+        let mut state = 0x2545_f491u32;
+        (0..dims.iter().product::<usize>())
+            .map(|_| {
+                state ^= state << 13;
+                state ^= state >> 17;
+                state ^= state << 5;
+                state.is_multiple_of(97)
+            })
+            .collect()
+    }
+
+    /// The blurs line by line with index arithmetic, as they were written before the passes
+    /// ran over whole rows: the row-wise passes must give the same bits.
+    fn reference_blur(
+        values: &[f32],
+        dims: [usize; 3],
+        op: &dyn Fn(&[f32], usize) -> f32,
+    ) -> Vec<f32> {
+        let mut current = values.to_vec();
+        let strides = [1, dims[0], dims[0] * dims[1]];
+        for axis in 0..3 {
+            let mut next = current.clone();
+            for start in 0..current.len() {
+                if !(start / strides[axis]).is_multiple_of(dims[axis]) {
+                    continue;
+                }
+                let line: Vec<f32> = (0..dims[axis])
+                    .map(|i| current[start + i * strides[axis]])
+                    .collect();
+                for i in 0..dims[axis] {
+                    next[start + i * strides[axis]] = op(&line, i);
+                }
+            }
+            current = next;
+        }
+        current
+    }
+
+    #[test]
+    fn the_row_wise_blurs_are_the_line_by_line_ones() {
+        let dims = [17, 13, 11];
+        let values: Vec<f32> = scattered_seeds(dims)
+            .iter()
+            .enumerate()
+            .map(|(t, &s)| if s { 7.5 } else { (t % 29) as f32 * 0.37 - 4.0 })
+            .collect();
+        let smooth_line = |line: &[f32], i: usize| {
+            let before = line[i.saturating_sub(1)];
+            let after = line[(i + 1).min(line.len() - 1)];
+            0.25 * before + 0.5 * line[i] + 0.25 * after
+        };
+        assert_eq!(
+            smooth(&values, dims),
+            reference_blur(&values, dims, &smooth_line)
+        );
+        let radius = 3isize;
+        let box_line = |line: &[f32], i: usize| {
+            // The running sum up to i, as the line-by-line blur kept it.
+            let n = line.len() as isize;
+            let at = |i: isize| line[i.clamp(0, n - 1) as usize] as f64;
+            let mut sum: f64 = (-radius..=radius).map(at).sum();
+            for m in 0..i as isize {
+                sum += at(m + radius + 1) - at(m - radius);
+            }
+            (sum / 7.0) as f32
+        };
+        let mut blurred = values.clone();
+        box_blur_in(&mut blurred, dims, 3, &mut Passes::default());
+        assert_eq!(blurred, reference_blur(&values, dims, &box_line));
+        // The comparison can fail: another radius does not match.
+        let mut wider = values.clone();
+        box_blur_in(&mut wider, dims, 4, &mut Passes::default());
+        assert_ne!(wider, reference_blur(&values, dims, &box_line));
     }
 
     #[test]

@@ -1,9 +1,13 @@
 //! The volume texture of the 3D view, built from a full map: per texel the surface field
 //! (its 0.5 level is the drawn surface, see [`super::distance`]), the metric, the
-//! occupancy and the `reasons` category, as half floats.
+//! occupancy and the shading field as half floats, the `reasons` category as a byte, and
+//! the bricks the ray-march may skip. Built on every thread, each texel by the same
+//! arithmetic in the same order whatever the threads.
 
 use glam::DVec3;
+use rayon::prelude::*;
 
+use super::bricks::{mark_bricks, Bricks};
 use super::distance::surface_fields;
 use deltaspace_map::figures::{category, Metric};
 use deltaspace_map::MapArrays;
@@ -12,27 +16,32 @@ use deltaspace_model::GridSpec;
 /// The most texels of the volume texture; larger maps are averaged over blocks of samples.
 const MAX_FIELD_TEXELS: u64 = 1 << 24;
 
-/// The volume texture: per texel [surface field, metric × occupancy, occupancy, category]
-/// as f16 bits. Half floats, not 8-bit values, so that the filtered occupancy
-/// (the surface's position and normal) and the metric are not quantised to 1/255.
+/// The volume texture: per texel [surface field, metric × occupancy, occupancy, shading
+/// field (its gradient is the surface normal)] as f16 bits. Half floats, not 8-bit values,
+/// so that the filtered occupancy (the surface's position and normal) and the metric are
+/// not quantised to 1/255. One texture, so that the shader samples it with one call.
+#[derive(Debug, Clone)]
 pub struct Field {
     pub dims: [u32; 3],
     pub texels: Vec<[u16; 4]>,
-    /// The shading field (its gradient is the surface normal), f16 bits, one per texel.
-    pub shading: Vec<u16>,
+    /// The `reasons` category of each texel (read unfiltered).
+    pub categories: Vec<u8>,
     /// Position of texel (0, 0, 0) and the distance between texels, mm.
     pub origin: DVec3,
     pub spacing: f64,
     /// The box around every texel whose surface field is not 0, grown by a texel, mm
     /// (empty, low > high, when nothing is reachable).
     pub occupied: (DVec3, DVec3),
+    /// Where the ray-march may skip (see [`super::bricks`]).
+    pub bricks: Bricks,
 }
 
 /// Host bytes one texel of the volume costs at most while the 3D view is drawn, a bound
-/// checked by the memory test of `map` (measured: 38 on llvmpipe). Its build holds the
-/// occupancy, metric sum, count and category (13), the distance transforms' seeds and f64
-/// field (10) and the smoothed and shading fields (8); the result is 10, and the driver's
-/// texture and its upload copy 10 each; not all of them live at once.
+/// checked by the memory test of `map` (measured: 38 on llvmpipe before the field was
+/// built on every thread). Its build holds the occupancy, metric sum and category (9), the
+/// distance transforms' seeds (2), their two f32 results (8) and the passes' three working
+/// buffers (12), then the smoothed and shading fields (8); the result is 9, and the
+/// driver's texture and its upload copy 9 each; not all of them live at once.
 pub const BYTES_PER_TEXEL: u64 = 44;
 
 /// The block of samples one texel averages, and the texture's dimensions: the smallest block
@@ -63,81 +72,102 @@ pub fn build_field(
     let dims = grid.dims;
     let (block, reduced) = field_dims(dims, max_side);
     let [tx, ty, tz] = reduced.map(|n| n as usize);
-    let mut occupancy = vec![0f32; tx * ty * tz];
-    let mut weighted = vec![0f32; tx * ty * tz];
-    let mut counts = vec![0u32; tx * ty * tz];
-    let mut categories = vec![0u8; tx * ty * tz];
+    let texel_count = tx * ty * tz;
+    let mut occupancy = vec![0f32; texel_count];
+    let mut weighted = vec![0f32; texel_count];
+    let mut categories = vec![0u8; texel_count];
     let span = if range.1 > range.0 {
         range.1 - range.0
     } else {
         1.0
     };
     let b = block as usize;
-    let (nx, ny) = (dims[0] as usize, dims[1] as usize);
-    for k in 0..dims[2] as usize {
-        for j in 0..ny {
-            for i in 0..nx {
-                let sample = i + nx * (j + ny * k);
-                let texel = i / b + tx * (j / b + ty * (k / b));
-                let bits = arrays.reasons[sample];
-                counts[texel] += 1;
-                if bits == 0 {
-                    occupancy[texel] += 1.0;
-                    let value = if metric.is_categorical() {
-                        0.0
-                    } else {
-                        ((values[sample] as f64 - range.0) / span).clamp(0.0, 1.0) as f32
-                    };
-                    weighted[texel] += value;
-                } else if categories[texel] == 0 {
-                    categories[texel] = category(bits);
+    let [nx, ny, nz] = dims.map(|n| n as usize);
+    let layer = tx * ty;
+    // One texel layer per task: the samples of its block of grid layers, in grid order, so
+    // each texel sums its samples in the same order whatever the threads.
+    occupancy
+        .par_chunks_mut(layer)
+        .zip(weighted.par_chunks_mut(layer))
+        .zip(categories.par_chunks_mut(layer))
+        .enumerate()
+        .for_each(|(kz, ((occupancy, weighted), categories))| {
+            let mut counts = vec![0u32; layer];
+            let categorical = metric.is_categorical();
+            let column: Vec<usize> = (0..nx).map(|i| i / b).collect();
+            for k in kz * b..((kz + 1) * b).min(nz) {
+                for j in 0..ny {
+                    let row = nx * (j + ny * k);
+                    let texel_row = tx * (j / b);
+                    let reasons = &arrays.reasons[row..row + nx];
+                    let values = &values[row..row + nx];
+                    for ((&bits, &value), &column) in reasons.iter().zip(values).zip(&column) {
+                        let texel = texel_row + column;
+                        counts[texel] += 1;
+                        if bits == 0 {
+                            occupancy[texel] += 1.0;
+                            if !categorical {
+                                weighted[texel] +=
+                                    ((value as f64 - range.0) / span).clamp(0.0, 1.0) as f32;
+                            }
+                        } else if categories[texel] == 0 {
+                            categories[texel] = category(bits);
+                        }
+                    }
                 }
             }
-        }
-    }
-    for texel in 0..occupancy.len() {
-        let count = counts[texel].max(1) as f32;
-        occupancy[texel] /= count;
-        weighted[texel] /= count;
-    }
+            for ((occupancy, weighted), count) in
+                occupancy.iter_mut().zip(weighted.iter_mut()).zip(&counts)
+            {
+                let count = (*count).max(1) as f32;
+                *occupancy /= count;
+                *weighted /= count;
+            }
+        });
     let (smoothed, shading) = surface_fields(&occupancy, [tx, ty, tz]);
-    let shading = shading.into_iter().map(f16_bits).collect();
-    let texels = (0..occupancy.len())
-        .map(|t| {
+    let bricks = mark_bricks(&smoothed, [tx, ty, tz]);
+    let texels = (&smoothed, &weighted, &occupancy, &shading)
+        .into_par_iter()
+        .map(|(&surface, &weighted, &occupancy, &shading)| {
             [
-                f16_bits(smoothed[t]),
-                f16_bits(weighted[t]),
-                f16_bits(occupancy[t]),
-                f16_bits(categories[t] as f32),
+                f16_bits(surface),
+                f16_bits(weighted),
+                f16_bits(occupancy),
+                f16_bits(shading),
             ]
         })
         .collect();
     let half_block = 0.5 * (block - 1) as f64 * grid.step;
     let origin = DVec3::from_array(grid.origin) + DVec3::splat(half_block);
     let spacing = grid.step * block as f64;
-    let mut low = DVec3::splat(f64::INFINITY);
-    let mut high = DVec3::splat(f64::NEG_INFINITY);
-    for (t, value) in smoothed.iter().enumerate() {
-        if *value > 0.0 {
-            let at = DVec3::new(
-                (t % tx) as f64,
-                ((t / tx) % ty) as f64,
-                (t / (tx * ty)) as f64,
-            );
-            low = low.min(at);
-            high = high.max(at);
-        }
-    }
+    // The box of the texels the surface field reaches, in texels (exact: order-free).
+    let (low, high) = smoothed
+        .par_chunks(tx)
+        .enumerate()
+        .filter_map(|(row, values)| {
+            let first = values.iter().position(|&v| v > 0.0)?;
+            let last = values.iter().rposition(|&v| v > 0.0)?;
+            let (j, k) = ((row % ty) as f64, (row / ty) as f64);
+            Some((
+                DVec3::new(first as f64, j, k),
+                DVec3::new(last as f64, j, k),
+            ))
+        })
+        .reduce(
+            || (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+            |a, b| (a.0.min(b.0), a.1.max(b.1)),
+        );
     Field {
         dims: reduced,
         texels,
-        shading,
+        categories,
         origin,
         spacing,
         occupied: (
             origin + (low - DVec3::ONE) * spacing,
             origin + (high + DVec3::ONE) * spacing,
         ),
+        bricks,
     }
 }
 

@@ -83,12 +83,14 @@ impl Canvas {
     }
 
     /// The PNG file's bytes: no timestamps or other metadata, so equal pixels give equal files.
+    /// zlib's default level, not its best: about 5 % larger files of these figures, encoded
+    /// 3 to 4 times faster (each was a tenth of a second at 1200×900).
     pub fn encode_png(&self) -> Result<Vec<u8>, Error> {
         use image::ImageEncoder;
         let mut bytes = Vec::new();
         image::codecs::png::PngEncoder::new_with_quality(
             &mut bytes,
-            image::codecs::png::CompressionType::Best,
+            image::codecs::png::CompressionType::Default,
             image::codecs::png::FilterType::Adaptive,
         )
         .write_image(

@@ -1,10 +1,9 @@
-//! The off-screen half of the renderer: full-screen fragment pipelines drawn into an RGBA8
-//! texture and read back to the host. Texture-to-buffer copies need rows padded to 256
-//! bytes; [`Renderer::draw_fullscreen`] pads them on the GPU side and strips the padding.
-
-use std::sync::{Arc, Mutex};
+//! The renderer: a GPU device for the figures, the fragment pipelines that draw them into
+//! an RGBA8 target ([`super::target`] draws and reads it back), and their buffers, textures
+//! and bind groups.
 
 use super::shaders::{uniform_entry, Colours};
+use super::target::{CORNER_BYTES, TARGET_FORMAT};
 use crate::context::bind_group;
 use crate::GpuContext;
 use deltaspace_map::{Error, GpuError, MapError};
@@ -12,28 +11,6 @@ use deltaspace_map::{Error, GpuError, MapError};
 /// A GPU failure while drawing a figure, as a command error.
 pub fn gpu_error(err: GpuError) -> Error {
     Error::Map(MapError::Gpu(err))
-}
-
-/// Row pitch of a texture-to-buffer copy (wgpu::COPY_BYTES_PER_ROW_ALIGNMENT).
-pub const ROW_ALIGNMENT: u32 = 256;
-/// The render target format: plain 8-bit values, written as they are computed (the colours
-/// are already sRGB-encoded, like the viridis table).
-pub const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
-
-/// Bytes per padded row for an RGBA8 image `width` pixels wide.
-pub fn padded_bytes_per_row(width: u32) -> u32 {
-    (width * 4).div_ceil(ROW_ALIGNMENT) * ROW_ALIGNMENT
-}
-
-/// Drops the padding at the end of each row: `padded` bytes per row in, `4·width` out.
-pub fn strip_padding(data: &[u8], width: u32, height: u32, padded: u32) -> Vec<u8> {
-    let row = (width * 4) as usize;
-    let mut pixels = Vec::with_capacity(row * height as usize);
-    for y in 0..height as usize {
-        let start = y * padded as usize;
-        pixels.extend_from_slice(&data[start..start + row]);
-    }
-    pixels
 }
 
 /// A GPU device for drawing figures.
@@ -75,6 +52,37 @@ impl Renderer {
         source: &str,
         layout: &wgpu::BindGroupLayout,
     ) -> Result<wgpu::RenderPipeline, GpuError> {
+        self.pipeline(label, source, layout, "vs_main", &[])
+    }
+
+    /// A pipeline that draws the triangles of [`Self::draw_triangles`] (`vs_tiles`, its
+    /// clip-space corners at location 0, and `fs_main`) into an RGBA8 target.
+    pub fn triangles_pipeline(
+        &self,
+        label: &str,
+        source: &str,
+        layout: &wgpu::BindGroupLayout,
+    ) -> Result<wgpu::RenderPipeline, GpuError> {
+        let corners = wgpu::VertexBufferLayout {
+            array_stride: CORNER_BYTES,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &[wgpu::VertexAttribute {
+                format: wgpu::VertexFormat::Float32x2,
+                offset: 0,
+                shader_location: 0,
+            }],
+        };
+        self.pipeline(label, source, layout, "vs_tiles", &[Some(corners)])
+    }
+
+    fn pipeline(
+        &self,
+        label: &str,
+        source: &str,
+        layout: &wgpu::BindGroupLayout,
+        vertex_entry: &str,
+        buffers: &[Option<wgpu::VertexBufferLayout>],
+    ) -> Result<wgpu::RenderPipeline, GpuError> {
         let device = self.device();
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(label),
@@ -90,9 +98,9 @@ impl Renderer {
             layout: Some(&pipeline_layout),
             vertex: wgpu::VertexState {
                 module: &module,
-                entry_point: Some("vs_main"),
+                entry_point: Some(vertex_entry),
                 compilation_options: Default::default(),
-                buffers: &[],
+                buffers,
             },
             primitive: wgpu::PrimitiveState::default(),
             depth_stencil: None,
@@ -199,137 +207,5 @@ impl Renderer {
         let mut all = vec![params.as_entire_binding(), colours.as_entire_binding()];
         all.extend_from_slice(resources);
         bind_group(self.device(), label, layout, &all)
-    }
-
-    /// Draws `pipeline` over a `width`×`height` target and returns its RGBA8 pixels, rows
-    /// top to bottom, tightly packed.
-    pub fn draw_fullscreen(
-        &self,
-        pipeline: &wgpu::RenderPipeline,
-        bind_group: &wgpu::BindGroup,
-        width: u32,
-        height: u32,
-    ) -> Result<Vec<u8>, GpuError> {
-        let device = self.device();
-        let size = wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        };
-        let target = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("figure target"),
-            size,
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: TARGET_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
-        let view = target.create_view(&wgpu::TextureViewDescriptor::default());
-        let padded = padded_bytes_per_row(width);
-        let readback_size = padded as u64 * height as u64;
-        let readback = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("figure readback"),
-            size: readback_size,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("figure"),
-        });
-        {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("figure"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, bind_group, &[]);
-            pass.draw(0..3, 0..1);
-        }
-        encoder.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture: &target,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
-                buffer: &readback,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(padded),
-                    rows_per_image: Some(height),
-                },
-            },
-            size,
-        );
-        self.queue().submit([encoder.finish()]);
-        let slice = readback.slice(..);
-        let status = Arc::new(Mutex::new(None));
-        let status_slot = Arc::clone(&status);
-        slice.map_async(wgpu::MapMode::Read, move |result| {
-            if let Ok(mut slot) = status_slot.lock() {
-                *slot = Some(result);
-            }
-        });
-        self.ctx.wait()?;
-        match status.lock().ok().and_then(|mut slot| slot.take()) {
-            Some(Ok(())) => {}
-            Some(Err(err)) => {
-                return Err(GpuError::Readback {
-                    message: err.to_string(),
-                })
-            }
-            None => {
-                return Err(GpuError::Readback {
-                    message: "the map callback never ran".into(),
-                })
-            }
-        }
-        let pixels = {
-            let mapped = slice.get_mapped_range().map_err(|err| GpuError::Readback {
-                message: err.to_string(),
-            })?;
-            strip_padding(&mapped, width, height, padded)
-        };
-        readback.unmap();
-        Ok(pixels)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn rows_pad_to_256_bytes() {
-        assert_eq!(padded_bytes_per_row(64), 256);
-        assert_eq!(padded_bytes_per_row(65), 512);
-        assert_eq!(padded_bytes_per_row(1200), 4864);
-    }
-
-    #[test]
-    fn padding_is_stripped_row_by_row() {
-        // 3 pixels wide (12 bytes) in 16-byte rows.
-        let mut data = vec![0u8; 32];
-        data[..12].copy_from_slice(&[1; 12]);
-        data[16..28].copy_from_slice(&[2; 12]);
-        let pixels = strip_padding(&data, 3, 2, 16);
-        assert_eq!(pixels.len(), 24);
-        assert!(pixels[..12].iter().all(|&b| b == 1));
-        assert!(pixels[12..].iter().all(|&b| b == 2));
     }
 }

@@ -3,19 +3,25 @@
 //! robot alone. Works on any wgpu adapter, Mesa's llvmpipe (Vulkan or GL) included; the
 //! same map on the same adapter gives byte-identical PNGs.
 
+mod bricks;
 mod camera;
 pub mod colormap;
 mod distance;
+mod distance_transform;
 mod facts;
 mod field;
 pub mod figure;
+mod files;
 mod gpu;
 mod legend;
+mod lines;
 pub(crate) mod robot;
 pub mod scene;
 pub(crate) mod shaders;
 pub mod slice;
 pub mod slice_figure;
+mod target;
+mod tiles;
 pub(crate) mod view3d;
 pub mod view_figure;
 
@@ -30,6 +36,8 @@ use deltaspace_map::figures::{
 };
 use deltaspace_map::{write_bytes_atomic, Error};
 use deltaspace_model::{GridSpec, Model};
+use files::FileWriter;
+use rayon::prelude::*;
 
 pub use facts::MapFacts;
 pub use gpu::Renderer;
@@ -88,7 +96,10 @@ impl FigureRenderer for Renderer {
     }
 }
 
-/// Draws every map figure into `out` with `renderer`.
+/// Draws every map figure into `out` with `renderer`: the slices, then the 3D view. The
+/// slices' PNGs are encoded on every thread while the view's volume is built, and their
+/// canvases are freed before the view is drawn; the files are written in order by a thread
+/// of their own ([`files::FileWriter`]).
 pub fn write_map_figures(
     renderer: &Renderer,
     out: &Path,
@@ -106,45 +117,49 @@ pub fn write_map_figures(
     let facts = MapFacts::from(summary);
     let scene = MapScene::new(grid, arrays, &facts, model, settings.metric)?;
     std::fs::create_dir_all(out).map_err(|err| Error::io(out.display(), err))?;
-    let size = settings.view.size;
     let marks: Vec<f64> = layers.iter().map(|&k| grid.layer_z(k)).collect();
-    let mut written = Vec::new();
-    let mut save = |name: &str, canvas: &figure::Canvas| -> Result<(), Error> {
-        let path = out.join(name);
-        write_bytes_atomic(&path, &canvas.encode_png()?)?;
-        written.push(path);
-        Ok(())
-    };
+    let mut slices: Vec<(&str, Plane, u32, &[f64])> = Vec::new();
     for (n, &k) in layers.iter().enumerate() {
-        let figure = slice_figure::slice_figure(renderer, &scene, Plane::Xy, k, size, &[])?;
-        save(
-            if n == 0 {
-                "slice_xy.png"
-            } else {
-                "slice_xy_mid.png"
-            },
-            &figure.canvas,
-        )?;
+        let name = if n == 0 {
+            "slice_xy.png"
+        } else {
+            "slice_xy_mid.png"
+        };
+        slices.push((name, Plane::Xy, k, &[]));
     }
-    let xz = slice_figure::slice_figure(
-        renderer,
-        &scene,
-        Plane::Xz,
-        centre_index(grid, 1),
-        size,
-        &marks,
-    )?;
-    save("slice_xz.png", &xz.canvas)?;
-    let yz = slice_figure::slice_figure(
-        renderer,
-        &scene,
-        Plane::Yz,
-        centre_index(grid, 0),
-        size,
-        &marks,
-    )?;
-    save("slice_yz.png", &yz.canvas)?;
-    let view = view_figure::view_figure(renderer, Some(&scene), model, &pose, &settings.view)?;
-    save("view3d.png", &view.canvas)?;
-    Ok(written)
+    slices.push(("slice_xz.png", Plane::Xz, centre_index(grid, 1), &marks));
+    slices.push(("slice_yz.png", Plane::Yz, centre_index(grid, 0), &marks));
+    std::thread::scope(|scope| {
+        let writer = FileWriter::spawn(scope);
+        let drawn = (|| -> Result<(), Error> {
+            let mut canvases = Vec::new();
+            for &(name, plane, index, marks) in &slices {
+                let size = settings.view.size;
+                let figure =
+                    slice_figure::slice_figure(renderer, &scene, plane, index, size, marks)?;
+                canvases.push((name, figure.canvas));
+            }
+            let (encoded, field) = rayon::join(
+                || {
+                    canvases
+                        .par_iter()
+                        .map(|(_, canvas)| canvas.encode_png())
+                        .collect::<Vec<_>>()
+                },
+                || view_figure::scene_field(renderer, &scene),
+            );
+            for ((name, _), png) in canvases.iter().zip(encoded) {
+                writer.write(out.join(name), png?);
+            }
+            drop(canvases);
+            let volume = Some((&scene, &field));
+            let view = view_figure::view_figure_of(renderer, volume, model, &pose, &settings.view)?;
+            drop(field);
+            writer.write(out.join("view3d.png"), view.canvas.encode_png()?);
+            Ok(())
+        })();
+        // A failed write comes first: the drawing went on after it.
+        let written = writer.finish()?;
+        drawn.map(|()| written)
+    })
 }

@@ -69,3 +69,21 @@ pub fn texture_entry(
         count: None,
     }
 }
+
+/// The bind group layout entry of a fragment-stage texture of unsigned integers, read with
+/// `textureLoad`.
+pub fn uint_texture_entry(
+    binding: u32,
+    dimension: wgpu::TextureViewDimension,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Uint,
+            view_dimension: dimension,
+            multisampled: false,
+        },
+        count: None,
+    }
+}

@@ -13,12 +13,15 @@ use deltaspace_map::figures::{
 use deltaspace_map::{compute_map, CpuEvaluator, MapArrays, MapOptions, NoProgress, Thresholds};
 use deltaspace_model::{snapped_default_box, Geometry, GridSpec, Model};
 
+use super::camera::Camera;
 use super::colormap::{is_viridis, viridis_rgb, CATEGORIES, UNREACHABLE};
 use super::figure::Canvas;
+use super::robot::{robot_shapes, shapes_bounds};
 use super::scene::MapScene;
 use super::slice::{self, Plane};
 use super::slice_figure::slice_figure;
-use super::view_figure::view_figure;
+use super::view3d::{draw, Skipping};
+use super::view_figure::{scene_field, view_figure};
 use super::{MapFacts, Renderer};
 
 const LCI: usize = metric_index("lci");
@@ -297,4 +300,70 @@ fn the_same_map_gives_byte_identical_pngs() {
         draw(Metric::named("t1")),
         "a different metric must show"
     );
+    // The 3D view too: its volume is built on every thread, its march skips empty space.
+    let home = resolve_pose(&map.model, PoseRequest::Home, "pose").unwrap();
+    let options = ViewOptions {
+        azimuth_deg: 30.0,
+        elevation_deg: 20.0,
+        size: (640, 480),
+    };
+    let view = || {
+        let scene = scene(map, Metric::named("lci"));
+        let figure = view_figure(renderer, Some(&scene), &map.model, &home, &options).unwrap();
+        figure.canvas.encode_png().unwrap()
+    };
+    assert_eq!(view(), view());
+}
+
+#[test]
+fn skipping_changes_no_pixel_of_the_3d_view() {
+    let Some(renderer) = renderer() else { return };
+    let map = igus_map();
+    let home = resolve_pose(&map.model, PoseRequest::Home, "pose").unwrap();
+    let shapes = robot_shapes(&map.model, &home);
+    let (low, high) = shapes_bounds(&shapes);
+    let b = map.grid.bounds();
+    let (low, high) = (
+        low.min(glam::DVec3::new(b[0], b[2], b[4])),
+        high.max(glam::DVec3::new(b[1], b[3], b[5])),
+    );
+    for metric in [Metric::named("lci"), Metric::Reasons] {
+        let scene = scene(map, metric);
+        let field = scene_field(renderer, &scene);
+        let categorical = metric.is_categorical();
+        // Oblique, level with two axes (rays parallel to them), from below, from above.
+        for (azimuth, elevation) in [(30.0, 20.0), (0.0, 0.0), (200.0, -40.0), (0.0, 90.0)] {
+            let camera = Camera::fit(azimuth, elevation, low, high, 400, 300, 20.0);
+            let view = |skipping| {
+                draw(
+                    renderer,
+                    Some(&field),
+                    categorical,
+                    &shapes,
+                    &camera,
+                    skipping,
+                )
+                .unwrap()
+            };
+            let reference = view(Skipping::Nothing);
+            assert!(
+                view(Skipping::Safe) == reference,
+                "{metric:?} at {azimuth}°, {elevation}°: skipping changed pixels"
+            );
+            if azimuth == 30.0 {
+                // The comparison can fail: bricks that skip the surface change the view.
+                let mut blind = field.clone();
+                blind.bricks.marks.fill(0);
+                let skipped = draw(
+                    renderer,
+                    Some(&blind),
+                    categorical,
+                    &shapes,
+                    &camera,
+                    Skipping::Safe,
+                );
+                assert!(skipped.unwrap() != reference, "{metric:?}");
+            }
+        }
+    }
 }

@@ -5,11 +5,14 @@
 use bytemuck::{Pod, Zeroable};
 use glam::DVec3;
 
+use super::bricks::{Bricks, BRICK_TEXELS};
 use super::camera::Camera;
 use super::field::Field;
 use super::gpu::{gpu_error, Renderer};
 use super::robot::Primitive;
-use super::shaders::{texture_entry, view3d_source};
+use super::shaders::{texture_entry, uint_texture_entry, view3d_source};
+use super::target::CLEAR_COLOUR;
+use super::tiles::{tile_masks, TileMasks, TILE_PX};
 use deltaspace_map::Error;
 
 /// Samples per pixel side (2: four rays per pixel), where the adapter's texture limit allows.
@@ -36,12 +39,30 @@ pub struct ViewParams {
     pub background: [f32; 4],
     pub ghost: f32,
     pub primitive_count: u32,
-    pub pad: [u32; 2],
+    /// Side of a tile of the tile masks, px of the target.
+    pub tile_px: u32,
+    /// Texels along each side of a brick of the brick marks.
+    pub brick_texels: u32,
     pub primitives: [Primitive; MAX_PRIMITIVES],
 }
 
 fn v4(v: DVec3, w: f64) -> [f32; 4] {
     [v.x as f32, v.y as f32, v.z as f32, w as f32]
+}
+
+/// What the view may skip. The skipping changes no pixel; [`Skipping::Nothing`] is the
+/// reference the tests hold it to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Skipping {
+    /// The empty bricks of the volume, the shapes a tile cannot show, the tiles that show
+    /// only background.
+    Safe,
+    /// Nothing: every march sample, every shape on every pixel.
+    #[cfg_attr(
+        not(test),
+        expect(dead_code, reason = "the tests' reference for the skipping")
+    )]
+    Nothing,
 }
 
 /// Draws the view: `field` (when given) and `shapes`, seen by `camera`; RGBA8 pixels at the
@@ -52,6 +73,7 @@ pub fn draw(
     categorical: bool,
     shapes: &[Primitive],
     camera: &Camera,
+    skipping: Skipping,
 ) -> Result<Vec<u8>, Error> {
     let limit = renderer.max_texture_2d();
     if camera.width > limit || camera.height > limit {
@@ -89,24 +111,30 @@ pub fn draw(
                 ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
                 count: None,
             },
-            texture_entry(4, wgpu::TextureViewDimension::D3, true),
+            uint_texture_entry(4, wgpu::TextureViewDimension::D3),
+            uint_texture_entry(5, wgpu::TextureViewDimension::D3),
+            uint_texture_entry(6, wgpu::TextureViewDimension::D2),
         ],
     );
     let pipeline = renderer
-        .fullscreen_pipeline("render_view3d.wgsl", &view3d_source(), &layout)
+        .triangles_pipeline("render_view3d.wgsl", &view3d_source(), &layout)
         .map_err(gpu_error)?;
     // A 1-texel placeholder keeps the bind group valid when no volume is drawn.
     let empty = Field {
         dims: [1, 1, 1],
         texels: vec![[0; 4]],
-        shading: vec![0],
+        categories: vec![0],
         origin: DVec3::ZERO,
         spacing: 1.0,
         occupied: (DVec3::ONE, DVec3::ZERO),
+        bricks: Bricks {
+            dims: [1, 1, 1],
+            marks: vec![0],
+        },
     };
     let volume = field.unwrap_or(&empty);
     let draws_volume = field.is_some_and(|f| f.occupied.0.cmple(f.occupied.1).all());
-    // The volume's two 3-D textures, its texels and their shading, of the same dims.
+    // The volume's two 3-D textures, its filtered texels and their categories.
     let volume_texture = |label: &str, format: wgpu::TextureFormat, bytes: &[u8]| {
         renderer.data_texture(
             label,
@@ -118,8 +146,37 @@ pub fn draw(
     };
     let texel_bytes = bytemuck::cast_slice(&volume.texels);
     let texture = volume_texture("volume", wgpu::TextureFormat::Rgba16Float, texel_bytes);
-    let shading_bytes = bytemuck::cast_slice(&volume.shading);
-    let shading = volume_texture("shading", wgpu::TextureFormat::R16Float, shading_bytes);
+    let categories = volume_texture(
+        "categories",
+        wgpu::TextureFormat::R8Uint,
+        &volume.categories,
+    );
+    // One marked brick covers the whole volume: nothing is skipped.
+    let every_brick = Bricks {
+        dims: [1, 1, 1],
+        marks: vec![1],
+    };
+    let (bricks, tiles) = match skipping {
+        Skipping::Safe => (
+            &volume.bricks,
+            tile_masks(shapes, draws_volume.then_some(volume.occupied), &fine),
+        ),
+        Skipping::Nothing => (&every_brick, TileMasks::everything(shapes.len(), &fine)),
+    };
+    let bricks = renderer.data_texture(
+        "bricks",
+        wgpu::TextureDimension::D3,
+        bricks.dims,
+        wgpu::TextureFormat::R8Uint,
+        &bricks.marks,
+    );
+    let tiles_texture = renderer.data_texture(
+        "tile masks",
+        wgpu::TextureDimension::D2,
+        [tiles.columns, tiles.rows, 1],
+        wgpu::TextureFormat::Rg32Uint,
+        bytemuck::cast_slice(&tiles.masks),
+    );
     let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
         label: Some("volume"),
         mag_filter: wgpu::FilterMode::Linear,
@@ -147,15 +204,23 @@ pub fn draw(
         ],
         march_min: v4(volume.occupied.0, 0.0),
         march_max: v4(volume.occupied.1, 0.0),
-        background: [1.0; 4],
+        background: [
+            CLEAR_COLOUR.r as f32,
+            CLEAR_COLOUR.g as f32,
+            CLEAR_COLOUR.b as f32,
+            CLEAR_COLOUR.a as f32,
+        ],
         ghost: 0.4,
         primitive_count: shapes.len() as u32,
-        pad: [0; 2],
+        tile_px: TILE_PX,
+        brick_texels: BRICK_TEXELS,
         primitives,
     };
     let params = renderer.uniform_buffer("view params", bytemuck::bytes_of(&params));
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-    let shading_view = shading.create_view(&wgpu::TextureViewDescriptor::default());
+    let categories_view = categories.create_view(&wgpu::TextureViewDescriptor::default());
+    let bricks_view = bricks.create_view(&wgpu::TextureViewDescriptor::default());
+    let tiles_view = tiles_texture.create_view(&wgpu::TextureViewDescriptor::default());
     let bind_group = renderer.figure_bind_group(
         "view3d",
         &layout,
@@ -163,11 +228,20 @@ pub fn draw(
         &[
             wgpu::BindingResource::TextureView(&view),
             wgpu::BindingResource::Sampler(&sampler),
-            wgpu::BindingResource::TextureView(&shading_view),
+            wgpu::BindingResource::TextureView(&categories_view),
+            wgpu::BindingResource::TextureView(&bricks_view),
+            wgpu::BindingResource::TextureView(&tiles_view),
         ],
     );
+    // The tiles not drawn keep the clear colour: the background must be it.
     let pixels = renderer
-        .draw_fullscreen(&pipeline, &bind_group, fine.width, fine.height)
+        .draw_triangles(
+            &pipeline,
+            &bind_group,
+            fine.width,
+            fine.height,
+            &tiles.triangles(fine.width, fine.height),
+        )
         .map_err(gpu_error)?;
     Ok(downsample(&pixels, fine.width, fine.height, factor))
 }

@@ -8,7 +8,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::camera::{box_corners, Camera};
 use super::colormap::VIOLATION;
-use super::field::build_field;
+use super::field::{build_field, Field};
 use super::figure::{
     draw_title, format_tick, nice_length, nice_ticks, Area, Canvas, DrawResult, Fonts, Rect,
     FACT_SEPARATOR, INK, MUTED,
@@ -17,7 +17,7 @@ use super::gpu::Renderer;
 use super::legend::{draw_colour_key, draw_legend, Mark};
 use super::robot::{robot_shapes, shapes_bounds};
 use super::scene::MapScene;
-use super::view3d::draw;
+use super::view3d::{draw, Skipping};
 use deltaspace_map::figures::{Pose, ViewOptions};
 use deltaspace_map::Error;
 use deltaspace_model::Model;
@@ -42,6 +42,33 @@ pub fn view_figure(
     pose: &Pose,
     options: &ViewOptions,
 ) -> Result<ViewFigure, Error> {
+    let field = scene.map(|scene| scene_field(renderer, scene));
+    let volume = scene.zip(field.as_ref());
+    view_figure_of(renderer, volume, model, pose, options)
+}
+
+/// The volume texture of the scene's map, as [`view_figure_of`] draws it.
+pub fn scene_field(renderer: &Renderer, scene: &MapScene) -> Field {
+    build_field(
+        scene.grid,
+        scene.arrays,
+        &scene.values,
+        scene.metric,
+        scene.range,
+        renderer.max_texture_3d(),
+    )
+}
+
+/// [`view_figure`] with the scene's volume texture built beforehand ([`scene_field`]), so
+/// that a caller can build it while it does other work.
+pub fn view_figure_of(
+    renderer: &Renderer,
+    volume: Option<(&MapScene, &Field)>,
+    model: &Model,
+    pose: &Pose,
+    options: &ViewOptions,
+) -> Result<ViewFigure, Error> {
+    let scene = volume.map(|(scene, _)| scene);
     let (width, height) = options.size;
     let fonts = Fonts::for_size(width, height);
     let band = if scene.is_some() {
@@ -73,18 +100,16 @@ pub fn view_figure(
         view.h,
         fonts.px(64.0),
     );
-    let field = scene.map(|scene| {
-        build_field(
-            scene.grid,
-            scene.arrays,
-            &scene.values,
-            scene.metric,
-            scene.range,
-            renderer.max_texture_3d(),
-        )
-    });
     let categorical = scene.is_some_and(|scene| scene.metric.is_categorical());
-    let pixels = draw(renderer, field.as_ref(), categorical, &shapes, &camera)?;
+    let field = volume.map(|(_, field)| field);
+    let pixels = draw(
+        renderer,
+        field,
+        categorical,
+        &shapes,
+        &camera,
+        Skipping::Safe,
+    )?;
     let mut canvas = Canvas::new(width, height);
     canvas.blit_rgba(view, &pixels);
     let coloured = scene.filter(|s| !s.metric.is_categorical() && s.any_reachable);

@@ -54,6 +54,7 @@ pub fn run_render(args: RenderArgs) -> Result<ExitCode, CommandError> {
         &settings,
         args.adapter.adapter.as_deref(),
         &deltaspace_gpu::Wgpu,
+        &crate::progress::Bar::new(true),
     )?;
     for path in written {
         println!("wrote {}", path.display());

@@ -55,6 +55,17 @@ impl PhaseClock {
         self.last = now;
     }
 
+    /// Closes a phase made of `parts` timed on their own (a callee's phases): they are
+    /// recorded as they are, and what the phase took beyond them as `rest`.
+    pub fn mark_parts(&mut self, parts: &[PhaseTime], rest: &str) {
+        let now = Instant::now();
+        let whole = (now - self.last).as_secs_f64();
+        let timed: f64 = parts.iter().map(|part| part.seconds).sum();
+        self.phases.extend_from_slice(parts);
+        self.push(rest, (whole - timed).max(0.0));
+        self.last = now;
+    }
+
     /// Records a phase measured elsewhere (a part of the phase being timed), as it is.
     pub fn push(&mut self, name: &str, seconds: f64) {
         self.phases.push(PhaseTime {

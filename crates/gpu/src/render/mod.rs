@@ -28,13 +28,13 @@ pub mod view_figure;
 #[cfg(test)]
 mod tests;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use deltaspace_map::figures::{
-    centre_index, resolve_pose, xy_layers, FigureRenderer, FigureSettings, MapToDraw, Pose,
-    ViewOptions,
+    centre_index, resolve_pose, xy_layers, DrawnFigures, FigureRenderer, FigureSettings, MapToDraw,
+    Pose, ViewOptions,
 };
-use deltaspace_map::{write_bytes_atomic, Error};
+use deltaspace_map::{write_bytes_atomic, Error, PhaseClock, Progress};
 use deltaspace_model::{GridSpec, Model};
 use files::FileWriter;
 use rayon::prelude::*;
@@ -58,8 +58,9 @@ impl FigureRenderer for Renderer {
         out: &Path,
         map: MapToDraw,
         settings: &FigureSettings,
-    ) -> Result<Vec<PathBuf>, Error> {
-        write_map_figures(self, out, map, settings)
+        progress: &dyn Progress,
+    ) -> Result<DrawnFigures, Error> {
+        write_map_figures(self, out, map, settings, progress)
     }
 
     /// The metric's copy (4 bytes a sample), the 3D view's volume ([`field::BYTES_PER_TEXEL`]
@@ -105,7 +106,9 @@ pub fn write_map_figures(
     out: &Path,
     map: MapToDraw,
     settings: &FigureSettings,
-) -> Result<Vec<PathBuf>, Error> {
+    progress: &dyn Progress,
+) -> Result<DrawnFigures, Error> {
+    let mut clock = PhaseClock::start();
     let MapToDraw {
         grid,
         arrays,
@@ -129,7 +132,16 @@ pub fn write_map_figures(
     }
     slices.push(("slice_xz.png", Plane::Xz, centre_index(grid, 1), &marks));
     slices.push(("slice_yz.png", Plane::Yz, centre_index(grid, 0), &marks));
-    std::thread::scope(|scope| {
+    clock.mark("figures: scene");
+    // Steps: each slice, the PNGs with the 3D view's volume, the 3D view, the files.
+    progress.start("figures", "steps", slices.len() as u64 + 3);
+    let mut step = 0;
+    let mut mark = |clock: &mut PhaseClock, name: &str| {
+        clock.mark(name);
+        step += 1;
+        progress.set(step);
+    };
+    let result = std::thread::scope(|scope| {
         let writer = FileWriter::spawn(scope);
         let drawn = (|| -> Result<(), Error> {
             let mut canvases = Vec::new();
@@ -138,6 +150,7 @@ pub fn write_map_figures(
                 let figure =
                     slice_figure::slice_figure(renderer, &scene, plane, index, size, marks)?;
                 canvases.push((name, figure.canvas));
+                mark(&mut clock, &format!("figure {name}"));
             }
             let (encoded, field) = rayon::join(
                 || {
@@ -152,14 +165,22 @@ pub fn write_map_figures(
                 writer.write(out.join(name), png?);
             }
             drop(canvases);
+            mark(&mut clock, "figures: slice PNGs and the 3D view's volume");
             let volume = Some((&scene, &field));
             let view = view_figure::view_figure_of(renderer, volume, model, &pose, &settings.view)?;
             drop(field);
             writer.write(out.join("view3d.png"), view.canvas.encode_png()?);
+            mark(&mut clock, "figure view3d.png");
             Ok(())
         })();
         // A failed write comes first: the drawing went on after it.
         let written = writer.finish()?;
+        mark(&mut clock, "figures: files written");
         drawn.map(|()| written)
+    });
+    progress.finish();
+    Ok(DrawnFigures {
+        paths: result?,
+        phases: clock.phases().to_vec(),
     })
 }

@@ -13,7 +13,7 @@ pub use layers::{centre_index, layer_for_z, nearest_index, xy_layers};
 pub use metric::{category, data_range, Metric, CATEGORY_NAMES};
 pub use pose::{resolve_pose, Pose, PoseRequest};
 
-use crate::{Error, MapArrays, Summary};
+use crate::{Error, MapArrays, PhaseTime, Progress, Summary};
 
 /// Camera and size of a 3D figure.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -43,17 +43,26 @@ pub struct MapToDraw<'a> {
     pub model: &'a Model,
 }
 
+/// What [`FigureRenderer::map_figures`] drew: the files, in order, and its steps' times
+/// (each figure drawn, the PNGs encoded, the files written), which add up to its time.
+#[derive(Debug, Clone, Default)]
+pub struct DrawnFigures {
+    pub paths: Vec<PathBuf>,
+    pub phases: Vec<PhaseTime>,
+}
+
 /// Draws figures off-screen (deltaspace-gpu implements it on any wgpu adapter).
 pub trait FigureRenderer {
     /// Every map figure of `settings` into `out` (slice_xy/xz/yz.png, view3d.png, and
-    /// slice_xy_mid.png when the largest cylinder's mid-plane is another layer); returns
-    /// their paths.
+    /// slice_xy_mid.png when the largest cylinder's mid-plane is another layer), its steps
+    /// shown to `progress`; returns their paths and how long each step took.
     fn map_figures(
         &self,
         out: &Path,
         map: MapToDraw,
         settings: &FigureSettings,
-    ) -> Result<Vec<PathBuf>, Error>;
+        progress: &dyn Progress,
+    ) -> Result<DrawnFigures, Error>;
     /// The most host memory [`FigureRenderer::map_figures`] adds while it draws a map of
     /// `grid` (see [`crate::MemoryEstimate`]).
     fn host_memory(&self, grid: &GridSpec, settings: &FigureSettings) -> u64;

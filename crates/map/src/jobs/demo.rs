@@ -117,7 +117,10 @@ pub fn run_demo(
             view,
         };
         let out = request.out.join(metric.name());
-        for path in renderer.map_figures(&out, map_to_draw, &settings)? {
+        for path in renderer
+            .map_figures(&out, map_to_draw, &settings, &NoProgress)?
+            .paths
+        {
             log(format!("wrote {}", path.display()));
         }
         log(format!(

@@ -238,8 +238,9 @@ pub fn run_map(
                     summary: &summary,
                     model: &model,
                 };
-                figures = renderer.map_figures(&new, map, settings)?;
-                clock.mark("figures");
+                let drawn = renderer.map_figures(&new, map, settings, progress)?;
+                clock.mark_parts(&drawn.phases, "figures: rest");
+                figures = drawn.paths;
             }
             // An adapter the user named is a requirement, for the figures too.
             Err(err) if err.is_unmet_request() => return Err(err.into()),

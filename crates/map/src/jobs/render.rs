@@ -13,7 +13,7 @@ use crate::figures::{
 use crate::output::parent_of;
 use crate::{
     choose, load_map_folder, lock_folder, resolve_model, Accelerator, Backend, Error, GpuError,
-    InsideFolder, LockMode,
+    InsideFolder, LockMode, Progress,
 };
 
 /// The figures are drawn on the GPU: a missing adapter is an error here.
@@ -41,6 +41,7 @@ pub fn render_folder(
     settings: &FigureSettings,
     adapter: Option<&str>,
     accelerator: &dyn Accelerator,
+    progress: &dyn Progress,
 ) -> Result<Vec<PathBuf>, Error> {
     let into_dir = match out {
         None => true,
@@ -74,11 +75,11 @@ pub fn render_folder(
     match out {
         Some(out) if !into_dir => {
             let folder = InsideFolder::open(out, out, LockMode::Exclusive)?;
-            let written = renderer.map_figures(out, map, settings)?;
+            let written = renderer.map_figures(out, map, settings, progress)?;
             folder.finish();
-            Ok(written)
+            Ok(written.paths)
         }
-        _ => renderer.map_figures(dir, map, settings),
+        _ => Ok(renderer.map_figures(dir, map, settings, progress)?.paths),
     }
 }
 

@@ -90,11 +90,9 @@ impl<'a> SlabColumns<'a> {
     pub fn write_sample(&mut self, index: usize, sample: &Sample) {
         self.reasons[index] = sample.reasons;
         let reachable = sample.reasons == 0;
-        // A loop of constant trip count over the constant table, so that the compiler
-        // unrolls it and calls each metric's accessor directly (inlined), not through a
-        // pointer per value.
-        for metric in 0..METRICS.len() {
-            let decl = &METRICS[metric];
+        // Over the constant table alone (a constant trip count), so that the compiler can
+        // unroll it and inline each metric's accessor.
+        for (metric, decl) in METRICS.iter().enumerate() {
             self.metrics[metric][index] = if reachable || decl.everywhere {
                 (decl.of)(sample) as f32
             } else {

@@ -100,9 +100,9 @@ impl LayerStats {
         }
         let metric = |index: usize| (METRICS[index].of)(sample);
         // Constant trip count over the constant table: unrolled, each accessor inlined.
-        for index in 0..LAYER_REDUCTIONS.len() {
+        for (index, reduction) in LAYER_REDUCTIONS.iter().enumerate() {
             let value = &mut self.values[index];
-            match LAYER_REDUCTIONS[index].op {
+            match reduction.op {
                 LayerOp::CountReachable => *value += 1.0,
                 LayerOp::CountReachableBelow {
                     metric: m,

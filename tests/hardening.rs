@@ -268,7 +268,7 @@ fn the_run_records_its_phases_in_order() {
     // The CPU writes its values in place: no readback.
     assert_eq!(seconds[3], 0.0);
     assert!(
-        stdout.contains("M samples in ") && stdout.contains(" s in all"),
+        stdout.contains(" samples in ") && stdout.contains(" s in all"),
         "{stdout}"
     );
     assert!(stdout.contains("  phases: set-up "), "{stdout}");

@@ -260,7 +260,9 @@ fn a_symlinked_out_replaces_its_target_and_keeps_the_link() {
 fn two_runs_into_one_folder_one_is_refused() {
     let temp = tempfile::tempdir().unwrap();
     let root = temp.path();
-    let big = reference(&root.join("ref-big"), &["--step", "2.5"]);
+    // The first run must still be writing when the second starts: at 1.5 mm a CPU map takes
+    // about a second here (at 2.5 mm it had finished within the 200 ms below).
+    let big = reference(&root.join("ref-big"), &["--step", "1.5"]);
     let small = reference(&root.join("ref-small"), &["--step", "12", "--summary-only"]);
     let out = root.join("map");
     let out_arg = path_str(&out);
@@ -277,7 +279,7 @@ fn two_runs_into_one_folder_one_is_refused() {
         );
         std::thread::sleep(Duration::from_millis(5));
     }
-    std::thread::sleep(Duration::from_millis(200));
+    std::thread::sleep(Duration::from_millis(50));
     let second = cpu_map(&out, &small.args);
     let first = first.wait_with_output().unwrap();
     let busy = |output: &Output| {

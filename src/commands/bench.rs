@@ -39,7 +39,11 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CommandError> {
     }
     let (grid, mut runs) = bench::run_igus(args.size, args.repeats, args.accel)?;
     if !args.no_main {
-        runs.push(main_run(args.repeats)?);
+        // The other rows stand without it: a main command that fails is reported, not fatal.
+        match main_run(args.repeats) {
+            Ok(run) => runs.push(run),
+            Err(err) => eprintln!("warning: the main row was left out: {err}"),
+        }
     }
     let step = grid.step;
     if args.json {
@@ -119,9 +123,11 @@ fn main_run(repeats: usize) -> Result<bench::BenchRun, CommandError> {
     };
     let exe = std::env::current_exe().map_err(|err| failed("this executable", err.to_string()))?;
     let dir = tempfile::tempdir().map_err(|err| failed("a temporary folder", err.to_string()))?;
-    let out = dir.path().join("igus-delta-360");
     let mut runs = Vec::new();
-    for _ in 0..=repeats {
+    for run in 0..=repeats {
+        // A fresh folder each run, as a newcomer's first run has: replacing the previous
+        // run's map would add its removal to the time.
+        let out = dir.path().join(format!("igus-delta-360-{run}"));
         let started = std::time::Instant::now();
         let child = std::process::Command::new(&exe)
             .args(["map", "--robot", "igus-delta-360", "--out"])
@@ -133,10 +139,15 @@ fn main_run(repeats: usize) -> Result<bench::BenchRun, CommandError> {
         if !child.status.success() {
             return Err(failed(
                 "map --robot igus-delta-360",
-                String::from_utf8_lossy(&child.stderr).trim().to_string(),
+                String::from_utf8_lossy(&child.stderr)
+                    .trim()
+                    .trim_start_matches("error: ")
+                    .to_string(),
             ));
         }
         let summary = deltaspace_map::load_map_folder(&out)?.summary;
+        // Outside the timed window.
+        let _ = std::fs::remove_dir_all(&out);
         runs.push((seconds, summary));
     }
     // The warm-up brings the executable and the driver into the page cache.

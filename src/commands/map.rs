@@ -308,9 +308,13 @@ fn print_report(s: &Summary, out: &Path) {
             (None, _) => println!("  (no [actuators] force_max_n: no accel_max)"),
         }
     }
+    let samples = if s.samples >= 100_000 {
+        format!("{:.1} M samples", s.samples as f64 / 1e6)
+    } else {
+        format!("{} samples", s.samples)
+    };
     println!(
-        "{:.1} M samples in {:.3} s ({:.1} M/s); {:.2} s in all",
-        s.samples as f64 / 1e6,
+        "{samples} in {:.3} s ({:.1} M/s); {:.2} s in all",
         s.seconds,
         s.samples_per_s / 1e6,
         s.run.total_seconds

@@ -530,8 +530,46 @@ pub fn run(
         runs.push(sweep);
     }
     runs.extend(cpu_runs);
+    let mut decode = decode_row(samples, repeats)?;
+    decode.readback_memcpy_fraction = Some(
+        (samples * READBACK_BYTES_PER_SAMPLE) as f64 / decode.median_s / (memcpy_bytes_per_s * 1e9),
+    );
     runs.push(memcpy);
+    runs.push(decode);
     Ok(runs)
+}
+
+/// The readback and decode alone, without a device: a full map's per-sample words (as the
+/// kernel leaves them in staging, warm) copied into fresh arrays by the very code that
+/// copies a slab (`columns::copy_samples`), first touch of the arrays' pages included, as a
+/// map pays it; `readback_memcpy_fraction` is its bytes per second over the memcpy floor's.
+fn decode_row(samples: u64, repeats: usize) -> Result<BenchRun, Error> {
+    let words = deltaspace_map::sample_words(false, false);
+    let staged: Vec<u8> = (0..samples as usize * words * 4)
+        .map(|i| if i % 4 == 3 { 0x3f } else { i as u8 })
+        .collect();
+    let adapter = format!("host memory, {} threads", rayon::current_num_threads());
+    let run = timed("decode", &adapter, "cpu", samples, repeats, || {
+        let mut arrays = deltaspace_map::MapArrays::try_zeroed(samples as usize, false, false)
+            .map_err(|_| MapError::OutOfMemory {
+                what: "the decode row's arrays",
+                mib: (samples * FULL_MAP_BYTES_PER_SAMPLE).div_ceil(1 << 20),
+            })?;
+        // The whole arrays as one slab's columns.
+        let columns = deltaspace_map::SlabColumns {
+            reasons: &mut arrays.reasons,
+            metrics: arrays.metrics.iter_mut().map(Vec::as_mut_slice).collect(),
+            roundtrip: None,
+            dynamics: Vec::new(),
+            joints: None,
+        };
+        let started = std::time::Instant::now();
+        crate::columns::copy_samples(&staged, samples as usize, false, columns);
+        let seconds = started.elapsed().as_secs_f64();
+        std::hint::black_box(&arrays);
+        Ok(seconds)
+    })?;
+    Ok(run)
 }
 
 /// Bytes a full map's readback moves per sample: the staging's values read (reasons and

@@ -23,12 +23,14 @@ fn words(bytes: &[u8]) -> Cow<'_, [u32]> {
 }
 
 /// Copies a slab's `n` samples of per-sample words into `out` (all of its columns but the
-/// dynamics): the reason bits narrowed to u16, every other column bit for bit.
-pub fn copy_samples(bytes: &[u8], n: usize, out: SlabColumns) {
+/// dynamics; checked against the slab, [`SlabColumns::check`]): the reason bits narrowed to
+/// u16, every other column bit for bit. `roundtrip`: the kernel wrote the round trip's column
+/// (pipeline constant ROUNDTRIP), which comes before the joints'.
+pub fn copy_samples(bytes: &[u8], n: usize, roundtrip: bool, out: SlabColumns) {
     let words = words(bytes);
     let column = |c: usize| &words[c * n..(c + 1) * n];
     let roundtrip_column = 1 + METRICS.len();
-    let joints_column = roundtrip_column + out.roundtrip.is_some() as usize;
+    let joints_column = roundtrip_column + roundtrip as usize;
     out.split(PIECE)
         .into_par_iter()
         .enumerate()
@@ -58,6 +60,9 @@ pub fn copy_samples(bytes: &[u8], n: usize, out: SlabColumns) {
 /// Copies a slab's dynamics records (one per sample, [`DynamicsRecord`] words) into the
 /// dynamics columns.
 pub fn copy_dynamics(bytes: &[u8], mut columns: Vec<&mut [f32]>) {
+    // Every value's column (`SlabColumns::check`), so that a value's place in a piece is its
+    // index in DYNAMICS.
+    debug_assert_eq!(columns.len(), deltaspace_map::contract::DYNAMICS.len());
     let words = words(bytes);
     let records: &[DynamicsRecord] = bytemuck::cast_slice(&words);
     let mut pieces: Vec<Vec<&mut [f32]>> = Vec::new();

@@ -73,6 +73,8 @@ struct PendingSlab {
     /// The dynamics records and extremes of a map with dynamics.
     dynamics: Option<(PendingRead, PendingRead)>,
     sample_count: usize,
+    /// The kernel wrote the round trip's column (ROUNDTRIP), which comes before the joints'.
+    roundtrip: bool,
 }
 
 pub struct GpuEvaluator {
@@ -288,8 +290,8 @@ impl Evaluator for GpuEvaluator {
     /// A full map: the values buffer and two staging buffers (slabs N and N + 1 in
     /// flight), each a slab's values ([`MAP_SAMPLE_BYTES`] a sample); the staging buffers
     /// are copied straight into the map's arrays. The values buffer is host memory only on
-    /// a CPU adapter (llvmpipe, lavapipe). Mesa's GL keeps the largest buffer pooled after
-    /// the evaluator is dropped (Vulkan does not). A summary-only map holds a few kilobytes
+    /// a CPU adapter (llvmpipe, lavapipe). A driver may keep the largest buffer after the
+    /// evaluator is dropped (Mesa's GL pools it). A summary-only map holds a few kilobytes
     /// of per-layer sums.
     fn host_memory(&self, grid: &GridSpec, with_samples: bool) -> EvaluatorMemory {
         if !with_samples {
@@ -301,11 +303,12 @@ impl Evaluator for GpuEvaluator {
         } else {
             2
         };
-        // Mesa's GL keeps the largest buffer pooled after it is dropped; Vulkan frees it.
-        let pooled = self.ctx.adapter.backend.eq_ignore_ascii_case("gl") as u64;
+        // A driver may keep the largest buffer after it is dropped: Mesa's GL pools it, and
+        // on lavapipe the pages stay resident while the figures draw (measured: a Vulkan map
+        // with --accel and figures peaked above an estimate that left them out).
         EvaluatorMemory {
             during: on_host * slab,
-            after: pooled * slab,
+            after: slab,
         }
     }
 
@@ -314,6 +317,9 @@ impl Evaluator for GpuEvaluator {
         slab: &Slab,
         out: Option<SlabColumns<'_>>,
     ) -> Result<Vec<LayerStats>, MapError> {
+        if let Some(out) = &out {
+            out.check(slab)?;
+        }
         let pending = self.start(slab, out.is_some(), 0)?;
         Ok(self.finish(pending, out)?)
     }
@@ -326,12 +332,20 @@ impl Evaluator for GpuEvaluator {
         for (index, slab) in slabs.iter().enumerate() {
             let next = self.start(slab, per_sample, index % 2)?;
             if let Some((previous, work)) = pending.replace((slab, next)) {
-                let stats = self.finish(work, out.columns(previous))?;
+                let columns = out.columns(previous);
+                if let Some(columns) = &columns {
+                    columns.check(previous)?;
+                }
+                let stats = self.finish(work, columns)?;
                 out.finish(previous, stats)?;
             }
         }
         if let Some((last, work)) = pending {
-            let stats = self.finish(work, out.columns(last))?;
+            let columns = out.columns(last);
+            if let Some(columns) = &columns {
+                columns.check(last)?;
+            }
+            let stats = self.finish(work, columns)?;
             out.finish(last, stats)?;
         }
         Ok(())
@@ -493,7 +507,17 @@ impl GpuEvaluator {
                 )
             }),
             sample_count: sample_count as usize,
+            roundtrip: slab.roundtrip,
         })
+    }
+
+    /// Runs `copy` (a readback's copy into the columns), adding its time to the readback's.
+    fn timed_readback<R>(&self, copy: impl FnOnce() -> R) -> R {
+        let started = std::time::Instant::now();
+        let result = copy();
+        let seconds = self.readback_seconds.get() + started.elapsed().as_secs_f64();
+        self.readback_seconds.set(seconds);
+        result
     }
 
     /// Waits for a full-map slab and copies its values into `out`.
@@ -505,22 +529,11 @@ impl GpuEvaluator {
         let accums: Vec<LayerAccum> = self
             .ctx
             .finish_read(pending.layers, bytemuck::pod_collect_to_vec)?;
-        if out.len() != pending.sample_count {
-            return Err(GpuError::Readback {
-                message: format!(
-                    "a slab of {} samples was given columns of {}",
-                    pending.sample_count,
-                    out.len()
-                ),
-            });
-        }
         let dynamics = std::mem::take(&mut out.dynamics);
         let n = pending.sample_count;
+        let roundtrip = pending.roundtrip;
         self.ctx.finish_read(pending.samples, |bytes| {
-            let started = std::time::Instant::now();
-            crate::columns::copy_samples(bytes, n, out);
-            let seconds = self.readback_seconds.get() + started.elapsed().as_secs_f64();
-            self.readback_seconds.set(seconds);
+            self.timed_readback(|| crate::columns::copy_samples(bytes, n, roundtrip, out))
         })?;
         let mut stats: Vec<LayerStats> = accums.iter().map(LayerAccum::stats).collect();
         if let Some((dyn_samples, dyn_layers)) = pending.dynamics {
@@ -531,7 +544,7 @@ impl GpuEvaluator {
                 layer.dynamics = DynamicsStats::from_gpu_words(words);
             }
             self.ctx.finish_read(dyn_samples, |bytes| {
-                crate::columns::copy_dynamics(bytes, dynamics)
+                self.timed_readback(|| crate::columns::copy_dynamics(bytes, dynamics))
             })?;
         }
         Ok(stats)

@@ -123,6 +123,9 @@ impl Evaluator for CpuEvaluator {
         slab: &Slab,
         out: Option<SlabColumns<'_>>,
     ) -> Result<Vec<LayerStats>, MapError> {
+        if let Some(out) = &out {
+            out.check(slab)?;
+        }
         let grid = slab.grid;
         let layer_len = grid.layer_len() as usize;
         let model = slab.model;

@@ -38,6 +38,10 @@ pub enum MapError {
     },
     #[error(transparent)]
     Gpu(#[from] GpuError),
+    /// An evaluator was handed per-sample columns that do not fit its slab (a caller's
+    /// error, refused before any value is written).
+    #[error("the per-sample columns do not fit the slab: {message}")]
+    Columns { message: String },
 }
 
 impl MapError {

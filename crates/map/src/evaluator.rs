@@ -84,6 +84,48 @@ impl<'a> SlabColumns<'a> {
         self.reasons.is_empty()
     }
 
+    /// Refuses columns that do not fit `slab`: each as long as the slab, one per metric, the
+    /// round trip, the dynamics and the joint values exactly where the slab asks for them.
+    /// Both evaluators call it before writing anything.
+    pub fn check(&self, slab: &Slab) -> Result<(), MapError> {
+        let len = slab.len();
+        let dynamics = if slab.dynamics.is_some() {
+            DYNAMICS.len()
+        } else {
+            0
+        };
+        let wrong = |message: String| Err(MapError::Columns { message });
+        if self.metrics.len() != METRICS.len() || self.dynamics.len() != dynamics {
+            return wrong(format!(
+                "{} metric and {} dynamics columns for {} and {dynamics}",
+                self.metrics.len(),
+                self.dynamics.len(),
+                METRICS.len()
+            ));
+        }
+        if self.roundtrip.is_some() != slab.roundtrip || self.joints.is_some() != slab.joints {
+            return wrong(
+                "the round trip or the joint values given where the slab has none, or the reverse"
+                    .into(),
+            );
+        }
+        let lengths = std::iter::once(self.reasons.len())
+            .chain(self.metrics.iter().map(|column| column.len()))
+            .chain(self.roundtrip.iter().map(|column| column.len()))
+            .chain(self.dynamics.iter().map(|column| column.len()))
+            .chain(
+                self.joints
+                    .iter()
+                    .flat_map(|q| q.iter().map(|column| column.len())),
+            );
+        for found in lengths {
+            if found != len {
+                return wrong(format!("a column of {found} samples for a slab of {len}"));
+            }
+        }
+        Ok(())
+    }
+
     /// Writes sample `index`: its reason bits, its metrics (NaN where it has none) and its
     /// joint values where the columns keep them (the round trip and the dynamics have their
     /// own writers).
@@ -157,7 +199,8 @@ impl<'a> SlabColumns<'a> {
 impl MapArrays {
     /// The window of `slab`'s samples in arrays over its whole grid (made by
     /// [`MapArrays::try_zeroed`] with the slab's round trip and dynamics), for its
-    /// evaluator to fill.
+    /// evaluator to fill. Arrays that do not hold the slab give empty columns, which the
+    /// evaluator refuses ([`SlabColumns::check`]).
     pub fn columns(&mut self, slab: &Slab) -> SlabColumns<'_> {
         let range = slab.first_sample()..slab.first_sample() + slab.len();
         fn window<T>(array: &mut [T], range: std::ops::Range<usize>) -> &mut [T] {

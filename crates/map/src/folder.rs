@@ -5,7 +5,7 @@
 //! (`crate::swap`); [`owns`] names the entries a new map replaces.
 
 use std::path::Path;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Mutex;
 
 use rayon::prelude::*;
 
@@ -172,8 +172,14 @@ fn write_arrays(
         spacing: [grid.step; 3],
     };
     progress.start("exports", "files", named.len() as u64 + 1);
-    let done = AtomicU64::new(0);
-    let file_done = || progress.set(done.fetch_add(1, Ordering::Relaxed) + 1);
+    // The count and its report under one lock, so that the bar never moves back.
+    let done = Mutex::new(0u64);
+    let file_done = || {
+        if let Ok(mut done) = done.lock() {
+            *done += 1;
+            progress.set(*done);
+        }
+    };
     // The VTI (as large as all the NumPy files together) beside the NumPy files.
     let (npy, vti) = rayon::join(
         || {

@@ -165,8 +165,8 @@ pub struct RunStats {
     #[serde(default)]
     pub estimated_peak_mib: Option<f64>,
     /// The run's phases in order and each one's wall time, s (`map` fills them in: set-up,
-    /// adapter, evaluation, readback, summary, exports, meshes, each figure, the summary's
-    /// last write); they add up to `total_seconds`.
+    /// adapter, evaluation, readback, summary, exports, meshes, the figures' steps); they add
+    /// up to `total_seconds`, which ends before summary.json's last write.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub phases: Vec<crate::PhaseTime>,
 }

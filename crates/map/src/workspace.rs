@@ -74,7 +74,8 @@ pub struct WorkspaceMap {
 /// The peak host memory of a map, before it runs: what the process holds now (its devices
 /// open) and what each phase will add. The phases follow one another, so the peak is the
 /// base, the arrays and the largest phase. [`MemoryEstimate::peak_bytes`] adds 5 % and
-/// 16 MiB for what no one declares (the allocator, the progress bar, pipelines); the memory
+/// 24 MiB for what no one declares (the allocator, the progress bar, pipelines and shader
+/// modules); the memory
 /// test of `map` holds peak RSS ≤ estimate ≤ 1.25 × peak RSS on the CPU, Vulkan and GL
 /// backends at 2 mm and 1 mm, figures included.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -132,7 +133,7 @@ impl MemoryEstimate {
         let declared = self.base.saturating_add(self.arrays).saturating_add(phase);
         declared
             .saturating_add(declared / 20)
-            .saturating_add(16 << 20)
+            .saturating_add(24 << 20)
     }
 
     /// The estimated peak, MiB.

@@ -3,10 +3,16 @@
 //! and bind groups.
 
 use super::shaders::{uniform_entry, Colours};
-use super::target::{CORNER_BYTES, TARGET_FORMAT};
 use crate::context::bind_group;
 use crate::GpuContext;
 use deltaspace_map::{Error, GpuError, MapError};
+
+/// The render target format: plain 8-bit values, written as they are computed (the colours
+/// are already sRGB-encoded, like the viridis table).
+pub const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+/// Bytes of one clip-space corner of [`Renderer::draw_triangles`]: two f32.
+pub const CORNER_BYTES: u64 = 8;
 
 /// A GPU failure while drawing a figure, as a command error.
 pub fn gpu_error(err: GpuError) -> Error {

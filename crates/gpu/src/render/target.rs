@@ -4,21 +4,14 @@
 
 use std::sync::{Arc, Mutex};
 
-use super::gpu::Renderer;
+use super::gpu::{Renderer, TARGET_FORMAT};
 use deltaspace_map::GpuError;
 
 /// Row pitch of a texture-to-buffer copy (wgpu::COPY_BYTES_PER_ROW_ALIGNMENT).
 pub const ROW_ALIGNMENT: u32 = 256;
-/// The render target format: plain 8-bit values, written as they are computed (the colours
-/// are already sRGB-encoded, like the viridis table).
-pub const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
-
 /// The colour every figure target starts as; what [`Renderer::draw_triangles`] leaves
 /// where it draws nothing.
 pub const CLEAR_COLOUR: wgpu::Color = wgpu::Color::WHITE;
-
-/// Bytes of one clip-space corner of [`Renderer::draw_triangles`]: two f32.
-pub const CORNER_BYTES: u64 = 8;
 
 /// What a draw covers: the whole target (one full-screen triangle) or the given triangles.
 enum Cover<'a> {

@@ -9,9 +9,10 @@ pub struct ZeroedError;
 
 /// `len` zeros, from zeroed memory (`alloc_zeroed`: for a large array, fresh pages the system
 /// gives zero-filled on first touch), or [`ZeroedError`] where the allocator refuses.
-fn try_zeroed_vec<T: bytemuck::Zeroable>(len: usize) -> Result<Vec<T>, ZeroedError> {
+fn try_zeroed_vec<T: bytemuck::Zeroable + Clone>(len: usize) -> Result<Vec<T>, ZeroedError> {
     if len == 0 || size_of::<T>() == 0 {
-        return Ok(Vec::new());
+        // No memory to allocate.
+        return Ok(vec![T::zeroed(); len]);
     }
     let layout = std::alloc::Layout::array::<T>(len).map_err(|_| ZeroedError)?;
     // SAFETY: the layout has a non-zero size (checked above); a non-null pointer is `len`

@@ -244,9 +244,12 @@ pub fn run_map(
             }
             // An adapter the user named is a requirement, for the figures too.
             Err(err) if err.is_unmet_request() => return Err(err.into()),
-            Err(err) => notes.push(format!(
-                "figures skipped (they are drawn on the GPU): {err}"
-            )),
+            Err(err) => {
+                notes.push(format!(
+                    "figures skipped (they are drawn on the GPU): {err}"
+                ));
+                clock.mark("figures");
+            }
         }
     }
     // The run's whole time and memory, arrays and figures included, and the estimate.

@@ -89,8 +89,12 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CommandError> {
         if let Some(fraction) = run.memcpy_fraction {
             extra += &format!(", {fraction:.2} of memcpy");
         }
-        if let (Some(readback), Some(fraction)) = (run.readback_s, run.readback_memcpy_fraction) {
-            extra += &format!(", readback {readback:.4} s at {fraction:.2} of memcpy bandwidth");
+        match (run.readback_s, run.readback_memcpy_fraction) {
+            (Some(readback), Some(fraction)) => {
+                extra += &format!(", readback {readback:.4} s at {fraction:.2} of memcpy bandwidth")
+            }
+            (None, Some(fraction)) => extra += &format!(", {fraction:.2} of memcpy bandwidth"),
+            _ => {}
         }
         if let Some(gbytes) = run.gbytes_per_s {
             extra += &format!(", {gbytes:.1} GB/s read + write");

@@ -37,12 +37,12 @@ pub struct Field {
 }
 
 /// Host bytes one texel of the volume costs at most while the 3D view is drawn, a bound
-/// checked by the memory test of `map` (measured: 38 on llvmpipe before the field was
-/// built on every thread). Its build holds the occupancy, metric sum and category (9), the
+/// checked by the memory test of `map` (measured on llvmpipe: 38 before the field was
+/// built on every thread, 31 after). Its build holds the occupancy, metric sum and category (9), the
 /// distance transforms' seeds (2), their two f32 results (8) and the passes' three working
 /// buffers (12), then the smoothed and shading fields (8); the result is 9, and the
 /// driver's texture and its upload copy 9 each; not all of them live at once.
-pub const BYTES_PER_TEXEL: u64 = 44;
+pub const BYTES_PER_TEXEL: u64 = 34;
 
 /// The block of samples one texel averages, and the texture's dimensions: the smallest block
 /// that keeps every side within `max_side` and the texels within [`MAX_FIELD_TEXELS`].

@@ -47,7 +47,7 @@ use slice::Plane;
 /// Host bytes a pixel of the figure size costs while the figures are drawn: the 3D view's
 /// supersampled target and its readback (`view3d::SUPERSAMPLE`² RGBA pixels each), the RGB
 /// canvas, the PNG encoder's rows.
-pub const BYTES_PER_PIXEL: u64 = 48;
+pub const BYTES_PER_PIXEL: u64 = 40;
 
 /// Host bytes the figures take whatever their size: fonts, pipelines, the colour maps.
 pub const FIGURES_FIXED_BYTES: u64 = 24 << 20;
@@ -66,8 +66,9 @@ impl FigureRenderer for Renderer {
     /// The metric's copy (4 bytes a sample), the 3D view's volume ([`field::BYTES_PER_TEXEL`]
     /// a texel: its build, its texture and the upload), the canvases ([`BYTES_PER_PIXEL`]
     /// a pixel of the figure size) and [`FIGURES_FIXED_BYTES`]. The constants are bounds
-    /// fitted to measurements on llvmpipe (a map at 10 mm and 2 mm, figures of 1200×900 to
-    /// 4800×3600: 42 bytes a pixel, 38 a texel, 20 MiB), held by tests/memory.rs.
+    /// fitted to measurements on llvmpipe (CPU maps at 10, 4 and 2 mm, figures of 1200×900 to
+    /// 4800×3600, after the 3D view's rework: 39 bytes a pixel, 31 a texel), held by
+    /// tests/memory.rs.
     fn host_memory(&self, grid: &GridSpec, settings: &FigureSettings) -> u64 {
         let (width, height) = settings.view.size;
         let texels: u64 = field::field_dims(grid.dims, self.max_texture_3d())

@@ -4,6 +4,7 @@
 // kernels import it as `kinematics`.
 #import constants
 #import svd
+#import evaluate
 
 // The robot's parameters (RobotParams in crates/gpu/src/params.rs; layout-tested).
 struct Robot {
@@ -73,57 +74,14 @@ fn angle_deg(a: vec3<f32>, b: vec3<f32>) -> f32 {
     return degrees(atan2(length(cross(a, b)), dot(a, b)));
 }
 
+// The legs' roots as `evaluate` (the evaluate part) passes them on.
+alias Roots = array<vec2<f32>, 3>;
+
 // Every leg's (q, D) at p.
 fn leg_roots(robot: Robot, p: vec3<f32>) -> array<vec2<f32>, 3> {
     return array<vec2<f32>, 3>(leg_root(robot, 0u, p), leg_root(robot, 1u, p), leg_root(robot, 2u, p));
 }
 
-// `full` = false skips what only per-sample exports need (the ball-joint angle itself; the
-// cone test uses cosines either way). Callers pass a constant, so the dead branch compiles out.
-fn evaluate(robot: Robot, p: vec3<f32>, full: bool) -> Sample {
-    return evaluate_roots(robot, p, leg_roots(robot, p), full);
-}
-
-// `evaluate` from the legs' roots, for a kernel that has already computed them.
-fn evaluate_roots(robot: Robot, p: vec3<f32>, roots: array<vec2<f32>, 3>, full: bool) -> Sample {
-    let prepared = prepare_roots(robot, p, roots, full);
-    if (prepared.sample.reasons != 0u) {
-        return prepared.sample;
-    }
-    let r = prepared.rows;
-    return with_singular_values(prepared.sample, sigma_extremes(r[0], r[1], r[2]));
-}
-
-// `evaluate` of two positions, their singular values computed side by side
-// (sigma_extremes_pair): each result is bit for bit evaluate's.
-fn evaluate_pair(robot: Robot, p0: vec3<f32>, p1: vec3<f32>, full: bool) -> array<Sample, 2> {
-    let e0 = prepare_roots(robot, p0, leg_roots(robot, p0), full);
-    let e1 = prepare_roots(robot, p1, leg_roots(robot, p1), full);
-    let sigma = sigma_extremes_pair(e0.rows, e1.rows);
-    var out = array<Sample, 2>(e0.sample, e1.sample);
-    if (e0.sample.reasons == 0u) {
-        out[0] = with_singular_values(e0.sample, sigma.xy);
-    }
-    if (e1.sample.reasons == 0u) {
-        out[1] = with_singular_values(e1.sample, sigma.zw);
-    }
-    return out;
-}
-
-// A sample up to its singular values, and the rows of its Jacobian (the identity when the
-// sample is unreachable, so that an SVD run on them anyway stays finite).
-struct Prepared {
-    sample: Sample,
-    rows: array<vec3<f32>, 3>,
-}
-
-fn with_singular_values(sample: Sample, sigma: vec2<f32>) -> Sample {
-    var s = sample;
-    s.sigma_max = sigma.x;
-    s.sigma_min = sigma.y;
-    s.lci = select(0.0, sigma.y / sigma.x, sigma.x > 0.0);
-    return s;
-}
 
 // The reach margin (linear::reach_margin in the reference), mm: the smallest slack of the
 // constraints of reachability, defined at every sample. Per leg D/(2L), the stroke slacks of

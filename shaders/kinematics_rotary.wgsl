@@ -17,6 +17,7 @@
 // relative error O(ε). FK, given angles, has to take the built-in sin and cos.
 #import constants
 #import svd
+#import evaluate
 
 // The robot's parameters (RotaryRobotParams in crates/gpu/src/rotary_params.rs;
 // layout-tested). The same 176 bytes as the linear delta's Robot.
@@ -139,6 +140,9 @@ fn leg_root(robot: Robot, leg: u32, p: vec3<f32>) -> LegRoot {
     return out;
 }
 
+// The legs' roots as `evaluate` (the evaluate part) passes them on.
+alias Roots = array<LegRoot, 3>;
+
 // Every leg's root at p.
 fn leg_roots(robot: Robot, p: vec3<f32>) -> array<LegRoot, 3> {
     return array<LegRoot, 3>(leg_root(robot, 0u, p), leg_root(robot, 1u, p), leg_root(robot, 2u, p));
@@ -206,53 +210,6 @@ fn assembly_slack(robot: Robot, poses: array<LegPose, 3>) -> f32 {
     return select(-det, det, normal_z >= 0.0);
 }
 
-// `full` = false skips what only per-sample exports need (the reach margin, the ball-joint
-// angle itself; the cone test uses cosines either way). Callers pass a constant, so the dead
-// branch compiles out.
-fn evaluate(robot: Robot, p: vec3<f32>, full: bool) -> Sample {
-    return evaluate_roots(robot, p, leg_roots(robot, p), full);
-}
-
-// `evaluate` from the legs' roots, for a kernel that has already computed them.
-fn evaluate_roots(robot: Robot, p: vec3<f32>, roots: array<LegRoot, 3>, full: bool) -> Sample {
-    let prepared = prepare_roots(robot, p, roots, full);
-    if (prepared.sample.reasons != 0u) {
-        return prepared.sample;
-    }
-    let r = prepared.rows;
-    return with_singular_values(prepared.sample, sigma_extremes(r[0], r[1], r[2]));
-}
-
-// `evaluate` of two positions, their singular values computed side by side
-// (sigma_extremes_pair): each result is bit for bit evaluate's.
-fn evaluate_pair(robot: Robot, p0: vec3<f32>, p1: vec3<f32>, full: bool) -> array<Sample, 2> {
-    let e0 = prepare_roots(robot, p0, leg_roots(robot, p0), full);
-    let e1 = prepare_roots(robot, p1, leg_roots(robot, p1), full);
-    let sigma = sigma_extremes_pair(e0.rows, e1.rows);
-    var out = array<Sample, 2>(e0.sample, e1.sample);
-    if (e0.sample.reasons == 0u) {
-        out[0] = with_singular_values(e0.sample, sigma.xy);
-    }
-    if (e1.sample.reasons == 0u) {
-        out[1] = with_singular_values(e1.sample, sigma.zw);
-    }
-    return out;
-}
-
-// A sample up to its singular values, and the rows of its Jacobian in deg/mm (the identity
-// when the sample is unreachable, so that an SVD run on them anyway stays finite).
-struct Prepared {
-    sample: Sample,
-    rows: array<vec3<f32>, 3>,
-}
-
-fn with_singular_values(sample: Sample, sigma: vec2<f32>) -> Sample {
-    var s = sample;
-    s.sigma_max = sigma.x;
-    s.sigma_min = sigma.y;
-    s.lci = select(0.0, sigma.y / sigma.x, sigma.x > 0.0);
-    return s;
-}
 
 // The reach margin (rotary_metrics::evaluate), mm, defined at every sample: per leg the
 // no-root term, L_a·(h − |Δ|) at the root (at its D → 0 limit where D < 0), with a cone

@@ -6,6 +6,8 @@
 //! list, and the bench.
 
 pub mod bench;
+mod bench_host;
+mod bench_rows;
 mod ceiling;
 mod columns;
 mod context;

@@ -5,6 +5,7 @@
 #import constants
 #import svd
 #import evaluate
+#import spheres
 
 // The robot's parameters (RobotParams in crates/gpu/src/params.rs; layout-tested).
 struct Robot {
@@ -249,28 +250,12 @@ fn forward(robot: Robot, q: vec3<f32>) -> Forward {
     let c2 = sphere_centre(robot, 2u, q.z);
     // f32 resolves lengths to about 1e-7 of the scale; closer than 1e-6 is degenerate.
     let scale = robot.rod_length + abs(robot.pivot_offset) + abs(q.x) + abs(q.y) + abs(q.z);
-    let e21 = c1 - c0;
-    let d = length(e21);
-    let e31 = c2 - c0;
-    let ex = e21 / d;
-    let i = dot(ex, e31);
-    let ey_raw = e31 - i * ex;
-    let j = length(ey_raw);
-    if (d <= 1e-6 * scale || j <= 1e-6 * scale) {
-        out.status = FK_DEGENERATE;
+    let hit = three_spheres(c0, c1, c2, robot.rod_length, scale);
+    if (hit.status != FK_OK) {
+        out.status = hit.status;
         return out;
     }
-    let ey = ey_raw / j;
-    let ez = cross(ex, ey);
-    let x = 0.5 * d;
-    let y = (i * i + j * j) / (2.0 * j) - (i / j) * x;
-    let height_squared = robot.rod_length * robot.rod_length - x * x - y * y;
-    if (height_squared < 0.0) {
-        out.status = FK_NO_INTERSECTION;
-        return out;
-    }
-    let up = select(-ez, ez, ez.z >= 0.0);
-    let p = c0 + x * ex + y * ey + sqrt(height_squared) * up;
+    let p = hit.p;
     out.p = p;
     let inv_rod = 1.0 / robot.rod_length;
     let u0 = (p - c0) * inv_rod;

@@ -11,6 +11,7 @@ use crate::contract_wgsl;
 
 const SVD: &str = include_str!("../../../shaders/svd.wgsl");
 const EVALUATE: &str = include_str!("../../../shaders/evaluate.wgsl");
+const SPHERES: &str = include_str!("../../../shaders/spheres.wgsl");
 const KINEMATICS_LINEAR: &str = include_str!("../../../shaders/kinematics_linear.wgsl");
 const KINEMATICS_ROTARY: &str = include_str!("../../../shaders/kinematics_rotary.wgsl");
 const DYNAMICS_LINEAR: &str = include_str!("../../../shaders/dynamics_linear.wgsl");
@@ -57,6 +58,7 @@ fn part(name: &str, architecture: Architecture) -> Option<String> {
         "dynamics_reductions" => contract_wgsl::dynamics_reductions(),
         "svd" => SVD.into(),
         "evaluate" => EVALUATE.into(),
+        "spheres" => SPHERES.into(),
         "kinematics" => match architecture {
             Architecture::LinearDelta => KINEMATICS_LINEAR.into(),
         },

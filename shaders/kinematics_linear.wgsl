@@ -3,6 +3,7 @@
 // legs' reach tests the summary kernel skips tiles with, and FK. One part per architecture;
 // kernels import it as `kinematics`.
 #import constants
+#import sample
 #import svd
 #import evaluate
 #import spheres
@@ -28,23 +29,7 @@ struct Robot {
     _pad1: f32,
 }
 
-// One evaluated sample: the record's fields (crates/map/src/contract: METRICS) by name.
-struct Sample {
-    q: vec3<f32>,
-    reasons: u32,
-    lci: f32,
-    sigma_max: f32,
-    sigma_min: f32,
-    t1: f32,
-    t2: f32,
-    ball_joint_deg: f32,
-    stroke_margin: f32,
-    reach_margin: f32,
-}
-
-fn reason_bit(leg: u32, kind: u32) -> u32 {
-    return 1u << (4u * leg + kind);
-}
+// `Sample` and `reason_bit` come from the contract (the `sample` part).
 
 // The seed's branch s = b − √D, in the form without cancellation when b > 0.
 // Returns (q, D); D < 0 means no real solution.

@@ -16,6 +16,7 @@
 // `atan2_precise` (2.6e-7 rad, about an ulp of π, on llvmpipe), once each, of arguments with
 // relative error O(ε). FK, given angles, has to take the built-in sin and cos.
 #import constants
+#import sample
 #import svd
 #import evaluate
 #import spheres
@@ -52,27 +53,7 @@ struct RotaryRobot {
 // The kernels name the architecture's parameters `Robot`.
 alias Robot = RotaryRobot;
 
-// One evaluated sample: the record's fields (crates/map/src/contract: METRICS) by name.
-struct Sample {
-    // Degrees where the leg has a root, 0 where not.
-    q: vec3<f32>,
-    reasons: u32,
-    lci: f32,
-    // deg/mm.
-    sigma_max: f32,
-    sigma_min: f32,
-    t1: f32,
-    t2: f32,
-    ball_joint_deg: f32,
-    // Degrees.
-    stroke_margin: f32,
-    // mm.
-    reach_margin: f32,
-}
-
-fn reason_bit(leg: u32, kind: u32) -> u32 {
-    return 1u << (4u * leg + kind);
-}
+// `Sample` and `reason_bit` come from the contract (the `sample` part).
 
 // One leg's root (rotary::leg_root and the slacks of rotary_metrics::leg_check).
 struct LegRoot {

@@ -54,6 +54,30 @@ pub fn constants() -> String {
     out
 }
 
+/// The `sample` part: `Sample`, one evaluated sample as every architecture's kinematics part
+/// returns it (the joint values, the reason bits, then each metric of [`METRICS`] by name, as
+/// the f64 `Sample`), and `reason_bit`. The units are the architecture's (DESIGN §3, §11).
+pub fn sample() -> String {
+    let mut out = String::from(
+        "// Written from crates/map/src/contract (METRICS): one evaluated sample, by name.
+         struct Sample {
+    // Joint values where the leg has a root, 0 where not.
+             q: vec3<f32>,
+    reasons: u32,
+",
+    );
+    for metric in METRICS {
+        let _ = writeln!(out, "    {}: f32,", metric.name);
+    }
+    out += "}
+
+fn reason_bit(leg: u32, kind: u32) -> u32 {
+    return 1u << (4u * leg + kind);
+}
+";
+    out
+}
+
 /// The `record` part: `write_columns`, which writes one full-map sample's values into the
 /// kernel's `samples` words column by column, as the map layer's arrays hold them
 /// ([`deltaspace_map::SlabColumns`]): the reason bits, each metric of [`METRICS`] (NaN where

@@ -52,6 +52,7 @@ pub const CONTROLLER_NONE: u32 = 2;
 fn part(name: &str, architecture: Architecture) -> Option<String> {
     Some(match name {
         "constants" => contract_wgsl::constants(),
+        "sample" => contract_wgsl::sample(),
         "record" => contract_wgsl::record(),
         "reductions" => contract_wgsl::reductions(),
         "dynamics_record" => contract_wgsl::dynamics_record(),

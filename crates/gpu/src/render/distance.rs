@@ -139,6 +139,7 @@ fn smooth_in(field: &mut Vec<f32>, dims: [usize; 3], work: &mut Passes) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::render::distance_transform::tests::scattered_seeds;
 
     #[test]
     fn the_half_level_lies_between_the_classes() {
@@ -154,19 +155,6 @@ mod tests {
             assert!(((at(19) + at(20)) / 2.0 - 0.5).abs() < 1e-4);
             assert!(at(18) > at(19) && at(21) < at(20), "it ramps");
         }
-    }
-
-    /// A field of `dims` with a few hundred pseudo-random seeds.
-    fn scattered_seeds(dims: [usize; 3]) -> Vec<bool> {
-        let mut state = 0x2545_f491u32;
-        (0..dims.iter().product::<usize>())
-            .map(|_| {
-                state ^= state << 13;
-                state ^= state >> 17;
-                state ^= state << 5;
-                state.is_multiple_of(97)
-            })
-            .collect()
     }
 
     /// The blurs line by line with index arithmetic, as they were written before the passes

@@ -106,7 +106,7 @@ pub fn squared_distance(seed: &[bool], dims: [usize; 3], passes: &mut Passes) ->
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
 
     #[test]
@@ -125,8 +125,9 @@ mod tests {
         assert_eq!(field[5 + 7 * (4 + 5 * 2)], 1.0);
     }
 
-    /// A field of `dims` with a few hundred pseudo-random seeds.
-    fn scattered_seeds(dims: [usize; 3]) -> Vec<bool> {
+    /// A field of `dims` with a few hundred pseudo-random seeds (distance.rs's tests use it
+    /// too).
+    pub(in crate::render) fn scattered_seeds(dims: [usize; 3]) -> Vec<bool> {
         let mut state = 0x2545_f491u32;
         (0..dims.iter().product::<usize>())
             .map(|_| {

@@ -15,7 +15,7 @@ fn bench_runs(extra: &[&str]) -> Vec<serde_json::Value> {
 fn bench_smoke() {
     let runs = bench_runs(&[]);
     let kinds: Vec<&str> = runs.iter().map(|r| r["kind"].as_str().unwrap()).collect();
-    for kind in ["cpu", "cpu_full", "cpu_ceiling"] {
+    for kind in ["cpu", "cpu_full", "cpu_ceiling", "memcpy", "decode", "first_touch"] {
         assert!(kinds.contains(&kind), "no {kind} run: {kinds:?}");
     }
     if std::env::var("DELTASPACE_REQUIRE_GPU").as_deref() == Ok("1") {
@@ -49,6 +49,9 @@ fn bench_smoke() {
                 assert!(run["op"].is_string(), "{run}");
             }
             "sweep" => assert!(run["designs_per_s"].as_f64().is_some_and(|v| v > 0.0)),
+            "memcpy" | "first_touch" => {
+                assert!(run["gbytes_per_s"].as_f64().is_some_and(|v| v > 0.0), "{run}")
+            }
             _ => {}
         }
     }

@@ -37,6 +37,7 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CommandError> {
     if !(1..=100).contains(&args.repeats) {
         return Err(CommandError::flag("--repeats", args.repeats, "1 ≤ R ≤ 100"));
     }
+    crate::keep_freed_memory();
     let (grid, rotary_grid, mut runs) = bench::run_igus(args.size, args.repeats, args.accel)?;
     if !args.no_main {
         // The other rows stand without it: a main command that fails is reported, not fatal.
@@ -127,8 +128,10 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CommandError> {
             (None, Some(fraction)) => extra += &format!(", {fraction:.2} of memcpy bandwidth"),
             _ => {}
         }
-        if let Some(gbytes) = run.gbytes_per_s {
-            extra += &format!(", {gbytes:.1} GB/s read + write");
+        match (run.gbytes_per_s, run.kind) {
+            (Some(gbytes), "first_touch") => extra += &format!(", {gbytes:.1} GB/s of fresh pages"),
+            (Some(gbytes), _) => extra += &format!(", {gbytes:.1} GB/s read + write"),
+            _ => {}
         }
         println!(
             "{kind:21} {:32} {:7} {:.4} s [{:.4}–{:.4}]  {rate}{extra}",

@@ -22,7 +22,9 @@ use deltaspace_model::{
 pub use crate::bench_rotary::{rotary_case, ROTARY_PRESET};
 pub use crate::bench_rows::{flops, stats, BenchRun, PathCounts};
 
-use crate::bench_host::{cpu_rows, decode_row, memcpy_row, READBACK_BYTES_PER_SAMPLE};
+use crate::bench_host::{
+    cpu_rows, decode_row, first_touch_row, memcpy_row, READBACK_BYTES_PER_SAMPLE,
+};
 use crate::bench_rotary;
 use crate::bench_rows::{map_run, timed, timed_each};
 use crate::ceiling::{Ceiling, CeilingOp};
@@ -262,6 +264,7 @@ pub fn run(
     );
     runs.push(memcpy);
     runs.push(decode);
+    runs.push(first_touch_row(samples, repeats)?);
     Ok(runs)
 }
 

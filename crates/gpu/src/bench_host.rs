@@ -8,12 +8,14 @@ use deltaspace_model::{GridSpec, Model};
 use crate::bench_rows::{map_run, timed, BenchRun, PathCounts};
 use crate::ceiling::CeilingOp;
 use crate::cpu_ceiling::CpuCeiling;
-use crate::memcpy_floor::MemcpyFloor;
+use crate::memcpy_floor::{first_touch, MemcpyFloor};
 
 /// The readback and decode alone, without a device: a full map's per-sample words (as the
-/// kernel leaves them in staging, warm) copied into fresh arrays by the very code that
-/// copies a slab (`columns::copy_samples`), first touch of the arrays' pages included, as a
-/// map pays it; `readback_memcpy_fraction` is its bytes per second over the memcpy floor's.
+/// kernel leaves them in staging, warm) copied into new arrays by the very code that
+/// copies a slab (`columns::copy_samples`); `readback_memcpy_fraction` is its bytes per
+/// second over the memcpy floor's. Like every map row, its arrays come from memory the
+/// process has freed before (the bench keeps freed memory, `deltaspace bench`); what fresh
+/// pages add is the [`first_touch_row`].
 pub(crate) fn decode_row(samples: u64, repeats: usize) -> Result<BenchRun, Error> {
     let words = deltaspace_map::sample_words(false, false);
     let staged: Vec<u8> = (0..samples as usize * words * 4)
@@ -40,6 +42,22 @@ pub(crate) fn decode_row(samples: u64, repeats: usize) -> Result<BenchRun, Error
         std::hint::black_box(&arrays);
         Ok(seconds)
     })?;
+    Ok(run)
+}
+
+/// The first touch of a full map's host bytes in fresh pages ([`first_touch`]): what a map
+/// run on its own (the `main` row, a new process) pays on top of the map rows, whose arrays
+/// reuse memory the process freed. `gbytes_per_s` is the bytes made resident per second.
+pub(crate) fn first_touch_row(samples: u64, repeats: usize) -> Result<BenchRun, MapError> {
+    let bytes = (samples * FULL_MAP_BYTES_PER_SAMPLE) as usize;
+    let adapter = format!("host memory, {} threads", rayon::current_num_threads());
+    let mut run = timed("first_touch", &adapter, "cpu", samples, repeats, || {
+        first_touch(bytes).ok_or(MapError::OutOfMemory {
+            what: "the first_touch row's mapping",
+            mib: (bytes as u64).div_ceil(1 << 20),
+        })
+    })?;
+    run.gbytes_per_s = Some(bytes as f64 / run.median_s / 1e9);
     Ok(run)
 }
 

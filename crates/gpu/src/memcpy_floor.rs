@@ -41,3 +41,55 @@ impl MemcpyFloor {
         seconds
     }
 }
+
+/// Bytes between the writes of [`first_touch`]: one a 4 KiB page.
+const PAGE: usize = 4096;
+
+/// Seconds to make `bytes` of fresh anonymous memory resident, on every thread: one write
+/// a page, with the huge-page advice the map's arrays get (`MapArrays`), the way a map's
+/// first writes meet its new arrays. The mapping is new and unmapped after, so the kernel
+/// must find and zero every page (where the machine hands freed memory back to its host,
+/// the host must supply it again). `None` where no mapping could be made (or off Linux).
+pub fn first_touch(bytes: usize) -> Option<f64> {
+    #[cfg(target_os = "linux")]
+    {
+        let bytes = bytes.max(PAGE);
+        // SAFETY: a new private anonymous mapping, checked for failure; nothing else sees it.
+        let ptr = unsafe {
+            libc::mmap(
+                std::ptr::null_mut(),
+                bytes,
+                libc::PROT_READ | libc::PROT_WRITE,
+                libc::MAP_PRIVATE | libc::MAP_ANONYMOUS,
+                -1,
+                0,
+            )
+        };
+        if ptr == libc::MAP_FAILED {
+            return None;
+        }
+        // SAFETY: the mapping was just made, `bytes` long; advice changes no contents.
+        unsafe { libc::madvise(ptr, bytes, libc::MADV_HUGEPAGE) };
+        let base = ptr as usize;
+        let started = std::time::Instant::now();
+        (0..bytes.div_ceil(PIECE))
+            .into_par_iter()
+            .for_each(|piece| {
+                let end = ((piece + 1) * PIECE).min(bytes);
+                for offset in (piece * PIECE..end).step_by(PAGE) {
+                    // SAFETY: offset < bytes, inside the mapping; each page is written by the one
+                    // thread that owns its piece.
+                    unsafe { std::ptr::write_volatile((base + offset) as *mut u8, 1) };
+                }
+            });
+        let seconds = started.elapsed().as_secs_f64();
+        // SAFETY: the mapping made above, unmapped once, after every write has returned.
+        unsafe { libc::munmap(ptr, bytes) };
+        Some(seconds)
+    }
+    #[cfg(not(target_os = "linux"))]
+    {
+        let _ = bytes;
+        None
+    }
+}

@@ -10,7 +10,7 @@ use deltaspace_model::{
     LaneSamples, Model, Point,
 };
 
-use crate::contract::{DynamicsRecord, MapDynamics};
+use crate::contract::{DynamicsRecord, MapDynamics, MetricLanes};
 use crate::{Evaluator, EvaluatorMemory, LayerStats, MapError, Slab, SlabColumns};
 
 /// Most samples one CPU slab holds, so that progress moves and a slab buffer (a check's)
@@ -71,6 +71,48 @@ fn tiles(grid: &GridSpec, k: u32) -> impl Iterator<Item = Tile> + '_ {
 /// layer needs only the tile's smallest r² (LayerStats::add_leg_failures).
 fn summary_skips(model: &Model, tile: &Tile) -> bool {
     model.ball_joint_cone_deg().is_none() && box_fails_a_leg(model, tile.lo, tile.hi)
+}
+
+/// What a slab asks beyond the contract's columns, sample by sample over `tile`'s lanes:
+/// the dynamics of each reachable sample (folded into `stats`, written where there are
+/// columns) and the round trip |FK(IK(p)) − p|.
+fn extras(
+    slab: &Slab,
+    tile: &Tile,
+    points: &LanePoints<TILE>,
+    lanes: &LaneSamples<TILE>,
+    stats: &mut LayerStats,
+    mut out: Option<&mut SlabColumns>,
+) {
+    let nx = slab.grid.nx();
+    let mut lane = 0;
+    for j in tile.iy[0]..=tile.iy[1] {
+        for i in tile.ix[0]..=tile.ix[1] {
+            let p = Point::new(points.x[lane], points.y[lane], points.z[lane]);
+            let index = (i + j * nx) as usize;
+            let sample = lanes.sample(lane);
+            lane += 1;
+            if let Some(dynamics) = &slab.dynamics {
+                let record = if sample.reachable {
+                    let values = dynamics.sample(slab.model, p);
+                    stats.dynamics.add(&values);
+                    DynamicsRecord::from_sample(&values)
+                } else {
+                    MapDynamics::none()
+                };
+                if let Some(out) = out.as_mut() {
+                    out.write_dynamics(index, &record);
+                }
+            }
+            if let (true, Some(out)) = (slab.roundtrip, out.as_mut()) {
+                let back = sample
+                    .reachable
+                    .then(|| sphere_intersection(slab.model, sample.q).ok())
+                    .flatten();
+                out.write_roundtrip(index, back.map(|back| (back - p).length() as f32));
+            }
+        }
+    }
 }
 
 /// Samples one batch of a design sweep holds (about a second on two cores).
@@ -139,59 +181,38 @@ impl Evaluator for CpuEvaluator {
         let evaluate_layer = |k: u32, mut out: Option<SlabColumns>| {
             let mut stats = LayerStats::default();
             let mut lanes = LaneSamples::<TILE>::default();
+            let mut metrics = MetricLanes::<TILE>::default();
+            let mut points = LanePoints::<TILE>::default();
             for tile in tiles(grid, k) {
                 let ([ix0, ix1], [iy0, iy1]) = (tile.ix, tile.iy);
                 if summary && summary_skips(model, &tile) {
                     stats.add_leg_failures(tile_min_r2(grid, tile.ix, tile.iy, k));
                     continue;
                 }
-                let mut points = LanePoints::<TILE>::default();
+                // Each coordinate as `grid.position` gives it, x once a column, y once a row.
+                let z = grid.layer_z(k);
+                let xs: [f64; TILE_X as usize] =
+                    std::array::from_fn(|c| grid.position(ix0 + c as u32, 0, k)[0]);
+                points.len = 0;
                 for j in iy0..=iy1 {
-                    for i in ix0..=ix1 {
-                        points.push(grid.position(i, j, k));
+                    let y = grid.position(0, j, k)[1];
+                    for &x in &xs[..=(ix1 - ix0) as usize] {
+                        points.push([x, y, z]);
                     }
                 }
                 evaluate_lanes(model, &points, needs, &mut lanes);
-                let mut lane = 0;
-                for j in iy0..=iy1 {
-                    for i in ix0..=ix1 {
-                        let p = [points.x[lane], points.y[lane], points.z[lane]];
-                        let index = (i + j * grid.nx()) as usize;
-                        let reasons = lanes.reasons[lane];
-                        let sample = (reasons == 0 || out.is_some()).then(|| lanes.sample(lane));
-                        lane += 1;
-                        let Some(sample) = sample else {
-                            stats.add_unreachable(reasons as u32, p[0] * p[0] + p[1] * p[1]);
-                            continue;
-                        };
-                        stats.add_sample(&sample, p, &slab.thresholds);
-                        if let Some(dynamics) = &slab.dynamics {
-                            let record = if sample.reachable {
-                                let values = dynamics.sample(model, Point::from_array(p));
-                                stats.dynamics.add(&values);
-                                DynamicsRecord::from_sample(&values)
-                            } else {
-                                MapDynamics::none()
-                            };
-                            if let Some(out) = out.as_mut() {
-                                out.write_dynamics(index, &record);
-                            }
-                        }
-                        let Some(out) = out.as_mut() else {
-                            continue;
-                        };
-                        out.write_sample(index, &sample);
-                        if slab.roundtrip {
-                            let back = sample
-                                .reachable
-                                .then(|| sphere_intersection(model, sample.q).ok())
-                                .flatten();
-                            out.write_roundtrip(
-                                index,
-                                back.map(|back| (back - Point::from_array(p)).length() as f32),
-                            );
-                        }
+                metrics.fill(&lanes, points.len);
+                stats.add_lanes(&metrics, &points, &slab.thresholds);
+                if let Some(out) = out.as_mut() {
+                    // Row by row: a row of the tile is a run of samples in the columns.
+                    let width = (ix1 - ix0 + 1) as usize;
+                    for (row, j) in (iy0..=iy1).enumerate() {
+                        let index = (ix0 + j * grid.nx()) as usize;
+                        out.write_lanes(index, &metrics, &lanes.q, row * width, width);
                     }
+                }
+                if slab.dynamics.is_some() || slab.roundtrip {
+                    extras(slab, &tile, &points, &lanes, &mut stats, out.as_mut());
                 }
             }
             stats

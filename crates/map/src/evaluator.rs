@@ -8,7 +8,7 @@
 
 use deltaspace_model::{GridSpec, Model, Sample};
 
-use crate::contract::{DynamicsRecord, MapArrays, MapDynamics, DYNAMICS, METRICS};
+use crate::contract::{DynamicsRecord, MapArrays, MapDynamics, MetricLanes, DYNAMICS, METRICS};
 use crate::{LayerStats, MapError, Thresholds};
 
 /// One slab request: layers `z_begin .. z_begin + layers` of `grid`.
@@ -144,6 +144,38 @@ impl<'a> SlabColumns<'a> {
         if let Some(joints) = &mut self.joints {
             for (column, q) in joints.iter_mut().zip(sample.q) {
                 column[index] = q as f32;
+            }
+        }
+    }
+
+    /// Writes lanes `from .. from + count` of `lanes` (and their joint values from `q`,
+    /// where the columns keep them) to samples `index .. index + count`, as
+    /// [`SlabColumns::write_sample`] would one by one, a column at a time.
+    pub fn write_lanes<const N: usize>(
+        &mut self,
+        index: usize,
+        lanes: &MetricLanes<N>,
+        q: &[[f64; N]; 3],
+        from: usize,
+        count: usize,
+    ) {
+        let reasons = &lanes.reasons[from..from + count];
+        self.reasons[index..index + count].copy_from_slice(reasons);
+        for ((column, values), decl) in self.metrics.iter_mut().zip(&lanes.values).zip(METRICS) {
+            let everywhere = decl.everywhere;
+            let column = &mut column[index..index + count];
+            // NaN through a mask of the bits, so that the loop holds no branch.
+            let nan = f32::NAN.to_bits();
+            for ((slot, &value), &bits) in column.iter_mut().zip(&values[from..]).zip(reasons) {
+                let keep = (((bits == 0) | everywhere) as u32).wrapping_neg();
+                *slot = f32::from_bits(((value as f32).to_bits() & keep) | (nan & !keep));
+            }
+        }
+        if let Some(joints) = &mut self.joints {
+            for (column, q) in joints.iter_mut().zip(q) {
+                for (slot, &q) in column[index..index + count].iter_mut().zip(&q[from..]) {
+                    *slot = q as f32;
+                }
             }
         }
     }

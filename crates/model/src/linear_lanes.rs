@@ -98,13 +98,46 @@ unsafe fn evaluate_lanes_avx2<const N: usize>(
     evaluate_lanes_body(model, points, needs, out)
 }
 
-/// Points gathered from a batch (structure of arrays), with the lane each came from.
+/// The lanes of a batch that stage 2 takes, in order (`lane[at]` for `at < len`).
 struct Gathered<const N: usize> {
     lane: [usize; N],
-    p: [[f64; N]; 3],
-    /// Each leg's travel: its root where it has one, else the vertex bᵢ.
-    travel: [[f64; N]; 3],
     len: usize,
+}
+
+/// Stage 2 over `len` points `p` (by axis) with each leg's travel `travel` (its root where
+/// it has one, else the vertex bᵢ): the rods, and the point's side of FK's plane.
+#[inline(always)]
+fn rods_and_side<const N: usize>(
+    model: &LinearModel,
+    len: usize,
+    p: [&[f64; N]; 3],
+    travel: &[[f64; N]; 3],
+    rods: &mut [[[f64; N]; 3]; 3],
+    on_fk_side: &mut [bool; N],
+    toward_fk: &mut [f64; N],
+) {
+    let rod = model.geometry.rod_length;
+    for at in 0..len {
+        let p = DVec3::new(p[0][at], p[1][at], p[2][at]);
+        let centre: [DVec3; 3] =
+            std::array::from_fn(|leg| model.sphere_centre(leg, travel[leg][at]));
+        let rod_of: [DVec3; 3] = std::array::from_fn(|leg| p - centre[leg]);
+        let det = rod_of[0].dot(rod_of[1].cross(rod_of[2]));
+        // z of n = (c₂−c₁)×(c₃−c₁): FK takes the root on the side of n whose z is positive.
+        let normal_z = (centre[1] - centre[0]).cross(centre[2] - centre[0]).z;
+        let scaled = det / (rod * rod);
+        toward_fk[at] = if normal_z >= 0.0 { scaled } else { -scaled };
+        on_fk_side[at] = if normal_z >= 0.0 {
+            det >= 0.0
+        } else {
+            det <= 0.0
+        };
+        for (leg, rod_vector) in rod_of.iter().enumerate() {
+            for (axis, value) in rod_vector.to_array().into_iter().enumerate() {
+                rods[leg][axis][at] = value;
+            }
+        }
+    }
 }
 
 #[inline(always)]
@@ -161,48 +194,46 @@ fn evaluate_lanes_body<const N: usize>(
     }
 
     // Stage 2: the rods, det[ρ₁ρ₂ρ₃] and FK's side where the points pass every leg (every
-    // point, for the reach margin).
+    // point, for the reach margin: then in place, without a copy).
     let mut gathered = Gathered {
         lane: [0; N],
-        p: [[0.0; N]; 3],
-        travel: [[0.0; N]; 3],
         len: 0,
     };
-    for lane in 0..len {
-        if needs.reach_margin || out.reasons[lane] == 0 {
-            let at = gathered.len;
-            gathered.lane[at] = lane;
-            (gathered.p[0][at], gathered.p[1][at], gathered.p[2][at]) =
-                (points.x[lane], points.y[lane], points.z[lane]);
-            for leg in 0..3 {
-                gathered.travel[leg][at] = travel[leg][lane];
-            }
-            gathered.len += 1;
-        }
-    }
     let mut rods = [[[0.0; N]; 3]; 3];
     let mut on_fk_side = [false; N];
     let mut toward_fk = [0.0; N];
-    for at in 0..gathered.len {
-        let p = DVec3::new(gathered.p[0][at], gathered.p[1][at], gathered.p[2][at]);
-        let centre: [DVec3; 3] =
-            std::array::from_fn(|leg| model.sphere_centre(leg, gathered.travel[leg][at]));
-        let rod_of: [DVec3; 3] = std::array::from_fn(|leg| p - centre[leg]);
-        let det = rod_of[0].dot(rod_of[1].cross(rod_of[2]));
-        // z of n = (c₂−c₁)×(c₃−c₁): FK takes the root on the side of n whose z is positive.
-        let normal_z = (centre[1] - centre[0]).cross(centre[2] - centre[0]).z;
-        let scaled = det / (rod * rod);
-        toward_fk[at] = if normal_z >= 0.0 { scaled } else { -scaled };
-        on_fk_side[at] = if normal_z >= 0.0 {
-            det >= 0.0
-        } else {
-            det <= 0.0
-        };
-        for (leg, rod_vector) in rod_of.iter().enumerate() {
-            for (axis, value) in rod_vector.to_array().into_iter().enumerate() {
-                rods[leg][axis][at] = value;
+    if needs.reach_margin {
+        for lane in 0..len {
+            gathered.lane[lane] = lane;
+        }
+        gathered.len = len;
+        let p = [&points.x, &points.y, &points.z];
+        rods_and_side(
+            model,
+            len,
+            p,
+            &travel,
+            &mut rods,
+            &mut on_fk_side,
+            &mut toward_fk,
+        );
+    } else {
+        let (mut p, mut passing_travel) = ([[0.0; N]; 3], [[0.0; N]; 3]);
+        for lane in 0..len {
+            if out.reasons[lane] == 0 {
+                let at = gathered.len;
+                gathered.lane[at] = lane;
+                (p[0][at], p[1][at], p[2][at]) = (points.x[lane], points.y[lane], points.z[lane]);
+                for leg in 0..3 {
+                    passing_travel[leg][at] = travel[leg][lane];
+                }
+                gathered.len += 1;
             }
         }
+        let p = [&p[0], &p[1], &p[2]];
+        let count = gathered.len;
+        let (rods, side) = (&mut rods, &mut on_fk_side);
+        rods_and_side(model, count, p, &passing_travel, rods, side, &mut toward_fk);
     }
     if needs.reach_margin {
         // Every lane was gathered, in order.

@@ -2,11 +2,12 @@
 //! evaluator sample by sample, and decoded from the GPU's `LayerAccum` words.
 
 use deltaspace_model::{
-    reason_bit, Sample, REASON_ABOVE_STROKE, REASON_BELOW_STROKE, REASON_NO_SOLUTION,
+    reason_bit, LanePoints, Sample, REASON_ABOVE_STROKE, REASON_BELOW_STROKE, REASON_NO_SOLUTION,
 };
 
 use super::decl::{LayerOp, Threshold, Thresholds};
 use super::dynamics::DynamicsStats;
+use super::lanes::MetricLanes;
 use super::{layer_reduction_index, LAYER_REDUCTIONS, METRICS};
 
 /// Values of one layer: one per reduction.
@@ -81,6 +82,33 @@ impl Default for LayerStats {
     }
 }
 
+/// Lanes folded side by side by [`extreme`].
+const EXTREME_LANES: usize = 8;
+
+/// `fold` (f64::min or f64::max) over `value(lane)` for lanes `0..len`, in
+/// [`EXTREME_LANES`] independent chains combined in a fixed order, so that the loop
+/// vectorises. The minimum or maximum of a set does not depend on the order it is taken in
+/// (a NaN is passed over either way), but for the sign of a zero among equal zeros.
+#[inline(always)]
+fn extreme(len: usize, fold: fn(f64, f64) -> f64, value: impl Fn(usize) -> f64) -> f64 {
+    let start = if fold(0.0, 1.0) == 0.0 {
+        f64::INFINITY
+    } else {
+        f64::NEG_INFINITY
+    };
+    let mut chains = [start; EXTREME_LANES];
+    let whole = len / EXTREME_LANES * EXTREME_LANES;
+    for base in (0..whole).step_by(EXTREME_LANES) {
+        for (chain, lane) in chains.iter_mut().zip(base..) {
+            *chain = fold(*chain, value(lane));
+        }
+    }
+    for lane in whole..len {
+        chains[0] = fold(chains[0], value(lane));
+    }
+    chains.into_iter().fold(start, fold)
+}
+
 fn threshold(thresholds: &Thresholds, which: Threshold) -> f64 {
     match which {
         Threshold::NearType1 => thresholds.near_type1,
@@ -112,6 +140,88 @@ impl LayerStats {
                 LayerOp::MinReachable { metric: m } => *value = value.min(metric(m)),
                 LayerOp::MaxReachable { metric: m } => *value = value.max(metric(m)),
                 LayerOp::CountUnreachableWith { .. } | LayerOp::MinUnreachableR2 => {}
+            }
+        }
+    }
+
+    /// Folds in a batch of samples, the lanes of `lanes` at `points`, as
+    /// [`LayerStats::add_sample`] would one lane after the other: each reduction sees the
+    /// lanes in order (its sums and extremes are the same bit for bit), but runs as one loop
+    /// across the lanes.
+    pub fn add_lanes<const N: usize>(
+        &mut self,
+        lanes: &MetricLanes<N>,
+        points: &LanePoints<N>,
+        thresholds: &Thresholds,
+    ) {
+        let len = lanes.len.min(points.len).min(N);
+        let reasons = &lanes.reasons[..len];
+        let metric = |index: usize| &lanes.values[index][..len];
+        // Branch-free loops with the value in a register: a count is added as one integer
+        // (the sum of as many ones, exactly: counts stay far below 2⁵³); a sum adds +0 where a
+        // lane is left out, which changes no sum of metrics in [0, 1], in lane order; an
+        // extreme is the same whatever the order (`extreme`).
+        for (index, reduction) in LAYER_REDUCTIONS.iter().enumerate() {
+            let value = &mut self.values[index];
+            match reduction.op {
+                LayerOp::CountReachable => {
+                    *value += reasons.iter().map(|&r| (r == 0) as usize).sum::<usize>() as f64
+                }
+                LayerOp::CountReachableBelow {
+                    metric: m,
+                    threshold: t,
+                } => {
+                    let below = threshold(thresholds, t);
+                    *value += reasons
+                        .iter()
+                        .zip(metric(m))
+                        .map(|(&r, &v)| ((r == 0) & (v < below)) as usize)
+                        .sum::<usize>() as f64
+                }
+                LayerOp::SumReachable { metric: m } => {
+                    let mut sum = *value;
+                    for (&r, &v) in reasons.iter().zip(metric(m)) {
+                        sum += if r == 0 { v } else { 0.0 };
+                    }
+                    *value = sum;
+                }
+                LayerOp::MinReachable { metric: m } => {
+                    let values = metric(m);
+                    *value = value.min(extreme(len, f64::min, |lane| {
+                        if reasons[lane] == 0 {
+                            values[lane]
+                        } else {
+                            f64::INFINITY
+                        }
+                    }));
+                }
+                LayerOp::MaxReachable { metric: m } => {
+                    let values = metric(m);
+                    *value = value.max(extreme(len, f64::max, |lane| {
+                        if reasons[lane] == 0 {
+                            values[lane]
+                        } else {
+                            f64::NEG_INFINITY
+                        }
+                    }));
+                }
+                LayerOp::CountUnreachableWith { bits } => {
+                    *value += reasons
+                        .iter()
+                        .map(|&r| (r as u32 & bits != 0) as usize)
+                        .sum::<usize>() as f64
+                }
+                LayerOp::MinUnreachableR2 => {
+                    let (x, y) = (&points.x, &points.y);
+                    *value = value.min(extreme(len, f64::min, |lane| {
+                        let r2 = x[lane] * x[lane] + y[lane] * y[lane];
+                        if reasons[lane] != 0 {
+                            r2
+                        } else {
+                            f64::INFINITY
+                        }
+                    }));
+                }
             }
         }
     }

@@ -13,6 +13,7 @@
 mod arrays;
 mod decl;
 mod dynamics;
+mod lanes;
 mod layer;
 
 pub use arrays::{ArrayDecl, ArrayKind, ArraySource, MapArrays, ZeroedError, ARRAYS};
@@ -21,6 +22,7 @@ pub use dynamics::{
     dynamics_index, DynamicsDecl, DynamicsRecord, DynamicsStats, Extreme, MapDynamics, DYNAMICS,
     DYNAMICS_WORDS,
 };
+pub use lanes::MetricLanes;
 pub use layer::{LayerStats, ACCUM_WORDS, LAYER_VALUES, SUM_SCALE};
 
 use deltaspace_model::{REASON_ASSEMBLY_MODE_BIT, REASON_BALL_JOINT};

@@ -47,21 +47,6 @@ fn main() -> ExitCode {
     }
 }
 
-/// From here on, freed memory stays with the process and the next allocations reuse it:
-/// no block gets its own mapping, and the heap is never trimmed. `deltaspace bench` calls
-/// it first, so that its rows time maps run one after another in one process (as its memcpy
-/// floor copies warm memory), not the kernel's page faults on fresh memory, which it times
-/// apart (the `first_touch` row): on this project's VM a fresh page costs up to 20× a warm
-/// one, because the VM hands freed memory back to its host (PERFORMANCE.md).
-pub(crate) fn keep_freed_memory() {
-    #[cfg(all(target_os = "linux", target_env = "gnu"))]
-    // SAFETY: mallopt only changes the allocator's policy for later allocations.
-    unsafe {
-        libc::mallopt(libc::M_MMAP_MAX, 0);
-        libc::mallopt(libc::M_TRIM_THRESHOLD, i32::MAX);
-    }
-}
-
 /// Allocations of 4 MiB and more come from their own mappings, whatever was freed before.
 /// glibc raises its mmap threshold each time it frees a mapped block (up to 32 MiB), after
 /// which large blocks come from the heap and stay resident once freed: after `map --mesh`

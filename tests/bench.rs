@@ -15,7 +15,14 @@ fn bench_runs(extra: &[&str]) -> Vec<serde_json::Value> {
 fn bench_smoke() {
     let runs = bench_runs(&[]);
     let kinds: Vec<&str> = runs.iter().map(|r| r["kind"].as_str().unwrap()).collect();
-    for kind in ["cpu", "cpu_full", "cpu_ceiling", "memcpy", "decode", "first_touch"] {
+    for kind in [
+        "cpu",
+        "cpu_full",
+        "cpu_ceiling",
+        "memcpy",
+        "decode",
+        "first_touch",
+    ] {
         assert!(kinds.contains(&kind), "no {kind} run: {kinds:?}");
     }
     if std::env::var("DELTASPACE_REQUIRE_GPU").as_deref() == Ok("1") {
@@ -50,7 +57,10 @@ fn bench_smoke() {
             }
             "sweep" => assert!(run["designs_per_s"].as_f64().is_some_and(|v| v > 0.0)),
             "memcpy" | "first_touch" => {
-                assert!(run["gbytes_per_s"].as_f64().is_some_and(|v| v > 0.0), "{run}")
+                assert!(
+                    run["gbytes_per_s"].as_f64().is_some_and(|v| v > 0.0),
+                    "{run}"
+                )
             }
             _ => {}
         }

@@ -30,6 +30,22 @@ pub struct BenchArgs {
     pub json: bool,
 }
 
+/// From here on, freed memory stays with the process and the next allocations reuse it:
+/// no block gets its own mapping, and the heap is never trimmed (after main.rs's fixed
+/// mmap threshold, which the other commands keep). The bench calls it first, so that its
+/// rows time maps run one after another in one process (as its memcpy floor copies warm
+/// memory), not the kernel's page faults on fresh memory, which it times apart (the
+/// `first_touch` row): on this project's VM a fresh page costs up to 20× a warm
+/// one, because the VM hands freed memory back to its host (PERFORMANCE.md).
+fn keep_freed_memory() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt only changes the allocator's policy for later allocations.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_MAX, 0);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, i32::MAX);
+    }
+}
+
 pub fn run(args: BenchArgs) -> Result<ExitCode, CommandError> {
     if !(2..=2048).contains(&args.size) {
         return Err(CommandError::flag("--size", args.size, "2 ≤ N ≤ 2048"));
@@ -37,7 +53,7 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CommandError> {
     if !(1..=100).contains(&args.repeats) {
         return Err(CommandError::flag("--repeats", args.repeats, "1 ≤ R ≤ 100"));
     }
-    crate::keep_freed_memory();
+    keep_freed_memory();
     let (grid, rotary_grid, mut runs) = bench::run_igus(args.size, args.repeats, args.accel)?;
     if !args.no_main {
         // The other rows stand without it: a main command that fails is reported, not fatal.

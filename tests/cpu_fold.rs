@@ -1,8 +1,8 @@
 //! The CPU evaluator folds and writes a tile's lanes a column at a time
 //! (`LayerStats::add_lanes`, `SlabColumns::write_lanes`): held here to the sample-by-sample
 //! forms it replaced (`add_sample` / `add_unreachable`, `write_sample`), bit for bit, over
-//! random batches with reachable and unreachable lanes, NaN metrics and partial batches;
-//! and shown to fail when a lane is moved.
+//! random batches with reachable and unreachable lanes (and batches wholly one or the
+//! other), NaN metrics and partial batches; and shown to fail when a lane is moved.
 
 use deltaspace_map::contract::{LayerStats, MetricLanes, Thresholds, METRICS};
 use deltaspace_map::SlabColumns;
@@ -107,7 +107,18 @@ fn the_lane_fold_is_the_sample_fold_bit_for_bit() {
         } else {
             N
         };
-        let (lanes, points) = batch(&mut rng, len);
+        let (mut lanes, points) = batch(&mut rng, len);
+        // Every fifth batch wholly reachable or wholly not, as most tiles are (the fold skips
+        // the reductions that cannot change there).
+        match round % 10 {
+            3 => lanes.reasons.fill(0),
+            8 => {
+                for reasons in &mut lanes.reasons {
+                    *reasons |= REASON_ASSEMBLY_MODE_BIT;
+                }
+            }
+            _ => {}
+        }
         // Two batches into one layer, as tiles are.
         let (more, more_points) = batch(&mut rng, N);
         let mut by_sample = fold_by_sample(&lanes, &points, &thresholds);

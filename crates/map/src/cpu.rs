@@ -11,7 +11,8 @@ use deltaspace_model::{
 };
 
 use crate::contract::{DynamicsRecord, MapDynamics, MetricLanes};
-use crate::{Evaluator, EvaluatorMemory, LayerStats, MapError, Slab, SlabColumns};
+use crate::cpu_band::{band_bytes, Band, BAND_ROW_SAMPLES};
+use crate::{Evaluator, EvaluatorMemory, LayerStats, MapError, Slab, SlabColumns, Thresholds};
 
 /// Most samples one CPU slab holds, so that progress moves and a slab buffer (a check's)
 /// stays bounded.
@@ -71,6 +72,86 @@ fn tiles(grid: &GridSpec, k: u32) -> impl Iterator<Item = Tile> + '_ {
 /// layer needs only the tile's smallest r² (LayerStats::add_leg_failures).
 fn summary_skips(model: &Model, tile: &Tile) -> bool {
     model.ball_joint_cone_deg().is_none() && box_fails_a_leg(model, tile.lo, tile.hi)
+}
+
+/// One tile's evaluated lanes, for [`fold_and_write`].
+struct Batch<'a> {
+    tile: &'a Tile,
+    lanes: &'a LaneSamples<TILE>,
+    points: &'a LanePoints<TILE>,
+    thresholds: &'a Thresholds,
+}
+
+/// Folds a tile's lanes into `stats` and writes them to `band` (a full map's), by way of
+/// `metrics`: the lane loops compiled for the widest vectors the CPU has, as the model's
+/// `evaluate_lanes` is, with the same values bit for bit (no fused multiply-add, so every
+/// operation rounds as in the baseline build).
+fn fold_and_write(
+    batch: &Batch,
+    metrics: &mut MetricLanes<TILE>,
+    stats: &mut LayerStats,
+    band: Option<(&mut SlabColumns, usize)>,
+) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F, checked just above.
+            return unsafe { fold_and_write_avx512(batch, metrics, stats, band) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { fold_and_write_avx2(batch, metrics, stats, band) };
+        }
+    }
+    fold_and_write_body(batch, metrics, stats, band)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn fold_and_write_avx512(
+    batch: &Batch,
+    metrics: &mut MetricLanes<TILE>,
+    stats: &mut LayerStats,
+    band: Option<(&mut SlabColumns, usize)>,
+) {
+    fold_and_write_body(batch, metrics, stats, band)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn fold_and_write_avx2(
+    batch: &Batch,
+    metrics: &mut MetricLanes<TILE>,
+    stats: &mut LayerStats,
+    band: Option<(&mut SlabColumns, usize)>,
+) {
+    fold_and_write_body(batch, metrics, stats, band)
+}
+
+#[inline(always)]
+fn fold_and_write_body(
+    batch: &Batch,
+    metrics: &mut MetricLanes<TILE>,
+    stats: &mut LayerStats,
+    band: Option<(&mut SlabColumns, usize)>,
+) {
+    let Batch {
+        tile,
+        lanes,
+        points,
+        thresholds,
+    } = *batch;
+    metrics.fill(lanes, points.len);
+    stats.add_lanes(metrics, points, thresholds);
+    if let Some((columns, at)) = band {
+        // Row by row: a row of the tile is a run of samples in the band's columns.
+        let ([ix0, ix1], [iy0, iy1]) = (tile.ix, tile.iy);
+        let width = (ix1 - ix0 + 1) as usize;
+        for row in 0..=(iy1 - iy0) as usize {
+            let index = at + row * BAND_ROW_SAMPLES;
+            columns.write_lanes(index, metrics, &lanes.q, row * width, width);
+        }
+    }
 }
 
 /// What a slab asks beyond the contract's columns, sample by sample over `tile`'s lanes:
@@ -154,10 +235,15 @@ impl Evaluator for CpuEvaluator {
         (MAX_SLAB_SAMPLES / grid.layer_len().max(1)).clamp(1, grid.nz() as u64) as u32
     }
 
-    /// Nothing beyond a few tiles' lanes per thread: the evaluator writes each sample's
-    /// values straight into the map's arrays.
-    fn host_memory(&self, _grid: &GridSpec, _with_samples: bool) -> EvaluatorMemory {
-        EvaluatorMemory::default()
+    /// A few tiles' lanes per thread, and for a map with samples a band per thread (about
+    /// 0.4 MiB: `band_bytes`), from which each sample's values are streamed into the map's
+    /// arrays.
+    fn host_memory(&self, _grid: &GridSpec, with_samples: bool) -> EvaluatorMemory {
+        let bands = rayon::current_num_threads() as u64 * band_bytes(TILE_Y as usize, true);
+        EvaluatorMemory {
+            during: if with_samples { bands } else { 0 },
+            after: 0,
+        }
     }
 
     fn evaluate_slab(
@@ -183,6 +269,11 @@ impl Evaluator for CpuEvaluator {
             let mut lanes = LaneSamples::<TILE>::default();
             let mut metrics = MetricLanes::<TILE>::default();
             let mut points = LanePoints::<TILE>::default();
+            // A full map's band of tiles, streamed to `out` when a tile does not continue it.
+            let nx = grid.nx() as usize;
+            let mut band = out
+                .as_ref()
+                .map(|_| Band::new(TILE_Y as usize, slab.joints));
             for tile in tiles(grid, k) {
                 let ([ix0, ix1], [iy0, iy1]) = (tile.ix, tile.iy);
                 if summary && summary_skips(model, &tile) {
@@ -201,19 +292,26 @@ impl Evaluator for CpuEvaluator {
                     }
                 }
                 evaluate_lanes(model, &points, needs, &mut lanes);
-                metrics.fill(&lanes, points.len);
-                stats.add_lanes(&metrics, &points, &slab.thresholds);
-                if let Some(out) = out.as_mut() {
-                    // Row by row: a row of the tile is a run of samples in the columns.
-                    let width = (ix1 - ix0 + 1) as usize;
-                    for (row, j) in (iy0..=iy1).enumerate() {
-                        let index = (ix0 + j * grid.nx()) as usize;
-                        out.write_lanes(index, &metrics, &lanes.q, row * width, width);
+                let batch = Batch {
+                    tile: &tile,
+                    lanes: &lanes,
+                    points: &points,
+                    thresholds: &slab.thresholds,
+                };
+                match (band.as_mut(), out.as_mut()) {
+                    (Some(band), Some(out)) => {
+                        let at = band.place(tile.ix, tile.iy, out, nx);
+                        let dest = Some((&mut band.columns(), at));
+                        fold_and_write(&batch, &mut metrics, &mut stats, dest);
                     }
+                    _ => fold_and_write(&batch, &mut metrics, &mut stats, None),
                 }
                 if slab.dynamics.is_some() || slab.roundtrip {
                     extras(slab, &tile, &points, &lanes, &mut stats, out.as_mut());
                 }
+            }
+            if let (Some(band), Some(out)) = (band.as_mut(), out.as_mut()) {
+                band.stream_to(out, nx);
             }
             stats
         };

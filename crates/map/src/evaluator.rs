@@ -151,6 +151,9 @@ impl<'a> SlabColumns<'a> {
     /// Writes lanes `from .. from + count` of `lanes` (and their joint values from `q`,
     /// where the columns keep them) to samples `index .. index + count`, as
     /// [`SlabColumns::write_sample`] would one by one, a column at a time.
+    // Inlined, so that it is compiled for the vectors of its caller (the CPU evaluator's
+    // AVX-512 and AVX2 builds).
+    #[inline(always)]
     pub fn write_lanes<const N: usize>(
         &mut self,
         index: usize,

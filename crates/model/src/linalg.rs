@@ -41,16 +41,36 @@ pub fn singular_values3_lanes<const W: usize>(rows: &mut RowLanes<W>) -> [[f64; 
             break;
         }
     }
-    std::array::from_fn(|lane| {
-        let length = |r: usize| row(rows, r, lane).length();
-        let mut sigma = [length(0), length(1), length(2)];
-        sigma.sort_by(|a, b| b.total_cmp(a));
-        sigma
-    })
+    let mut sigma = [[0.0; 3]; W];
+    for (lane, sigma) in sigma.iter_mut().enumerate() {
+        let length = |r: usize| {
+            let row = &rows[r];
+            DVec3::new(row[0][lane], row[1][lane], row[2][lane]).length()
+        };
+        *sigma = sorted_descending([length(0), length(1), length(2)]);
+    }
+    sigma
 }
 
-fn row<const W: usize>(rows: &RowLanes<W>, r: usize, lane: usize) -> DVec3 {
-    DVec3::new(rows[r][0][lane], rows[r][1][lane], rows[r][2][lane])
+/// `values` in descending [`f64::total_cmp`] order, by three branch-free exchanges on the
+/// total order's integer keys, so that the loop over lanes vectorises.
+#[inline(always)]
+fn sorted_descending([a, b, c]: [f64; 3]) -> [f64; 3] {
+    let key = |x: f64| {
+        let bits = x.to_bits() as i64;
+        bits ^ (((bits >> 63) as u64) >> 1) as i64
+    };
+    let exchange = |hi: f64, lo: f64| {
+        if key(lo) > key(hi) {
+            (lo, hi)
+        } else {
+            (hi, lo)
+        }
+    };
+    let (a, b) = exchange(a, b);
+    let (b, c) = exchange(b, c);
+    let (a, b) = exchange(a, b);
+    [a, b, c]
 }
 
 /// One Jacobi rotation making rows `a` and `b` of each lane orthogonal (`a[c][lane]` is
@@ -95,4 +115,62 @@ fn orthogonalise_pair<const W: usize>(a: &mut [[f64; W]; 3], b: &mut [[f64; W]; 
         }
     }
     true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sorted_descending;
+
+    /// Triples of ordinary and special values, each with its sort by `total_cmp`.
+    fn triples() -> Vec<[f64; 3]> {
+        let values = [
+            0.0,
+            -0.0,
+            1.5,
+            1.5,
+            -2.0,
+            f64::INFINITY,
+            f64::NAN,
+            -f64::NAN,
+            3e-300,
+            7.25,
+        ];
+        let mut out = Vec::new();
+        for &a in &values {
+            for &b in &values {
+                for &c in &values {
+                    out.push([a, b, c]);
+                }
+            }
+        }
+        out
+    }
+
+    fn bits(values: [f64; 3]) -> [u64; 3] {
+        values.map(f64::to_bits)
+    }
+
+    #[test]
+    fn the_exchanges_sort_as_total_cmp_does() {
+        for triple in triples() {
+            let mut expected = triple;
+            expected.sort_by(|a, b| b.total_cmp(a));
+            assert_eq!(
+                bits(sorted_descending(triple)),
+                bits(expected),
+                "{triple:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_sort_check_can_fail() {
+        let ascending = |mut t: [f64; 3]| {
+            t.sort_by(|a, b| a.total_cmp(b));
+            t
+        };
+        assert!(triples()
+            .into_iter()
+            .any(|t| bits(sorted_descending(t)) != bits(ascending(t))));
+    }
 }

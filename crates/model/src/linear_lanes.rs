@@ -70,6 +70,19 @@ pub(crate) fn evaluate_lanes<const N: usize>(
             return unsafe { evaluate_lanes_avx2(model, points, needs, out) };
         }
     }
+    evaluate_lanes_baseline(model, points, needs, out)
+}
+
+/// The baseline build, out of line, so that the dispatch above keeps a small stack frame (the
+/// body's lanes are tens of KiB of locals, which a call through here would otherwise touch
+/// twice).
+#[inline(never)]
+fn evaluate_lanes_baseline<const N: usize>(
+    model: &LinearModel,
+    points: &LanePoints<N>,
+    needs: LaneNeeds,
+    out: &mut LaneSamples<N>,
+) {
     evaluate_lanes_body(model, points, needs, out)
 }
 
@@ -117,6 +130,8 @@ fn rods_and_side<const N: usize>(
     toward_fk: &mut [f64; N],
 ) {
     let rod = model.geometry.rod_length;
+    // A multiplication by the reciprocal, not a division, in the loop (a constant divisor).
+    let inverse_rod_squared = 1.0 / (rod * rod);
     for at in 0..len {
         let p = DVec3::new(p[0][at], p[1][at], p[2][at]);
         let centre: [DVec3; 3] =
@@ -125,7 +140,7 @@ fn rods_and_side<const N: usize>(
         let det = rod_of[0].dot(rod_of[1].cross(rod_of[2]));
         // z of n = (c₂−c₁)×(c₃−c₁): FK takes the root on the side of n whose z is positive.
         let normal_z = (centre[1] - centre[0]).cross(centre[2] - centre[0]).z;
-        let scaled = det / (rod * rod);
+        let scaled = det * inverse_rod_squared;
         toward_fk[at] = if normal_z >= 0.0 { scaled } else { -scaled };
         on_fk_side[at] = if normal_z >= 0.0 {
             det >= 0.0
@@ -292,6 +307,8 @@ fn legs<const N: usize, const CONE: bool, const MARGIN: bool>(
         reason_bit(leg, REASON_ABOVE_STROKE),
         reason_bit(leg, REASON_BALL_JOINT),
     );
+    // Multiplications by the reciprocals, not divisions, in the loop (constant divisors).
+    let (inverse_rod, inverse_two_rod) = (1.0 / rod, 1.0 / (2.0 * rod));
     let mut passing = 0usize;
     for lane in 0..len {
         let p = DVec3::new(points.x[lane], points.y[lane], points.z[lane]);
@@ -314,12 +331,12 @@ fn legs<const N: usize, const CONE: bool, const MARGIN: bool>(
         bits |= if solved && q < stroke_min { below } else { 0 };
         bits |= if solved && q > stroke_max { above } else { 0 };
         let mut leg_margin = margin[lane]
-            .min(discriminant / (2.0 * rod))
+            .min(discriminant * inverse_two_rod)
             .min(s - stroke_min)
             .min(stroke_max - s);
         if CONE {
             // The cone compares cosines (|ρ| = L on a solved leg).
-            let cos_home = (p - model.sphere_centre(leg, s)).dot(home) / rod;
+            let cos_home = (p - model.sphere_centre(leg, s)).dot(home) * inverse_rod;
             bits |= if solved && cos_home < limit_cos {
                 ball_joint
             } else {
@@ -350,22 +367,8 @@ fn metrics<const N: usize, const W: usize>(
     out: &mut LaneSamples<N>,
 ) {
     let (stroke_min, stroke_max) = model.stroke();
-    let rod_at =
-        |leg: usize, at: usize| DVec3::new(rods[leg][0][at], rods[leg][1][at], rods[leg][2][at]);
-    // Lanes past the chunk hold the identity, which no sweep rotates.
-    let mut rows: RowLanes<W> =
-        std::array::from_fn(|r| std::array::from_fn(|c| [if r == c { 1.0 } else { 0.0 }; W]));
-    for (w, &at) in chunk.iter().enumerate() {
-        for (leg, row) in rows.iter_mut().enumerate() {
-            let rod = rod_at(leg, at);
-            let jacobian_row = rod / rod.dot(model.rail[leg]);
-            for (axis, value) in jacobian_row.to_array().into_iter().enumerate() {
-                row[axis][w] = value;
-            }
-        }
-    }
-    let sigma = singular_values3_lanes(&mut rows);
-    // The rods of the chunk by lanes, for the loops across it.
+    // The rods of the chunk by lanes, for the loops across it (lanes past the chunk hold
+    // zero rods).
     let mut rod_lanes = [[[0.0; W]; 3]; 3];
     for (w, &at) in chunk.iter().enumerate() {
         for leg in 0..3 {
@@ -374,6 +377,25 @@ fn metrics<const N: usize, const W: usize>(
             }
         }
     }
+    // Row i of J = ρᵢ/(ρᵢ·aᵢ), across the chunk; lanes past it hold the identity, which no
+    // sweep rotates.
+    let mut rows: RowLanes<W> = [[[0.0; W]; 3]; 3];
+    for (leg, row) in rows.iter_mut().enumerate() {
+        let rail = model.rail[leg];
+        let rod = &rod_lanes[leg];
+        for w in 0..W {
+            let along = rod[0][w] * rail.x + rod[1][w] * rail.y + rod[2][w] * rail.z;
+            for axis in 0..3 {
+                let identity = if axis == leg { 1.0 } else { 0.0 };
+                row[axis][w] = if w < chunk.len() {
+                    rod[axis][w] / along
+                } else {
+                    identity
+                };
+            }
+        }
+    }
+    let sigma = singular_values3_lanes(&mut rows);
     let (mut t1, mut t2, mut ball_joint_deg) = ([0.0; W], [0.0; W], [0.0; W]);
     for w in 0..W {
         let rod: [DVec3; 3] = std::array::from_fn(|leg| {
@@ -401,10 +423,11 @@ fn metrics<const N: usize, const W: usize>(
                     rod_lanes[leg][1][w],
                     rod_lanes[leg][2][w],
                 );
+                // The widest has the smallest ρ·ĥ (= L cos θ: no division needed to compare).
                 let home = model.home_rod_dir[leg];
-                let cos_home = rod.dot(home) / model.geometry.rod_length;
-                if cos_home < widest.0 {
-                    widest = (cos_home, rod, home);
+                let along_home = rod.dot(home);
+                if along_home < widest.0 {
+                    widest = (along_home, rod, home);
                 }
             }
             ball_joint_deg[w] = rod_angle_deg(widest.1, widest.2);

@@ -11,7 +11,9 @@ use super::METRICS;
 const METRIC_COUNT: usize = METRICS.len();
 
 /// The metrics of a batch's lanes, `values[metric][lane]` (metrics in [`METRICS`] order), with
-/// each lane's reason bits.
+/// each lane's reason bits. A metric not defined `everywhere` holds its value at the reachable
+/// lanes only: what it holds at an unreachable lane is unspecified (every user masks it by the
+/// reasons).
 pub struct MetricLanes<const N: usize> {
     pub values: [[f64; N]; METRIC_COUNT],
     pub reasons: [u16; N],
@@ -30,19 +32,23 @@ impl<const N: usize> Default for MetricLanes<N> {
 }
 
 impl<const N: usize> MetricLanes<N> {
-    /// Lanes `0..len` of `lanes`, through each metric's accessor.
+    /// Lanes `0..len` of `lanes`, through each metric's accessor: where none is reachable (a
+    /// tile outside the workspace), only the metrics defined `everywhere`.
     // Inlined, so that the table's loop unrolls inside the lane loop and each accessor
     // becomes a load.
     #[inline(always)]
     pub fn fill(&mut self, lanes: &LaneSamples<N>, len: usize) {
         let len = len.min(N);
+        self.reasons[..len].copy_from_slice(&lanes.reasons[..len]);
+        self.len = len;
+        let every_metric = self.reasons[..len].contains(&0);
         for lane in 0..len {
             let sample = lanes.sample(lane);
             for (metric, decl) in METRICS.iter().enumerate() {
-                self.values[metric][lane] = (decl.of)(&sample);
+                if every_metric || decl.everywhere {
+                    self.values[metric][lane] = (decl.of)(&sample);
+                }
             }
         }
-        self.reasons[..len].copy_from_slice(&lanes.reasons[..len]);
-        self.len = len;
     }
 }

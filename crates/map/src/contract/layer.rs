@@ -85,26 +85,37 @@ impl Default for LayerStats {
 /// Lanes folded side by side by [`extreme`].
 const EXTREME_LANES: usize = 8;
 
-/// `fold` (f64::min or f64::max) over `value(lane)` for lanes `0..len`, in
-/// [`EXTREME_LANES`] independent chains combined in a fixed order, so that the loop
-/// vectorises. The minimum or maximum of a set does not depend on the order it is taken in
-/// (a NaN is passed over either way), but for the sign of a zero among equal zeros.
+/// `fold` (f64::min or f64::max) over the `values` whose lanes are reachable (`reachable`)
+/// or unreachable (else) by `reasons`, in [`EXTREME_LANES`] independent chains combined in a
+/// fixed order, so that the loop vectorises (plain loads, each lane left out as ±∞). The
+/// minimum or maximum of a set does not depend on the order it is taken in (a NaN is passed
+/// over either way), but for the sign of a zero among equal zeros.
 #[inline(always)]
-fn extreme(len: usize, fold: fn(f64, f64) -> f64, value: impl Fn(usize) -> f64) -> f64 {
+fn extreme(values: &[f64], reasons: &[u16], reachable: bool, fold: fn(f64, f64) -> f64) -> f64 {
     let start = if fold(0.0, 1.0) == 0.0 {
         f64::INFINITY
     } else {
         f64::NEG_INFINITY
     };
     let mut chains = [start; EXTREME_LANES];
-    let whole = len / EXTREME_LANES * EXTREME_LANES;
-    for base in (0..whole).step_by(EXTREME_LANES) {
-        for (chain, lane) in chains.iter_mut().zip(base..) {
-            *chain = fold(*chain, value(lane));
+    let (mut values, mut reasons) = (
+        values.chunks_exact(EXTREME_LANES),
+        reasons.chunks_exact(EXTREME_LANES),
+    );
+    let counted = |value: f64, reasons: u16| {
+        if (reasons == 0) == reachable {
+            value
+        } else {
+            start
+        }
+    };
+    for (values, reasons) in (&mut values).zip(&mut reasons) {
+        for ((chain, &value), &bits) in chains.iter_mut().zip(values).zip(reasons) {
+            *chain = fold(*chain, counted(value, bits));
         }
     }
-    for lane in whole..len {
-        chains[0] = fold(chains[0], value(lane));
+    for (&value, &bits) in values.remainder().iter().zip(reasons.remainder()) {
+        chains[0] = fold(chains[0], counted(value, bits));
     }
     chains.into_iter().fold(start, fold)
 }
@@ -148,6 +159,9 @@ impl LayerStats {
     /// [`LayerStats::add_sample`] would one lane after the other: each reduction sees the
     /// lanes in order (its sums and extremes are the same bit for bit), but runs as one loop
     /// across the lanes.
+    // Inlined, so that it is compiled for the vectors of its caller (the CPU evaluator's
+    // AVX-512 and AVX2 builds).
+    #[inline(always)]
     pub fn add_lanes<const N: usize>(
         &mut self,
         lanes: &MetricLanes<N>,
@@ -161,12 +175,28 @@ impl LayerStats {
         // (the sum of as many ones, exactly: counts stay far below 2⁵³); a sum adds +0 where a
         // lane is left out, which changes no sum of metrics in [0, 1], in lane order; an
         // extreme is the same whatever the order (`extreme`).
+        //
+        // A reduction over reachable lanes changes nothing where none is (it adds 0, +0 or
+        // takes an extreme with ±∞), and one over unreachable lanes nothing where every lane
+        // is reachable: most tiles are one or the other, so each skips what cannot change.
+        let reachable = reasons.iter().map(|&r| (r == 0) as usize).sum::<usize>();
+        let (any_reachable, any_unreachable) = (reachable > 0, reachable < len);
         for (index, reduction) in LAYER_REDUCTIONS.iter().enumerate() {
             let value = &mut self.values[index];
+            let over_unreachable = matches!(
+                reduction.op,
+                LayerOp::CountUnreachableWith { .. } | LayerOp::MinUnreachableR2
+            );
+            let can_change = if over_unreachable {
+                any_unreachable
+            } else {
+                any_reachable
+            };
+            if !can_change {
+                continue;
+            }
             match reduction.op {
-                LayerOp::CountReachable => {
-                    *value += reasons.iter().map(|&r| (r == 0) as usize).sum::<usize>() as f64
-                }
+                LayerOp::CountReachable => *value += reachable as f64,
                 LayerOp::CountReachableBelow {
                     metric: m,
                     threshold: t,
@@ -186,24 +216,10 @@ impl LayerStats {
                     *value = sum;
                 }
                 LayerOp::MinReachable { metric: m } => {
-                    let values = metric(m);
-                    *value = value.min(extreme(len, f64::min, |lane| {
-                        if reasons[lane] == 0 {
-                            values[lane]
-                        } else {
-                            f64::INFINITY
-                        }
-                    }));
+                    *value = value.min(extreme(metric(m), reasons, true, f64::min))
                 }
                 LayerOp::MaxReachable { metric: m } => {
-                    let values = metric(m);
-                    *value = value.max(extreme(len, f64::max, |lane| {
-                        if reasons[lane] == 0 {
-                            values[lane]
-                        } else {
-                            f64::NEG_INFINITY
-                        }
-                    }));
+                    *value = value.max(extreme(metric(m), reasons, true, f64::max))
                 }
                 LayerOp::CountUnreachableWith { bits } => {
                     *value += reasons
@@ -213,14 +229,9 @@ impl LayerStats {
                 }
                 LayerOp::MinUnreachableR2 => {
                     let (x, y) = (&points.x, &points.y);
-                    *value = value.min(extreme(len, f64::min, |lane| {
-                        let r2 = x[lane] * x[lane] + y[lane] * y[lane];
-                        if reasons[lane] != 0 {
-                            r2
-                        } else {
-                            f64::INFINITY
-                        }
-                    }));
+                    let r2: [f64; N] =
+                        std::array::from_fn(|lane| x[lane] * x[lane] + y[lane] * y[lane]);
+                    *value = value.min(extreme(&r2[..len], reasons, false, f64::min));
                 }
             }
         }

@@ -6,12 +6,12 @@
 use rayon::prelude::*;
 
 use deltaspace_model::{
-    box_fails_a_leg, evaluate_lanes, sphere_intersection, GridSpec, LaneNeeds, LanePoints,
-    LaneSamples, Model, Point,
+    box_fails_a_leg, evaluate_lanes_in, sphere_intersection, GridSpec, LaneNeeds, LanePoints,
+    LaneSamples, LaneWork, Model, Point,
 };
 
 use crate::contract::{DynamicsRecord, MapDynamics, MetricLanes};
-use crate::cpu_band::{band_bytes, Band, BAND_ROW_SAMPLES};
+use crate::cpu_band::{band_bytes, Band};
 use crate::{Evaluator, EvaluatorMemory, LayerStats, MapError, Slab, SlabColumns, Thresholds};
 
 /// Most samples one CPU slab holds, so that progress moves and a slab buffer (a check's)
@@ -90,7 +90,7 @@ fn fold_and_write(
     batch: &Batch,
     metrics: &mut MetricLanes<TILE>,
     stats: &mut LayerStats,
-    band: Option<(&mut SlabColumns, usize)>,
+    band: Option<(&mut SlabColumns, [usize; 2])>,
 ) {
     #[cfg(target_arch = "x86_64")]
     {
@@ -112,7 +112,7 @@ unsafe fn fold_and_write_avx512(
     batch: &Batch,
     metrics: &mut MetricLanes<TILE>,
     stats: &mut LayerStats,
-    band: Option<(&mut SlabColumns, usize)>,
+    band: Option<(&mut SlabColumns, [usize; 2])>,
 ) {
     fold_and_write_body(batch, metrics, stats, band)
 }
@@ -123,7 +123,7 @@ unsafe fn fold_and_write_avx2(
     batch: &Batch,
     metrics: &mut MetricLanes<TILE>,
     stats: &mut LayerStats,
-    band: Option<(&mut SlabColumns, usize)>,
+    band: Option<(&mut SlabColumns, [usize; 2])>,
 ) {
     fold_and_write_body(batch, metrics, stats, band)
 }
@@ -133,7 +133,7 @@ fn fold_and_write_body(
     batch: &Batch,
     metrics: &mut MetricLanes<TILE>,
     stats: &mut LayerStats,
-    band: Option<(&mut SlabColumns, usize)>,
+    band: Option<(&mut SlabColumns, [usize; 2])>,
 ) {
     let Batch {
         tile,
@@ -143,12 +143,12 @@ fn fold_and_write_body(
     } = *batch;
     metrics.fill(lanes, points.len);
     stats.add_lanes(metrics, points, thresholds);
-    if let Some((columns, at)) = band {
+    if let Some((columns, [at, stride])) = band {
         // Row by row: a row of the tile is a run of samples in the band's columns.
         let ([ix0, ix1], [iy0, iy1]) = (tile.ix, tile.iy);
         let width = (ix1 - ix0 + 1) as usize;
         for row in 0..=(iy1 - iy0) as usize {
-            let index = at + row * BAND_ROW_SAMPLES;
+            let index = at + row * stride;
             columns.write_lanes(index, metrics, &lanes.q, row * width, width);
         }
     }
@@ -267,13 +267,14 @@ impl Evaluator for CpuEvaluator {
         let evaluate_layer = |k: u32, mut out: Option<SlabColumns>| {
             let mut stats = LayerStats::default();
             let mut lanes = LaneSamples::<TILE>::default();
+            let mut work = LaneWork::<TILE>::default();
             let mut metrics = MetricLanes::<TILE>::default();
             let mut points = LanePoints::<TILE>::default();
             // A full map's band of tiles, streamed to `out` when a tile does not continue it.
             let nx = grid.nx() as usize;
             let mut band = out
                 .as_ref()
-                .map(|_| Band::new(TILE_Y as usize, slab.joints));
+                .map(|_| Band::new(nx, TILE_Y as usize, slab.joints));
             for tile in tiles(grid, k) {
                 let ([ix0, ix1], [iy0, iy1]) = (tile.ix, tile.iy);
                 if summary && summary_skips(model, &tile) {
@@ -284,14 +285,15 @@ impl Evaluator for CpuEvaluator {
                 let z = grid.layer_z(k);
                 let xs: [f64; TILE_X as usize] =
                     std::array::from_fn(|c| grid.position(ix0 + c as u32, 0, k)[0]);
-                points.len = 0;
-                for j in iy0..=iy1 {
-                    let y = grid.position(0, j, k)[1];
-                    for &x in &xs[..=(ix1 - ix0) as usize] {
-                        points.push([x, y, z]);
-                    }
+                let width = (ix1 - ix0 + 1) as usize;
+                for (row, j) in (iy0..=iy1).enumerate() {
+                    let lanes = row * width..(row + 1) * width;
+                    points.x[lanes.clone()].copy_from_slice(&xs[..width]);
+                    points.y[lanes].fill(grid.position(0, j, k)[1]);
                 }
-                evaluate_lanes(model, &points, needs, &mut lanes);
+                points.len = (iy1 - iy0 + 1) as usize * width;
+                points.z[..points.len].fill(z);
+                evaluate_lanes_in(model, &points, needs, &mut lanes, &mut work);
                 let batch = Batch {
                     tile: &tile,
                     lanes: &lanes,
@@ -301,7 +303,8 @@ impl Evaluator for CpuEvaluator {
                 match (band.as_mut(), out.as_mut()) {
                     (Some(band), Some(out)) => {
                         let at = band.place(tile.ix, tile.iy, out, nx);
-                        let dest = Some((&mut band.columns(), at));
+                        let stride = band.stride();
+                        let dest = Some((&mut band.columns(), [at, stride]));
                         fold_and_write(&batch, &mut metrics, &mut stats, dest);
                     }
                     _ => fold_and_write(&batch, &mut metrics, &mut stats, None),

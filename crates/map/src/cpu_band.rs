@@ -24,16 +24,22 @@ pub(crate) struct Band {
     reasons: Vec<u16>,
     metrics: Vec<Vec<f32>>,
     joints: Option<[Vec<f32>; 3]>,
+    /// Samples from one of the band's rows to the next: the layer's row where that is at
+    /// most [`BAND_ROW_SAMPLES`], so that a band of whole rows is one run, as in the layer.
+    stride: usize,
     /// The layer's rows `rows[0]..rows[1]` and its samples `x[0]..x[1]` along them.
     rows: [u32; 2],
     x: [u32; 2],
 }
 
 impl Band {
-    /// An empty band of `rows` rows, with joint values if `joints`.
-    pub fn new(rows: usize, joints: bool) -> Self {
-        let samples = rows * BAND_ROW_SAMPLES;
+    /// An empty band of `rows` rows for a layer of rows of `nx`, with joint values if
+    /// `joints`.
+    pub fn new(nx: usize, rows: usize, joints: bool) -> Self {
+        let stride = nx.min(BAND_ROW_SAMPLES);
+        let samples = rows * stride;
         Band {
+            stride,
             reasons: vec![0; samples],
             metrics: vec![vec![0.0; samples]; METRICS.len()],
             joints: joints.then(|| std::array::from_fn(|_| vec![0.0; samples])),
@@ -45,12 +51,12 @@ impl Band {
     /// Room for the tile of samples `ix[0]..=ix[1]` × rows `iy[0]..=iy[1]`: the band grows
     /// by it where the tile continues it, else the band is first streamed to `out` (the
     /// layer's columns, rows of `nx`) and starts again at the tile. Returns the band's
-    /// sample where the tile's first row starts; its rows are [`BAND_ROW_SAMPLES`] apart.
+    /// sample where the tile's first row starts; its rows are [`Band::stride`] apart.
     pub fn place(&mut self, ix: [u32; 2], iy: [u32; 2], out: &mut SlabColumns, nx: usize) -> usize {
         let width = ix[1] - ix[0] + 1;
         let continues = self.rows == [iy[0], iy[1] + 1]
             && self.x[1] == ix[0]
-            && (self.x[1] - self.x[0] + width) as usize <= BAND_ROW_SAMPLES;
+            && (self.x[1] - self.x[0] + width) as usize <= self.stride;
         if !continues {
             self.stream_to(out, nx);
             (self.rows, self.x) = ([iy[0], iy[1] + 1], [ix[0]; 2]);
@@ -75,22 +81,35 @@ impl Band {
         }
     }
 
+    /// Samples from one of the band's rows to the next.
+    pub fn stride(&self) -> usize {
+        self.stride
+    }
+
     /// What the band holds, to its place in `out` (the layer's columns, rows of `nx`), every
-    /// column the band keeps, then fenced; the band is empty after.
+    /// column the band keeps, then fenced; the band is empty after. A band of whole rows goes
+    /// as one run a column (a row at a time, the lines where two rows meet would be written
+    /// twice, half by streaming stores).
     pub fn stream_to(&mut self, out: &mut SlabColumns, nx: usize) {
         let width = (self.x[1] - self.x[0]) as usize;
-        for (row, y) in (self.rows[0]..self.rows[1]).enumerate() {
-            let to = y as usize * nx + self.x[0] as usize..;
-            let from = row * BAND_ROW_SAMPLES..;
-            let run = |to: &mut [f32], from: &[f32]| stream_copy(&mut to[..width], &from[..width]);
+        let rows = (self.rows[1] - self.rows[0]) as usize;
+        let (runs, run) = if width == nx {
+            (1, rows * nx)
+        } else {
+            (rows, width)
+        };
+        for r in 0..runs {
+            let to = (self.rows[0] as usize + r) * nx + self.x[0] as usize..;
+            let from = r * self.stride..;
+            let copy = |to: &mut [f32], from: &[f32]| stream_copy(&mut to[..run], &from[..run]);
             let reasons = &mut out.reasons[to.clone()];
-            stream_copy(&mut reasons[..width], &self.reasons[from.clone()][..width]);
+            stream_copy(&mut reasons[..run], &self.reasons[from.clone()][..run]);
             for (to_column, from_column) in out.metrics.iter_mut().zip(&self.metrics) {
-                run(&mut to_column[to.clone()], &from_column[from.clone()]);
+                copy(&mut to_column[to.clone()], &from_column[from.clone()]);
             }
             if let (Some(to_q), Some(from_q)) = (out.joints.as_mut(), &self.joints) {
                 for (to_column, from_column) in to_q.iter_mut().zip(from_q) {
-                    run(&mut to_column[to.clone()], &from_column[from.clone()]);
+                    copy(&mut to_column[to.clone()], &from_column[from.clone()]);
                 }
             }
         }

@@ -164,9 +164,16 @@ impl<'a> SlabColumns<'a> {
     ) {
         let reasons = &lanes.reasons[from..from + count];
         self.reasons[index..index + count].copy_from_slice(reasons);
+        // Branch-free, so that it vectorises.
+        let any_reachable = reasons.iter().fold(false, |any, &r| any | (r == 0));
         for ((column, values), decl) in self.metrics.iter_mut().zip(&lanes.values).zip(METRICS) {
             let everywhere = decl.everywhere;
             let column = &mut column[index..index + count];
+            if !(any_reachable || everywhere) {
+                // No value to write (and `values` may hold none: MetricLanes::fill).
+                column.fill(f32::NAN);
+                continue;
+            }
             // NaN through a mask of the bits, so that the loop holds no branch.
             let nan = f32::NAN.to_bits();
             for ((slot, &value), &bits) in column.iter_mut().zip(&values[from..]).zip(reasons) {

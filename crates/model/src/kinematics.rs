@@ -8,6 +8,7 @@ use glam::DVec3;
 use crate::errors::{FkError, GeometryError, IkError, IkFailure};
 use crate::geometry::{Architecture, Geometry, MAX_LENGTH_MM};
 use crate::linear_geometry::LinearGeometry;
+use crate::linear_lanes::LaneWork;
 use crate::robot::{Joints, LaneNeeds, LanePoints, LaneSamples, LinearModel, Point, Sample};
 use crate::rotary::RotaryModel;
 use crate::{linear, linear_lanes, rotary, rotary_bounds, rotary_fk, rotary_ik, rotary_metrics};
@@ -297,8 +298,20 @@ pub fn evaluate_lanes<const N: usize>(
     needs: LaneNeeds,
     out: &mut LaneSamples<N>,
 ) {
+    evaluate_lanes_in(model, points, needs, out, &mut LaneWork::default())
+}
+
+/// [`evaluate_lanes`] with the batch's working lanes in `work`, which a caller evaluating
+/// batch after batch keeps, so that no batch zeroes them first.
+pub fn evaluate_lanes_in<const N: usize>(
+    model: &Model,
+    points: &LanePoints<N>,
+    needs: LaneNeeds,
+    out: &mut LaneSamples<N>,
+    work: &mut LaneWork<N>,
+) {
     match model {
-        Model::Linear(model) => linear_lanes::evaluate_lanes(model, points, needs, out),
+        Model::Linear(model) => linear_lanes::evaluate_lanes(model, points, needs, out, work),
         Model::Rotary(model) => {
             out.clear();
             for lane in 0..points.len {

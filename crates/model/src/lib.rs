@@ -46,13 +46,15 @@ pub use geometry::{
 };
 pub use grid::{check_step, BoxMm, GridSpec, MAX_LAYER_SAMPLES};
 pub use kinematics::{
-    box_fails_a_leg, evaluate, evaluate_lanes, fk, ik, jacobian, sphere_intersection, Model,
+    box_fails_a_leg, evaluate, evaluate_lanes, evaluate_lanes_in, fk, ik, jacobian,
+    sphere_intersection, Model,
 };
 pub use linalg::{singular_values3, singular_values3_lanes, RowLanes};
 pub use linear::{leg_root, rod_vector, LegRoot};
 pub use linear_dynamics::SINGULAR_T1;
 pub use linear_geometry::{Actuators, LinearArchitecture, LinearGeometry, Masses};
 pub use linear_lanes::ball_joint_angle_deg;
+pub use linear_lanes::LaneWork;
 pub use presets::{PresetFacts, PRESET_NAMES};
 pub use robot::{
     reason_bit, Joints, LaneNeeds, LanePoints, LaneSamples, LinearModel, Point, Sample,

@@ -5,7 +5,7 @@
 use glam::DVec3;
 
 use crate::errors::{FkError, IkError, IkFailure};
-use crate::linear_lanes::{ball_joint_angle_deg, evaluate_lanes};
+use crate::linear_lanes::{ball_joint_angle_deg, evaluate_lanes, LaneWork};
 use crate::robot::{Joints, LaneNeeds, LanePoints, LaneSamples, LinearModel, Point, Sample};
 
 /// One leg's IK root, before any limit is checked.
@@ -168,6 +168,12 @@ pub(crate) fn evaluate(model: &LinearModel, p: Point) -> Sample {
     let mut points = LanePoints::<1>::default();
     points.push(p.to_array());
     let mut out = LaneSamples::default();
-    evaluate_lanes(model, &points, LaneNeeds::ALL, &mut out);
+    evaluate_lanes(
+        model,
+        &points,
+        LaneNeeds::ALL,
+        &mut out,
+        &mut LaneWork::default(),
+    );
     out.sample(0)
 }

@@ -58,19 +58,20 @@ pub(crate) fn evaluate_lanes<const N: usize>(
     points: &LanePoints<N>,
     needs: LaneNeeds,
     out: &mut LaneSamples<N>,
+    work: &mut LaneWork<N>,
 ) {
     #[cfg(target_arch = "x86_64")]
     if N > 1 {
         if std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the CPU has AVX-512F, checked just above.
-            return unsafe { evaluate_lanes_avx512(model, points, needs, out) };
+            return unsafe { evaluate_lanes_avx512(model, points, needs, out, work) };
         }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2, checked just above.
-            return unsafe { evaluate_lanes_avx2(model, points, needs, out) };
+            return unsafe { evaluate_lanes_avx2(model, points, needs, out, work) };
         }
     }
-    evaluate_lanes_baseline(model, points, needs, out)
+    evaluate_lanes_baseline(model, points, needs, out, work)
 }
 
 /// The baseline build, out of line, so that the dispatch above keeps a small stack frame (the
@@ -82,8 +83,9 @@ fn evaluate_lanes_baseline<const N: usize>(
     points: &LanePoints<N>,
     needs: LaneNeeds,
     out: &mut LaneSamples<N>,
+    work: &mut LaneWork<N>,
 ) {
-    evaluate_lanes_body(model, points, needs, out)
+    evaluate_lanes_body(model, points, needs, out, work)
 }
 
 // The same code compiled for wider vectors (eight or four f64): no fused multiply-add, so
@@ -96,8 +98,9 @@ unsafe fn evaluate_lanes_avx512<const N: usize>(
     points: &LanePoints<N>,
     needs: LaneNeeds,
     out: &mut LaneSamples<N>,
+    work: &mut LaneWork<N>,
 ) {
-    evaluate_lanes_body(model, points, needs, out)
+    evaluate_lanes_body(model, points, needs, out, work)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -107,14 +110,74 @@ unsafe fn evaluate_lanes_avx2<const N: usize>(
     points: &LanePoints<N>,
     needs: LaneNeeds,
     out: &mut LaneSamples<N>,
+    work: &mut LaneWork<N>,
 ) {
-    evaluate_lanes_body(model, points, needs, out)
+    evaluate_lanes_body(model, points, needs, out, work)
 }
 
 /// The lanes of a batch that stage 2 takes, in order (`lane[at]` for `at < len`).
 struct Gathered<const N: usize> {
     lane: [usize; N],
     len: usize,
+}
+
+/// The working lanes of a batch's stages: what one stage writes for the next. A caller that
+/// evaluates batch after batch keeps one ([`crate::evaluate_lanes_in`]), so that a batch does
+/// not first zero its tens of KiB: each stage writes every lane that a later stage reads, so
+/// what a batch finds there from the one before is never read.
+pub struct LaneWork<const N: usize> {
+    /// Each leg's travel (its root where it has one, else the vertex bᵢ), by lane.
+    travel: [[f64; N]; 3],
+    gathered: Gathered<N>,
+    /// Stage 2's rods, FK's side and signed det, by gathered lane.
+    rods: [[[f64; N]; 3]; 3],
+    on_fk_side: [bool; N],
+    toward_fk: [f64; N],
+    /// The gathered lanes that stage 3 takes.
+    reachable: [usize; N],
+    /// The passing points and their travels, gathered (without the reach margin).
+    passing: [[f64; N]; 3],
+    passing_travel: [[f64; N]; 3],
+}
+
+impl<const N: usize> Default for LaneWork<N> {
+    fn default() -> Self {
+        LaneWork {
+            travel: [[0.0; N]; 3],
+            gathered: Gathered {
+                lane: [0; N],
+                len: 0,
+            },
+            rods: [[[0.0; N]; 3]; 3],
+            on_fk_side: [false; N],
+            toward_fk: [0.0; N],
+            reachable: [0; N],
+            passing: [[0.0; N]; 3],
+            passing_travel: [[0.0; N]; 3],
+        }
+    }
+}
+
+/// Stage 2 at one point `p` with its legs' travels: the rods, whether `p` is on FK's side
+/// of the plane of the sphere centres, and L·det[ρ₁ρ₂ρ₃]/L³ signed positive on that side.
+#[inline(always)]
+fn side_at(model: &LinearModel, p: DVec3, travel: [f64; 3]) -> ([DVec3; 3], bool, f64) {
+    let rod = model.geometry.rod_length;
+    // A multiplication by the reciprocal, not a division (a constant divisor).
+    let inverse_rod_squared = 1.0 / (rod * rod);
+    let centre: [DVec3; 3] = std::array::from_fn(|leg| model.sphere_centre(leg, travel[leg]));
+    let rod_of: [DVec3; 3] = std::array::from_fn(|leg| p - centre[leg]);
+    let det = rod_of[0].dot(rod_of[1].cross(rod_of[2]));
+    // z of n = (c₂−c₁)×(c₃−c₁): FK takes the root on the side of n whose z is positive.
+    let normal_z = (centre[1] - centre[0]).cross(centre[2] - centre[0]).z;
+    let scaled = det * inverse_rod_squared;
+    let toward_fk = if normal_z >= 0.0 { scaled } else { -scaled };
+    let on_fk_side = if normal_z >= 0.0 {
+        det >= 0.0
+    } else {
+        det <= 0.0
+    };
+    (rod_of, on_fk_side, toward_fk)
 }
 
 /// Stage 2 over `len` points `p` (by axis) with each leg's travel `travel` (its root where
@@ -129,30 +192,56 @@ fn rods_and_side<const N: usize>(
     on_fk_side: &mut [bool; N],
     toward_fk: &mut [f64; N],
 ) {
-    let rod = model.geometry.rod_length;
-    // A multiplication by the reciprocal, not a division, in the loop (a constant divisor).
-    let inverse_rod_squared = 1.0 / (rod * rod);
     for at in 0..len {
-        let p = DVec3::new(p[0][at], p[1][at], p[2][at]);
-        let centre: [DVec3; 3] =
-            std::array::from_fn(|leg| model.sphere_centre(leg, travel[leg][at]));
-        let rod_of: [DVec3; 3] = std::array::from_fn(|leg| p - centre[leg]);
-        let det = rod_of[0].dot(rod_of[1].cross(rod_of[2]));
-        // z of n = (c₂−c₁)×(c₃−c₁): FK takes the root on the side of n whose z is positive.
-        let normal_z = (centre[1] - centre[0]).cross(centre[2] - centre[0]).z;
-        let scaled = det * inverse_rod_squared;
-        toward_fk[at] = if normal_z >= 0.0 { scaled } else { -scaled };
-        on_fk_side[at] = if normal_z >= 0.0 {
-            det >= 0.0
-        } else {
-            det <= 0.0
-        };
-        for (leg, rod_vector) in rod_of.iter().enumerate() {
-            for (axis, value) in rod_vector.to_array().into_iter().enumerate() {
-                rods[leg][axis][at] = value;
-            }
+        let point = DVec3::new(p[0][at], p[1][at], p[2][at]);
+        let travel = [travel[0][at], travel[1][at], travel[2][at]];
+        let (rod_of, side, toward) = side_at(model, point, travel);
+        (on_fk_side[at], toward_fk[at]) = (side, toward);
+        store_rods(rods, at, rod_of);
+    }
+}
+
+#[inline(always)]
+fn store_rods<const N: usize>(rods: &mut [[[f64; N]; 3]; 3], at: usize, rod_of: [DVec3; 3]) {
+    for (leg, rod_vector) in rod_of.iter().enumerate() {
+        for (axis, value) in rod_vector.to_array().into_iter().enumerate() {
+            rods[leg][axis][at] = value;
         }
     }
+}
+
+/// Stages 1 and 2 in one pass for the reach margin (every point takes both): each point's
+/// three legs, then its rods and side, and its margin, with the values between the stages
+/// kept in registers. The same operations as [`legs`] then [`rods_and_side`]. Returns how
+/// many points pass every leg.
+#[inline(always)]
+fn legs_and_side<const N: usize, const CONE: bool>(
+    model: &LinearModel,
+    points: &LanePoints<N>,
+    cone: (f64, f64),
+    out: &mut LaneSamples<N>,
+    (rods, on_fk_side, toward_fk): (&mut [[[f64; N]; 3]; 3], &mut [bool; N], &mut [f64; N]),
+) -> usize {
+    let legs: [Leg; 3] = std::array::from_fn(|leg| Leg::new(model, leg, cone));
+    let mut passing = 0;
+    for lane in 0..points.len.min(N) {
+        let p = DVec3::new(points.x[lane], points.y[lane], points.z[lane]);
+        let (mut margin, mut reasons, mut travel) = (f64::INFINITY, 0u16, [0.0; 3]);
+        for (leg, constants) in legs.iter().enumerate() {
+            let root = constants.at::<CONE>(model, p, margin);
+            margin = root.margin;
+            out.q[leg][lane] = root.q;
+            travel[leg] = root.travel;
+            reasons |= root.bits;
+        }
+        out.reasons[lane] = reasons;
+        passing += (reasons == 0) as usize;
+        let (rod_of, side, toward) = side_at(model, p, travel);
+        (on_fk_side[lane], toward_fk[lane]) = (side, toward);
+        store_rods(rods, lane, rod_of);
+        out.reach_margin[lane] = margin.min(toward);
+    }
+    passing
 }
 
 #[inline(always)]
@@ -161,6 +250,7 @@ fn evaluate_lanes_body<const N: usize>(
     points: &LanePoints<N>,
     needs: LaneNeeds,
     out: &mut LaneSamples<N>,
+    work: &mut LaneWork<N>,
 ) {
     let len = points.len.min(N);
     let rod = model.geometry.rod_length;
@@ -170,70 +260,57 @@ fn evaluate_lanes_body<const N: usize>(
         .map(|limit| (limit.to_radians().cos(), cone_slack_scale(rod, limit)));
     // Without a cone a sample that fails a leg carries no bit the counts look at.
     let quick = !needs.every_reason && cone.is_none();
-    out.clear();
-    let mut travel = [[0.0; N]; 3];
-    let mut margin = [f64::INFINITY; N];
+    // With every reason and the margin, every leg writes its joint value, and stage 2 the
+    // margin, at every lane of the batch.
+    out.clear_but(if needs.every_reason && needs.reach_margin {
+        len
+    } else {
+        0
+    });
+    let LaneWork {
+        travel,
+        gathered,
+        rods,
+        on_fk_side,
+        toward_fk,
+        reachable,
+        passing: passing_points,
+        passing_travel,
+    } = work;
 
-    // Stage 1: every leg's root, stroke and cone at every point, the loop compiled once per
-    // case so that it holds no branch.
-    for leg in 0..3 {
-        let passing = match (cone, needs.reach_margin) {
-            (None, false) => legs::<N, false, false>(
-                model,
-                leg,
-                points,
-                (0.0, 0.0),
-                out,
-                &mut travel,
-                &mut margin,
-            ),
-            (None, true) => legs::<N, false, true>(
-                model,
-                leg,
-                points,
-                (0.0, 0.0),
-                out,
-                &mut travel,
-                &mut margin,
-            ),
-            (Some(cone), false) => {
-                legs::<N, true, false>(model, leg, points, cone, out, &mut travel, &mut margin)
-            }
-            (Some(cone), true) => {
-                legs::<N, true, true>(model, leg, points, cone, out, &mut travel, &mut margin)
-            }
+    // Stages 1 and 2. With the reach margin, every point takes both, in one pass
+    // (`legs_and_side`). Else stage 1 is every leg's root, stroke and cone at every point (the
+    // loop compiled once per case so that it holds no branch; without every reason, stopped
+    // once no point passes), and stage 2 the rods, det[ρ₁ρ₂ρ₃] and FK's side of the points
+    // that pass every leg, gathered.
+    gathered.len = 0;
+    let cone_or_none = cone.unwrap_or((0.0, 0.0));
+    if needs.reach_margin {
+        let stage_2 = (&mut *rods, &mut *on_fk_side, &mut *toward_fk);
+        let passing = match cone {
+            None => legs_and_side::<N, false>(model, points, cone_or_none, out, stage_2),
+            Some(_) => legs_and_side::<N, true>(model, points, cone_or_none, out, stage_2),
         };
-        if quick && passing == 0 {
+        if passing == 0 {
+            // Stage 3 has nothing to take (a tile outside the workspace).
             return;
         }
-    }
-
-    // Stage 2: the rods, det[ρ₁ρ₂ρ₃] and FK's side where the points pass every leg (every
-    // point, for the reach margin: then in place, without a copy).
-    let mut gathered = Gathered {
-        lane: [0; N],
-        len: 0,
-    };
-    let mut rods = [[[0.0; N]; 3]; 3];
-    let mut on_fk_side = [false; N];
-    let mut toward_fk = [0.0; N];
-    if needs.reach_margin {
+        // Every lane is gathered, in order.
         for lane in 0..len {
             gathered.lane[lane] = lane;
         }
         gathered.len = len;
-        let p = [&points.x, &points.y, &points.z];
-        rods_and_side(
-            model,
-            len,
-            p,
-            &travel,
-            &mut rods,
-            &mut on_fk_side,
-            &mut toward_fk,
-        );
     } else {
-        let (mut p, mut passing_travel) = ([[0.0; N]; 3], [[0.0; N]; 3]);
+        for leg in 0..3 {
+            let passing = match cone {
+                None => legs::<N, false>(model, leg, points, cone_or_none, out, travel),
+                Some(_) => legs::<N, true>(model, leg, points, cone_or_none, out, travel),
+            };
+            if quick && passing == 0 {
+                return;
+            }
+        }
+        let p = passing_points;
         for lane in 0..len {
             if out.reasons[lane] == 0 {
                 let at = gathered.len;
@@ -247,18 +324,10 @@ fn evaluate_lanes_body<const N: usize>(
         }
         let p = [&p[0], &p[1], &p[2]];
         let count = gathered.len;
-        let (rods, side) = (&mut rods, &mut on_fk_side);
-        rods_and_side(model, count, p, &passing_travel, rods, side, &mut toward_fk);
-    }
-    if needs.reach_margin {
-        // Every lane was gathered, in order.
-        for lane in 0..len {
-            out.reach_margin[lane] = margin[lane].min(toward_fk[lane]);
-        }
+        rods_and_side(model, count, p, passing_travel, rods, on_fk_side, toward_fk);
     }
 
     // Stage 3: the metrics of the reachable points.
-    let mut reachable = [0usize; N];
     let mut count = 0;
     for at in 0..gathered.len {
         let lane = gathered.lane[at];
@@ -274,46 +343,65 @@ fn evaluate_lanes_body<const N: usize>(
     }
     if N >= SVD_LANES {
         for chunk in reachable[..count].chunks(SVD_LANES) {
-            metrics::<N, SVD_LANES>(model, needs, chunk, &gathered, &rods, out);
+            metrics::<N, SVD_LANES>(model, needs, chunk, gathered, rods, out);
         }
     } else {
         for chunk in reachable[..count].chunks(1) {
-            metrics::<N, 1>(model, needs, chunk, &gathered, &rods, out);
+            metrics::<N, 1>(model, needs, chunk, gathered, rods, out);
         }
     }
 }
 
-/// Leg `leg`'s root, stroke and (with `CONE`) cone bits at every point, its joint value and
-/// travel, and (with `MARGIN`) its slacks folded into `margin`; returns how many points pass
-/// every leg so far.
-#[inline(always)]
-fn legs<const N: usize, const CONE: bool, const MARGIN: bool>(
-    model: &LinearModel,
+/// One leg's constants, for [`Leg::at`].
+struct Leg {
     leg: usize,
-    points: &LanePoints<N>,
-    (limit_cos, cone_scale): (f64, f64),
-    out: &mut LaneSamples<N>,
-    travel: &mut [[f64; N]; 3],
-    margin: &mut [f64; N],
-) -> usize {
-    let len = points.len.min(N);
-    let (stroke_min, stroke_max) = model.stroke();
-    let rod = model.geometry.rod_length;
-    let offset = model.pivot_offset * model.radial[leg];
-    let (rail, home) = (model.rail[leg], model.home_rod_dir[leg]);
-    let (no_solution, below, above, ball_joint) = (
-        reason_bit(leg, REASON_NO_SOLUTION),
-        reason_bit(leg, REASON_BELOW_STROKE),
-        reason_bit(leg, REASON_ABOVE_STROKE),
-        reason_bit(leg, REASON_BALL_JOINT),
-    );
-    // Multiplications by the reciprocals, not divisions, in the loop (constant divisors).
-    let (inverse_rod, inverse_two_rod) = (1.0 / rod, 1.0 / (2.0 * rod));
-    let mut passing = 0usize;
-    for lane in 0..len {
-        let p = DVec3::new(points.x[lane], points.y[lane], points.z[lane]);
-        let d = p - offset;
-        let b = d.dot(rail);
+    offset: DVec3,
+    rail: DVec3,
+    home: DVec3,
+    /// Its no-solution, below-stroke, above-stroke and ball-joint bits.
+    bits: [u16; 4],
+    /// cos θmax and the cone slack's scale (with a cone).
+    cone: (f64, f64),
+}
+
+/// One leg at one point: its reason bits, joint value (0 without a root), travel (the root,
+/// else the vertex bᵢ) and the margin so far with its slacks.
+struct LegAt {
+    bits: u16,
+    q: f64,
+    travel: f64,
+    margin: f64,
+}
+
+impl Leg {
+    fn new(model: &LinearModel, leg: usize, cone: (f64, f64)) -> Self {
+        Leg {
+            leg,
+            offset: model.pivot_offset * model.radial[leg],
+            rail: model.rail[leg],
+            home: model.home_rod_dir[leg],
+            bits: [
+                REASON_NO_SOLUTION,
+                REASON_BELOW_STROKE,
+                REASON_ABOVE_STROKE,
+                REASON_BALL_JOINT,
+            ]
+            .map(|reason| reason_bit(leg, reason)),
+            cone,
+        }
+    }
+
+    /// The leg's root, stroke and (with `CONE`) cone at `p`, its slacks folded into `margin`.
+    #[inline(always)]
+    fn at<const CONE: bool>(&self, model: &LinearModel, p: DVec3, margin: f64) -> LegAt {
+        let (stroke_min, stroke_max) = model.stroke();
+        let rod = model.geometry.rod_length;
+        let [no_solution, below, above, ball_joint] = self.bits;
+        let (limit_cos, cone_scale) = self.cone;
+        // Multiplications by the reciprocals, not divisions (constant divisors).
+        let (inverse_rod, inverse_two_rod) = (1.0 / rod, 1.0 / (2.0 * rod));
+        let d = p - self.offset;
+        let b = d.dot(self.rail);
         let c = d.length_squared() - rod * rod;
         let discriminant = b * b - c;
         // False for a NaN too.
@@ -330,26 +418,49 @@ fn legs<const N: usize, const CONE: bool, const MARGIN: bool>(
         let mut bits = if solved { 0 } else { no_solution };
         bits |= if solved && q < stroke_min { below } else { 0 };
         bits |= if solved && q > stroke_max { above } else { 0 };
-        let mut leg_margin = margin[lane]
+        let mut margin = margin
             .min(discriminant * inverse_two_rod)
             .min(s - stroke_min)
             .min(stroke_max - s);
         if CONE {
             // The cone compares cosines (|ρ| = L on a solved leg).
-            let cos_home = (p - model.sphere_centre(leg, s)).dot(home) * inverse_rod;
+            let cos_home = (p - model.sphere_centre(self.leg, s)).dot(self.home) * inverse_rod;
             bits |= if solved && cos_home < limit_cos {
                 ball_joint
             } else {
                 0
             };
-            leg_margin = leg_margin.min((cos_home - limit_cos) * cone_scale);
+            margin = margin.min((cos_home - limit_cos) * cone_scale);
         }
-        if MARGIN {
-            margin[lane] = leg_margin;
+        LegAt {
+            bits,
+            q: if solved { q } else { 0.0 },
+            travel: s,
+            margin,
         }
-        out.q[leg][lane] = if solved { q } else { 0.0 };
-        travel[leg][lane] = s;
-        let reasons = out.reasons[lane] | bits;
+    }
+}
+
+/// Leg `leg`'s root, stroke and (with `CONE`) cone bits at every point, its joint value and
+/// travel; returns how many points pass every leg so far. (Without the reach margin: with
+/// it, [`legs_and_side`].)
+#[inline(always)]
+fn legs<const N: usize, const CONE: bool>(
+    model: &LinearModel,
+    leg: usize,
+    points: &LanePoints<N>,
+    cone: (f64, f64),
+    out: &mut LaneSamples<N>,
+    travel: &mut [[f64; N]; 3],
+) -> usize {
+    let constants = Leg::new(model, leg, cone);
+    let mut passing = 0usize;
+    for lane in 0..points.len.min(N) {
+        let p = DVec3::new(points.x[lane], points.y[lane], points.z[lane]);
+        let root = constants.at::<CONE>(model, p, f64::INFINITY);
+        out.q[leg][lane] = root.q;
+        travel[leg][lane] = root.travel;
+        let reasons = out.reasons[lane] | root.bits;
         out.reasons[lane] = reasons;
         passing += (reasons == 0) as usize;
     }

@@ -183,8 +183,18 @@ impl<const N: usize> Default for LaneSamples<N> {
 impl<const N: usize> LaneSamples<N> {
     /// Every lane back to its default, in place (no temporary of the whole batch).
     pub fn clear(&mut self) {
+        self.clear_but(0);
+    }
+
+    /// [`LaneSamples::clear`], but for the joint values and the reach margin of lanes
+    /// `0..written`, which the caller is about to write.
+    pub fn clear_but(&mut self, written: usize) {
+        let written = written.min(N);
         self.reasons.fill(0);
-        for values in self.q.iter_mut().chain([
+        for values in self.q.iter_mut().chain([&mut self.reach_margin]) {
+            values[written..].fill(0.0);
+        }
+        for values in [
             &mut self.lci,
             &mut self.sigma_max,
             &mut self.sigma_min,
@@ -192,8 +202,7 @@ impl<const N: usize> LaneSamples<N> {
             &mut self.t2,
             &mut self.ball_joint_deg,
             &mut self.stroke_margin,
-            &mut self.reach_margin,
-        ]) {
+        ] {
             values.fill(0.0);
         }
     }

@@ -41,7 +41,10 @@ impl<const N: usize> MetricLanes<N> {
         let len = len.min(N);
         self.reasons[..len].copy_from_slice(&lanes.reasons[..len]);
         self.len = len;
-        let every_metric = self.reasons[..len].contains(&0);
+        // Branch-free, so that it vectorises.
+        let every_metric = self.reasons[..len]
+            .iter()
+            .fold(false, |any, &r| any | (r == 0));
         for lane in 0..len {
             let sample = lanes.sample(lane);
             for (metric, decl) in METRICS.iter().enumerate() {

@@ -6,7 +6,7 @@
 
 mod common;
 
-use deltaspace_map::{CpuEvaluator, Evaluator, Slab, SlabRecords, Thresholds};
+use deltaspace_map::SlabRecords;
 use deltaspace_model::{evaluate, snapped_default_box, GridSpec, Model, Point};
 
 /// 1100 samples along x (a whole band and a partial one), 11 rows (a whole row of tiles and
@@ -28,23 +28,17 @@ fn wide_grid(model: &Model) -> GridSpec {
     grid
 }
 
-fn slab<'a>(model: &'a Model, grid: &'a GridSpec) -> Slab<'a> {
-    Slab {
-        model,
-        grid,
-        z_begin: 0,
-        layers: grid.nz(),
-        thresholds: Thresholds::default(),
-        roundtrip: false,
-        dynamics: None,
-        joints: true,
-    }
+/// The CPU evaluator's full map of `grid`, with the joint values.
+fn cpu_records(model: &Model, grid: &GridSpec) -> SlabRecords {
+    let mut records = SlabRecords::default();
+    common::cpu_slab(model, grid, Some(&mut records), true);
+    records
 }
 
 /// The slab's records written sample by sample from the one-lane evaluation at sample
 /// `index + shift`'s point.
 fn one_lane_records(model: &Model, grid: &GridSpec, shift: usize) -> SlabRecords {
-    let slab = slab(model, grid);
+    let slab = common::whole_slab(model, grid, true);
     let mut records = SlabRecords::default();
     let mut columns = records.columns(&slab);
     let nx = grid.nx() as usize;
@@ -63,11 +57,7 @@ fn one_lane_records(model: &Model, grid: &GridSpec, shift: usize) -> SlabRecords
 fn banded_writes_are_the_one_lane_evaluation_in_every_column() {
     let model = common::igus();
     let grid = wide_grid(&model);
-    let slab = slab(&model, &grid);
-    let mut records = SlabRecords::default();
-    CpuEvaluator
-        .evaluate_slab(&slab, Some(records.columns(&slab)))
-        .unwrap();
+    let records = cpu_records(&model, &grid);
     let expected = one_lane_records(&model, &grid, 0);
     let reachable = expected.arrays.reasons.iter().filter(|&&r| r == 0).count();
     assert!(
@@ -99,10 +89,5 @@ fn banded_writes_are_the_one_lane_evaluation_in_every_column() {
 fn the_band_comparison_can_fail() {
     let model = common::igus();
     let grid = wide_grid(&model);
-    let slab = slab(&model, &grid);
-    let mut records = SlabRecords::default();
-    CpuEvaluator
-        .evaluate_slab(&slab, Some(records.columns(&slab)))
-        .unwrap();
-    assert!(records != one_lane_records(&model, &grid, 1));
+    assert!(cpu_records(&model, &grid) != one_lane_records(&model, &grid, 1));
 }

@@ -274,15 +274,10 @@ pub fn grid_of(model: &Model, samples: u64) -> GridSpec {
     GridSpec::from_box(snapped_default_box(model, step), step).unwrap()
 }
 
-/// The CPU evaluator's layers of one slab over the whole grid: a summary-only map without
-/// `records`, a full one (with the joint values where `joints`) into them.
-pub fn cpu_slab(
-    model: &Model,
-    grid: &GridSpec,
-    records: Option<&mut SlabRecords>,
-    joints: bool,
-) -> Vec<LayerStats> {
-    let slab = Slab {
+/// One slab over the whole grid, default thresholds, no round trip or dynamics, with the
+/// joint values where `joints`.
+pub fn whole_slab<'a>(model: &'a Model, grid: &'a GridSpec, joints: bool) -> Slab<'a> {
+    Slab {
         model,
         grid,
         z_begin: 0,
@@ -291,7 +286,18 @@ pub fn cpu_slab(
         roundtrip: false,
         dynamics: None,
         joints,
-    };
+    }
+}
+
+/// The CPU evaluator's layers of one slab over the whole grid: a summary-only map without
+/// `records`, a full one (with the joint values where `joints`) into them.
+pub fn cpu_slab(
+    model: &Model,
+    grid: &GridSpec,
+    records: Option<&mut SlabRecords>,
+    joints: bool,
+) -> Vec<LayerStats> {
+    let slab = whole_slab(model, grid, joints);
     let columns = records.map(|records| records.columns(&slab));
     CpuEvaluator.evaluate_slab(&slab, columns).unwrap()
 }

@@ -210,6 +210,13 @@ fn store_rods<const N: usize>(rods: &mut [[[f64; N]; 3]; 3], at: usize, rod_of: 
     }
 }
 
+/// Stage 2's outputs by lane: the rods, FK's side and the signed det.
+type SideLanes<'a, const N: usize> = (
+    &'a mut [[[f64; N]; 3]; 3],
+    &'a mut [bool; N],
+    &'a mut [f64; N],
+);
+
 /// Stages 1 and 2 in one pass for the reach margin (every point takes both): each point's
 /// three legs, then its rods and side, and its margin, with the values between the stages
 /// kept in registers. The same operations as [`legs`] then [`rods_and_side`]. Returns how
@@ -220,7 +227,7 @@ fn legs_and_side<const N: usize, const CONE: bool>(
     points: &LanePoints<N>,
     cone: (f64, f64),
     out: &mut LaneSamples<N>,
-    (rods, on_fk_side, toward_fk): (&mut [[[f64; N]; 3]; 3], &mut [bool; N], &mut [f64; N]),
+    (rods, on_fk_side, toward_fk): SideLanes<N>,
 ) -> usize {
     let legs: [Leg; 3] = std::array::from_fn(|leg| Leg::new(model, leg, cone));
     let mut passing = 0;

@@ -197,6 +197,7 @@ fn float_arrays_hold_nan_where_there_is_no_value() {
         &map,
         &summary,
         &model.geometry(),
+        None,
         &deltaspace_map::NoProgress,
     )
     .unwrap();
@@ -250,8 +251,9 @@ fn the_run_records_its_phases_in_order() {
             "adapter",
             "evaluation",
             "readback",
+            "exports: slabs",
             "summary",
-            "exports"
+            "exports: rest"
         ],
         "{run}"
     );

@@ -45,7 +45,15 @@ fn exports_round_trip_the_in_memory_map() {
     let map = compute_map(&mut CpuEvaluator, &model, &grid, &options, &NoProgress).unwrap();
     let summary = map.summary(&model, options.thresholds, None);
     let dir = tempfile::tempdir().unwrap();
-    write_map_folder(dir.path(), &map, &summary, &model.geometry(), &NoProgress).unwrap();
+    write_map_folder(
+        dir.path(),
+        &map,
+        &summary,
+        &model.geometry(),
+        None,
+        &NoProgress,
+    )
+    .unwrap();
     no_partial_files(dir.path());
     let arrays = map.arrays.as_ref().unwrap();
     let nzyx = vec![grid.nz() as usize, grid.ny() as usize, grid.nx() as usize];

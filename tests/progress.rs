@@ -145,7 +145,8 @@ fn a_map_shows_each_phase_and_times_it() {
             "adapter",
             "evaluation",
             "readback",
-            "exports",
+            "exports: slabs",
+            "exports: rest",
             "figure view3d.png",
         ] {
             assert!(names.contains(&wanted), "{wanted}: {names:?}");

@@ -42,6 +42,9 @@ pub enum MapError {
     /// error, refused before any value is written).
     #[error("the per-sample columns do not fit the slab: {message}")]
     Columns { message: String },
+    /// An export file the map streams its slabs to could not be written.
+    #[error(transparent)]
+    Export(#[from] crate::WriteError),
 }
 
 impl MapError {

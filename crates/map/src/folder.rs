@@ -5,16 +5,11 @@
 //! (`crate::swap`); [`owns`] names the entries a new map replaces.
 
 use std::path::Path;
-use std::sync::Mutex;
-
-use rayon::prelude::*;
 
 use deltaspace_model::{Geometry, GridSpec, Model};
 
 use crate::contract::{layer_reduction_index, ArrayDecl, ArraySource, Extreme, ARRAYS, DYNAMICS};
-use crate::export::{
-    read_npy, read_vti, write_npy, write_vti, ArrayData, GridFrame, NamedArray, OwnedArray,
-};
+use crate::export::{read_npy, read_vti, ArrayFiles, GridFrame, OwnedArray};
 use crate::input::{read_capped, TOML_CAP};
 use crate::{write_atomic, Error, MapArrays, Progress, Summary, WorkspaceMap};
 
@@ -65,12 +60,15 @@ pub struct SavedMap {
     pub model: Model,
 }
 
-/// summary.json, layers.csv and, for a full map, workspace.vti and one .npy per array.
+/// summary.json, layers.csv and, for a full map, workspace.vti and one .npy per array: the
+/// files `streamed` holds where the map was streamed to them as it was evaluated
+/// ([`crate::compute_map_into`]), else written here from the map's arrays.
 pub fn write(
     out: &Path,
     map: &WorkspaceMap,
     summary: &Summary,
     geometry: &Geometry,
+    streamed: Option<ArrayFiles>,
     progress: &dyn Progress,
 ) -> Result<(), Error> {
     write_summary(out, summary)?;
@@ -119,8 +117,10 @@ pub fn write(
         }
         Ok(())
     })?;
-    if let Some(arrays) = &map.arrays {
-        write_arrays(out, grid, arrays, progress)?;
+    match (streamed, &map.arrays) {
+        (Some(files), _) => files.persist(progress)?,
+        (None, Some(arrays)) => write_arrays(out, grid, arrays, progress)?,
+        (None, None) => {}
     }
     write_atomic(&out.join("robot.toml"), |w| {
         w.write_all(geometry.to_toml().as_bytes())
@@ -135,68 +135,36 @@ pub fn write_summary(out: &Path, summary: &Summary) -> Result<(), Error> {
     write_atomic(&out.join("summary.json"), |w| writeln!(w, "{json}")).map_err(Error::from)
 }
 
-/// workspace.vti and one .npy per array of [`ARRAYS`] (`roundtrip_mm` in round-trip maps),
-/// the files side by side on the thread pool (each is written whole and renamed, so their
-/// order does not matter), the files done shown as progress.
+/// workspace.vti and one .npy per array of [`ARRAYS`] that `arrays` holds (`roundtrip_mm` in
+/// round-trip maps, the dynamics values in maps with dynamics), all at once: the files a map
+/// not streamed to its folder ([`ArrayFiles`]) writes.
 fn write_arrays(
     out: &Path,
     grid: &GridSpec,
     arrays: &MapArrays,
     progress: &dyn Progress,
 ) -> Result<(), Error> {
-    let dims = grid.dims.map(|n| n as usize);
-    let reachable = arrays.reachable();
-    let named: Vec<NamedArray> = ARRAYS
+    let decls: Vec<ArrayDecl> = ARRAYS
         .iter()
-        .filter_map(|decl| {
-            let data = match decl.source {
-                ArraySource::Reachable => ArrayData::U8(&reachable),
-                ArraySource::Reasons => ArrayData::U16(&arrays.reasons),
-                ArraySource::Metric(index) => ArrayData::F32(arrays.metric(index)),
-                ArraySource::RoundTrip if arrays.roundtrip_mm.is_empty() => return None,
-                ArraySource::RoundTrip => ArrayData::F32(&arrays.roundtrip_mm),
-                ArraySource::Dynamics(index) if arrays.dynamics_value(index).is_empty() => {
-                    return None
-                }
-                ArraySource::Dynamics(index) => ArrayData::F32(arrays.dynamics_value(index)),
-            };
-            Some(NamedArray {
-                name: decl.name,
-                data,
-            })
+        .filter(|decl| match decl.source {
+            ArraySource::RoundTrip => !arrays.roundtrip_mm.is_empty(),
+            ArraySource::Dynamics(index) => !arrays.dynamics_value(index).is_empty(),
+            _ => true,
         })
+        .copied()
         .collect();
-    let frame = GridFrame {
-        dims,
+    let mut files = ArrayFiles::create(out, &grid_frame(grid), &decls)?;
+    files.write(arrays, 0..arrays.reasons.len())?;
+    files.persist(progress).map_err(Error::from)
+}
+
+/// Where `grid`'s samples lie, as the exports name it.
+pub fn grid_frame(grid: &GridSpec) -> GridFrame {
+    GridFrame {
+        dims: grid.dims.map(|n| n as usize),
         origin: grid.origin,
         spacing: [grid.step; 3],
-    };
-    progress.start("exports", "files", named.len() as u64 + 1);
-    // The count and its report under one lock, so that the bar never moves back.
-    let done = Mutex::new(0u64);
-    let file_done = || {
-        if let Ok(mut done) = done.lock() {
-            *done += 1;
-            progress.set(*done);
-        }
-    };
-    // The VTI (as large as all the NumPy files together) beside the NumPy files.
-    let (npy, vti) = rayon::join(
-        || {
-            named.par_iter().try_for_each(|array| {
-                write_npy(&out.join(format!("{}.npy", array.name)), dims, &array.data)?;
-                file_done();
-                Ok::<(), Error>(())
-            })
-        },
-        || {
-            write_vti(&out.join("workspace.vti"), &frame, &named)?;
-            file_done();
-            Ok::<(), Error>(())
-        },
-    );
-    progress.finish();
-    npy.and(vti)
+    }
 }
 
 /// Loads the map folder `dir`.

@@ -22,6 +22,7 @@ pub mod jointmap;
 pub mod mesh;
 mod output;
 mod phases;
+mod placed;
 mod progress;
 mod robot_file;
 mod roundtrip;
@@ -46,7 +47,7 @@ pub use evaluator::{
     MAP_SAMPLE_BYTES,
 };
 pub use folder::write_summary as write_map_summary;
-pub use folder::{load as load_map_folder, write as write_map_folder, SavedMap};
+pub use folder::{grid_frame, load as load_map_folder, write as write_map_folder, SavedMap};
 pub use folder::{owns as map_folder_owns, FIGURES as MAP_FIGURES};
 pub use output::{remove_stale_partials, write_atomic, write_bytes_atomic, WriteError};
 pub use phases::{PhaseClock, PhaseTime};
@@ -60,7 +61,7 @@ pub use summary::{
 };
 pub use swap::{lock_folder, FolderLock, InsideFolder, LockMode, MapFolder, Staging, MARKER};
 pub use workspace::{
-    bytes_per_sample, check_memory, compute_map, MapOptions, WorkspaceMap,
+    bytes_per_sample, check_memory, compute_map, compute_map_into, MapOptions, WorkspaceMap,
     DYNAMICS_BYTES_PER_SAMPLE, FULL_MAP_BYTES_PER_SAMPLE,
 };
 pub use workspace::{current_rss_bytes, MemoryEstimate};

@@ -30,7 +30,7 @@ pub struct WriteError {
 }
 
 impl WriteError {
-    fn new(path: impl std::fmt::Display, err: impl std::fmt::Display) -> Self {
+    pub(crate) fn new(path: impl std::fmt::Display, err: impl std::fmt::Display) -> Self {
         WriteError {
             path: path.to_string(),
             message: err.to_string(),
@@ -168,13 +168,7 @@ fn replace(
     display: &std::path::Display,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), WriteError> {
-    let parent = parent_of(target);
-    clean_once(parent);
-    let mut temp = tempfile::Builder::new()
-        .prefix(&temp_prefix())
-        .suffix(TEMP_SUFFIX)
-        .tempfile_in(parent)
-        .map_err(|err| WriteError::new(display, err))?;
+    let mut temp = temporary_beside(target).map_err(|err| WriteError::new(display, err))?;
     {
         let mut writer = std::io::BufWriter::new(temp.as_file_mut());
         fill(&mut writer).map_err(|err| WriteError::new(display, err))?;
@@ -182,6 +176,27 @@ fn replace(
             .flush()
             .map_err(|err| WriteError::new(display, err))?;
     }
+    persist(temp, target, permissions).map_err(|err| WriteError::new(display, err))
+}
+
+/// An empty temporary in the folder of `target`, named as this process's
+/// ([`temp_prefix`]); the folder's stale temporaries go first ([`remove_stale_partials`]).
+pub(crate) fn temporary_beside(target: &Path) -> std::io::Result<tempfile::NamedTempFile> {
+    let parent = parent_of(target);
+    clean_once(parent);
+    tempfile::Builder::new()
+        .prefix(&temp_prefix())
+        .suffix(TEMP_SUFFIX)
+        .tempfile_in(parent)
+}
+
+/// Gives the whole temporary `temp` the mode of the file it replaces (`permissions`; a new
+/// file 0644), syncs it and renames it to `target`.
+pub(crate) fn persist(
+    temp: tempfile::NamedTempFile,
+    target: &Path,
+    permissions: Option<std::fs::Permissions>,
+) -> std::io::Result<()> {
     // tempfile creates 0600: a new output is an ordinary file others may read, and a
     // replaced one keeps its mode.
     let permissions = match permissions {
@@ -195,15 +210,10 @@ fn replace(
         None => None,
     };
     if let Some(permissions) = permissions {
-        temp.as_file()
-            .set_permissions(permissions)
-            .map_err(|err| WriteError::new(display, err))?;
+        temp.as_file().set_permissions(permissions)?;
     }
-    temp.as_file()
-        .sync_all()
-        .map_err(|err| WriteError::new(display, err))?;
-    temp.persist(target)
-        .map_err(|err| WriteError::new(display, err.error))?;
+    temp.as_file().sync_all()?;
+    temp.persist(target).map_err(|err| err.error)?;
     Ok(())
 }
 

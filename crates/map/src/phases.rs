@@ -47,11 +47,26 @@ impl PhaseClock {
     /// Closes a phase that holds a part timed on its own: `part` gets `part_seconds` of it
     /// and `name` the rest (e.g. the evaluation and, within it, the readback).
     pub fn mark_with_part(&mut self, name: &str, part: &str, part_seconds: f64) {
+        self.mark_with_parts(name, &[(part, part_seconds)]);
+    }
+
+    /// [`PhaseClock::mark_with_part`] with several parts, each given at most what the phase
+    /// has left after those before it.
+    pub fn mark_with_parts(&mut self, name: &str, parts: &[(&str, f64)]) {
         let now = Instant::now();
-        let whole = (now - self.last).as_secs_f64();
-        let part_seconds = part_seconds.clamp(0.0, whole);
-        self.push(name, whole - part_seconds);
-        self.push(part, part_seconds);
+        let mut rest = (now - self.last).as_secs_f64();
+        let parts: Vec<(&str, f64)> = parts
+            .iter()
+            .map(|&(part, seconds)| {
+                let seconds = seconds.clamp(0.0, rest);
+                rest -= seconds;
+                (part, seconds)
+            })
+            .collect();
+        self.push(name, rest);
+        for (part, seconds) in parts {
+            self.push(part, seconds);
+        }
         self.last = now;
     }
 

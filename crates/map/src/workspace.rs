@@ -5,7 +5,10 @@ use std::time::Instant;
 
 use deltaspace_model::{GridSpec, Model};
 
-use crate::contract::{dynamics_index, DynamicsRecord, MapDynamics};
+use crate::contract::{
+    dynamics_index, ArrayDecl, ArraySource, DynamicsRecord, MapDynamics, ARRAYS,
+};
+use crate::export::ArrayFiles;
 use crate::progress::Progress;
 use crate::summary::{self, RunStats, Summary};
 use crate::{
@@ -52,6 +55,30 @@ impl MapOptions {
             dynamics: None,
         }
     }
+
+    /// The arrays a full map with these options exports, in file order ([`ARRAYS`]): the
+    /// round trip's only in a round-trip map, the dynamics values only with dynamics, and
+    /// `accel_max` only with an effort limit (without one the map drops that array).
+    pub fn exported_arrays(&self) -> Vec<ArrayDecl> {
+        let roundtrip = self.roundtrip && self.full;
+        ARRAYS
+            .iter()
+            .filter(|decl| match decl.source {
+                ArraySource::RoundTrip => roundtrip,
+                ArraySource::Dynamics(index) => self
+                    .dynamics
+                    .is_some_and(|dynamics| dynamics_kept(&dynamics, index)),
+                _ => true,
+            })
+            .copied()
+            .collect()
+    }
+}
+
+/// Whether a map with `dynamics` keeps the array of dynamics value `index`: every one but
+/// `accel_max`, which is the effort limit's.
+fn dynamics_kept(dynamics: &MapDynamics, index: usize) -> bool {
+    index != dynamics_index("accel_max") || dynamics.effort_max.is_some()
 }
 
 /// A computed map.
@@ -60,8 +87,12 @@ pub struct WorkspaceMap {
     pub grid: GridSpec,
     pub layers: Vec<LayerStats>,
     pub arrays: Option<MapArrays>,
-    /// Evaluation and reduction time, s (no export, no set-up), the readback included.
+    /// Evaluation and reduction time, s (no set-up), the readback included, and the writes of
+    /// streamed exports.
     pub seconds: f64,
+    /// Of `seconds`, the time spent writing slabs to the streamed exports
+    /// (`compute_map_into`; on a GPU, while the device runs the next slab).
+    pub export_seconds: f64,
     /// Of `seconds`, the time spent copying per-sample values from the device into the
     /// arrays (0 on the CPU, which writes them in place).
     pub readback_seconds: f64,
@@ -87,7 +118,8 @@ pub struct MemoryEstimate {
     pub arrays: u64,
     /// The evaluator's slabs while it runs, and what it leaves behind.
     pub evaluation: EvaluatorMemory,
-    /// Writing the folder: the `reachable` array (a byte a sample).
+    /// Writing a slab to the streamed exports, during the evaluation: the slab's
+    /// `reachable` array (a byte a sample).
     pub export: u64,
     /// Drawing the figures ([`crate::figures::FigureRenderer::host_memory`]); 0 without.
     pub figures: u64,
@@ -118,7 +150,9 @@ impl MemoryEstimate {
             base: current_rss_bytes().unwrap_or(0),
             arrays: options.full as u64 * samples.saturating_mul(per_sample),
             evaluation,
-            export: options.full as u64 * samples,
+            export: options.full as u64
+                * (evaluator.max_slab_layers(grid, options.full) as u64 * grid.layer_len())
+                    .min(samples),
             figures,
         }
     }
@@ -128,7 +162,7 @@ impl MemoryEstimate {
         let phase = self
             .evaluation
             .during
-            .max(self.export)
+            .saturating_add(self.export)
             .max(self.figures.saturating_add(self.evaluation.after));
         let declared = self.base.saturating_add(self.arrays).saturating_add(phase);
         declared
@@ -188,6 +222,10 @@ struct MapOutput<'a> {
     arrays: Option<&'a mut MapArrays>,
     layers: Vec<LayerStats>,
     progress: &'a dyn Progress,
+    /// The export files each slab goes to once it is in the arrays (`compute_map_into`).
+    exports: Option<&'a mut ArrayFiles>,
+    /// Seconds spent writing them.
+    export_seconds: f64,
 }
 
 impl SlabOutput for MapOutput<'_> {
@@ -200,6 +238,13 @@ impl SlabOutput for MapOutput<'_> {
     }
 
     fn finish(&mut self, slab: &Slab, stats: Vec<LayerStats>) -> Result<(), MapError> {
+        if let (Some(files), Some(arrays)) = (self.exports.as_mut(), self.arrays.as_ref()) {
+            let layer_len = slab.grid.layer_len() as usize;
+            let start = slab.z_begin as usize * layer_len;
+            let started = Instant::now();
+            files.write(arrays, start..start + slab.layers as usize * layer_len)?;
+            self.export_seconds += started.elapsed().as_secs_f64();
+        }
         self.layers.extend(stats);
         self.progress.set((slab.z_begin + slab.layers) as u64);
         Ok(())
@@ -213,6 +258,20 @@ pub fn compute_map(
     grid: &GridSpec,
     options: &MapOptions,
     progress: &dyn Progress,
+) -> Result<WorkspaceMap, MapError> {
+    compute_map_into(evaluator, model, grid, options, progress, None)
+}
+
+/// [`compute_map`], each slab of a full map also written to `exports` (files made for
+/// [`MapOptions::exported_arrays`] over `grid`) as soon as it is in the arrays: while a GPU
+/// evaluates the next slab, and with no copy of the map's bytes.
+pub fn compute_map_into(
+    evaluator: &mut dyn Evaluator,
+    model: &Model,
+    grid: &GridSpec,
+    options: &MapOptions,
+    progress: &dyn Progress,
+    exports: Option<&mut ArrayFiles>,
 ) -> Result<WorkspaceMap, MapError> {
     let roundtrip = options.roundtrip && options.full;
     MemoryEstimate::new(grid, options, evaluator, 0).check(options.memory_limit_bytes)?;
@@ -251,25 +310,30 @@ pub fn compute_map(
         arrays: arrays.as_mut(),
         layers: Vec::with_capacity(grid.nz() as usize),
         progress,
+        exports,
+        export_seconds: 0.0,
     };
     let result = evaluator.evaluate_slabs(&slabs, &mut output);
-    let layers = output.layers;
+    let (layers, export_seconds) = (output.layers, output.export_seconds);
     progress.finish();
     result?;
     // accel_max is the effort limit's: without one there is no array.
     if let (Some(arrays), Some(dynamics)) = (arrays.as_mut(), &options.dynamics) {
-        if dynamics.effort_max.is_none() {
-            if let Some(array) = arrays.dynamics.get_mut(dynamics_index("accel_max")) {
+        for (index, array) in arrays.dynamics.iter_mut().enumerate() {
+            if !dynamics_kept(dynamics, index) {
                 *array = Vec::new();
             }
         }
     }
+    // With the streamed exports' writes: on a GPU they overlap the next slab's kernel, so
+    // no part of the loop's time can be said to be the evaluation's alone.
     let seconds = start.elapsed().as_secs_f64();
     Ok(WorkspaceMap {
         grid: *grid,
         layers,
         arrays,
         seconds,
+        export_seconds,
         readback_seconds: evaluator.readback_seconds() - readback_before,
         backend: evaluator.backend_name().to_string(),
         adapter: evaluator.adapter(),

@@ -7,6 +7,7 @@
 //! ([`crate::write_atomic`]); readers exist for round-trip tests and scripts.
 
 mod npy;
+mod streamed;
 mod vti;
 
 use std::io::Write;
@@ -14,6 +15,7 @@ use std::io::Write;
 use crate::Error;
 
 pub use npy::{read_npy, write_npy, NpyArray};
+pub use streamed::ArrayFiles;
 pub use vti::{read_vti, write_vti};
 
 /// A borrowed 3-D array of one scalar per grid sample, x fastest (index = x + nx·(y + ny·z)).

@@ -39,7 +39,7 @@ pub fn write_npy(path: &Path, dims: [usize; 3], data: &ArrayData) -> Result<(), 
 }
 
 /// Magic, version 1.0, header length and the padded header dict for `descr` and `shape`.
-fn npy_preamble(descr: &str, shape: &[usize]) -> Vec<u8> {
+pub(super) fn npy_preamble(descr: &str, shape: &[usize]) -> Vec<u8> {
     let shape_text = match shape {
         [single] => format!("({single},)"),
         _ => {

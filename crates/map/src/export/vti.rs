@@ -12,7 +12,9 @@ use crate::write_atomic;
 use crate::Error;
 
 /// Size of the byte-count header before each appended block (header_type="UInt64").
-const BLOCK_HEADER: usize = 8;
+pub(super) const BLOCK_HEADER: usize = 8;
+/// What follows the last appended block.
+pub(super) const TRAILER: &[u8] = b"\n  </AppendedData>\n</VTKFile>\n";
 
 /// Writes a uniform grid with `arrays` as point data; the first array is the active scalars.
 pub fn write_vti(path: &Path, frame: &GridFrame, arrays: &[NamedArray]) -> Result<(), Error> {
@@ -31,7 +33,11 @@ pub fn write_vti(path: &Path, frame: &GridFrame, arrays: &[NamedArray]) -> Resul
         }
         check_length(&origin, array.name, frame.dims, &array.data)?;
     }
-    let header = xml_header(frame, arrays);
+    let columns: Vec<(&str, ScalarKind)> = arrays
+        .iter()
+        .map(|array| (array.name, array.data.kind()))
+        .collect();
+    let header = xml_header(frame, &columns, arrays[0].data.len());
     write_atomic(path, |writer: &mut dyn Write| {
         writer.write_all(header.as_bytes())?;
         for array in arrays {
@@ -39,7 +45,7 @@ pub fn write_vti(path: &Path, frame: &GridFrame, arrays: &[NamedArray]) -> Resul
             writer.write_all(&byte_count.to_le_bytes())?;
             array.data.write_le(writer)?;
         }
-        writer.write_all(b"\n  </AppendedData>\n</VTKFile>\n")
+        writer.write_all(TRAILER)
     })
     .map_err(Error::from)
 }
@@ -86,8 +92,13 @@ fn check_name(origin: &str, name: &str) -> Result<(), Error> {
     }
 }
 
-/// Everything up to and including the `_` that opens the appended data.
-fn xml_header(frame: &GridFrame, arrays: &[NamedArray]) -> String {
+/// Everything up to and including the `_` that opens the appended data, for `columns`
+/// (name and type) of `samples` samples each.
+pub(super) fn xml_header(
+    frame: &GridFrame,
+    columns: &[(&str, ScalarKind)],
+    samples: usize,
+) -> String {
     let [nx, ny, nz] = frame.dims;
     let extent = format!("0 {} 0 {} 0 {}", nx - 1, ny - 1, nz - 1);
     let triple = |v: [f64; 3]| format!("{} {} {}", v[0], v[1], v[2]);
@@ -102,20 +113,19 @@ fn xml_header(frame: &GridFrame, arrays: &[NamedArray]) -> String {
          <PointData Scalars=\"{}\">\n",
         triple(frame.origin),
         triple(frame.spacing),
-        arrays[0].name,
+        columns[0].0,
     )
     .expect("writing to a String");
     let mut offset = 0usize;
-    for array in arrays {
+    for &(name, kind) in columns {
         writeln!(
             xml,
-            "        <DataArray type=\"{}\" Name=\"{}\" NumberOfComponents=\"1\" \
+            "        <DataArray type=\"{}\" Name=\"{name}\" NumberOfComponents=\"1\" \
              format=\"appended\" offset=\"{offset}\"/>",
-            array.data.vtk_type(),
-            array.name,
+            kind.vtk_type(),
         )
         .expect("writing to a String");
-        offset += BLOCK_HEADER + array.data.size_bytes();
+        offset += BLOCK_HEADER + samples * kind.size_bytes();
     }
     xml.push_str(
         "      </PointData>\n    </Piece>\n  </ImageData>\n  <AppendedData encoding=\"raw\">\n   _",

@@ -6,10 +6,12 @@ use deltaspace_model::{check_step, snapped_default_box, BoxMm, GridSpec, Model, 
 
 use super::file_safe;
 use super::forces::{map_dynamics, MAP_DYNAMICS_NAMES};
+use crate::export::ArrayFiles;
 use crate::figures::{resolve_pose, xy_layers, FigureSettings, MapToDraw};
+use crate::folder::grid_frame;
 use crate::mesh::{write_meshes, MeshRequest};
 use crate::{
-    check_memory, choose, compute_map, peak_rss_mib, resolve_model, write_map_folder,
+    check_memory, choose, compute_map_into, peak_rss_mib, resolve_model, write_map_folder,
     write_map_summary, Accelerator, Backend, Error, MapError, MapFolder, MapOptions,
     MemoryEstimate, PhaseClock, Progress, Summary, Thresholds,
 };
@@ -220,11 +222,36 @@ pub fn run_map(
     };
     let estimate = MemoryEstimate::new(&grid, &options, evaluator.as_ref(), figure_bytes);
     estimate.check(memory_limit_bytes)?;
+    // The new folder, beside the old one: a full map's exports fill there slab by slab.
+    let staging = folder.stage()?;
+    let new = staging.path().to_path_buf();
+    let mut exports = match full {
+        true => Some(ArrayFiles::create(
+            &new,
+            &grid_frame(&grid),
+            &options.exported_arrays(),
+        )?),
+        false => None,
+    };
     clock.mark("adapter");
-    let map = compute_map(evaluator.as_mut(), &model, &grid, &options, progress)?;
+    let map = compute_map_into(
+        evaluator.as_mut(),
+        &model,
+        &grid,
+        &options,
+        progress,
+        exports.as_mut(),
+    )?;
     // The evaluator's slabs go before the figures' volume comes.
     drop(evaluator);
-    clock.mark_with_part("evaluation", "readback", map.readback_seconds);
+    // The streamed exports' writes are their own phase, inside the evaluation's wall time.
+    clock.mark_with_parts(
+        "evaluation",
+        &[
+            ("readback", map.readback_seconds),
+            ("exports: slabs", map.export_seconds),
+        ],
+    );
     let mut summary = map.summary(&model, request.thresholds, diameter);
     if let Some(area) = &request.area {
         summary.area = Some(crate::area::fit_area(&grid, map.arrays.as_ref(), area)?);
@@ -237,10 +264,8 @@ pub fn run_map(
         )?);
     }
     clock.mark("summary");
-    let staging = folder.stage()?;
-    let new = staging.path().to_path_buf();
-    write_map_folder(&new, &map, &summary, &geometry, progress)?;
-    clock.mark("exports");
+    write_map_folder(&new, &map, &summary, &geometry, exports, progress)?;
+    clock.mark("exports: rest");
     if let Some(arrays) = map
         .arrays
         .as_ref()

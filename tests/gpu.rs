@@ -258,12 +258,13 @@ fn a_refused_command_is_not_a_lost_device() {
     let Some(gpu) = common::gpu() else { return };
     let ctx = gpu.context().clone();
     assert_eq!(ctx.check(), Ok(()));
-    // MAP_READ with STORAGE needs a feature nobody asked for: a validation error.
+    // A buffer mapped at creation must be a whole number of 4-byte words: a validation
+    // error on every adapter.
     let _refused = ctx.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("refused"),
-        size: 256,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::STORAGE,
-        mapped_at_creation: false,
+        size: 255,
+        usage: wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: true,
     });
     let err = ctx.wait().unwrap_err();
     assert!(

@@ -104,6 +104,11 @@ pub struct GpuContext {
     pub queue: wgpu::Queue,
     pub adapter: AdapterSummary,
     pub limits: wgpu::Limits,
+    /// Whether a storage buffer may also be mapped for reading (`MAPPABLE_PRIMARY_BUFFERS`),
+    /// asked for on a CPU adapter only (llvmpipe's lavapipe), whose device memory is host
+    /// memory: a kernel's output is then read where the kernel wrote it, without a copy
+    /// into a staging buffer. On a discrete GPU mapped device memory is slow to read.
+    pub mappable_storage: bool,
     /// The first fault the device reported: lost, or an uncaptured (validation or
     /// out-of-memory) error.
     fault: Arc<Mutex<Option<GpuError>>>,
@@ -164,9 +169,15 @@ impl GpuContext {
     fn open(adapter: &wgpu::Adapter) -> Result<Self, GpuError> {
         let summary = AdapterSummary::new(adapter);
         let limits = adapter.limits();
+        let mappable = wgpu::Features::MAPPABLE_PRIMARY_BUFFERS;
+        let features = if summary.device_type == "Cpu" {
+            adapter.features() & mappable
+        } else {
+            wgpu::Features::empty()
+        };
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("deltaspace"),
-            required_features: wgpu::Features::empty(),
+            required_features: features,
             required_limits: limits.clone(),
             experimental_features: wgpu::ExperimentalFeatures::disabled(),
             memory_hints: wgpu::MemoryHints::Performance,
@@ -198,6 +209,7 @@ impl GpuContext {
             queue,
             adapter: summary,
             limits,
+            mappable_storage: features.contains(mappable),
             fault,
         })
     }
@@ -495,6 +507,9 @@ pub fn pipeline_layout(
 pub const STORAGE: wgpu::BufferUsages = wgpu::BufferUsages::STORAGE
     .union(wgpu::BufferUsages::COPY_SRC)
     .union(wgpu::BufferUsages::COPY_DST);
+/// A storage buffer the host reads in place ([`GpuContext::mappable_storage`]).
+pub const MAPPED_STORAGE: wgpu::BufferUsages =
+    wgpu::BufferUsages::STORAGE.union(wgpu::BufferUsages::MAP_READ);
 /// A host-readable copy of a storage buffer.
 pub const STAGING: wgpu::BufferUsages =
     wgpu::BufferUsages::MAP_READ.union(wgpu::BufferUsages::COPY_DST);

@@ -12,7 +12,7 @@ use deltaspace_model::{Architecture, GridSpec, Model};
 
 use crate::context::{
     bind_group_layout, buffer, buffer_bind_group, compute_pass, pipeline_layout, uniform_for,
-    GpuContext, PendingRead, Pipelines, STAGING, STORAGE, UNIFORM,
+    GpuContext, PendingRead, Pipelines, MAPPED_STORAGE, STAGING, STORAGE, UNIFORM,
 };
 use crate::params::{
     dynamics_block, robot_block, DynamicsParams, LayerAccum, MapGridParams, ROBOT_BYTES,
@@ -54,7 +54,9 @@ struct Buffers {
     layers_capacity: u64,
     /// Bytes of the dynamics buffers (64 until a map with dynamics asks for more).
     dynamics_capacity: u64,
-    samples: wgpu::Buffer,
+    /// The kernel's per-sample values, one per staging slot where the host reads them in
+    /// place (`GpuContext::mappable_storage`), else one buffer twice.
+    samples: [wgpu::Buffer; 2],
     layers: wgpu::Buffer,
     /// Each sample's dynamics record and each layer's dynamics extremes (`map --accel`).
     dyn_samples: wgpu::Buffer,
@@ -64,8 +66,9 @@ struct Buffers {
     layers_staging: [wgpu::Buffer; 2],
     dyn_samples_staging: [wgpu::Buffer; 2],
     dyn_layers_staging: [wgpu::Buffer; 2],
-    /// Made with the buffers, so that a slab creates nothing.
-    bind_group: wgpu::BindGroup,
+    /// Made with the buffers, so that a slab creates nothing: one per slot, over its
+    /// `samples`.
+    bind_group: [wgpu::BindGroup; 2],
 }
 
 /// A full-map slab dispatched and copied to staging, not yet read back.
@@ -198,30 +201,40 @@ impl GpuEvaluator {
         let layers_capacity = layer_bytes.max(old_layers).max(64);
         let dynamics_capacity = dynamics_bytes.max(old_dynamics).max(64);
         let device = &self.ctx.device;
-        let samples = buffer(device, "samples", samples_capacity, STORAGE);
+        let direct = self.ctx.mappable_storage;
+        let samples = if direct {
+            [0, 1].map(|_| buffer(device, "samples", samples_capacity, MAPPED_STORAGE))
+        } else {
+            let samples = buffer(device, "samples", samples_capacity, STORAGE);
+            [samples.clone(), samples]
+        };
         let layers = buffer(device, "layers", layers_capacity, STORAGE);
         let dyn_samples = buffer(device, "dynamics samples", dynamics_capacity, STORAGE);
         let dyn_layers = buffer(device, "dynamics layers", layers_capacity, STORAGE);
-        let bind_group = buffer_bind_group(
-            device,
-            "workspace",
-            &self.layout,
-            &[
-                &self.robot,
-                &self.grid,
-                &samples,
-                &layers,
-                &self.dynamics,
-                &dyn_samples,
-                &dyn_layers,
-            ],
-        );
+        let bind_group = [0, 1].map(|slot| {
+            buffer_bind_group(
+                device,
+                "workspace",
+                &self.layout,
+                &[
+                    &self.robot,
+                    &self.grid,
+                    &samples[slot],
+                    &layers,
+                    &self.dynamics,
+                    &dyn_samples,
+                    &dyn_layers,
+                ],
+            )
+        });
         let staging = |label, size| [0, 1].map(|_| buffer(device, label, size, STAGING));
+        // Read in place, the values need no staging (the smallest buffer stands for it).
+        let samples_staging_capacity = if direct { 64 } else { samples_capacity };
         self.buffers = Some(Buffers {
             samples_capacity,
             layers_capacity,
             dynamics_capacity,
-            samples_staging: staging("samples staging", samples_capacity),
+            samples_staging: staging("samples staging", samples_staging_capacity),
             layers_staging: staging("layers staging", layers_capacity),
             dyn_samples_staging: staging("dynamics samples staging", dynamics_capacity),
             dyn_layers_staging: staging("dynamics layers staging", layers_capacity),
@@ -292,7 +305,8 @@ impl Evaluator for GpuEvaluator {
     /// A full map: the values buffer and two staging buffers (slabs N and N + 1 in
     /// flight), each a slab's values ([`MAP_SAMPLE_BYTES`] a sample); the staging buffers
     /// are copied straight into the map's arrays. The values buffer is host memory only on
-    /// a CPU adapter (llvmpipe, lavapipe). A driver may keep the largest buffer after the
+    /// a CPU adapter (llvmpipe, lavapipe), where on Vulkan two values buffers are read in
+    /// place instead (`GpuContext::mappable_storage`). A driver may keep the largest buffer after the
     /// evaluator is dropped (Mesa's GL pools it). A summary-only map holds a few kilobytes
     /// of per-layer sums.
     fn host_memory(&self, grid: &GridSpec, with_samples: bool) -> EvaluatorMemory {
@@ -300,10 +314,15 @@ impl Evaluator for GpuEvaluator {
             return EvaluatorMemory::default();
         }
         let slab = self.max_slab_layers(grid, true) as u64 * grid.layer_len() * MAP_SAMPLE_BYTES;
-        let on_host = if self.ctx.adapter.device_type == "Cpu" {
-            3
-        } else {
-            2
+        // On a CPU adapter the values buffers are host memory too: two read in place, or
+        // one beside the two staging buffers.
+        let on_host = match (
+            self.ctx.adapter.device_type == "Cpu",
+            self.ctx.mappable_storage,
+        ) {
+            (true, true) => 2,
+            (true, false) => 3,
+            (false, _) => 2,
         };
         // A driver may keep the largest buffer after it is dropped: Mesa's GL pools it, and
         // on lavapipe the pages stay resident while the figures draw (measured: a Vulkan map
@@ -469,12 +488,19 @@ impl GpuEvaluator {
             &mut encoder,
             Some("workspace"),
             pipeline,
-            &buffers.bind_group,
+            &buffers.bind_group[slot],
             workgroups,
         );
-        let samples_staging = &buffers.samples_staging[slot];
+        // Where the host reads the values: the kernel's own buffer where it can be mapped,
+        // else its copy in staging.
+        let samples_read = if self.ctx.mappable_storage {
+            &buffers.samples[slot]
+        } else {
+            let staging = &buffers.samples_staging[slot];
+            encoder.copy_buffer_to_buffer(&buffers.samples[slot], 0, staging, 0, sample_bytes);
+            staging
+        };
         let layers_staging = &buffers.layers_staging[slot];
-        encoder.copy_buffer_to_buffer(&buffers.samples, 0, samples_staging, 0, sample_bytes);
         encoder.copy_buffer_to_buffer(&buffers.layers, 0, layers_staging, 0, layer_bytes);
         let (dyn_samples_staging, dyn_layers_staging) = (
             &buffers.dyn_samples_staging[slot],
@@ -499,7 +525,7 @@ impl GpuEvaluator {
         let submission = queue.submit([encoder.finish()]);
         self.ctx.check()?;
         Ok(PendingSlab {
-            samples: PendingRead::new(samples_staging, sample_bytes, submission.clone()),
+            samples: PendingRead::new(samples_read, sample_bytes, submission.clone()),
             layers: PendingRead::new(layers_staging, layer_bytes, submission.clone()),
             dynamics: with_dynamics.then(|| {
                 (

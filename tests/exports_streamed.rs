@@ -143,9 +143,15 @@ fn streamed_exports_are_the_whole_arrays_written_at_once() {
                 "slabs of {slab} (reversed: {reverse}): {differ:?}"
             );
         }
-        // The comparison can fail: a value changed after the whole files were written.
+        // The comparison can fail: one reason bit cleared at a sample that keeps another (so
+        // that only the reasons change) after the whole files were written.
         let mut changed = arrays.clone();
-        changed.reasons[layer + 1] ^= 1;
+        let at = arrays
+            .reasons
+            .iter()
+            .position(|&r| r.count_ones() >= 2)
+            .unwrap();
+        changed.reasons[at] &= changed.reasons[at] - 1;
         let streamed = tempfile::tempdir().unwrap();
         write_streamed(streamed.path(), &grid, &changed, &decls, layer, false);
         let differ = differences(whole.path(), streamed.path());

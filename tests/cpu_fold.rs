@@ -146,7 +146,8 @@ fn the_fold_comparison_sees_a_lane_that_changes_class() {
 }
 
 /// Writes `rows` rows of `width` lanes (row r from lane r·width) into columns of
-/// `rows × stride` samples, with `write_lanes` or lane by lane with `write_sample`.
+/// `rows × stride` samples, with `write_lanes` (its lanes from `shift`) or lane by lane with
+/// `write_sample`.
 fn written(
     lanes: &LaneSamples<N>,
     rows: usize,
@@ -170,13 +171,13 @@ fn written(
         };
         let mut metric_lanes = MetricLanes::<N>::default();
         metric_lanes.fill(lanes, N);
-        for row in 0..rows {
-            let index = row * stride + 3;
-            if by_lanes {
-                columns.write_lanes(index, &metric_lanes, &lanes.q, row * width + shift, width);
-            } else {
+        if by_lanes {
+            let shape = [rows, width];
+            columns.write_lanes([3, stride], &metric_lanes, &lanes.q, shift, shape);
+        } else {
+            for row in 0..rows {
                 for at in 0..width {
-                    columns.write_sample(index + at, &lanes.sample(row * width + at));
+                    columns.write_sample(row * stride + 3 + at, &lanes.sample(row * width + at));
                 }
             }
         }

@@ -143,13 +143,16 @@ fn fold_and_write_body(
     } = *batch;
     metrics.fill(lanes, points.len);
     stats.add_lanes(metrics, points, thresholds);
-    if let Some((columns, [at, stride])) = band {
-        // Row by row: a row of the tile is a run of samples in the band's columns.
+    if let Some((columns, at_stride)) = band {
+        // A row of the tile is a run of samples in the band's columns.
         let ([ix0, ix1], [iy0, iy1]) = (tile.ix, tile.iy);
-        let width = (ix1 - ix0 + 1) as usize;
-        for row in 0..=(iy1 - iy0) as usize {
-            let index = at + row * stride;
-            columns.write_lanes(index, metrics, &lanes.q, row * width, width);
+        let shape = [(iy1 - iy0 + 1) as usize, (ix1 - ix0 + 1) as usize];
+        // A whole tile with its shape a constant, so that the loops unroll.
+        const WHOLE: [usize; 2] = [TILE_Y as usize, TILE_X as usize];
+        if shape == WHOLE {
+            columns.write_lanes(at_stride, metrics, &lanes.q, 0, WHOLE);
+        } else {
+            columns.write_lanes(at_stride, metrics, &lanes.q, 0, shape);
         }
     }
 }

@@ -148,43 +148,62 @@ impl<'a> SlabColumns<'a> {
         }
     }
 
-    /// Writes lanes `from .. from + count` of `lanes` (and their joint values from `q`,
-    /// where the columns keep them) to samples `index .. index + count`, as
-    /// [`SlabColumns::write_sample`] would one by one, a column at a time.
+    /// Writes `rows` rows of `width` lanes of `lanes` (and their joint values from `q`, where
+    /// the columns keep them), row r from lane `from + r·width`, to samples
+    /// `index + r·stride ..`, as [`SlabColumns::write_sample`] would one by one: a column at
+    /// a time, its rows one after the other (a tile of the CPU evaluator into its band).
     // Inlined, so that it is compiled for the vectors of its caller (the CPU evaluator's
     // AVX-512 and AVX2 builds).
     #[inline(always)]
     pub fn write_lanes<const N: usize>(
         &mut self,
-        index: usize,
+        [index, stride]: [usize; 2],
         lanes: &MetricLanes<N>,
         q: &[[f64; N]; 3],
         from: usize,
-        count: usize,
+        [rows, width]: [usize; 2],
     ) {
-        let reasons = &lanes.reasons[from..from + count];
-        self.reasons[index..index + count].copy_from_slice(reasons);
+        // Row r: its lanes, then its samples.
+        let lanes_of = |row: usize| from + row * width..from + row * width + width;
+        let samples_of = |row: usize| index + row * stride..index + row * stride + width;
+        for row in 0..rows {
+            self.reasons[samples_of(row)].copy_from_slice(&lanes.reasons[lanes_of(row)]);
+        }
         // Branch-free, so that it vectorises.
-        let any_reachable = reasons.iter().fold(false, |any, &r| any | (r == 0));
+        let any_reachable = lanes.reasons[from..from + rows * width]
+            .iter()
+            .fold(false, |any, &r| any | (r == 0));
         for ((column, values), decl) in self.metrics.iter_mut().zip(&lanes.values).zip(METRICS) {
             let everywhere = decl.everywhere;
-            let column = &mut column[index..index + count];
             if !(any_reachable || everywhere) {
                 // No value to write (and `values` may hold none: MetricLanes::fill).
-                column.fill(f32::NAN);
+                for row in 0..rows {
+                    column[samples_of(row)].fill(f32::NAN);
+                }
                 continue;
             }
-            // NaN through a mask of the bits, so that the loop holds no branch.
+            // Every lane first, in one loop across them (NaN through a mask of the bits, so
+            // that it holds no branch), then the rows copied.
             let nan = f32::NAN.to_bits();
-            for ((slot, &value), &bits) in column.iter_mut().zip(&values[from..]).zip(reasons) {
+            let mut converted = [0.0f32; N];
+            let lanes_in = from..from + rows * width;
+            let (values, reasons) = (&values[lanes_in.clone()], &lanes.reasons[lanes_in]);
+            for ((slot, &value), &bits) in converted.iter_mut().zip(values).zip(reasons) {
                 let keep = (((bits == 0) | everywhere) as u32).wrapping_neg();
                 *slot = f32::from_bits(((value as f32).to_bits() & keep) | (nan & !keep));
+            }
+            for row in 0..rows {
+                let lanes_at = row * width..(row + 1) * width;
+                column[samples_of(row)].copy_from_slice(&converted[lanes_at]);
             }
         }
         if let Some(joints) = &mut self.joints {
             for (column, q) in joints.iter_mut().zip(q) {
-                for (slot, &q) in column[index..index + count].iter_mut().zip(&q[from..]) {
-                    *slot = q as f32;
+                for row in 0..rows {
+                    let column = &mut column[samples_of(row)];
+                    for (slot, &q) in column.iter_mut().zip(&q[lanes_of(row)]) {
+                        *slot = q as f32;
+                    }
                 }
             }
         }

@@ -1,8 +1,8 @@
 //! Copies that bypass the cache, for arrays written once and not read soon (a full map's
 //! columns): an ordinary store to a line not in the cache first reads the line from memory,
 //! so writing an array that way moves its bytes twice. On x86-64 the aligned body of a copy
-//! goes by non-temporal 16-byte stores (SSE2, in every x86-64 CPU); elsewhere, and for the
-//! unaligned ends, it is an ordinary copy.
+//! goes by non-temporal stores, 32 bytes at a time with AVX and 16 bytes (SSE2, in every
+//! x86-64 CPU) without; elsewhere, and for the unaligned ends, it is an ordinary copy.
 
 /// Copies smaller than this go the ordinary way: their lines are few, and likely cached.
 const STREAM_MIN_BYTES: usize = 1024;
@@ -18,27 +18,54 @@ pub fn stream_copy<T: bytemuck::Pod>(dst: &mut [T], src: &[T]) {
     let (dst, src): (&mut [u8], &[u8]) = (bytemuck::cast_slice_mut(dst), bytemuck::cast_slice(src));
     #[cfg(target_arch = "x86_64")]
     if dst.len() >= STREAM_MIN_BYTES {
-        use std::arch::x86_64::{__m128i, _mm_loadu_si128, _mm_stream_si128};
-        let head = dst.as_ptr().align_offset(16).min(dst.len());
-        let body = (dst.len() - head) / 16 * 16;
+        // 32 bytes at a time where the CPU has AVX, else 16.
+        let wide = std::arch::is_x86_feature_detected!("avx");
+        let step = if wide { 32 } else { 16 };
+        let head = dst.as_ptr().align_offset(step).min(dst.len());
+        let body = (dst.len() - head) / step * step;
         let (dst_head, rest) = dst.split_at_mut(head);
         let (dst_body, dst_tail) = rest.split_at_mut(body);
         let (src_head, rest) = src.split_at(head);
         let (src_body, src_tail) = rest.split_at(body);
         dst_head.copy_from_slice(src_head);
-        for (to, from) in dst_body.chunks_exact_mut(16).zip(src_body.chunks_exact(16)) {
-            // SAFETY: `from` is 16 readable bytes (an unaligned load); `to` is 16 writable
-            // bytes at a 16-byte boundary (the body starts at one: `align_offset`), as the
-            // aligned streaming store requires. SSE2 is part of x86-64.
-            unsafe {
-                let value = _mm_loadu_si128(from.as_ptr().cast::<__m128i>());
-                _mm_stream_si128(to.as_mut_ptr().cast::<__m128i>(), value);
+        if wide {
+            // SAFETY: the CPU has AVX, checked above; the body starts at a 32-byte boundary
+            // (`align_offset`) and is whole 32-byte pieces.
+            unsafe { stream_wide(dst_body, src_body) };
+        } else {
+            for (to, from) in dst_body.chunks_exact_mut(16).zip(src_body.chunks_exact(16)) {
+                use std::arch::x86_64::{__m128i, _mm_loadu_si128, _mm_stream_si128};
+                // SAFETY: `from` is 16 readable bytes (an unaligned load); `to` is 16
+                // writable bytes at a 16-byte boundary (the body starts at one:
+                // `align_offset`), as the aligned streaming store requires. SSE2 is part of
+                // x86-64.
+                unsafe {
+                    let value = _mm_loadu_si128(from.as_ptr().cast::<__m128i>());
+                    _mm_stream_si128(to.as_mut_ptr().cast::<__m128i>(), value);
+                }
             }
         }
         dst_tail.copy_from_slice(src_tail);
         return;
     }
     dst.copy_from_slice(src);
+}
+
+/// The body of a streamed copy by 32-byte non-temporal stores: `dst` starts at a 32-byte
+/// boundary and both are whole 32-byte pieces, of the same length.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn stream_wide(dst: &mut [u8], src: &[u8]) {
+    use std::arch::x86_64::{__m256i, _mm256_loadu_si256, _mm256_stream_si256};
+    for (to, from) in dst.chunks_exact_mut(32).zip(src.chunks_exact(32)) {
+        // SAFETY: `from` is 32 readable bytes (an unaligned load); `to` is 32 writable bytes
+        // at a 32-byte boundary (the caller's promise), as the aligned streaming store
+        // requires; the CPU has AVX (the caller's promise).
+        unsafe {
+            let value = _mm256_loadu_si256(from.as_ptr().cast::<__m256i>());
+            _mm256_stream_si256(to.as_mut_ptr().cast::<__m256i>(), value);
+        }
+    }
 }
 
 /// Orders this thread's streamed stores before its later stores (and so before whatever
@@ -76,9 +103,10 @@ mod tests {
     fn streamed_copies_are_plain_copies() {
         let floats: Vec<f32> = (0..6000).map(|i| i as f32 * 0.37 - 900.0).collect();
         let bits: Vec<u16> = (0..6000u16).map(|i| i.wrapping_mul(7919)).collect();
-        // Around the streaming threshold, and at every offset from a 16-byte boundary.
+        // Around the streaming threshold.
         for len in [0, 1, 255, 256, 257, 600, 1031, 4093] {
-            for at in 0..9 {
+            // Every offset from a 32-byte boundary, for both element sizes.
+            for at in 0..17 {
                 assert!(
                     copied_right(&floats, 3, [at, len], -1.0, &floats[3..3 + len]),
                     "f32 {len} at {at}"

@@ -129,8 +129,8 @@ pub struct LaneWork<const N: usize> {
     /// Each leg's travel (its root where it has one, else the vertex bᵢ), by lane.
     travel: [[f64; N]; 3],
     gathered: Gathered<N>,
-    /// Stage 2's rods, FK's side and signed det, by gathered lane.
-    rods: [[[f64; N]; 3]; 3],
+    /// Stage 2's FK side and signed det, by gathered lane (stage 3 rebuilds the rods of
+    /// the points it takes from their travels, the same operations as stage 2's).
     on_fk_side: [bool; N],
     toward_fk: [f64; N],
     /// The gathered lanes that stage 3 takes.
@@ -148,7 +148,6 @@ impl<const N: usize> Default for LaneWork<N> {
                 lane: [0; N],
                 len: 0,
             },
-            rods: [[[0.0; N]; 3]; 3],
             on_fk_side: [false; N],
             toward_fk: [0.0; N],
             reachable: [0; N],
@@ -181,41 +180,28 @@ fn side_at(model: &LinearModel, p: DVec3, travel: [f64; 3]) -> ([DVec3; 3], bool
 }
 
 /// Stage 2 over `len` points `p` (by axis) with each leg's travel `travel` (its root where
-/// it has one, else the vertex bᵢ): the rods, and the point's side of FK's plane.
+/// it has one, else the vertex bᵢ): the point's side of FK's plane.
 #[inline(always)]
-fn rods_and_side<const N: usize>(
+fn side<const N: usize>(
     model: &LinearModel,
     len: usize,
-    p: [&[f64; N]; 3],
-    travel: &[[f64; N]; 3],
-    rods: &mut [[[f64; N]; 3]; 3],
-    on_fk_side: &mut [bool; N],
-    toward_fk: &mut [f64; N],
+    (p, travel): StagedLanes<N>,
+    (on_fk_side, toward_fk): SideLanes<N>,
 ) {
     for at in 0..len {
         let point = DVec3::new(p[0][at], p[1][at], p[2][at]);
         let travel = [travel[0][at], travel[1][at], travel[2][at]];
-        let (rod_of, side, toward) = side_at(model, point, travel);
+        let (_, side, toward) = side_at(model, point, travel);
         (on_fk_side[at], toward_fk[at]) = (side, toward);
-        store_rods(rods, at, rod_of);
     }
 }
 
-#[inline(always)]
-fn store_rods<const N: usize>(rods: &mut [[[f64; N]; 3]; 3], at: usize, rod_of: [DVec3; 3]) {
-    for (leg, rod_vector) in rod_of.iter().enumerate() {
-        for (axis, value) in rod_vector.to_array().into_iter().enumerate() {
-            rods[leg][axis][at] = value;
-        }
-    }
-}
+/// Stage 2's outputs by lane: FK's side and the signed det.
+type SideLanes<'a, const N: usize> = (&'a mut [bool; N], &'a mut [f64; N]);
 
-/// Stage 2's outputs by lane: the rods, FK's side and the signed det.
-type SideLanes<'a, const N: usize> = (
-    &'a mut [[[f64; N]; 3]; 3],
-    &'a mut [bool; N],
-    &'a mut [f64; N],
-);
+/// The points stage 2 took and their legs' travels, by gathered lane (by axis, by leg):
+/// stage 3 rebuilds a point's rods from them.
+type StagedLanes<'a, const N: usize> = ([&'a [f64; N]; 3], &'a [[f64; N]; 3]);
 
 /// Stages 1 and 2 in one pass for the reach margin (every point takes both): each point's
 /// three legs, then its rods and side, and its margin, with the values between the stages
@@ -227,7 +213,8 @@ fn legs_and_side<const N: usize, const CONE: bool>(
     points: &LanePoints<N>,
     cone: (f64, f64),
     out: &mut LaneSamples<N>,
-    (rods, on_fk_side, toward_fk): SideLanes<N>,
+    travel_lanes: &mut [[f64; N]; 3],
+    (on_fk_side, toward_fk): SideLanes<N>,
 ) -> usize {
     let legs: [Leg; 3] = std::array::from_fn(|leg| Leg::new(model, leg, cone));
     let mut passing = 0;
@@ -243,9 +230,11 @@ fn legs_and_side<const N: usize, const CONE: bool>(
         }
         out.reasons[lane] = reasons;
         passing += (reasons == 0) as usize;
-        let (rod_of, side, toward) = side_at(model, p, travel);
+        let (_, side, toward) = side_at(model, p, travel);
         (on_fk_side[lane], toward_fk[lane]) = (side, toward);
-        store_rods(rods, lane, rod_of);
+        for (leg, &travel) in travel.iter().enumerate() {
+            travel_lanes[leg][lane] = travel;
+        }
         out.reach_margin[lane] = margin.min(toward);
     }
     passing
@@ -277,7 +266,6 @@ fn evaluate_lanes_body<const N: usize>(
     let LaneWork {
         travel,
         gathered,
-        rods,
         on_fk_side,
         toward_fk,
         reachable,
@@ -293,10 +281,10 @@ fn evaluate_lanes_body<const N: usize>(
     gathered.len = 0;
     let cone_or_none = cone.unwrap_or((0.0, 0.0));
     if needs.reach_margin {
-        let stage_2 = (&mut *rods, &mut *on_fk_side, &mut *toward_fk);
+        let stage_2 = (&mut *on_fk_side, &mut *toward_fk);
         let passing = match cone {
-            None => legs_and_side::<N, false>(model, points, cone_or_none, out, stage_2),
-            Some(_) => legs_and_side::<N, true>(model, points, cone_or_none, out, stage_2),
+            None => legs_and_side::<N, false>(model, points, cone_or_none, out, travel, stage_2),
+            Some(_) => legs_and_side::<N, true>(model, points, cone_or_none, out, travel, stage_2),
         };
         if passing == 0 {
             // Stage 3 has nothing to take (a tile outside the workspace).
@@ -317,7 +305,7 @@ fn evaluate_lanes_body<const N: usize>(
                 return;
             }
         }
-        let p = passing_points;
+        let p = &mut *passing_points;
         for lane in 0..len {
             if out.reasons[lane] == 0 {
                 let at = gathered.len;
@@ -329,10 +317,18 @@ fn evaluate_lanes_body<const N: usize>(
                 gathered.len += 1;
             }
         }
-        let p = [&p[0], &p[1], &p[2]];
-        let count = gathered.len;
-        rods_and_side(model, count, p, passing_travel, rods, on_fk_side, toward_fk);
+        let staged = ([&p[0], &p[1], &p[2]], &*passing_travel);
+        side(model, gathered.len, staged, (on_fk_side, toward_fk));
     }
+    // The points stage 2 took and their travels, by gathered lane.
+    let staged: StagedLanes<N> = if needs.reach_margin {
+        ([&points.x, &points.y, &points.z], travel)
+    } else {
+        (
+            [&passing_points[0], &passing_points[1], &passing_points[2]],
+            passing_travel,
+        )
+    };
 
     // Stage 3: the metrics of the reachable points.
     let mut count = 0;
@@ -350,11 +346,11 @@ fn evaluate_lanes_body<const N: usize>(
     }
     if N >= SVD_LANES {
         for chunk in reachable[..count].chunks(SVD_LANES) {
-            metrics::<N, SVD_LANES>(model, needs, chunk, gathered, rods, out);
+            metrics::<N, SVD_LANES>(model, needs, chunk, gathered, staged, out);
         }
     } else {
         for chunk in reachable[..count].chunks(1) {
-            metrics::<N, 1>(model, needs, chunk, gathered, rods, out);
+            metrics::<N, 1>(model, needs, chunk, gathered, staged, out);
         }
     }
 }
@@ -481,17 +477,19 @@ fn metrics<const N: usize, const W: usize>(
     needs: LaneNeeds,
     chunk: &[usize],
     gathered: &Gathered<N>,
-    rods: &[[[f64; N]; 3]; 3],
+    (p, travel): StagedLanes<N>,
     out: &mut LaneSamples<N>,
 ) {
     let (stroke_min, stroke_max) = model.stroke();
     // The rods of the chunk by lanes, for the loops across it (lanes past the chunk hold
-    // zero rods).
+    // zero rods): p − cᵢ(sᵢ), as stage 2 formed them (`side_at`), the same bits.
     let mut rod_lanes = [[[0.0; W]; 3]; 3];
     for (w, &at) in chunk.iter().enumerate() {
+        let point = DVec3::new(p[0][at], p[1][at], p[2][at]);
         for leg in 0..3 {
-            for axis in 0..3 {
-                rod_lanes[leg][axis][w] = rods[leg][axis][at];
+            let rod = point - model.sphere_centre(leg, travel[leg][at]);
+            for (axis, value) in rod.to_array().into_iter().enumerate() {
+                rod_lanes[leg][axis][w] = value;
             }
         }
     }

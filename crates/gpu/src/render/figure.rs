@@ -8,7 +8,9 @@ use plotters::prelude::*;
 use deltaspace_map::font::{ensure_registered, FAMILY};
 use deltaspace_map::Error;
 
-pub type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+use super::labels::{LabelBackend, LabelCache};
+
+pub type Area<'a> = DrawingArea<LabelBackend<'a>, Shift>;
 pub type DrawResult = Result<(), Box<dyn std::error::Error>>;
 
 /// A pixel rectangle of a figure.
@@ -72,11 +74,17 @@ impl Canvas {
         [self.rgb[at], self.rgb[at + 1], self.rgb[at + 2]]
     }
 
-    /// Runs `draw` with a plotters drawing area over the canvas.
-    pub fn draw(&mut self, draw: impl FnOnce(&Area) -> DrawResult) -> Result<(), Error> {
+    /// Runs `draw` with a plotters drawing area over the canvas, its labels drawn through
+    /// `labels`.
+    pub fn draw(
+        &mut self,
+        labels: &LabelCache,
+        draw: impl FnOnce(&Area) -> DrawResult,
+    ) -> Result<(), Error> {
         ensure_registered();
         let (width, height) = (self.width, self.height);
-        let root = BitMapBackend::with_buffer(&mut self.rgb, (width, height)).into_drawing_area();
+        let bitmap = BitMapBackend::with_buffer(&mut self.rgb, (width, height));
+        let root = LabelBackend::new(bitmap, labels).into_drawing_area();
         draw(&root).map_err(|err| Error::input("figure", err))?;
         root.present().map_err(|err| Error::input("figure", err))?;
         Ok(())

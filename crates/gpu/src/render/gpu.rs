@@ -2,6 +2,7 @@
 //! an RGBA8 target ([`super::target`] draws and reads it back), and their buffers, textures
 //! and bind groups.
 
+use super::labels::LabelCache;
 use super::shaders::{uniform_entry, Colours};
 use crate::context::bind_group;
 use crate::GpuContext;
@@ -22,14 +23,22 @@ pub fn gpu_error(err: GpuError) -> Error {
 /// A GPU device for drawing figures.
 pub struct Renderer {
     pub ctx: GpuContext,
+    /// The labels its figures have drawn ([`super::labels`]).
+    pub labels: LabelCache,
 }
 
 impl Renderer {
     /// Opens the adapter as [`GpuContext::new`] does (name, else the environment).
     pub fn new(adapter: Option<&str>) -> Result<Self, GpuError> {
-        Ok(Renderer {
-            ctx: GpuContext::new(adapter)?,
-        })
+        Ok(Renderer::on(GpuContext::new(adapter)?))
+    }
+
+    /// A renderer on an open context.
+    pub fn on(ctx: GpuContext) -> Self {
+        Renderer {
+            ctx,
+            labels: LabelCache::default(),
+        }
     }
 
     pub fn device(&self) -> &wgpu::Device {

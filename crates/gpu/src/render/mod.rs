@@ -13,6 +13,7 @@ mod field;
 pub mod figure;
 mod files;
 mod gpu;
+pub(crate) mod labels;
 mod legend;
 mod lines;
 pub(crate) mod robot;
@@ -25,6 +26,8 @@ mod tiles;
 pub(crate) mod view3d;
 pub mod view_figure;
 
+#[cfg(test)]
+mod labels_tests;
 #[cfg(test)]
 mod tests;
 
@@ -49,8 +52,9 @@ use slice::Plane;
 /// canvas, the PNG encoder's rows.
 pub const BYTES_PER_PIXEL: u64 = 40;
 
-/// Host bytes the figures take whatever their size: fonts, pipelines, the colour maps.
-pub const FIGURES_FIXED_BYTES: u64 = 24 << 20;
+/// Host bytes the figures take whatever their size: fonts, pipelines, the colour maps, and
+/// the labels drawn so far (at most [`labels::LABEL_CACHE_BYTES`], 6 MiB).
+pub const FIGURES_FIXED_BYTES: u64 = (24 << 20) + labels::LABEL_CACHE_BYTES;
 
 impl FigureRenderer for Renderer {
     fn map_figures(

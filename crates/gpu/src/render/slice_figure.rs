@@ -9,6 +9,7 @@ use super::colormap::{viridis_rgb, BOUNDARY, CYLINDER, NEAR_SINGULAR, UNREACHABL
 use super::facts::AreaFacts;
 use super::figure::{draw_title, nice_length, Area, Canvas, DrawResult, Fonts, Rect, INK};
 use super::gpu::Renderer;
+use super::labels::LabelBackend;
 use super::legend::{draw_colour_key, draw_legend, Mark};
 use super::scene::MapScene;
 use super::slice::{draw, extract, Plane, SliceTexels};
@@ -115,7 +116,9 @@ pub fn slice_figure(
         colorbar,
         xy_marks,
     };
-    canvas.draw(|root| decorate(root, &fonts, scene, &furniture))?;
+    canvas.draw(&renderer.labels, |root| {
+        decorate(root, &fonts, scene, &furniture)
+    })?;
     Ok(Figure {
         canvas,
         plot,
@@ -357,7 +360,7 @@ fn outline_missing(c: &deltaspace_map::Cylinder, z: f64) -> bool {
 
 type Chart<'a, 'b> = ChartContext<
     'a,
-    BitMapBackend<'b>,
+    LabelBackend<'b>,
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
 

@@ -367,3 +367,32 @@ fn skipping_changes_no_pixel_of_the_3d_view() {
         }
     }
 }
+
+#[test]
+fn a_renderer_rasterises_each_label_once() {
+    let Some(shared) = renderer() else { return };
+    // A renderer of its own, so that no other test's labels are in its cache.
+    let renderer = Renderer::on(shared.ctx.clone());
+    let map = igus_map();
+    let scene = scene(map, Metric::named("lci"));
+    let draw = |plane, index| {
+        slice_figure(&renderer, &scene, plane, index, (1200, 900), &[400.0])
+            .unwrap()
+            .canvas
+    };
+    let first = draw(Plane::Xy, widest_layer(map));
+    let (hits, misses) = renderer.labels.counts();
+    assert!(misses > 10, "{misses} labels rasterised");
+    // The same figure again: every label from the cache, the same pixels.
+    assert_eq!(draw(Plane::Xy, widest_layer(map)), first);
+    assert_eq!(renderer.labels.counts(), (2 * hits + misses, misses));
+    // Another plane shares labels with it (ticks, legend, facts).
+    draw(Plane::Xz, 14);
+    let (shared_hits, _) = renderer.labels.counts();
+    assert!(
+        shared_hits > 2 * hits + misses,
+        "the XZ slice shares no label"
+    );
+    let (labels, pixels) = renderer.labels.kept();
+    eprintln!("{labels} labels kept, {pixels} pixels");
+}

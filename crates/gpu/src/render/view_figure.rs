@@ -126,7 +126,9 @@ pub fn view_figure_of(
         options,
         colorbar,
     };
-    canvas.draw(|root| decorate(root, &fonts, &labels, &camera, view, (low, high)))?;
+    canvas.draw(&renderer.labels, |root| {
+        decorate(root, &fonts, &labels, &camera, view, (low, high))
+    })?;
     Ok(ViewFigure {
         canvas,
         view,

@@ -1,5 +1,6 @@
-//! Shared by tests/outputs.rs and tests/map_folder.rs: the entries of a folder, the
-//! temporaries a killed run leaves, and a walk over a tree.
+//! Shared by tests/outputs.rs, tests/map_folder.rs and tests/folder_lock.rs (each with
+//! `mod common`): the entries of a folder, the temporaries a killed run leaves, a walk over a
+//! tree, and a CPU map into a folder.
 #![allow(
     dead_code,
     reason = "each test binary uses a different part of this module"
@@ -7,6 +8,7 @@
 
 use std::collections::BTreeSet;
 use std::path::Path;
+use std::process::Output;
 
 /// The entries of `dir`, by name.
 pub fn names(dir: &Path) -> BTreeSet<String> {
@@ -43,4 +45,24 @@ pub fn walk(dir: &Path, each: &mut dyn FnMut(&Path)) {
     if empty {
         each(dir);
     }
+}
+
+/// `deltaspace map --backend cpu --no-render ARGS --out OUT`.
+pub fn cpu_map(out: &Path, args: &[&str]) -> Output {
+    cpu_map_command(out, args)
+        .output()
+        .expect("the binary runs")
+}
+
+/// The command of [`cpu_map`], to start and kill.
+pub fn cpu_map_command(out: &Path, args: &[&str]) -> std::process::Command {
+    let out = path_str(out);
+    crate::common::command(
+        &[
+            &["map", "--backend", "cpu", "--no-render"],
+            args,
+            &["--out", out],
+        ]
+        .concat(),
+    )
 }

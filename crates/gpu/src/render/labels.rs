@@ -37,9 +37,9 @@ struct Label {
 }
 
 impl Label {
-    /// `pixels` of a label in `rgb`, where each can be kept exactly (an offset within i16,
-    /// the colour the label's, an alpha that is an f32: plotters' coverage is one, times the
-    /// colour's alpha of 1).
+    /// `pixels` of a label in `rgb`, where each can be kept exactly: an offset within i16,
+    /// the label's colour, and an alpha that is an f32 (plotters' alpha is the glyph's f32
+    /// coverage times the colour's alpha, which is 1 for every colour the figures use).
     fn exactly(rgb: (u8, u8, u8), pixels: &[Pixel]) -> Option<Label> {
         let kept = pixels.iter().map(|&(dx, dy, color)| {
             let alpha = color.alpha as f32;
@@ -129,7 +129,7 @@ pub struct LabelCache {
 struct Drawn {
     labels: HashMap<LabelKey, Arc<Label>>,
     pixels: usize,
-    /// Labels drawn from the cache and labels rasterised, for the tests.
+    /// Labels drawn from the cache, and labels rasterised.
     hits: u64,
     misses: u64,
 }

@@ -16,9 +16,9 @@ use plotters_backend::{
 };
 
 /// Pixels the cache keeps at most, all labels together (8 bytes each: [`LABEL_CACHE_BYTES`],
-/// 2 MiB; two slice figures of the default size keep about 33 000); a label drawn once the
+/// 1 MiB; two slice figures of the default size keep about 33 000); a label drawn once the
 /// cache is full is drawn as plotters draws it, and not kept.
-const MAX_PIXELS: usize = 1 << 18;
+const MAX_PIXELS: usize = 1 << 17;
 
 /// Host bytes the cache holds at most.
 pub const LABEL_CACHE_BYTES: u64 = (MAX_PIXELS * size_of::<Kept>()) as u64;

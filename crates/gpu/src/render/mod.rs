@@ -53,8 +53,10 @@ use slice::Plane;
 pub const BYTES_PER_PIXEL: u64 = 40;
 
 /// Host bytes the figures take whatever their size: fonts, pipelines, the colour maps, and
-/// the labels drawn so far (at most [`labels::LABEL_CACHE_BYTES`], 6 MiB).
-pub const FIGURES_FIXED_BYTES: u64 = (24 << 20) + labels::LABEL_CACHE_BYTES;
+/// the labels drawn so far (at most [`labels::LABEL_CACHE_BYTES`], 1 MiB, within the bound
+/// fitted to the peaks measured with it).
+pub const FIGURES_FIXED_BYTES: u64 = 24 << 20;
+const _: () = assert!(labels::LABEL_CACHE_BYTES <= FIGURES_FIXED_BYTES / 16);
 
 impl FigureRenderer for Renderer {
     fn map_figures(

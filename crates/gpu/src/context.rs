@@ -24,6 +24,12 @@ pub struct AdapterSummary {
 }
 
 impl AdapterSummary {
+    /// Whether the adapter runs on the host's own cores (llvmpipe, lavapipe): its device
+    /// memory is host memory and its threads are the host's.
+    pub fn is_cpu(&self) -> bool {
+        self.device_type == "Cpu"
+    }
+
     fn new(adapter: &wgpu::Adapter) -> Self {
         let info = adapter.get_info();
         let limits = adapter.limits();
@@ -170,7 +176,7 @@ impl GpuContext {
         let summary = AdapterSummary::new(adapter);
         let limits = adapter.limits();
         let mappable = wgpu::Features::MAPPABLE_PRIMARY_BUFFERS;
-        let features = if summary.device_type == "Cpu" {
+        let features = if summary.is_cpu() {
             adapter.features() & mappable
         } else {
             wgpu::Features::empty()

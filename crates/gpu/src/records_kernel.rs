@@ -1,7 +1,8 @@
 //! The GPU evaluator: `shaders/workspace.wgsl` over one slab of z layers per dispatch.
 //! Pipelines and buffers are made once and reused across slabs; buffers grow only when a
 //! larger slab arrives. A map's slabs are pipelined: slab N+1 is dispatched before slab N is
-//! read back, into the other of two staging buffers.
+//! read back, into the other of two staging buffers (but for a full map on a CPU adapter,
+//! whose device shares the host's cores with the copy).
 
 use deltaspace_map::contract::{DynamicsRecord, DynamicsStats, MapDynamics, DYNAMICS_WORDS};
 use deltaspace_map::{
@@ -316,10 +317,7 @@ impl Evaluator for GpuEvaluator {
         let slab = self.max_slab_layers(grid, true) as u64 * grid.layer_len() * MAP_SAMPLE_BYTES;
         // On a CPU adapter the values buffers are host memory too: two read in place, or
         // one beside the two staging buffers.
-        let on_host = match (
-            self.ctx.adapter.device_type == "Cpu",
-            self.ctx.mappable_storage,
-        ) {
+        let on_host = match (self.ctx.adapter.is_cpu(), self.ctx.mappable_storage) {
             (true, true) => 2,
             (true, false) => 3,
             (false, _) => 2,
@@ -347,27 +345,26 @@ impl Evaluator for GpuEvaluator {
 
     fn evaluate_slabs(&mut self, slabs: &[Slab], out: &mut dyn SlabOutput) -> Result<(), MapError> {
         // Slab i runs in staging slot i % 2; slab i + 1 is queued before slab i is waited for,
-        // so the device computes it while the host copies slab i into its columns.
+        // so the device computes it while the host copies slab i into its columns. Not for a
+        // full map on a CPU adapter: there the device's threads are the host's cores, so the
+        // next slab's kernel would only take them from the copy (on llvmpipe the copy then
+        // ran at a fifth of the memcpy bandwidth, and the map was no faster; PERFORMANCE.md).
         let per_sample = out.per_sample();
+        let overlap = !(per_sample && self.ctx.adapter.is_cpu());
         let mut pending: Option<(&Slab, Pending)> = None;
         for (index, slab) in slabs.iter().enumerate() {
-            let next = self.start(slab, per_sample, index % 2)?;
-            if let Some((previous, work)) = pending.replace((slab, next)) {
-                let columns = out.columns(previous);
-                if let Some(columns) = &columns {
-                    columns.check(previous)?;
+            if !overlap {
+                if let Some(previous) = pending.take() {
+                    self.finish_into(previous, out)?;
                 }
-                let stats = self.finish(work, columns)?;
-                out.finish(previous, stats)?;
+            }
+            let next = self.start(slab, per_sample, index % 2)?;
+            if let Some(previous) = pending.replace((slab, next)) {
+                self.finish_into(previous, out)?;
             }
         }
-        if let Some((last, work)) = pending {
-            let columns = out.columns(last);
-            if let Some(columns) = &columns {
-                columns.check(last)?;
-            }
-            let stats = self.finish(work, columns)?;
-            out.finish(last, stats)?;
+        if let Some(last) = pending {
+            self.finish_into(last, out)?;
         }
         Ok(())
     }
@@ -386,6 +383,21 @@ impl GpuEvaluator {
         } else {
             Pending::Summary(self.start_summary(slab, slot)?)
         })
+    }
+
+    /// Waits for `slab` and hands it to `out`: its values into the columns `out` gives, then
+    /// its layers.
+    fn finish_into(
+        &mut self,
+        (slab, work): (&Slab, Pending),
+        out: &mut dyn SlabOutput,
+    ) -> Result<(), MapError> {
+        let columns = out.columns(slab);
+        if let Some(columns) = &columns {
+            columns.check(slab)?;
+        }
+        let stats = self.finish(work, columns)?;
+        out.finish(slab, stats)
     }
 
     /// Waits for a slab; a full one's values go into `out` (given for a full slab).

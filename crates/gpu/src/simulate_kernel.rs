@@ -63,11 +63,7 @@ impl GpuBatch {
         let rw = wgpu::BufferBindingType::Storage { read_only: false };
         let layout =
             bind_group_layout(&ctx.device, "simulate", &[uniform, uniform, read, read, rw]);
-        let workgroup = if ctx.adapter.device_type == "Cpu" {
-            8
-        } else {
-            64
-        };
+        let workgroup = if ctx.adapter.is_cpu() { 8 } else { 64 };
         let batch = GpuBatch {
             pipeline_layout: pipeline_layout(&ctx.device, "simulate", &layout),
             layout,

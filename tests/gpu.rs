@@ -188,8 +188,10 @@ fn gpu_and_cpu_summaries_agree() {
     }
 }
 
-/// A full map's slabs are pipelined (slab N+1 dispatched before slab N is read back, through
-/// two staging buffers); each slab's records and reductions must be exactly those of the same
+/// A map's slabs go through two staging slots in turn, and are pipelined (slab N+1
+/// dispatched before slab N is read back) but for a full map on a CPU adapter, which reads
+/// each slab back first (so on llvmpipe the full map here checks the slots, the summary map
+/// the pipelining too); each slab's records and reductions must be exactly those of the same
 /// slab evaluated alone. A swapped or stale staging slot would hand one slab another's data,
 /// which the per-slab comparison catches: neighbouring slabs differ.
 #[test]

@@ -157,10 +157,10 @@ impl<const N: usize> Default for LaneWork<N> {
     }
 }
 
-/// Stage 2 at one point `p` with its legs' travels: the rods, whether `p` is on FK's side
-/// of the plane of the sphere centres, and L·det[ρ₁ρ₂ρ₃]/L³ signed positive on that side.
+/// Stage 2 at one point `p` with its legs' travels: whether `p` is on FK's side of the plane
+/// of the sphere centres, and L·det[ρ₁ρ₂ρ₃]/L³ signed positive on that side.
 #[inline(always)]
-fn side_at(model: &LinearModel, p: DVec3, travel: [f64; 3]) -> ([DVec3; 3], bool, f64) {
+fn side_at(model: &LinearModel, p: DVec3, travel: [f64; 3]) -> (bool, f64) {
     let rod = model.geometry.rod_length;
     // A multiplication by the reciprocal, not a division (a constant divisor).
     let inverse_rod_squared = 1.0 / (rod * rod);
@@ -176,7 +176,7 @@ fn side_at(model: &LinearModel, p: DVec3, travel: [f64; 3]) -> ([DVec3; 3], bool
     } else {
         det <= 0.0
     };
-    (rod_of, on_fk_side, toward_fk)
+    (on_fk_side, toward_fk)
 }
 
 /// Stage 2 over `len` points `p` (by axis) with each leg's travel `travel` (its root where
@@ -191,7 +191,7 @@ fn side<const N: usize>(
     for at in 0..len {
         let point = DVec3::new(p[0][at], p[1][at], p[2][at]);
         let travel = [travel[0][at], travel[1][at], travel[2][at]];
-        let (_, side, toward) = side_at(model, point, travel);
+        let (side, toward) = side_at(model, point, travel);
         (on_fk_side[at], toward_fk[at]) = (side, toward);
     }
 }
@@ -230,7 +230,7 @@ fn legs_and_side<const N: usize, const CONE: bool>(
         }
         out.reasons[lane] = reasons;
         passing += (reasons == 0) as usize;
-        let (_, side, toward) = side_at(model, p, travel);
+        let (side, toward) = side_at(model, p, travel);
         (on_fk_side[lane], toward_fk[lane]) = (side, toward);
         for (leg, &travel) in travel.iter().enumerate() {
             travel_lanes[leg][lane] = travel;

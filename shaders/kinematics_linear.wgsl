@@ -69,6 +69,29 @@ fn leg_roots(robot: Robot, p: vec3<f32>) -> array<vec2<f32>, 3> {
 }
 
 
+// One leg's part of reach_margin: `margin` with the leg's slacks folded in, its rod and its
+// travel (the root, or the vertex b where D < 0). The legs' parts are called with constant
+// legs, never from a loop: llvmpipe keeps such a loop, and then reads the robot's per-leg
+// vectors lane by lane (PERFORMANCE.md, "The legs unrolled").
+struct LegSlack {
+    margin: f32,
+    rod: vec3<f32>,
+    travel: f32,
+}
+
+fn leg_slack(robot: Robot, leg: u32, p: vec3<f32>, root: vec2<f32>, margin: f32,
+             cone_scale: f32) -> LegSlack {
+    let rod = robot.rod_length;
+    let d = p - robot.pivot_offset * robot.radial[leg].xyz;
+    let s = select(dot(d, robot.rail[leg].xyz), root.x, root.y >= 0.0);
+    var folded = min(margin, min(root.y / (2.0 * rod), min(s - robot.stroke_min, robot.stroke_max - s)));
+    let r = p - sphere_centre(robot, leg, s);
+    if (robot.cone_cos >= -1.0) {
+        folded = min(folded, (dot(r, robot.home_dir[leg].xyz) / rod - robot.cone_cos) * cone_scale);
+    }
+    return LegSlack(folded, r, s);
+}
+
 // The reach margin (linear::reach_margin in the reference), mm: the smallest slack of the
 // constraints of reachability, defined at every sample. Per leg D/(2L), the stroke slacks of
 // the root (the vertex b where D < 0), the cone slack; then the assembly mode L·det[ρ]/L³.
@@ -76,29 +99,56 @@ fn reach_margin(robot: Robot, p: vec3<f32>, roots: array<vec2<f32>, 3>) -> f32 {
     let rod = robot.rod_length;
     // L / max(sin θmax, 0.25), from cos θmax (cone_cos < −1: no cone).
     let cone_scale = rod / max(sqrt(max(1.0 - robot.cone_cos * robot.cone_cos, 0.0)), 0.25);
-    var margin = 1e30;
-    var rods: array<vec3<f32>, 3>;
-    var q: vec3<f32>;
-    for (var leg = 0u; leg < 3u; leg++) {
-        let root = roots[leg];
-        let d = p - robot.pivot_offset * robot.radial[leg].xyz;
-        let s = select(dot(d, robot.rail[leg].xyz), root.x, root.y >= 0.0);
-        margin = min(margin, min(root.y / (2.0 * rod), min(s - robot.stroke_min, robot.stroke_max - s)));
-        let r = p - sphere_centre(robot, leg, s);
-        if (robot.cone_cos >= -1.0) {
-            margin = min(margin, (dot(r, robot.home_dir[leg].xyz) / rod - robot.cone_cos) * cone_scale);
-        }
-        rods[leg] = r;
-        q[leg] = s;
+    let leg0 = leg_slack(robot, 0u, p, roots[0], 1e30, cone_scale);
+    let leg1 = leg_slack(robot, 1u, p, roots[1], leg0.margin, cone_scale);
+    let leg2 = leg_slack(robot, 2u, p, roots[2], leg1.margin, cone_scale);
+    let c0 = sphere_centre(robot, 0u, leg0.travel);
+    let normal_z = cross(sphere_centre(robot, 1u, leg1.travel) - c0,
+        sphere_centre(robot, 2u, leg2.travel) - c0).z;
+    let det = dot(leg0.rod, cross(leg1.rod, leg2.rod)) / (rod * rod);
+    return min(leg2.margin, select(-det, det, normal_z >= 0.0));
+}
+
+// One leg of prepare_roots (called with a constant leg, as leg_slack): its reason bits and
+// joint value into `s`, the smallest cosine to home so far and its leg; returns its unit rod,
+// (0, 0, 1) where it has no root.
+fn prepare_leg(robot: Robot, leg: u32, p: vec3<f32>, root: vec2<f32>, inv_rod: f32,
+               s: ptr<function, Sample>, min_cos: ptr<function, f32>,
+               worst_leg: ptr<function, u32>) -> vec3<f32> {
+    if (root.y < 0.0) {
+        (*s).reasons |= reason_bit(leg, REASON_NO_SOLUTION);
+        return vec3<f32>(0.0, 0.0, 1.0);
     }
-    let c0 = sphere_centre(robot, 0u, q.x);
-    let normal_z = cross(sphere_centre(robot, 1u, q.y) - c0, sphere_centre(robot, 2u, q.z) - c0).z;
-    let det = dot(rods[0], cross(rods[1], rods[2])) / (rod * rod);
-    return min(margin, select(-det, det, normal_z >= 0.0));
+    let q = root.x;
+    (*s).q[leg] = q;
+    if (q < robot.stroke_min) {
+        (*s).reasons |= reason_bit(leg, REASON_BELOW_STROKE);
+    }
+    if (q > robot.stroke_max) {
+        (*s).reasons |= reason_bit(leg, REASON_ABOVE_STROKE);
+    }
+    let unit = (p - sphere_centre(robot, leg, q)) * inv_rod;
+    let cos_home = dot(unit, robot.home_dir[leg].xyz);
+    if (cos_home < robot.cone_cos) {
+        (*s).reasons |= reason_bit(leg, REASON_BALL_JOINT);
+    }
+    if (cos_home < *min_cos) {
+        *min_cos = cos_home;
+        *worst_leg = leg;
+    }
+    return unit;
+}
+
+// Row `leg` of J, ρ̂/(ρ̂·w), folding |ρ̂·w| into `t1` (a constant leg, as leg_slack).
+fn jacobian_row(robot: Robot, leg: u32, unit: vec3<f32>, t1: ptr<function, f32>) -> vec3<f32> {
+    let along = dot(unit, robot.rail[leg].xyz);
+    *t1 = min(*t1, abs(along));
+    return unit / along;
 }
 
 // Everything of `evaluate` but the singular values: q, the reasons, t1, t2 and (when
-// `full`) the ball-joint angle, with the rows of J for a reachable sample.
+// `full`) the reach margin and the ball-joint angle, with the rows of J for a reachable
+// sample.
 fn prepare_roots(robot: Robot, p: vec3<f32>, roots: array<vec2<f32>, 3>, full: bool) -> Prepared {
     var out: Prepared;
     out.rows = array<vec3<f32>, 3>(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), vec3<f32>(0.0, 0.0, 1.0));
@@ -108,36 +158,14 @@ fn prepare_roots(robot: Robot, p: vec3<f32>, roots: array<vec2<f32>, 3>, full: b
         s.reach_margin = reach_margin(robot, p, roots);
     }
     // Unit rods: |ρ| = L on every solved leg, so ρ/L needs no square root.
-    var units: array<vec3<f32>, 3>;
     let inv_rod = 1.0 / robot.rod_length;
     var min_cos = 2.0;
     var worst_leg = 0u;
-    for (var leg = 0u; leg < 3u; leg++) {
-        let root = roots[leg];
-        if (root.y < 0.0) {
-            s.reasons |= reason_bit(leg, REASON_NO_SOLUTION);
-            units[leg] = vec3<f32>(0.0, 0.0, 1.0);
-            continue;
-        }
-        let q = root.x;
-        s.q[leg] = q;
-        if (q < robot.stroke_min) {
-            s.reasons |= reason_bit(leg, REASON_BELOW_STROKE);
-        }
-        if (q > robot.stroke_max) {
-            s.reasons |= reason_bit(leg, REASON_ABOVE_STROKE);
-        }
-        let unit = (p - sphere_centre(robot, leg, q)) * inv_rod;
-        let cos_home = dot(unit, robot.home_dir[leg].xyz);
-        if (cos_home < robot.cone_cos) {
-            s.reasons |= reason_bit(leg, REASON_BALL_JOINT);
-        }
-        if (cos_home < min_cos) {
-            min_cos = cos_home;
-            worst_leg = leg;
-        }
-        units[leg] = unit;
-    }
+    let units = array<vec3<f32>, 3>(
+        prepare_leg(robot, 0u, p, roots[0], inv_rod, &s, &min_cos, &worst_leg),
+        prepare_leg(robot, 1u, p, roots[1], inv_rod, &s, &min_cos, &worst_leg),
+        prepare_leg(robot, 2u, p, roots[2], inv_rod, &s, &min_cos, &worst_leg),
+    );
     if (s.reasons != 0u) {
         out.sample = s;
         return out;
@@ -157,17 +185,22 @@ fn prepare_roots(robot: Robot, p: vec3<f32>, roots: array<vec2<f32>, 3>, full: b
     }
     // Rows of J: ρᵢ/(ρᵢ·wᵢ) = ρ̂ᵢ/(ρ̂ᵢ·wᵢ).
     var t1 = 1e30;
-    for (var leg = 0u; leg < 3u; leg++) {
-        let along = dot(units[leg], robot.rail[leg].xyz);
-        out.rows[leg] = units[leg] / along;
-        t1 = min(t1, abs(along));
-    }
+    out.rows = array<vec3<f32>, 3>(
+        jacobian_row(robot, 0u, units[0], &t1),
+        jacobian_row(robot, 1u, units[1], &t1),
+        jacobian_row(robot, 2u, units[2], &t1),
+    );
     s.t1 = t1;
     s.t2 = abs(det);
     let margins = min(s.q - vec3<f32>(robot.stroke_min), vec3<f32>(robot.stroke_max) - s.q);
     s.stroke_margin = min(margins.x, min(margins.y, margins.z));
     if (full) {
-        s.ball_joint_deg = angle_deg(units[worst_leg], robot.home_dir[worst_leg].xyz);
+        // The worst leg's vectors by selects, not by index (see leg_slack).
+        let worst_unit = select(select(units[0], units[1], worst_leg == 1u), units[2], worst_leg == 2u);
+        let home = robot.home_dir;
+        let worst_home = select(select(home[0].xyz, home[1].xyz, worst_leg == 1u), home[2].xyz,
+            worst_leg == 2u);
+        s.ball_joint_deg = angle_deg(worst_unit, worst_home);
     }
     out.sample = s;
     return out;
@@ -178,12 +211,11 @@ fn prepare_roots(robot: Robot, p: vec3<f32>, roots: array<vec2<f32>, 3>, full: b
 // carries no ball-joint bit and never reaches the assembly-mode test, so the reductions need
 // nothing more from it.
 fn fails_a_leg(robot: Robot, roots: array<vec2<f32>, 3>) -> bool {
-    var fails = false;
-    for (var leg = 0u; leg < 3u; leg++) {
-        let root = roots[leg];
-        fails = fails || root.y < 0.0 || root.x < robot.stroke_min || root.x > robot.stroke_max;
-    }
-    return fails;
+    return leg_fails(robot, roots[0]) || leg_fails(robot, roots[1]) || leg_fails(robot, roots[2]);
+}
+
+fn leg_fails(robot: Robot, root: vec2<f32>) -> bool {
+    return root.y < 0.0 || root.x < robot.stroke_min || root.x > robot.stroke_max;
 }
 
 fn segment_distance(p: vec3<f32>, a: vec3<f32>, b: vec3<f32>) -> f32 {

@@ -24,8 +24,15 @@ struct MapGrid {
 
 @group(0) @binding(1) var<uniform> grid: MapGrid;
 
-// The position of sample (ix, iy, iz), mm: the one expression both kernels use, so that a
-// design's samples are bit for bit those of its map.
+// The position of sample (ix, iy, iz) of grid `g`, mm: the one expression both kernels use,
+// so that a design's samples are bit for bit those of its map. The kernels' loops pass `g`
+// read once before them (`let g = grid;`): a uniform's field used in a loop is read again at
+// each use, and llvmpipe reads it lane by lane (PERFORMANCE.md, "Uniforms read once").
+fn position_in(g: MapGrid, ix: u32, iy: u32, iz: u32) -> vec3<f32> {
+    return g.origin.xyz + g.step * vec3<f32>(f32(ix), f32(iy), f32(iz));
+}
+
+// `position_in` of this dispatch's grid.
 fn position(ix: u32, iy: u32, iz: u32) -> vec3<f32> {
-    return grid.origin.xyz + grid.step * vec3<f32>(f32(ix), f32(iy), f32(iz));
+    return position_in(grid, ix, iy, iz);
 }

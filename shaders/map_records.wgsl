@@ -14,8 +14,9 @@
 // WORKGROUP (samples per workgroup) comes from crates/gpu/src/records_kernel.rs.
 // Pipeline constant: also run FK on each reachable sample's joints and store |FK(IK(p)) − p|.
 override ROUNDTRIP: bool = false;
-// Pipeline constant for `deltaspace bench`'s memory floor: the same dispatch, reductions,
-// writes and readback, with the kinematics replaced by a few operations on the position.
+// Pipeline constant for `deltaspace bench`'s memory floor: the same dispatch, passes,
+// reductions, writes and readback, with the kinematics replaced by a few operations on the
+// position (`floor_sample`).
 override NULL_KINEMATICS: bool = false;
 // Pipeline constant of `check`: the joint values too (no export needs them).
 override JOINTS: bool = false;
@@ -44,27 +45,52 @@ override PAIRED: bool = ROWS > 1u;
 @group(0) @binding(5) var<storage, read_write> dyn_samples: array<DynamicsSample>;
 @group(0) @binding(6) var<storage, read_write> dyn_layers: array<DynamicsAccum>;
 
-fn position_of(index: u32, iz: u32) -> vec3<f32> {
-    return position(index % grid.nx, index / grid.nx, iz);
+fn position_of(g: MapGrid, index: u32, iz: u32) -> vec3<f32> {
+    return position_in(g, index % g.nx, index / g.nx, iz);
 }
 
-// Writes sample `index` of `layer` of a slab of `n` samples (and its dynamics, folded into
-// `dyn_sums`). `reachable_path` is a constant at each call, so that the round trip and the
-// dynamics compile out of the call for samples already known to be unreachable.
-fn write_record(layer: u32, index: u32, n: u32, s: Sample, p: vec3<f32>, reachable_path: bool,
-                dyn_sums: ptr<function, DynamicsSums>) {
+// The sample at `p`, whole (one sample per invocation).
+fn sample_at(robot: Robot, p: vec3<f32>) -> Sample {
+    if (NULL_KINEMATICS) {
+        return floor_sample(p);
+    }
+    return evaluate(robot, p, true);
+}
+
+// The sample at `p` as the first pass of several samples per invocation needs it: whole
+// where it is unreachable (the metrics such a sample does not write, and the rows of J,
+// compile out); a reachable one is evaluated again whole in the second pass.
+fn sample_class_at(robot: Robot, p: vec3<f32>) -> Sample {
+    if (NULL_KINEMATICS) {
+        return floor_sample(p);
+    }
+    return prepare_roots(robot, p, leg_roots(robot, p), true).sample;
+}
+
+// Two samples whole, each bit for bit `evaluate`'s (the second pass).
+fn sample_pair(robot: Robot, p0: vec3<f32>, p1: vec3<f32>) -> array<Sample, 2> {
+    if (NULL_KINEMATICS) {
+        return array<Sample, 2>(floor_sample(p0), floor_sample(p1));
+    }
+    return evaluate_pair(robot, p0, p1, true);
+}
+
+// Writes sample `at` of a slab of `n` samples (and its dynamics, folded into `dyn_sums`). `maybe_reachable` is a constant at each call, so that the values only a
+// reachable sample has (the metrics but the reach margin, the round trip, the dynamics)
+// compile out of the call for samples already known to be unreachable.
+fn write_record(robot: Robot, dyn: DynamicsParams, at: u32, n: u32, s: Sample, p: vec3<f32>,
+                maybe_reachable: bool, dyn_sums: ptr<function, DynamicsSums>) {
     var roundtrip_mm = 0.0;
-    if (ROUNDTRIP && reachable_path && s.reasons == 0u) {
+    if (ROUNDTRIP && maybe_reachable && s.reasons == 0u) {
         let back = forward(robot, s.q);
         roundtrip_mm = select(length(back.p - p), -1.0,
             back.status == FK_NO_INTERSECTION || back.status == FK_DEGENERATE);
     }
-    let at = layer * grid.nx * grid.ny + index;
-    write_columns(at, n, s, roundtrip_mm);
+    write_columns(at, n, s, roundtrip_mm, maybe_reachable);
     if (DYNAMICS) {
         var d = dynamics_none();
-        if (reachable_path && s.reasons == 0u) {
-            d = dynamics_at_rest(robot, dyn_params, p, s.q);
+        if (maybe_reachable && s.reasons == 0u) {
+            d = dynamics_at_rest(robot, dyn, p, s.q);
             add_dynamics(dyn_sums, d);
         }
         dyn_samples[at] = d;
@@ -85,41 +111,42 @@ fn main(
     }
     workgroupBarrier();
 
+    // The robot's parameters, the dynamics' and the grid read once, before the loops: a uniform used in the
+    // loops is read again at each use, and llvmpipe reads it lane by lane (PERFORMANCE.md,
+    // "Uniforms read once").
+    let robot_once = robot;
+    let dyn_once = dyn_params;
+    let g = grid;
     let layer = wg.y;
-    let layer_len = grid.nx * grid.ny;
+    let layer_len = g.nx * g.ny;
     // Samples in the slab: one dispatch row of workgroups per layer.
     let n = num_wg.y * layer_len;
-    let iz = grid.z_begin + layer;
+    let iz = g.z_begin + layer;
+    let layer_first = layer * layer_len;
     let base = (wg.x + wg.z * num_wg.x) * WORKGROUP + lid;
     var sums: Sums;
     var dyn_sums: DynamicsSums;
-    // First every sample up to its singular values: an unreachable one is written at once, a
-    // reachable one gets a bit in `todo`.
+    // First every sample's class: an unreachable one is written at once, a reachable one gets
+    // a bit in `todo`.
     var todo = 0u;
     for (var row = 0u; row < ROWS; row++) {
         let index = base + row * LANES;
         if (index >= layer_len) {
             break;
         }
-        let p = position_of(index, iz);
-        if (NULL_KINEMATICS) {
-            let s = floor_sample(p);
-            add_sample(&sums, s, p, grid.near_type1, grid.near_type2);
-            write_record(layer, index, n, s, p, false, &dyn_sums);
-            continue;
-        }
+        let p = position_of(g, index, iz);
         if (!PAIRED) {
-            let s = evaluate(robot, p, true);
-            add_sample(&sums, s, p, grid.near_type1, grid.near_type2);
-            write_record(layer, index, n, s, p, true, &dyn_sums);
+            let s = sample_at(robot_once, p);
+            add_sample(&sums, s, p, g.near_type1, g.near_type2);
+            write_record(robot_once, dyn_once, layer_first + index, n, s, p, true, &dyn_sums);
             continue;
         }
-        let prepared = prepare_roots(robot, p, leg_roots(robot, p), true);
-        if (prepared.sample.reasons == 0u) {
+        let s = sample_class_at(robot_once, p);
+        if (s.reasons == 0u) {
             todo |= 1u << row;
         } else {
-            add_sample(&sums, prepared.sample, p, grid.near_type1, grid.near_type2);
-            write_record(layer, index, n, prepared.sample, p, false, &dyn_sums);
+            add_sample(&sums, s, p, g.near_type1, g.near_type2);
+            write_record(robot_once, dyn_once, layer_first + index, n, s, p, false, &dyn_sums);
         }
     }
     // Then the reachable ones, two at a time (evaluate_pair; a lane with one left evaluates
@@ -135,14 +162,14 @@ fn main(
         todo &= todo - 1u;
         let i0 = base + first * LANES;
         let i1 = base + second * LANES;
-        let p0 = position_of(i0, iz);
-        let p1 = position_of(i1, iz);
-        let pair = evaluate_pair(robot, p0, p1, true);
-        add_sample(&sums, pair[0], p0, grid.near_type1, grid.near_type2);
-        write_record(layer, i0, n, pair[0], p0, true, &dyn_sums);
+        let p0 = position_of(g, i0, iz);
+        let p1 = position_of(g, i1, iz);
+        let pair = sample_pair(robot_once, p0, p1);
+        add_sample(&sums, pair[0], p0, g.near_type1, g.near_type2);
+        write_record(robot_once, dyn_once, layer_first + i0, n, pair[0], p0, true, &dyn_sums);
         if (has_second) {
-            add_sample(&sums, pair[1], p1, grid.near_type1, grid.near_type2);
-            write_record(layer, i1, n, pair[1], p1, true, &dyn_sums);
+            add_sample(&sums, pair[1], p1, g.near_type1, g.near_type2);
+            write_record(robot_once, dyn_once, layer_first + i1, n, pair[1], p1, true, &dyn_sums);
         }
     }
     add_to_workgroup(sums);

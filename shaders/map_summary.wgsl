@@ -40,9 +40,10 @@ override DYNAMICS: bool = false;
 @group(0) @binding(4) var<storage, read_write> dyn_layers: array<DynamicsAccum>;
 
 // Folds a sample's dynamics, where it is reachable, into a lane's extremes.
-fn add_dynamics_of(dyn_sums: ptr<function, DynamicsSums>, robot: Robot, s: Sample, p: vec3<f32>) {
+fn add_dynamics_of(dyn_sums: ptr<function, DynamicsSums>, robot: Robot, dyn: DynamicsParams,
+                   s: Sample, p: vec3<f32>) {
     if (DYNAMICS && !NULL_KINEMATICS && s.reasons == 0u) {
-        add_dynamics(dyn_sums, dynamics_at_rest(robot, dyn_params, p, s.q));
+        add_dynamics(dyn_sums, dynamics_at_rest(robot, dyn, p, s.q));
     }
 }
 
@@ -79,11 +80,9 @@ fn tile_bounds(tx: u32, ty: u32) -> vec4<u32> {
 fn tile_fails(robot: Robot, bounds: vec4<u32>, iz: u32) -> bool {
     let lo = position(bounds.x, bounds.y, iz);
     let hi = position(bounds.z, bounds.w, iz);
-    var fails = false;
-    for (var leg = 0u; leg < 3u; leg++) {
-        fails = fails || box_fails_leg(robot, leg, lo, hi);
-    }
-    return fails;
+    // Each leg by a constant, not a loop (see leg_slack in the kinematics part).
+    return box_fails_leg(robot, 0u, lo, hi) || box_fails_leg(robot, 1u, lo, hi)
+        || box_fails_leg(robot, 2u, lo, hi);
 }
 
 // The tile's sample with the smallest |x| and the smallest |y| (r² is monotone in both): all
@@ -115,13 +114,17 @@ fn main(
     }
     workgroupBarrier();
 
-    let design = grid.design_begin + wg.z;
+    // The grid and the dynamics' parameters read once, before the loops, as the robot is
+    // (see position_in).
+    let g = grid;
+    let dyn_once = dyn_params;
+    let design = g.design_begin + wg.z;
     let robot = robots[design];
     let quick = robot.cone_limit_deg < 0.0 && !NULL_KINEMATICS;
-    let iz = grid.z_begin + wg.y;
+    let iz = g.z_begin + wg.y;
     // Workgroup wg.x takes the TILES_PER_GROUP tiles from (first_tx, ty) along x.
-    let groups_x = (grid.tiles_x + TILES_PER_GROUP - 1u) / TILES_PER_GROUP;
-    let group = grid.group_begin + wg.x;
+    let groups_x = (g.tiles_x + TILES_PER_GROUP - 1u) / TILES_PER_GROUP;
+    let group = g.group_begin + wg.x;
     let ty = group / groups_x;
     let first_tx = (group % groups_x) * TILES_PER_GROUP;
 
@@ -130,7 +133,7 @@ fn main(
     var live = 0u;
     var evaluated = 0u;
     for (var k = 0u; k < TILES_PER_GROUP; k++) {
-        if (first_tx + k >= grid.tiles_x) {
+        if (first_tx + k >= g.tiles_x) {
             break;
         }
         let bounds = tile_bounds(first_tx + k, ty);
@@ -156,7 +159,7 @@ fn main(
             if (ix > bounds.z || iy > bounds.w) {
                 break;
             }
-            let p = position(ix, iy, iz);
+            let p = position_in(g, ix, iy, iz);
             if (quick && fails_a_leg(robot, leg_roots(robot, p))) {
                 add_leg_failure(&sums, p);
             } else {
@@ -171,7 +174,7 @@ fn main(
             }
             let first = firstTrailingBit(todo);
             todo &= todo - 1u;
-            let p0 = position(ix, bounds.y + lid.y + first * LANES_Y, iz);
+            let p0 = position_in(g, ix, bounds.y + lid.y + first * LANES_Y, iz);
             if (!PAIRED) {
                 var s: Sample;
                 if (NULL_KINEMATICS) {
@@ -179,25 +182,25 @@ fn main(
                 } else {
                     s = evaluate(robot, p0, false);
                 }
-                add_sample(&sums, s, p0, grid.near_type1, grid.near_type2);
-                add_dynamics_of(&dyn_sums, robot, s, p0);
+                add_sample(&sums, s, p0, g.near_type1, g.near_type2);
+                add_dynamics_of(&dyn_sums, robot, dyn_once, s, p0);
                 continue;
             }
             let has_second = todo != 0u;
             let second = select(first, firstTrailingBit(todo), has_second);
             todo &= todo - 1u;
-            let p1 = position(ix, bounds.y + lid.y + second * LANES_Y, iz);
+            let p1 = position_in(g, ix, bounds.y + lid.y + second * LANES_Y, iz);
             var pair: array<Sample, 2>;
             if (NULL_KINEMATICS) {
                 pair = array<Sample, 2>(floor_sample(p0), floor_sample(p1));
             } else {
                 pair = evaluate_pair(robot, p0, p1, false);
             }
-            add_sample(&sums, pair[0], p0, grid.near_type1, grid.near_type2);
-            add_dynamics_of(&dyn_sums, robot, pair[0], p0);
+            add_sample(&sums, pair[0], p0, g.near_type1, g.near_type2);
+            add_dynamics_of(&dyn_sums, robot, dyn_once, pair[0], p0);
             if (has_second) {
-                add_sample(&sums, pair[1], p1, grid.near_type1, grid.near_type2);
-                add_dynamics_of(&dyn_sums, robot, pair[1], p1);
+                add_sample(&sums, pair[1], p1, g.near_type1, g.near_type2);
+                add_dynamics_of(&dyn_sums, robot, dyn_once, pair[1], p1);
             }
         }
     }

@@ -9,6 +9,11 @@ use rayon::prelude::*;
 use deltaspace_map::contract::{DynamicsRecord, METRICS};
 use deltaspace_map::SlabColumns;
 
+/// The bits of the NaN an array holds where a sample has no value (`f32::NAN`, as the CPU
+/// evaluator writes).
+const NAN_BITS: u32 = 0x7fc0_0000;
+const _: () = assert!(f32::NAN.to_bits() == NAN_BITS);
+
 /// Samples of one piece: 64 Ki samples × 13 columns × 4 bytes stay within a core's L2 cache
 /// and give two cores dozens of pieces per slab.
 const PIECE: usize = 1 << 16;
@@ -24,8 +29,10 @@ fn words(bytes: &[u8]) -> Cow<'_, [u32]> {
 
 /// Copies a slab's `n` samples of per-sample words into `out` (all of its columns but the
 /// dynamics; checked against the slab, [`SlabColumns::check`]): the reason bits narrowed to
-/// u16, every other column bit for bit. `roundtrip`: the kernel wrote the round trip's column
-/// (pipeline constant ROUNDTRIP), which comes before the joints'.
+/// u16, the metrics defined everywhere and the joint values bit for bit, and the other
+/// metrics and the round trip bit for bit where the reason bits are 0 and NaN where they are
+/// not (`write_columns` leaves those words unwritten there). `roundtrip`: the kernel wrote the
+/// round trip's column (pipeline constant ROUNDTRIP), which comes before the joints'.
 pub fn copy_samples(bytes: &[u8], n: usize, roundtrip: bool, out: SlabColumns) {
     let words = words(bytes);
     let column = |c: usize| &words[c * n..(c + 1) * n];
@@ -37,17 +44,32 @@ pub fn copy_samples(bytes: &[u8], n: usize, roundtrip: bool, out: SlabColumns) {
         .for_each(|(piece, mut columns)| {
             let first = piece * PIECE;
             let range = first..first + columns.len();
-            for (to, &from) in columns.reasons.iter_mut().zip(&column(0)[range.clone()]) {
+            let reasons = &column(0)[range.clone()];
+            for (to, &from) in columns.reasons.iter_mut().zip(reasons) {
                 *to = from as u16;
             }
             let copy = |to: &mut [f32], c: usize| {
                 to.copy_from_slice(bytemuck::cast_slice(&column(c)[range.clone()]));
             };
-            for (index, metric) in columns.metrics.iter_mut().enumerate() {
-                copy(metric, 1 + index);
+            let copy_where_reachable = |to: &mut [f32], c: usize| {
+                let from = &column(c)[range.clone()];
+                let to: &mut [u32] = bytemuck::cast_slice_mut(to);
+                let len = to.len().min(from.len()).min(reasons.len());
+                // Branch-free, so that it vectorises: all ones where reachable.
+                for i in 0..len {
+                    let keep = ((reasons[i] == 0) as u32).wrapping_neg();
+                    to[i] = (from[i] & keep) | (NAN_BITS & !keep);
+                }
+            };
+            for ((index, metric), decl) in columns.metrics.iter_mut().enumerate().zip(METRICS) {
+                if decl.everywhere {
+                    copy(metric, 1 + index);
+                } else {
+                    copy_where_reachable(metric, 1 + index);
+                }
             }
             if let Some(roundtrip) = columns.roundtrip.as_mut() {
-                copy(roundtrip, roundtrip_column);
+                copy_where_reachable(roundtrip, roundtrip_column);
             }
             if let Some(joints) = columns.joints.as_mut() {
                 for (leg, q) in joints.iter_mut().enumerate() {
@@ -85,3 +107,7 @@ pub fn copy_dynamics(bytes: &[u8], mut columns: Vec<&mut [f32]>) {
             }
         });
 }
+
+#[cfg(test)]
+#[path = "columns_tests.rs"]
+mod tests;

@@ -38,7 +38,7 @@ override ROWS: u32 = 1u;
 override PAIRED: bool = ROWS > 1u;
 
 @group(0) @binding(0) var<uniform> robot: Robot;
-// The slab's per-sample values, column by column (`write_columns`).
+// The slab's per-sample values, column by column (`write_class`, `write_values`).
 @group(0) @binding(2) var<storage, read_write> samples: array<u32>;
 @group(0) @binding(3) var<storage, read_write> layers: array<LayerAccum>;
 @group(0) @binding(4) var<uniform> dyn_params: DynamicsParams;
@@ -57,9 +57,9 @@ fn sample_at(robot: Robot, p: vec3<f32>) -> Sample {
     return evaluate(robot, p, true);
 }
 
-// The sample at `p` as the first pass of several samples per invocation needs it: whole
-// where it is unreachable (the metrics such a sample does not write, and the rows of J,
-// compile out); a reachable one is evaluated again whole in the second pass.
+// The sample at `p` as the first pass of several samples per invocation needs it: its class
+// (`write_class`; the other metrics and the rows of J compile out); a reachable one is
+// evaluated again whole in the second pass, where its reach margin compiles out.
 fn sample_class_at(robot: Robot, p: vec3<f32>) -> Sample {
     if (NULL_KINEMATICS) {
         return floor_sample(p);
@@ -75,25 +75,28 @@ fn sample_pair(robot: Robot, p0: vec3<f32>, p1: vec3<f32>) -> array<Sample, 2> {
     return evaluate_pair(robot, p0, p1, true);
 }
 
-// Writes sample `at` of a slab of `n` samples (and its dynamics, folded into `dyn_sums`). `maybe_reachable` is a constant at each call, so that the values only a
-// reachable sample has (the metrics but the reach margin, the round trip, the dynamics)
-// compile out of the call for samples already known to be unreachable.
-fn write_record(robot: Robot, dyn: DynamicsParams, at: u32, n: u32, s: Sample, p: vec3<f32>,
-                maybe_reachable: bool, dyn_sums: ptr<function, DynamicsSums>) {
+// Writes the values of sample `at` of a slab of `n` samples, known to be reachable, but for
+// its class (`write_class`): its metrics, round trip and dynamics (folded into `dyn_sums`).
+fn write_reachable(robot: Robot, dyn: DynamicsParams, at: u32, n: u32, s: Sample, p: vec3<f32>,
+                   dyn_sums: ptr<function, DynamicsSums>) {
     var roundtrip_mm = 0.0;
-    if (ROUNDTRIP && maybe_reachable && s.reasons == 0u) {
+    if (ROUNDTRIP) {
         let back = forward(robot, s.q);
         roundtrip_mm = select(length(back.p - p), -1.0,
             back.status == FK_NO_INTERSECTION || back.status == FK_DEGENERATE);
     }
-    write_columns(at, n, s, roundtrip_mm, maybe_reachable);
+    write_values(at, n, s, roundtrip_mm);
     if (DYNAMICS) {
-        var d = dynamics_none();
-        if (maybe_reachable && s.reasons == 0u) {
-            d = dynamics_at_rest(robot, dyn, p, s.q);
-            add_dynamics(dyn_sums, d);
-        }
+        let d = dynamics_at_rest(robot, dyn, p, s.q);
+        add_dynamics(dyn_sums, d);
         dyn_samples[at] = d;
+    }
+}
+
+// The dynamics record of sample `at`, known to be unreachable: NaN throughout.
+fn write_unreachable(at: u32) {
+    if (DYNAMICS) {
+        dyn_samples[at] = dynamics_none();
     }
 }
 
@@ -135,18 +138,26 @@ fn main(
             break;
         }
         let p = position_of(g, index, iz);
+        let at = layer_first + index;
         if (!PAIRED) {
             let s = sample_at(robot_once, p);
             add_sample(&sums, s, p, g.near_type1, g.near_type2);
-            write_record(robot_once, dyn_once, layer_first + index, n, s, p, true, &dyn_sums);
+            write_class(at, n, s);
+            if (s.reasons == 0u) {
+                write_reachable(robot_once, dyn_once, at, n, s, p, &dyn_sums);
+            } else {
+                write_unreachable(at);
+            }
             continue;
         }
+        // Every sample's class here, a reachable one's other values in the second pass.
         let s = sample_class_at(robot_once, p);
+        write_class(at, n, s);
         if (s.reasons == 0u) {
             todo |= 1u << row;
         } else {
             add_sample(&sums, s, p, g.near_type1, g.near_type2);
-            write_record(robot_once, dyn_once, layer_first + index, n, s, p, false, &dyn_sums);
+            write_unreachable(at);
         }
     }
     // Then the reachable ones, two at a time (evaluate_pair; a lane with one left evaluates
@@ -166,10 +177,10 @@ fn main(
         let p1 = position_of(g, i1, iz);
         let pair = sample_pair(robot_once, p0, p1);
         add_sample(&sums, pair[0], p0, g.near_type1, g.near_type2);
-        write_record(robot_once, dyn_once, layer_first + i0, n, pair[0], p0, true, &dyn_sums);
+        write_reachable(robot_once, dyn_once, layer_first + i0, n, pair[0], p0, &dyn_sums);
         if (has_second) {
             add_sample(&sums, pair[1], p1, g.near_type1, g.near_type2);
-            write_record(robot_once, dyn_once, layer_first + i1, n, pair[1], p1, true, &dyn_sums);
+            write_reachable(robot_once, dyn_once, layer_first + i1, n, pair[1], p1, &dyn_sums);
         }
     }
     add_to_workgroup(sums);

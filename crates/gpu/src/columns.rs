@@ -1,5 +1,5 @@
 //! A full-map slab's readback: the mapped staging words, column by column as
-//! `write_columns` (map_records.wgsl) wrote them, copied once into their destination columns,
+//! `write_class` and `write_values` (map_records.wgsl) wrote them, copied once into their destination columns,
 //! the slab cut into pieces that the host's threads copy side by side.
 
 use std::borrow::Cow;
@@ -31,7 +31,7 @@ fn words(bytes: &[u8]) -> Cow<'_, [u32]> {
 /// dynamics; checked against the slab, [`SlabColumns::check`]): the reason bits narrowed to
 /// u16, the metrics defined everywhere and the joint values bit for bit, and the other
 /// metrics and the round trip bit for bit where the reason bits are 0 and NaN where they are
-/// not (`write_columns` leaves those words unwritten there). `roundtrip`: the kernel wrote the
+/// not (`write_values` leaves those words unwritten there). `roundtrip`: the kernel wrote the
 /// round trip's column (pipeline constant ROUNDTRIP), which comes before the joints'.
 pub fn copy_samples(bytes: &[u8], n: usize, roundtrip: bool, out: SlabColumns) {
     let words = words(bytes);

@@ -2,7 +2,7 @@
 //! here from its tables, so that the kernels and the host cannot drift apart.
 //! - `constants`: the reason bits, the FK status codes and the class counts' indices, the
 //!   fixed-point scale;
-//! - `record`: `write_columns`, a full-map sample's values column by column;
+//! - `record`: `write_class` and `write_values`, a full-map sample's values column by column;
 //! - `reductions`: `LayerAccum`, a lane's `Sums`, the workgroup's sums and the one flush of
 //!   both map kernels.
 
@@ -78,19 +78,19 @@ fn reason_bit(leg: u32, kind: u32) -> u32 {
     out
 }
 
-/// The `record` part: `write_columns`, which writes one full-map sample's values into the
-/// kernel's `samples` words column by column, as the map layer's arrays hold them
-/// ([`deltaspace_map::SlabColumns`]): the reason bits, each metric of [`METRICS`], the round
-/// trip (pipeline constant ROUNDTRIP) and the joint values (JOINTS, for `check`). A slab of
-/// `n` samples is [`deltaspace_map::sample_words`] columns of `n` words, so that the host
-/// copies each column into its array with one copy.
+/// The `record` part: `write_class` and `write_values`, which write one full-map sample's
+/// values into the kernel's `samples` words column by column, as the map layer's arrays hold
+/// them ([`deltaspace_map::SlabColumns`]): the reason bits, each metric of [`METRICS`], the
+/// round trip (pipeline constant ROUNDTRIP) and the joint values (JOINTS, for `check`). A
+/// slab of `n` samples is [`deltaspace_map::sample_words`] columns of `n` words, so that the
+/// host copies each column into its array with one copy.
 ///
-/// The reason bits, the metrics defined `everywhere` and the joint values are written for
-/// every sample; the other metrics and the round trip only for a reachable one. The host
-/// writes NaN for those where the reason bits are not 0 as it copies
-/// (`columns::copy_samples`), so the words the kernel leaves there are never read: on
-/// llvmpipe each store is a loop over the SIMD lanes, and the unreachable samples of the
-/// first pass make six of every seven of a map's stores that way.
+/// `write_class` writes what every sample has: the reason bits, the metrics defined
+/// `everywhere` and the joint values; `write_values` the other metrics and the round trip,
+/// which only a reachable sample has. The host writes NaN for those where the reason bits are
+/// not 0 as it copies (`columns::copy_samples`), so the words the kernel leaves there are
+/// never read: on llvmpipe each store is a loop over the SIMD lanes, and the kernel's first
+/// pass, which writes the class of every sample, then needs two stores a sample, not nine.
 pub fn record() -> String {
     let mut out = String::from(
         "// Written from crates/map/src/contract: one full-map sample's values, a column of the
@@ -99,12 +99,9 @@ pub fn record() -> String {
     );
     let _ = writeln!(out, "const NAN_BITS: u32 = {:#x}u;", f32::NAN.to_bits());
     out += "
-         // Sample `at` of `n`. Where the reason bits are not 0 only they, the metrics defined
-         // everywhere and the joint values are written (the host writes NaN for the rest as it
-         // copies); `maybe_reachable` is a constant at each call, false where the sample is
-         // known to be unreachable, so that the rest compiles out of the call. `roundtrip_mm`
-         // < 0 where FK failed (then NaN).
-         fn write_columns(at: u32, n: u32, s: Sample, roundtrip_mm: f32, maybe_reachable: bool) {
+         // What every sample `at` of `n` has: its reason bits, the metrics defined everywhere
+         // and the joint values.
+         fn write_class(at: u32, n: u32, s: Sample) {
              samples[at] = s.reasons;
 ";
     let column_line = |index: usize| {
@@ -128,20 +125,23 @@ pub fn record() -> String {
                  samples[first + n] = bitcast<u32>(s.q.y);
                  samples[first + 2u * n] = bitcast<u32>(s.q.z);
     }}
-             if (maybe_reachable && s.reasons == 0u) {{
+}}
+
+         // The rest of a reachable sample `at` of `n` (the host writes NaN for these where the
+         // reason bits are not 0); `roundtrip_mm` < 0 where FK failed (then NaN).
+         fn write_values(at: u32, n: u32, s: Sample, roundtrip_mm: f32) {{
 "
     );
     for (index, metric) in METRICS.iter().enumerate() {
         if !metric.everywhere {
-            let _ = writeln!(out, "        {}", column_line(index));
+            let _ = writeln!(out, "    {}", column_line(index));
         }
     }
     let _ = write!(
         out,
-        "        if (ROUNDTRIP) {{
-                     samples[{next}u * n + at] = select(NAN_BITS, bitcast<u32>(roundtrip_mm),
-                         roundtrip_mm >= 0.0);
-        }}
+        "    if (ROUNDTRIP) {{
+                 samples[{next}u * n + at] = select(NAN_BITS, bitcast<u32>(roundtrip_mm),
+                     roundtrip_mm >= 0.0);
     }}
 }}
 "

@@ -275,39 +275,45 @@ fn map_grid_layout_matches_wgsl() {
 
 /// The kernel writes the map layer's columns in the map layer's order: the reason bits, each
 /// metric of the contract, then the round trip and the joint values, each behind its
-/// pipeline constant. A metric not defined everywhere, and the round trip, are written only
-/// inside the block for reachable samples (the host writes NaN for them elsewhere,
+/// pipeline constant. The reason bits, a metric defined everywhere and the joint values are
+/// written by `write_class` (every sample), every other metric and the round trip by
+/// `write_values` (reachable samples; the host writes NaN for them elsewhere,
 /// `copy_samples`). (The GPU against CPU tests compare every column's values; this pins the
 /// order and where each column is written.)
 #[test]
 fn the_kernel_writes_the_contracts_columns_in_order() {
     let part = crate::contract_wgsl::record();
-    assert!(part.contains("samples[at] = s.reasons;"), "{part}");
-    let reachable_block = part
-        .find("if (maybe_reachable && s.reasons == 0u) {")
-        .unwrap_or_else(|| panic!("no block for reachable samples in {part}"));
+    let values = part
+        .find("fn write_values(")
+        .unwrap_or_else(|| panic!("no write_values in {part}"));
+    let (class, values) = part.split_at(values);
+    assert!(class.contains("fn write_class("), "{part}");
+    assert!(class.contains("samples[at] = s.reasons;"), "{part}");
     for (index, metric) in METRICS.iter().enumerate() {
         let target = format!(
             "samples[{}u * n + at] = bitcast<u32>(s.{});",
             1 + index,
             metric.name
         );
-        let at = part
-            .find(&target)
-            .unwrap_or_else(|| panic!("no column {} ({target}) in {part}", 1 + index));
-        assert_eq!(
-            at > reachable_block,
-            !metric.everywhere,
-            "{target} in {part}"
+        let (written, other) = if metric.everywhere {
+            (class, values)
+        } else {
+            (values, class)
+        };
+        assert!(
+            written.contains(&target),
+            "no column {} ({target}) in {part}",
+            1 + index
         );
+        assert!(!other.contains(&target), "{target} twice in {part}");
     }
     let roundtrip = 1 + METRICS.len();
-    let roundtrip_at = part
-        .find(&format!("samples[{roundtrip}u * n + at]"))
-        .unwrap_or_else(|| panic!("no round trip column in {part}"));
-    assert!(roundtrip_at > reachable_block, "{part}");
     assert!(
-        part.contains(&format!("({roundtrip}u + u32(ROUNDTRIP)) * n + at")),
+        values.contains(&format!("samples[{roundtrip}u * n + at]")),
+        "{part}"
+    );
+    assert!(
+        class.contains(&format!("({roundtrip}u + u32(ROUNDTRIP)) * n + at")),
         "{part}"
     );
     assert_eq!(deltaspace_map::sample_words(true, true), roundtrip + 4);

@@ -72,7 +72,7 @@ fn leg_roots(robot: Robot, p: vec3<f32>) -> array<vec2<f32>, 3> {
 // One leg's part of reach_margin: `margin` with the leg's slacks folded in, its rod and its
 // travel (the root, or the vertex b where D < 0). The legs' parts are called with constant
 // legs, never from a loop: llvmpipe keeps such a loop, and then reads the robot's per-leg
-// vectors lane by lane (PERFORMANCE.md, "The legs unrolled").
+// vectors lane by lane (DESIGN §7, "Uniforms read once, legs by constants").
 struct LegSlack {
     margin: f32,
     rod: vec3<f32>,

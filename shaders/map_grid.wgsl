@@ -27,7 +27,8 @@ struct MapGrid {
 // The position of sample (ix, iy, iz) of grid `g`, mm: the one expression both kernels use,
 // so that a design's samples are bit for bit those of its map. The kernels' loops pass `g`
 // read once before them (`let g = grid;`): a uniform's field used in a loop is read again at
-// each use, and llvmpipe reads it lane by lane (PERFORMANCE.md, "Uniforms read once").
+// each use, and llvmpipe reads it lane by lane (DESIGN §7, "Uniforms read once, legs by
+// constants").
 fn position_in(g: MapGrid, ix: u32, iy: u32, iz: u32) -> vec3<f32> {
     return g.origin.xyz + g.step * vec3<f32>(f32(ix), f32(iy), f32(iz));
 }

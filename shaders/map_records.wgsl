@@ -114,9 +114,9 @@ fn main(
     }
     workgroupBarrier();
 
-    // The robot's parameters, the dynamics' and the grid read once, before the loops: a uniform used in the
-    // loops is read again at each use, and llvmpipe reads it lane by lane (PERFORMANCE.md,
-    // "Uniforms read once").
+    // The robot's parameters, the dynamics' and the grid read once, before the loops: a
+    // uniform used in the loops is read again at each use, and llvmpipe reads it lane by lane
+    // (DESIGN §7, "Uniforms read once, legs by constants").
     let robot_once = robot;
     let dyn_once = dyn_params;
     let g = grid;

@@ -1,6 +1,6 @@
-//! A full-map slab's readback: the mapped staging words, column by column as
-//! `write_class` and `write_values` (map_records.wgsl) wrote them, copied once into their destination columns,
-//! the slab cut into pieces that the host's threads copy side by side.
+//! A full-map slab's readback: the mapped staging words, column by column as `write_class`
+//! and `write_values` (map_records.wgsl) wrote them, copied once into their destination
+//! columns, the slab cut into pieces that the host's threads copy side by side.
 
 use std::borrow::Cow;
 

@@ -116,10 +116,17 @@ fn main(
 
     // The robot's parameters, the dynamics' and the grid read once, before the loops: a
     // uniform used in the loops is read again at each use, and llvmpipe reads it lane by lane
-    // (DESIGN §7, "Uniforms read once, legs by constants").
-    let robot_once = robot;
-    let dyn_once = dyn_params;
-    let g = grid;
+    // (DESIGN §7, "Uniforms read once, legs by constants"). The copies are written where no
+    // dispatch goes (none has zero workgroups): without a write, Mesa's GLSL front end (wgpu's
+    // GL backend) forwards the uniform's fields into the loops again.
+    var robot_once = robot;
+    var dyn_once = dyn_params;
+    var g = grid;
+    if (num_wg.x == 0u) {
+        robot_once.rod_length = 0.0;
+        dyn_once.platform = 0.0;
+        g.step = 0.0;
+    }
     let layer = wg.y;
     let layer_len = g.nx * g.ny;
     // Samples in the slab: one dispatch row of workgroups per layer.

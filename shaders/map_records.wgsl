@@ -24,29 +24,43 @@ override JOINTS: bool = false;
 // and each layer's dynamics extremes too.
 override DYNAMICS: bool = false;
 
-// Lanes per workgroup and the samples each takes (LANES · ROWS = WORKGROUP, ROWS ≤ 32): one
-// sample per invocation on a GPU; 8 lanes of 32 samples on llvmpipe, which executes every
-// branch of its 8-lane vectors and stops only loops early (DESIGN §7, "The kernels'
-// loops"), so that only the samples that pass every leg and the assembly test pay for the
-// singular values. A lane's fixed-point sums (SUM_SCALE) stay below 2^32.
-override LANES: u32 = 256u;
-override ROWS: u32 = 1u;
-// Several samples per invocation (a CPU adapter): a first pass over the rows, then the
-// reachable ones two at a time (`evaluate_pair`), as PAIRED does in map_summary.wgsl. With one
-// sample per invocation (a GPU) each sample is evaluated at once (`evaluate`, whose branches
+// Lanes per workgroup and the samples each takes (LANES · ROWS = WORKGROUP, ROWS even and at
+// most 32), in pairs of neighbours (samples 2m and 2m + 1 of a layer, whose values `store_pair`
+// writes in one store, the `record` part): one pair per invocation on a GPU; 8 lanes of 16
+// pairs on llvmpipe, which executes every branch of its 8-lane vectors and stops only loops
+// early (DESIGN §7, "The kernels' loops"), so that only the pairs with a sample that passes
+// every leg and the assembly test pay for the singular values. A lane's fixed-point sums
+// (SUM_SCALE) stay below 2^32.
+override LANES: u32 = 128u;
+override ROWS: u32 = 2u;
+// Several pairs per invocation (a CPU adapter): a first pass over the pairs, then the ones
+// with a reachable sample (`evaluate_pair`), as PAIRED does in map_summary.wgsl. With one
+// pair per invocation (a GPU) each sample is evaluated at once (`evaluate`, whose branches
 // skip the singular values of an unreachable sample there).
-override PAIRED: bool = ROWS > 1u;
+override PAIRED: bool = ROWS > 2u;
 
 @group(0) @binding(0) var<uniform> robot: Robot;
-// The slab's per-sample values, column by column (`write_class`, `write_values`).
-@group(0) @binding(2) var<storage, read_write> samples: array<u32>;
+// Binding 2, the slab's per-sample values, is `record_store`'s (crates/gpu/src/contract_wgsl.rs).
 @group(0) @binding(3) var<storage, read_write> layers: array<LayerAccum>;
 @group(0) @binding(4) var<uniform> dyn_params: DynamicsParams;
 @group(0) @binding(5) var<storage, read_write> dyn_samples: array<DynamicsSample>;
 @group(0) @binding(6) var<storage, read_write> dyn_layers: array<DynamicsAccum>;
 
-fn position_of(g: MapGrid, index: u32, iz: u32) -> vec3<f32> {
-    return position_in(g, index % g.nx, index / g.nx, iz);
+// Sample `index` of layer `iz`: (index % nx, index / nx) from a float reciprocal, corrected by
+// one step either way, since llvmpipe divides integers lane by lane. The quotient's rounding
+// error is below one for any grid (f32(index)·(1/nx) within 2⁻²² of index/nx, relatively).
+fn position_of(g: MapGrid, inv_nx: f32, index: u32, iz: u32) -> vec3<f32> {
+    var iy = u32(f32(index) * inv_nx);
+    var ix = index - iy * g.nx;
+    // One too many: ix wrapped below zero.
+    let over = ix > 0x7fffffffu;
+    iy = select(iy, iy - 1u, over);
+    ix = select(ix, ix + g.nx, over);
+    // One too few.
+    let under = ix >= g.nx;
+    iy = select(iy, iy + 1u, under);
+    ix = select(ix, ix - g.nx, under);
+    return position_in(g, ix, iy, iz);
 }
 
 // The sample at `p`, whole (one sample per invocation).
@@ -75,28 +89,52 @@ fn sample_pair(robot: Robot, p0: vec3<f32>, p1: vec3<f32>) -> array<Sample, 2> {
     return evaluate_pair(robot, p0, p1, true);
 }
 
-// Writes the values of sample `at` of a slab of `n` samples, known to be reachable, but for
-// its class (`write_class`): its metrics, round trip and dynamics (folded into `dyn_sums`).
-fn write_reachable(robot: Robot, dyn: DynamicsParams, at: u32, n: u32, s: Sample, p: vec3<f32>,
-                   dyn_sums: ptr<function, DynamicsSums>) {
-    var roundtrip_mm = 0.0;
-    if (ROUNDTRIP) {
-        let back = forward(robot, s.q);
-        roundtrip_mm = select(length(back.p - p), -1.0,
-            back.status == FK_NO_INTERSECTION || back.status == FK_DEGENERATE);
-    }
-    write_values(at, n, s, roundtrip_mm);
+// |FK(IK(p)) − p| of reachable sample `s` at `p`, mm; −1 where FK failed.
+fn roundtrip_mm(robot: Robot, s: Sample, p: vec3<f32>) -> f32 {
+    let back = forward(robot, s.q);
+    return select(length(back.p - p), -1.0,
+        back.status == FK_NO_INTERSECTION || back.status == FK_DEGENERATE);
+}
+
+// Folds reachable sample `s` at `p` into the sums, and its dynamics (record `dyn_at`).
+fn fold_reachable(robot: Robot, dyn: DynamicsParams, s: Sample, p: vec3<f32>, dyn_at: u32,
+                  g: MapGrid, sums: ptr<function, Sums>, dyn_sums: ptr<function, DynamicsSums>) {
+    add_sample(sums, s, p, g.near_type1, g.near_type2);
     if (DYNAMICS) {
         let d = dynamics_at_rest(robot, dyn, p, s.q);
         add_dynamics(dyn_sums, d);
-        dyn_samples[at] = d;
+        dyn_samples[dyn_at] = d;
     }
 }
 
-// The dynamics record of sample `at`, known to be unreachable: NaN throughout.
-fn write_unreachable(at: u32) {
+// Folds unreachable sample `s` at `p` into the sums; its dynamics record `dyn_at` is NaN
+// throughout.
+fn fold_unreachable(s: Sample, p: vec3<f32>, dyn_at: u32, g: MapGrid, sums: ptr<function, Sums>) {
+    add_sample(sums, s, p, g.near_type1, g.near_type2);
     if (DYNAMICS) {
-        dyn_samples[at] = dynamics_none();
+        dyn_samples[dyn_at] = dynamics_none();
+    }
+}
+
+// Writes the values of the pair at words `at` of `n` (`pair`, at `p0` and `p1`; a second
+// sample only where `has_second`, else the layer's padding) but for its class
+// (`write_class_pair`), one of them reachable, and folds each reachable one.
+fn write_reachable_pair(robot: Robot, dyn: DynamicsParams, at: u32, n: u32, dyn_at: u32,
+                        pair: array<Sample, 2>, p0: vec3<f32>, p1: vec3<f32>, has_second: bool,
+                        g: MapGrid, sums: ptr<function, Sums>,
+                        dyn_sums: ptr<function, DynamicsSums>) {
+    var roundtrip0 = 0.0;
+    var roundtrip1 = 0.0;
+    if (ROUNDTRIP) {
+        roundtrip0 = roundtrip_mm(robot, pair[0], p0);
+        roundtrip1 = roundtrip_mm(robot, pair[1], p1);
+    }
+    write_values_pair(at, n, pair[0], pair[1], roundtrip0, roundtrip1);
+    if (pair[0].reasons == 0u) {
+        fold_reachable(robot, dyn, pair[0], p0, dyn_at, g, sums, dyn_sums);
+    }
+    if (has_second && pair[1].reasons == 0u) {
+        fold_reachable(robot, dyn, pair[1], p1, dyn_at + 1u, g, sums, dyn_sums);
     }
 }
 
@@ -127,68 +165,73 @@ fn main(
         dyn_once.platform = 0.0;
         g.step = 0.0;
     }
+    let inv_nx = 1.0 / f32(g.nx);
     let layer = wg.y;
     let layer_len = g.nx * g.ny;
-    // Samples in the slab: one dispatch row of workgroups per layer.
-    let n = num_wg.y * layer_len;
+    // A layer's words in each column: its samples, and one more where their count is odd, so
+    // that every pair starts at an even word (the host skips it).
+    let stride = layer_len + (layer_len & 1u);
+    // Words per column in the slab: one dispatch row of workgroups per layer.
+    let n = num_wg.y * stride;
     let iz = g.z_begin + layer;
-    let layer_first = layer * layer_len;
-    let base = (wg.x + wg.z * num_wg.x) * WORKGROUP + lid;
+    // The lane's first pair in the layer.
+    let base = (wg.x + wg.z * num_wg.x) * (WORKGROUP / 2u) + lid;
     var sums: Sums;
     var dyn_sums: DynamicsSums;
-    // First every sample's class: an unreachable one is written at once, a reachable one gets
-    // a bit in `todo`.
+    // First every pair's class: an unreachable sample is folded at once, a pair with a
+    // reachable one gets a bit in `todo`.
     var todo = 0u;
-    for (var row = 0u; row < ROWS; row++) {
-        let index = base + row * LANES;
-        if (index >= layer_len) {
+    for (var row = 0u; row < ROWS / 2u; row++) {
+        let first = 2u * (base + row * LANES);
+        if (first >= layer_len) {
             break;
         }
-        let p = position_of(g, index, iz);
-        let at = layer_first + index;
-        if (!PAIRED) {
-            let s = sample_at(robot_once, p);
-            add_sample(&sums, s, p, g.near_type1, g.near_type2);
-            write_class(at, n, s);
-            if (s.reasons == 0u) {
-                write_reachable(robot_once, dyn_once, at, n, s, p, &dyn_sums);
-            } else {
-                write_unreachable(at);
-            }
-            continue;
-        }
-        // Every sample's class here, a reachable one's other values in the second pass.
-        let s = sample_class_at(robot_once, p);
-        write_class(at, n, s);
-        if (s.reasons == 0u) {
-            todo |= 1u << row;
+        let has_second = first + 1u < layer_len;
+        let p0 = position_of(g, inv_nx, first, iz);
+        let p1 = position_of(g, inv_nx, first + 1u, iz);
+        let at = layer * stride + first;
+        // The dynamics' records are not padded.
+        let dyn_at = layer * layer_len + first;
+        var s0: Sample;
+        var s1: Sample;
+        if (PAIRED) {
+            // Their class here, a reachable one's other values in the second pass.
+            s0 = sample_class_at(robot_once, p0);
+            s1 = sample_class_at(robot_once, p1);
         } else {
-            add_sample(&sums, s, p, g.near_type1, g.near_type2);
-            write_unreachable(at);
+            s0 = sample_at(robot_once, p0);
+            s1 = sample_at(robot_once, p1);
+        }
+        write_class_pair(at, n, s0, s1);
+        if (s0.reasons != 0u) {
+            fold_unreachable(s0, p0, dyn_at, g, &sums);
+        }
+        if (has_second && s1.reasons != 0u) {
+            fold_unreachable(s1, p1, dyn_at + 1u, g, &sums);
+        }
+        if (s0.reasons == 0u || (has_second && s1.reasons == 0u)) {
+            if (PAIRED) {
+                todo |= 1u << row;
+            } else {
+                write_reachable_pair(robot_once, dyn_once, at, n, dyn_at, array<Sample, 2>(s0, s1),
+                    p0, p1, has_second, g, &sums, &dyn_sums);
+            }
         }
     }
-    // Then the reachable ones, two at a time (evaluate_pair; a lane with one left evaluates
-    // it twice and writes it once).
-    for (var row = 0u; row < ROWS; row++) {
+    // Then the pairs with a reachable sample, each evaluated whole (evaluate_pair).
+    for (var row = 0u; row < ROWS / 2u; row++) {
         if (todo == 0u) {
             break;
         }
-        let first = firstTrailingBit(todo);
+        let pair_row = firstTrailingBit(todo);
         todo &= todo - 1u;
-        let has_second = todo != 0u;
-        let second = select(first, firstTrailingBit(todo), has_second);
-        todo &= todo - 1u;
-        let i0 = base + first * LANES;
-        let i1 = base + second * LANES;
-        let p0 = position_of(g, i0, iz);
-        let p1 = position_of(g, i1, iz);
+        let first = 2u * (base + pair_row * LANES);
+        let p0 = position_of(g, inv_nx, first, iz);
+        let p1 = position_of(g, inv_nx, first + 1u, iz);
         let pair = sample_pair(robot_once, p0, p1);
-        add_sample(&sums, pair[0], p0, g.near_type1, g.near_type2);
-        write_reachable(robot_once, dyn_once, layer_first + i0, n, pair[0], p0, &dyn_sums);
-        if (has_second) {
-            add_sample(&sums, pair[1], p1, g.near_type1, g.near_type2);
-            write_reachable(robot_once, dyn_once, layer_first + i1, n, pair[1], p1, &dyn_sums);
-        }
+        write_reachable_pair(robot_once, dyn_once, layer * stride + first, n,
+            layer * layer_len + first, pair, p0, p1, first + 1u < layer_len, g, &sums,
+            &dyn_sums);
     }
     add_to_workgroup(sums);
     if (DYNAMICS) {

@@ -304,10 +304,12 @@ impl deltaspace_map::SlabOutput for Collect {
     }
 }
 
-/// The map kernel's two shapes (8 lanes of 32 samples in two passes, reachable samples in
-/// pairs, for llvmpipe; one sample per invocation through `evaluate` for GPUs) write the same
-/// records and reductions bit for bit, round trip included, over random robots (some with a ball-joint cone) on a grid whose layers end in
-/// a partial chunk. CI's adapters are CPUs, so this is where the GPU shape runs at all. (A planted swap of a
+/// The map kernel's two shapes (8 lanes of 16 pairs of neighbours in two passes, the pairs
+/// with a reachable sample through `evaluate_pair`, for llvmpipe; one pair per invocation
+/// through `evaluate` for GPUs) write the same records and reductions bit for bit, round trip
+/// included, over random robots (some with a ball-joint cone) on a grid whose layers end in a
+/// partial chunk and hold an odd number of samples (the last pair's second word is padding).
+/// CI's adapters are CPUs, so this is where the GPU shape runs at all. (A planted swap of a
 /// pair's two records fails it.)
 #[test]
 fn map_kernel_shapes_agree_bit_for_bit() {
@@ -322,6 +324,7 @@ fn map_kernel_shapes_agree_bit_for_bit() {
         .collect();
     let grid = GridSpec::from_box([-420.0, 420.0, -420.0, 420.0, -150.0, 700.0], 13.0).unwrap();
     assert_ne!(grid.layer_len() % 256, 0, "a partial chunk per layer");
+    assert_eq!(grid.layer_len() % 2, 1, "a padded pair per layer");
     let shapes = [lanes_for_adapter("Cpu"), lanes_for_adapter("DiscreteGpu")];
     assert_ne!(shapes[0], shapes[1]);
     let mut results = Vec::new();

@@ -258,7 +258,7 @@ pub fn run(
     }
     bench_rotary::compare_with_linear(&mut runs);
     runs.extend(cpu_runs);
-    let mut decode = decode_row(samples, repeats)?;
+    let mut decode = decode_row(grid, repeats)?;
     decode.readback_memcpy_fraction = Some(
         (samples * READBACK_BYTES_PER_SAMPLE) as f64 / decode.median_s / (memcpy_bytes_per_s * 1e9),
     );

@@ -10,15 +10,17 @@ use crate::ceiling::CeilingOp;
 use crate::cpu_ceiling::CpuCeiling;
 use crate::memcpy_floor::{first_touch, MemcpyFloor};
 
-/// The readback and decode alone, without a device: a full map's per-sample words (as the
-/// kernel leaves them in staging, warm) copied into new arrays by the very code that
-/// copies a slab (`columns::copy_samples`); `readback_memcpy_fraction` is its bytes per
+/// The readback and decode alone, without a device: a full map of `grid`'s per-sample words
+/// (as the kernel leaves them in staging, warm, each layer padded to an even count) copied
+/// into new arrays by the very code that copies a slab (`columns::copy_samples`); `readback_memcpy_fraction` is its bytes per
 /// second over the memcpy floor's. Like every map row, its arrays come from memory the
 /// process has freed before (the bench keeps freed memory, `deltaspace bench`); what fresh
 /// pages add is the [`first_touch_row`].
-pub(crate) fn decode_row(samples: u64, repeats: usize) -> Result<BenchRun, Error> {
+pub(crate) fn decode_row(grid: &GridSpec, repeats: usize) -> Result<BenchRun, Error> {
+    let samples = grid.len();
     let words = deltaspace_map::sample_words(false, false);
-    let staged: Vec<u8> = (0..samples as usize * words * 4)
+    let layer_words = crate::columns::padded_layer_len(grid.layer_len()) as usize;
+    let staged: Vec<u8> = (0..grid.nz() as usize * layer_words * words * 4)
         .map(|i| if i % 4 == 3 { 0x3f } else { i as u8 })
         .collect();
     let adapter = format!("host memory, {} threads", rayon::current_num_threads());
@@ -37,7 +39,8 @@ pub(crate) fn decode_row(samples: u64, repeats: usize) -> Result<BenchRun, Error
             joints: None,
         };
         let started = std::time::Instant::now();
-        crate::columns::copy_samples(&staged, samples as usize, false, columns);
+        let layer_len = grid.layer_len() as usize;
+        crate::columns::copy_samples(&staged, layer_len, false, columns);
         let seconds = started.elapsed().as_secs_f64();
         std::hint::black_box(&arrays);
         Ok(seconds)

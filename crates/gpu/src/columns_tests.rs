@@ -5,7 +5,7 @@
 use deltaspace_map::contract::METRICS;
 use deltaspace_map::{sample_words, SlabColumns};
 
-use super::{copy_samples, PIECE};
+use super::{copy_samples, padded_layer_len, PIECE};
 
 /// A word no kernel writes by that rule: what a previous slab may have left in the buffer.
 const STALE: u32 = 0x4242_4242;
@@ -30,19 +30,40 @@ fn word(c: usize, i: usize, everywhere: bool) -> u32 {
     }
 }
 
+/// What a layer's padding word holds (`padded_layer_len`): a word the copy must never take.
+const PADDING: u32 = 0xdead_beef;
+
 #[test]
 fn the_copy_writes_nan_where_a_sample_has_no_value_and_every_value_elsewhere() {
-    // Across a piece's end, with the round trip and the joint values.
-    let n = PIECE + 123;
+    // Across a piece's end, with the round trip and the joint values; layers of an odd
+    // length (each padded by a word on the device) and of an even one.
+    for layer_len in [PIECE + 123, PIECE + 124] {
+        copy_and_check(layer_len, 2);
+    }
+}
+
+/// A slab of `layers` layers of `layer_len` samples staged as the kernel lays them out,
+/// copied, and every word of every column checked.
+fn copy_and_check(layer_len: usize, layers: usize) {
+    let n = layer_len * layers;
+    let stride = padded_layer_len(layer_len as u64) as usize;
     let words = sample_words(true, true);
     let roundtrip_column = 1 + METRICS.len();
     let everywhere = |c: usize| {
         (1..=METRICS.len()).contains(&c) && METRICS[c - 1].everywhere || c > roundtrip_column
     };
     let staged: Vec<u32> = (0..words)
-        .flat_map(|c| (0..n).map(move |i| (c, i)))
-        .map(|(c, i)| word(c, i, everywhere(c)))
+        .flat_map(|c| (0..layers * stride).map(move |w| (c, w)))
+        .map(|(c, w)| {
+            let (layer, i) = (w / stride, w % stride);
+            if i < layer_len {
+                word(c, layer * layer_len + i, everywhere(c))
+            } else {
+                PADDING
+            }
+        })
         .collect();
+    assert_eq!(staged.len() % 2, 0);
     let mut reasons = vec![0u16; n];
     let mut metrics = vec![vec![0f32; n]; METRICS.len()];
     let mut roundtrip = vec![0f32; n];
@@ -55,7 +76,7 @@ fn the_copy_writes_nan_where_a_sample_has_no_value_and_every_value_elsewhere() {
         dynamics: Vec::new(),
         joints: Some([q0, q1, q2]),
     };
-    copy_samples(bytemuck::cast_slice(&staged), n, true, columns);
+    copy_samples(bytemuck::cast_slice(&staged), layer_len, true, columns);
     let expect = |c: usize, i: usize| {
         if everywhere(c) || reasons_of(i) == 0 {
             word(c, i, everywhere(c))

@@ -115,6 +115,11 @@ pub struct GpuContext {
     /// memory: a kernel's output is then read where the kernel wrote it, without a copy
     /// into a staging buffer. On a discrete GPU mapped device memory is slow to read.
     pub mappable_storage: bool,
+    /// Whether shaders may use 64-bit integers (`SHADER_INT64`, asked for wherever the
+    /// adapter has it): the records kernel then writes a pair of samples' words in one
+    /// store (`ComputeKernel::RecordsWide`), which on llvmpipe halves its stores' loops
+    /// over the SIMD lanes.
+    pub int64: bool,
     /// The first fault the device reported: lost, or an uncaptured (validation or
     /// out-of-memory) error.
     fault: Arc<Mutex<Option<GpuError>>>,
@@ -176,10 +181,11 @@ impl GpuContext {
         let summary = AdapterSummary::new(adapter);
         let limits = adapter.limits();
         let mappable = wgpu::Features::MAPPABLE_PRIMARY_BUFFERS;
+        let int64 = wgpu::Features::SHADER_INT64;
         let features = if summary.is_cpu() {
-            adapter.features() & mappable
+            adapter.features() & (mappable | int64)
         } else {
-            wgpu::Features::empty()
+            adapter.features() & int64
         };
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("deltaspace"),
@@ -216,6 +222,7 @@ impl GpuContext {
             adapter: summary,
             limits,
             mappable_storage: features.contains(mappable),
+            int64: features.contains(int64),
             fault,
         })
     }

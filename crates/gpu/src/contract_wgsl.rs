@@ -2,7 +2,8 @@
 //! here from its tables, so that the kernels and the host cannot drift apart.
 //! - `constants`: the reason bits, the FK status codes and the class counts' indices, the
 //!   fixed-point scale;
-//! - `record`: `write_class` and `write_values`, a full-map sample's values column by column;
+//! - `record`: `write_class_pair` and `write_values_pair`, a pair of full-map samples' values
+//!   column by column (and `record_store`, the records kernel's binding they write);
 //! - `reductions`: `LayerAccum`, a lane's `Sums`, the workgroup's sums and the one flush of
 //!   both map kernels.
 
@@ -78,37 +79,40 @@ fn reason_bit(leg: u32, kind: u32) -> u32 {
     out
 }
 
-/// The `record` part: `write_class` and `write_values`, which write one full-map sample's
-/// values into the kernel's `samples` words column by column, as the map layer's arrays hold
-/// them ([`deltaspace_map::SlabColumns`]): the reason bits, each metric of [`METRICS`], the
-/// round trip (pipeline constant ROUNDTRIP) and the joint values (JOINTS, for `check`). A
-/// slab of `n` samples is [`deltaspace_map::sample_words`] columns of `n` words, so that the
-/// host copies each column into its array with one copy.
+/// The `record` part: `write_class_pair` and `write_values_pair`, which write a pair of
+/// full-map samples' values into the kernel's `samples` words column by column, as the map
+/// layer's arrays hold them ([`deltaspace_map::SlabColumns`]): the reason bits, each metric
+/// of [`METRICS`], the round trip (pipeline constant ROUNDTRIP) and the joint values (JOINTS,
+/// for `check`). A slab is [`deltaspace_map::sample_words`] columns of `n` words, each layer
+/// a run of its samples padded to an even count, so that the host copies each column into
+/// its array in one pass (`columns::copy_samples`).
 ///
-/// `write_class` writes what every sample has: the reason bits, the metrics defined
-/// `everywhere` and the joint values; `write_values` the other metrics and the round trip,
-/// which only a reachable sample has. The host writes NaN for those where the reason bits are
-/// not 0 as it copies (`columns::copy_samples`), so the words the kernel leaves there are
-/// never read: on llvmpipe each store is a loop over the SIMD lanes, and the kernel's first
-/// pass, which writes the class of every sample, then needs two stores a sample, not nine.
+/// The samples go in pairs of neighbours (words `at` and `at + 1`, `at` even), each column's
+/// two words in one store (`store_pair`, [`record_store`]): on llvmpipe each store is a loop
+/// over the SIMD lanes, and a 64-bit one writes both words in one trip. `write_class_pair`
+/// writes what every sample has: the reason bits, the metrics defined `everywhere` and the
+/// joint values; `write_values_pair` the other metrics and the round trip, which only a
+/// reachable sample has. The host writes NaN for those where the reason bits are not 0 as it
+/// copies, so the words the kernel leaves (or writes for an unreachable sample of a pair
+/// whose other one is reachable) are never read.
 pub fn record() -> String {
     let mut out = String::from(
-        "// Written from crates/map/src/contract: one full-map sample's values, a column of the
-         // slab's `n` words each, in the order of the host's arrays.
+        "// Written from crates/map/src/contract: a pair of full-map samples' values, a column
+         // of the slab's `n` words each, in the order of the host's arrays.
 ",
     );
     let _ = writeln!(out, "const NAN_BITS: u32 = {:#x}u;", f32::NAN.to_bits());
     out += "
-         // What every sample `at` of `n` has: its reason bits, the metrics defined everywhere
-         // and the joint values.
-         fn write_class(at: u32, n: u32, s: Sample) {
-             samples[at] = s.reasons;
+         // What every sample of the pair at `at` of `n` has: its reason bits, the metrics
+         // defined everywhere and the joint values.
+         fn write_class_pair(at: u32, n: u32, s0: Sample, s1: Sample) {
+             store_pair(at, s0.reasons, s1.reasons);
 ";
     let column_line = |index: usize| {
+        let name = METRICS[index].name;
         format!(
-            "samples[{}u * n + at] = bitcast<u32>(s.{});",
+            "store_pair({}u * n + at, bitcast<u32>(s0.{name}), bitcast<u32>(s1.{name}));",
             1 + index,
-            METRICS[index].name
         )
     };
     for (index, metric) in METRICS.iter().enumerate() {
@@ -121,15 +125,17 @@ pub fn record() -> String {
         out,
         "    if (JOINTS) {{
                  let first = ({next}u + u32(ROUNDTRIP)) * n + at;
-                 samples[first] = bitcast<u32>(s.q.x);
-                 samples[first + n] = bitcast<u32>(s.q.y);
-                 samples[first + 2u * n] = bitcast<u32>(s.q.z);
+                 store_pair(first, bitcast<u32>(s0.q.x), bitcast<u32>(s1.q.x));
+                 store_pair(first + n, bitcast<u32>(s0.q.y), bitcast<u32>(s1.q.y));
+                 store_pair(first + 2u * n, bitcast<u32>(s0.q.z), bitcast<u32>(s1.q.z));
     }}
 }}
 
-         // The rest of a reachable sample `at` of `n` (the host writes NaN for these where the
-         // reason bits are not 0); `roundtrip_mm` < 0 where FK failed (then NaN).
-         fn write_values(at: u32, n: u32, s: Sample, roundtrip_mm: f32) {{
+         // The rest of the pair at `at` of `n`, one of them reachable (the host writes NaN
+         // for these where the reason bits are not 0); a round trip < 0 where FK failed
+         // (then NaN).
+         fn write_values_pair(at: u32, n: u32, s0: Sample, s1: Sample, roundtrip0: f32,
+                              roundtrip1: f32) {{
 "
     );
     for (index, metric) in METRICS.iter().enumerate() {
@@ -140,14 +146,37 @@ pub fn record() -> String {
     let _ = write!(
         out,
         "    if (ROUNDTRIP) {{
-                 samples[{next}u * n + at] = select(NAN_BITS, bitcast<u32>(roundtrip_mm),
-                     roundtrip_mm >= 0.0);
+                 store_pair({next}u * n + at,
+                     select(NAN_BITS, bitcast<u32>(roundtrip0), roundtrip0 >= 0.0),
+                     select(NAN_BITS, bitcast<u32>(roundtrip1), roundtrip1 >= 0.0));
     }}
 }}
 "
     );
     debug_assert_eq!(deltaspace_map::sample_words(true, true), next + 4);
     out
+}
+
+/// The records kernel's `samples` binding and `store_pair(word, lo, hi)`, which writes words
+/// `word` (even) and `word + 1`: with `wide` (a device with 64-bit integers,
+/// [`crate::GpuContext::int64`]) a u64 a pair, in one store, the low word first as the host
+/// reads them (little-endian); else two u32 stores.
+pub fn record_store(wide: bool) -> String {
+    let (element, body) = if wide {
+        ("u64", "samples[word >> 1u] = u64(lo) | (u64(hi) << 32u);")
+    } else {
+        ("u32", "samples[word] = lo;\n    samples[word + 1u] = hi;")
+    };
+    format!(
+        "// The slab's per-sample values, column by column (the `record` part).
+@group(0) @binding(2) var<storage, read_write> samples: array<{element}>;
+
+// Words `word` (even) and `word + 1` of `samples`.
+fn store_pair(word: u32, lo: u32, hi: u32) {{
+    {body}
+}}
+"
+    )
 }
 
 fn threshold(which: Threshold) -> &'static str {

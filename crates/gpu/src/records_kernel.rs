@@ -11,6 +11,7 @@ use deltaspace_map::{
 };
 use deltaspace_model::{Architecture, GridSpec, Model};
 
+use crate::columns::padded_layer_len;
 use crate::context::{
     bind_group_layout, buffer, buffer_bind_group, compute_pass, pipeline_layout, uniform_for,
     GpuContext, PendingRead, Pipelines, MAPPED_STORAGE, STAGING, STORAGE, UNIFORM,
@@ -24,15 +25,15 @@ use crate::summary_kernel::PendingLayers;
 /// Samples per workgroup (WORKGROUP of map_records.wgsl).
 pub const WORKGROUP: u64 = shaders::RECORDS_WORKGROUP;
 
-/// The map kernel's (LANES, ROWS): invocations per workgroup and the samples each takes,
-/// LANES · ROWS = [`WORKGROUP`]. On a CPU adapter (llvmpipe) 8 lanes, one SIMD vector, each
-/// taking 32 samples, so that the unreachable ones skip the singular values (DESIGN §7); on a
-/// GPU an invocation per sample.
+/// The map kernel's (LANES, ROWS): invocations per workgroup and the samples each takes in
+/// pairs of neighbours, LANES · ROWS = [`WORKGROUP`]. On a CPU adapter (llvmpipe) 8 lanes,
+/// one SIMD vector, each taking 16 pairs, so that the unreachable ones skip the singular
+/// values (DESIGN §7); on a GPU an invocation per pair.
 pub fn lanes_for_adapter(device_type: &str) -> (u32, u32) {
     if device_type == "Cpu" {
         (8, 32)
     } else {
-        (WORKGROUP as u32, 1)
+        (WORKGROUP as u32 / 2, 2)
     }
 }
 
@@ -78,7 +79,8 @@ struct PendingSlab {
     layers: PendingRead,
     /// The dynamics records and extremes of a map with dynamics.
     dynamics: Option<(PendingRead, PendingRead)>,
-    sample_count: usize,
+    /// Samples of a layer (its words on the device: `padded_layer_len`).
+    layer_len: usize,
     /// The kernel wrote the round trip's column (ROUNDTRIP), which comes before the joints'.
     roundtrip: bool,
 }
@@ -114,10 +116,12 @@ impl GpuEvaluator {
     /// With a chosen map-kernel shape (LANES, ROWS) (the results do not depend on it).
     ///
     /// # Panics
-    /// Unless LANES · ROWS = [`WORKGROUP`] and 1 ≤ ROWS ≤ 32.
+    /// Unless LANES · ROWS = [`WORKGROUP`] and ROWS is even, 2 ≤ ROWS ≤ 32.
     pub fn with_lanes(ctx: GpuContext, lanes: (u32, u32)) -> Result<Self, GpuError> {
         assert!(
-            lanes.0 as u64 * lanes.1 as u64 == WORKGROUP && (1..=32).contains(&lanes.1),
+            lanes.0 as u64 * lanes.1 as u64 == WORKGROUP
+                && (2..=32).contains(&lanes.1)
+                && lanes.1.is_multiple_of(2),
             "map_records.wgsl cannot run LANES, ROWS = {lanes:?}"
         );
         Self::build(ctx, false, lanes)
@@ -298,7 +302,7 @@ impl Evaluator for GpuEvaluator {
                 .max_storage_buffer_binding_size
                 .min(limits.max_buffer_size)
                 .min(MAX_SLAB_SAMPLE_BYTES);
-            layers = layers.min(binding / (layer_len * WIDEST_SAMPLE_BYTES));
+            layers = layers.min(binding / (padded_layer_len(layer_len) * WIDEST_SAMPLE_BYTES));
         }
         layers.max(1) as u32
     }
@@ -314,7 +318,9 @@ impl Evaluator for GpuEvaluator {
         if !with_samples {
             return EvaluatorMemory::default();
         }
-        let slab = self.max_slab_layers(grid, true) as u64 * grid.layer_len() * MAP_SAMPLE_BYTES;
+        let slab = self.max_slab_layers(grid, true) as u64
+            * padded_layer_len(grid.layer_len())
+            * MAP_SAMPLE_BYTES;
         // On a CPU adapter the values buffers are host memory too: two read in place, or
         // one beside the two staging buffers.
         let on_host = match (self.ctx.adapter.is_cpu(), self.ctx.mappable_storage) {
@@ -438,7 +444,8 @@ impl GpuEvaluator {
         let grid = slab.grid;
         let layer_len = grid.layer_len();
         let sample_count = layer_len * slab.layers as u64;
-        let sample_bytes = sample_count * 4 * slab.sample_words() as u64;
+        let sample_bytes =
+            padded_layer_len(layer_len) * slab.layers as u64 * 4 * slab.sample_words() as u64;
         let layer_bytes = slab.layers as u64 * size_of::<LayerAccum>() as u64;
         let with_dynamics = slab.dynamics.is_some();
         let dyn_sample_bytes =
@@ -473,7 +480,11 @@ impl GpuEvaluator {
             } else {
                 "records"
             };
-            let kernel = shaders::ComputeKernel::Records;
+            let kernel = if ctx.int64 {
+                shaders::ComputeKernel::RecordsWide
+            } else {
+                shaders::ComputeKernel::Records
+            };
             ctx.compute_pipeline(kernel, architecture, label, Some(layout), &constants)
         });
         let buffers = self.buffers.as_ref().expect("ensured above");
@@ -545,7 +556,7 @@ impl GpuEvaluator {
                     PendingRead::new(dyn_layers_staging, dyn_layer_bytes, submission),
                 )
             }),
-            sample_count: sample_count as usize,
+            layer_len: layer_len as usize,
             roundtrip: slab.roundtrip,
         })
     }
@@ -569,10 +580,9 @@ impl GpuEvaluator {
             .ctx
             .finish_read(pending.layers, bytemuck::pod_collect_to_vec)?;
         let dynamics = std::mem::take(&mut out.dynamics);
-        let n = pending.sample_count;
-        let roundtrip = pending.roundtrip;
+        let (layer_len, roundtrip) = (pending.layer_len, pending.roundtrip);
         self.ctx.finish_read(pending.samples, |bytes| {
-            self.timed_readback(|| crate::columns::copy_samples(bytes, n, roundtrip, out))
+            self.timed_readback(|| crate::columns::copy_samples(bytes, layer_len, roundtrip, out))
         })?;
         let mut stats: Vec<LayerStats> = accums.iter().map(LayerAccum::stats).collect();
         if let Some((dyn_samples, dyn_layers)) = pending.dynamics {

@@ -158,8 +158,10 @@ fn include(
 /// loops.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ComputeKernel {
-    /// A full map: every sample's record (records_kernel.rs).
+    /// A full map: every sample's values (records_kernel.rs), written a u32 at a time.
     Records,
+    /// The same with a u64 a store (a device with 64-bit integers, `GpuContext::int64`).
+    RecordsWide,
     /// Per-layer reductions only, of one design or many (summary_kernel.rs).
     Summary,
     /// FK over a joint grid (forward_kernel.rs).
@@ -172,8 +174,9 @@ pub enum ComputeKernel {
 
 impl ComputeKernel {
     #[cfg(test)]
-    pub const ALL: [ComputeKernel; 5] = [
+    pub const ALL: [ComputeKernel; 6] = [
         Self::Records,
+        Self::RecordsWide,
         Self::Summary,
         Self::Forward,
         Self::Ceiling,
@@ -183,6 +186,7 @@ impl ComputeKernel {
     pub fn name(self) -> &'static str {
         match self {
             Self::Records => "map_records",
+            Self::RecordsWide => "map_records (u64 stores)",
             Self::Summary => "map_summary",
             Self::Forward => "joint_forward",
             Self::Ceiling => "ceiling",
@@ -204,14 +208,19 @@ impl ComputeKernel {
             ("CONTROLLER_COMPUTED_EFFORT", CONTROLLER_COMPUTED_EFFORT),
             ("CONTROLLER_NONE", CONTROLLER_NONE),
         ];
-        let (text, constants): (&str, &[(&str, u32)]) = match self {
-            Self::Records => (MAP_RECORDS, &[("WORKGROUP", RECORDS_WORKGROUP as u32)]),
-            Self::Summary => (MAP_SUMMARY, &[]),
-            Self::Forward => (JOINT_FORWARD, &[("WORKGROUP", FORWARD_WORKGROUP as u32)]),
-            Self::Ceiling => (CEILING, &[("ITERATIONS", CEILING_ITERATIONS as u32)]),
-            Self::Simulate => (SIMULATE, &simulate),
+        let records = |wide| contract_wgsl::record_store(wide) + MAP_RECORDS;
+        let (text, constants): (String, &[(&str, u32)]) = match self {
+            Self::Records => (records(false), &[("WORKGROUP", RECORDS_WORKGROUP as u32)]),
+            Self::RecordsWide => (records(true), &[("WORKGROUP", RECORDS_WORKGROUP as u32)]),
+            Self::Summary => (MAP_SUMMARY.into(), &[]),
+            Self::Forward => (
+                JOINT_FORWARD.into(),
+                &[("WORKGROUP", FORWARD_WORKGROUP as u32)],
+            ),
+            Self::Ceiling => (CEILING.into(), &[("ITERATIONS", CEILING_ITERATIONS as u32)]),
+            Self::Simulate => (SIMULATE.into(), &simulate),
         };
-        compose(self.name(), text, architecture, constants).unwrap_or_else(|err| {
+        compose(self.name(), &text, architecture, constants).unwrap_or_else(|err| {
             panic!(
                 "{}: the crate's own WGSL does not compose: {err:?}",
                 self.name()

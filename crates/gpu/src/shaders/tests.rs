@@ -23,20 +23,36 @@ use crate::render::view3d::ViewParams;
 use crate::rotary_params::RotaryRobotParams;
 
 fn validate(name: &str, source: &str) -> Result<naga::Module, String> {
+    validate_with(name, source, naga::valid::Capabilities::empty())
+}
+
+/// The capabilities a kernel's device must have: 64-bit integers for the records kernel's
+/// wide stores only (`GpuContext::int64`), none for every other.
+fn capabilities(kernel_name: &str) -> naga::valid::Capabilities {
+    if kernel_name.starts_with(ComputeKernel::RecordsWide.name()) {
+        naga::valid::Capabilities::SHADER_INT64
+    } else {
+        naga::valid::Capabilities::empty()
+    }
+}
+
+fn validate_with(
+    name: &str,
+    source: &str,
+    capabilities: naga::valid::Capabilities,
+) -> Result<naga::Module, String> {
     let module = naga::front::wgsl::parse_str(source)
         .map_err(|err| format!("{name}: {}", err.emit_to_string(source)))?;
-    naga::valid::Validator::new(
-        naga::valid::ValidationFlags::all(),
-        naga::valid::Capabilities::empty(),
-    )
-    .validate(&module)
-    .map_err(|err| format!("{name}: {}", err.emit_to_string(source)))?;
+    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), capabilities)
+        .validate(&module)
+        .map_err(|err| format!("{name}: {}", err.emit_to_string(source)))?;
     Ok(module)
 }
 
 fn kernel(kernel: ComputeKernel) -> naga::Module {
     let source = kernel.source(Architecture::LinearDelta);
-    validate(kernel.name(), &source).unwrap_or_else(|err| panic!("{err}"))
+    validate_with(kernel.name(), &source, capabilities(kernel.name()))
+        .unwrap_or_else(|err| panic!("{err}"))
 }
 
 /// (span, [(member, offset)]) of WGSL struct `name`.
@@ -84,8 +100,22 @@ fn assert_layout(module: &naga::Module, wgsl: &str, rust_size: usize, rust: &[(&
 #[test]
 fn every_kernel_validates() {
     for (name, source) in all_kernels() {
-        validate(&name, &source).unwrap_or_else(|err| panic!("{err}"));
+        validate_with(&name, &source, capabilities(&name)).unwrap_or_else(|err| panic!("{err}"));
     }
+}
+
+/// The wide records kernel needs 64-bit integers (a device without them gets the other one,
+/// which validates without: `every_kernel_validates`).
+#[test]
+fn only_the_wide_records_kernel_needs_64_bit_integers() {
+    let wide = ComputeKernel::RecordsWide.source(Architecture::LinearDelta);
+    assert!(validate("wide", &wide).is_err());
+    assert!(capabilities(&format!(
+        "{} (LinearDelta)",
+        ComputeKernel::RecordsWide.name()
+    ))
+    .contains(naga::valid::Capabilities::SHADER_INT64));
+    assert!(capabilities(ComputeKernel::Records.name()).is_empty());
 }
 
 #[test]
@@ -161,7 +191,7 @@ const REVIEWED_LOOPS: &[&str] = &[
     "for (var k = 0u; k < 3u; k++) {",
     "for (var row = 0u; row < ROWS_PER_LANE; row++) {",
     "for (var k = 0u; k < TILES_PER_GROUP; k++) {",
-    "for (var row = 0u; row < ROWS; row++) {",
+    "for (var row = 0u; row < ROWS / 2u; row++) {",
     "for (var i = 0u; i < ITERATIONS; i++) {",
     "for (var k = 0u; k < CHUNK_STEPS; k++) {",
     "for (var k = 0u; k < 8u; k++) {",
@@ -276,24 +306,28 @@ fn map_grid_layout_matches_wgsl() {
 /// The kernel writes the map layer's columns in the map layer's order: the reason bits, each
 /// metric of the contract, then the round trip and the joint values, each behind its
 /// pipeline constant. The reason bits, a metric defined everywhere and the joint values are
-/// written by `write_class` (every sample), every other metric and the round trip by
-/// `write_values` (reachable samples; the host writes NaN for them elsewhere,
-/// `copy_samples`). (The GPU against CPU tests compare every column's values; this pins the
-/// order and where each column is written.)
+/// written by `write_class_pair` (every pair), every other metric and the round trip by
+/// `write_values_pair` (pairs with a reachable sample; the host writes NaN for them where a
+/// sample is not, `copy_samples`), a pair's two words in one `store_pair`. (The GPU against
+/// CPU tests compare every column's values; this pins the order and where each column is
+/// written.)
 #[test]
 fn the_kernel_writes_the_contracts_columns_in_order() {
     let part = crate::contract_wgsl::record();
     let values = part
-        .find("fn write_values(")
-        .unwrap_or_else(|| panic!("no write_values in {part}"));
+        .find("fn write_values_pair(")
+        .unwrap_or_else(|| panic!("no write_values_pair in {part}"));
     let (class, values) = part.split_at(values);
-    assert!(class.contains("fn write_class("), "{part}");
-    assert!(class.contains("samples[at] = s.reasons;"), "{part}");
+    assert!(class.contains("fn write_class_pair("), "{part}");
+    assert!(
+        class.contains("store_pair(at, s0.reasons, s1.reasons);"),
+        "{part}"
+    );
     for (index, metric) in METRICS.iter().enumerate() {
+        let name = metric.name;
         let target = format!(
-            "samples[{}u * n + at] = bitcast<u32>(s.{});",
+            "store_pair({}u * n + at, bitcast<u32>(s0.{name}), bitcast<u32>(s1.{name}));",
             1 + index,
-            metric.name
         );
         let (written, other) = if metric.everywhere {
             (class, values)
@@ -309,7 +343,7 @@ fn the_kernel_writes_the_contracts_columns_in_order() {
     }
     let roundtrip = 1 + METRICS.len();
     assert!(
-        values.contains(&format!("samples[{roundtrip}u * n + at]")),
+        values.contains(&format!("store_pair({roundtrip}u * n + at,")),
         "{part}"
     );
     assert!(
@@ -317,8 +351,18 @@ fn the_kernel_writes_the_contracts_columns_in_order() {
         "{part}"
     );
     assert_eq!(deltaspace_map::sample_words(true, true), roundtrip + 4);
-    // The kernel that uses it validates.
+    // Both stores write the low word at `word`, as the host reads them.
+    let narrow = crate::contract_wgsl::record_store(false);
+    assert!(narrow.contains("samples[word] = lo;"), "{narrow}");
+    assert!(narrow.contains("samples[word + 1u] = hi;"), "{narrow}");
+    let wide = crate::contract_wgsl::record_store(true);
+    assert!(
+        wide.contains("samples[word >> 1u] = u64(lo) | (u64(hi) << 32u);"),
+        "{wide}"
+    );
+    // The kernels that use them validate.
     let _ = kernel(ComputeKernel::Records);
+    let _ = kernel(ComputeKernel::RecordsWide);
 }
 
 /// Both map kernels' LayerAccum: one word per reduction (two for a sum), then `evaluated`,

@@ -46,21 +46,34 @@ override PAIRED: bool = ROWS > 2u;
 @group(0) @binding(5) var<storage, read_write> dyn_samples: array<DynamicsSample>;
 @group(0) @binding(6) var<storage, read_write> dyn_layers: array<DynamicsAccum>;
 
-// Sample `index` of layer `iz`: (index % nx, index / nx) from a float reciprocal, corrected by
-// one step either way, since llvmpipe divides integers lane by lane. The quotient's rounding
-// error is below one for any grid (f32(index)·(1/nx) within 2⁻²² of index/nx, relatively).
-fn position_of(g: MapGrid, inv_nx: f32, index: u32, iz: u32) -> vec3<f32> {
-    var iy = u32(f32(index) * inv_nx);
-    var ix = index - iy * g.nx;
+// Where a chunk of a layer begins: its first sample's (ix, iy), split once per invocation (an
+// integer division, which llvmpipe does lane by lane).
+struct ChunkStart {
+    ix: u32,
+    iy: u32,
+}
+
+fn chunk_start(g: MapGrid, first: u32) -> ChunkStart {
+    return ChunkStart(first % g.nx, first / g.nx);
+}
+
+// Sample `local` (< WORKGROUP) of the chunk at `start` in layer `iz`: start.ix + local split by
+// nx from a float reciprocal, corrected by one step either way. Its quotient is at most
+// WORKGROUP, so the estimate's rounding error (a few units of 2⁻²⁴, relatively) is far below
+// one and the result exact for every grid (a layer holds fewer than 2³¹ samples).
+fn position_of(g: MapGrid, inv_nx: f32, start: ChunkStart, local: u32, iz: u32) -> vec3<f32> {
+    let t = start.ix + local;
+    var dy = u32(f32(t) * inv_nx);
+    var ix = t - dy * g.nx;
     // One too many: ix wrapped below zero.
     let over = ix > 0x7fffffffu;
-    iy = select(iy, iy - 1u, over);
+    dy = select(dy, dy - 1u, over);
     ix = select(ix, ix + g.nx, over);
     // One too few.
     let under = ix >= g.nx;
-    iy = select(iy, iy + 1u, under);
+    dy = select(dy, dy + 1u, under);
     ix = select(ix, ix - g.nx, under);
-    return position_in(g, ix, iy, iz);
+    return position_in(g, ix, start.iy + dy, iz);
 }
 
 // The sample at `p`, whole (one sample per invocation).
@@ -174,21 +187,24 @@ fn main(
     // Words per column in the slab: one dispatch row of workgroups per layer.
     let n = num_wg.y * stride;
     let iz = g.z_begin + layer;
-    // The lane's first pair in the layer.
-    let base = (wg.x + wg.z * num_wg.x) * (WORKGROUP / 2u) + lid;
+    // The chunk's first sample in the layer, and the lane's first pair in the chunk.
+    let chunk_first = (wg.x + wg.z * num_wg.x) * WORKGROUP;
+    let start = chunk_start(g, chunk_first);
+    let base = 2u * lid;
     var sums: Sums;
     var dyn_sums: DynamicsSums;
     // First every pair's class: an unreachable sample is folded at once, a pair with a
     // reachable one gets a bit in `todo`.
     var todo = 0u;
     for (var row = 0u; row < ROWS / 2u; row++) {
-        let first = 2u * (base + row * LANES);
+        let local = base + 2u * row * LANES;
+        let first = chunk_first + local;
         if (first >= layer_len) {
             break;
         }
         let has_second = first + 1u < layer_len;
-        let p0 = position_of(g, inv_nx, first, iz);
-        let p1 = position_of(g, inv_nx, first + 1u, iz);
+        let p0 = position_of(g, inv_nx, start, local, iz);
+        let p1 = position_of(g, inv_nx, start, local + 1u, iz);
         let at = layer * stride + first;
         // The dynamics' records are not padded.
         let dyn_at = layer * layer_len + first;
@@ -225,9 +241,10 @@ fn main(
         }
         let pair_row = firstTrailingBit(todo);
         todo &= todo - 1u;
-        let first = 2u * (base + pair_row * LANES);
-        let p0 = position_of(g, inv_nx, first, iz);
-        let p1 = position_of(g, inv_nx, first + 1u, iz);
+        let local = base + 2u * pair_row * LANES;
+        let first = chunk_first + local;
+        let p0 = position_of(g, inv_nx, start, local, iz);
+        let p1 = position_of(g, inv_nx, start, local + 1u, iz);
         let pair = sample_pair(robot_once, p0, p1);
         write_reachable_pair(robot_once, dyn_once, layer * stride + first, n,
             layer * layer_len + first, pair, p0, p1, first + 1u < layer_len, g, &sums,

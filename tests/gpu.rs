@@ -99,6 +99,36 @@ fn random_geometries_agree() {
     assert!(total >= 1_000_000, "{total} samples");
 }
 
+/// Layers of any shape agree with the reference, so that every sample's (ix, iy), split from
+/// its index in the kernel by a float reciprocal of nx and a correction (`position_of`), is
+/// checked against where the reference puts it: one sample across x (a chunk of the map
+/// kernel spans hundreds of rows), 41 (a chunk spans a few rows) and 564, more than a chunk
+/// (one row end a chunk at most). 41 and 564 are widths whose rounded reciprocal puts the
+/// estimate one row short at a row's end, so dropping the correction fails this test.
+#[test]
+fn layers_of_any_shape_agree() {
+    let Some(mut gpu) = common::gpu() else { return };
+    let model = Model::new(&LinearGeometry::igus_delta_360()).unwrap();
+    let b = default_box(&model);
+    let z = 0.5 * (b[4] + b[5]);
+    let chunk = deltaspace_gpu::WORKGROUP as u32;
+    for (nx, step, width_y) in [
+        (1u32, 0.5, 2.0 * b[3]),
+        (41, 1.5, 2.0 * b[3]),
+        (564, 0.6, 6.0),
+    ] {
+        let half_x = 0.5 * step * (nx - 1) as f64;
+        let (x0, x1) = (-half_x, half_x.max(-half_x + 0.5 * step));
+        let bounds = [x0, x1, -0.5 * width_y, 0.5 * width_y, z - 4.0, z + 4.0];
+        let grid = GridSpec::from_box(bounds, step).unwrap();
+        assert_eq!(grid.dims[0], nx, "{bounds:?}");
+        assert!(nx < 64 || nx > chunk);
+        let report = check(&mut gpu, &model, &model, &grid);
+        assert!(report.reachable_cpu > 1000, "{:?}: {report:?}", grid.dims);
+        assert_within(&report, &format!("layers of {:?}", grid.dims));
+    }
+}
+
 /// The comparison must be able to fail: rod_length 0.05 mm longer on the GPU side.
 #[test]
 fn negative_control_rod_length_fails() {

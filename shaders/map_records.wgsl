@@ -76,7 +76,7 @@ fn position_of(g: MapGrid, inv_nx: f32, start: ChunkStart, local: u32, iz: u32) 
     return position_in(g, ix, start.iy + dy, iz);
 }
 
-// The sample at `p`, whole (one sample per invocation).
+// The sample at `p`, whole (one pair per invocation).
 fn sample_at(robot: Robot, p: vec3<f32>) -> Sample {
     if (NULL_KINEMATICS) {
         return floor_sample(p);
@@ -84,9 +84,10 @@ fn sample_at(robot: Robot, p: vec3<f32>) -> Sample {
     return evaluate(robot, p, true);
 }
 
-// The sample at `p` as the first pass of several samples per invocation needs it: its class
-// (`write_class`; the other metrics and the rows of J compile out); a reachable one is
-// evaluated again whole in the second pass, where its reach margin compiles out.
+// The sample at `p` as the first pass of several pairs per invocation needs it: its class
+// (`write_class_pair`; the other metrics and the rows of J compile out); a pair with a
+// reachable sample is evaluated again whole in the second pass, where the reach margin
+// compiles out.
 fn sample_class_at(robot: Robot, p: vec3<f32>) -> Sample {
     if (NULL_KINEMATICS) {
         return floor_sample(p);
@@ -94,7 +95,7 @@ fn sample_class_at(robot: Robot, p: vec3<f32>) -> Sample {
     return prepare_roots(robot, p, leg_roots(robot, p), true).sample;
 }
 
-// Two samples whole, each bit for bit `evaluate`'s (the second pass).
+// Two samples (a pair) whole, each bit for bit `evaluate`'s (the second pass).
 fn sample_pair(robot: Robot, p0: vec3<f32>, p1: vec3<f32>) -> array<Sample, 2> {
     if (NULL_KINEMATICS) {
         return array<Sample, 2>(floor_sample(p0), floor_sample(p1));

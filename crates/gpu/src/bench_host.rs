@@ -12,8 +12,8 @@ use crate::memcpy_floor::{first_touch, MemcpyFloor};
 
 /// The readback and decode alone, without a device: a full map of `grid`'s per-sample words
 /// (as the kernel leaves them in staging, warm, each layer padded to an even count) copied
-/// into new arrays by the very code that copies a slab (`columns::copy_samples`); `readback_memcpy_fraction` is its bytes per
-/// second over the memcpy floor's. Like every map row, its arrays come from memory the
+/// into new arrays by the very code that copies a slab (`columns::copy_samples`);
+/// `readback_memcpy_fraction` is its bytes per second over the memcpy floor's. Like every map row, its arrays come from memory the
 /// process has freed before (the bench keeps freed memory, `deltaspace bench`); what fresh
 /// pages add is the [`first_touch_row`].
 pub(crate) fn decode_row(grid: &GridSpec, repeats: usize) -> Result<BenchRun, Error> {

@@ -103,6 +103,28 @@ fn sample_pair(robot: Robot, p0: vec3<f32>, p1: vec3<f32>) -> array<Sample, 2> {
     return evaluate_pair(robot, p0, p1, true);
 }
 
+// A pair of neighbours of the slab: its first sample's index in its layer, the two positions,
+// its first word in each column (`at`) and its first dynamics record (`dyn_at`, unpadded),
+// and whether its second sample is in the layer (else the layer's padding word).
+struct PairAt {
+    first: u32,
+    p0: vec3<f32>,
+    p1: vec3<f32>,
+    at: u32,
+    dyn_at: u32,
+    has_second: bool,
+}
+
+// The pair at offset `local` of the chunk at `start` (first sample `chunk_first`) of layer
+// `layer` (absolute `iz`), whose layers hold `layer_len` samples in `stride` words.
+fn pair_at(g: MapGrid, inv_nx: f32, start: ChunkStart, chunk_first: u32, local: u32,
+           layer: u32, iz: u32, layer_len: u32, stride: u32) -> PairAt {
+    let first = chunk_first + local;
+    return PairAt(first, position_of(g, inv_nx, start, local, iz),
+        position_of(g, inv_nx, start, local + 1u, iz), layer * stride + first,
+        layer * layer_len + first, first + 1u < layer_len);
+}
+
 // |FK(IK(p)) − p| of reachable sample `s` at `p`, mm; −1 where FK failed.
 fn roundtrip_mm(robot: Robot, s: Sample, p: vec3<f32>) -> f32 {
     let back = forward(robot, s.q);
@@ -130,25 +152,23 @@ fn fold_unreachable(s: Sample, p: vec3<f32>, dyn_at: u32, g: MapGrid, sums: ptr<
     }
 }
 
-// Writes the values of the pair at words `at` of `n` (`pair`, at `p0` and `p1`; a second
-// sample only where `has_second`, else the layer's padding) but for its class
-// (`write_class_pair`), one of them reachable, and folds each reachable one.
-fn write_reachable_pair(robot: Robot, dyn: DynamicsParams, at: u32, n: u32, dyn_at: u32,
-                        pair: array<Sample, 2>, p0: vec3<f32>, p1: vec3<f32>, has_second: bool,
-                        g: MapGrid, sums: ptr<function, Sums>,
+// Writes the values of pair `a` of a slab of `n` words a column (samples `pair`) but for its
+// class (`write_class_pair`), one of them reachable, and folds each reachable one.
+fn write_reachable_pair(robot: Robot, dyn: DynamicsParams, a: PairAt, n: u32,
+                        pair: array<Sample, 2>, g: MapGrid, sums: ptr<function, Sums>,
                         dyn_sums: ptr<function, DynamicsSums>) {
     var roundtrip0 = 0.0;
     var roundtrip1 = 0.0;
     if (ROUNDTRIP) {
-        roundtrip0 = roundtrip_mm(robot, pair[0], p0);
-        roundtrip1 = roundtrip_mm(robot, pair[1], p1);
+        roundtrip0 = roundtrip_mm(robot, pair[0], a.p0);
+        roundtrip1 = roundtrip_mm(robot, pair[1], a.p1);
     }
-    write_values_pair(at, n, pair[0], pair[1], roundtrip0, roundtrip1);
+    write_values_pair(a.at, n, pair[0], pair[1], roundtrip0, roundtrip1);
     if (pair[0].reasons == 0u) {
-        fold_reachable(robot, dyn, pair[0], p0, dyn_at, g, sums, dyn_sums);
+        fold_reachable(robot, dyn, pair[0], a.p0, a.dyn_at, g, sums, dyn_sums);
     }
-    if (has_second && pair[1].reasons == 0u) {
-        fold_reachable(robot, dyn, pair[1], p1, dyn_at + 1u, g, sums, dyn_sums);
+    if (a.has_second && pair[1].reasons == 0u) {
+        fold_reachable(robot, dyn, pair[1], a.p1, a.dyn_at + 1u, g, sums, dyn_sums);
     }
 }
 
@@ -199,39 +219,33 @@ fn main(
     var todo = 0u;
     for (var row = 0u; row < ROWS / 2u; row++) {
         let local = base + 2u * row * LANES;
-        let first = chunk_first + local;
-        if (first >= layer_len) {
+        if (chunk_first + local >= layer_len) {
             break;
         }
-        let has_second = first + 1u < layer_len;
-        let p0 = position_of(g, inv_nx, start, local, iz);
-        let p1 = position_of(g, inv_nx, start, local + 1u, iz);
-        let at = layer * stride + first;
-        // The dynamics' records are not padded.
-        let dyn_at = layer * layer_len + first;
+        let a = pair_at(g, inv_nx, start, chunk_first, local, layer, iz, layer_len, stride);
         var s0: Sample;
         var s1: Sample;
         if (PAIRED) {
             // Their class here, a reachable one's other values in the second pass.
-            s0 = sample_class_at(robot_once, p0);
-            s1 = sample_class_at(robot_once, p1);
+            s0 = sample_class_at(robot_once, a.p0);
+            s1 = sample_class_at(robot_once, a.p1);
         } else {
-            s0 = sample_at(robot_once, p0);
-            s1 = sample_at(robot_once, p1);
+            s0 = sample_at(robot_once, a.p0);
+            s1 = sample_at(robot_once, a.p1);
         }
-        write_class_pair(at, n, s0, s1);
+        write_class_pair(a.at, n, s0, s1);
         if (s0.reasons != 0u) {
-            fold_unreachable(s0, p0, dyn_at, g, &sums);
+            fold_unreachable(s0, a.p0, a.dyn_at, g, &sums);
         }
-        if (has_second && s1.reasons != 0u) {
-            fold_unreachable(s1, p1, dyn_at + 1u, g, &sums);
+        if (a.has_second && s1.reasons != 0u) {
+            fold_unreachable(s1, a.p1, a.dyn_at + 1u, g, &sums);
         }
-        if (s0.reasons == 0u || (has_second && s1.reasons == 0u)) {
+        if (s0.reasons == 0u || (a.has_second && s1.reasons == 0u)) {
             if (PAIRED) {
                 todo |= 1u << row;
             } else {
-                write_reachable_pair(robot_once, dyn_once, at, n, dyn_at, array<Sample, 2>(s0, s1),
-                    p0, p1, has_second, g, &sums, &dyn_sums);
+                write_reachable_pair(robot_once, dyn_once, a, n, array<Sample, 2>(s0, s1), g,
+                    &sums, &dyn_sums);
             }
         }
     }
@@ -243,13 +257,9 @@ fn main(
         let pair_row = firstTrailingBit(todo);
         todo &= todo - 1u;
         let local = base + 2u * pair_row * LANES;
-        let first = chunk_first + local;
-        let p0 = position_of(g, inv_nx, start, local, iz);
-        let p1 = position_of(g, inv_nx, start, local + 1u, iz);
-        let pair = sample_pair(robot_once, p0, p1);
-        write_reachable_pair(robot_once, dyn_once, layer * stride + first, n,
-            layer * layer_len + first, pair, p0, p1, first + 1u < layer_len, g, &sums,
-            &dyn_sums);
+        let a = pair_at(g, inv_nx, start, chunk_first, local, layer, iz, layer_len, stride);
+        let pair = sample_pair(robot_once, a.p0, a.p1);
+        write_reachable_pair(robot_once, dyn_once, a, n, pair, g, &sums, &dyn_sums);
     }
     add_to_workgroup(sums);
     if (DYNAMICS) {

@@ -20,6 +20,10 @@ struct MapGrid {
     // Summary kernel: the layers this readback holds, [layer_base, layer_base + layer_count).
     layer_base: u32,
     layer_count: u32,
+    // Summary kernel: the dispatch's permutations of its rows of workgroups (dispatch_row),
+    // of layers and of designs, each coprime with its count.
+    layer_stride: u32,
+    design_stride: u32,
 }
 
 @group(0) @binding(1) var<uniform> grid: MapGrid;

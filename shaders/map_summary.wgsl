@@ -8,11 +8,12 @@
 #import dynamics_reductions
 
 // Dispatch: workgroup_id.z = design (+ grid.design_begin, an index into `robots`),
-// workgroup_id.y = layer (+ grid.z_begin), workgroup_id.x = group (+ grid.group_begin) of
-// TILES_PER_GROUP tiles along x, each of TILE_X × TILE_Y samples within the layer, groups
-// x-fastest. A workgroup never straddles two layers or two designs, so the per-(design,
-// layer) reductions are done in registers and workgroup memory before one set of global
-// atomics, into the same LayerAccum as the records kernel's, flushed by the same code.
+// workgroup_id.y = layer (+ grid.z_begin), both through dispatch_row; workgroup_id.x = group
+// (+ grid.group_begin) of TILES_PER_GROUP tiles along x, each of TILE_X × TILE_Y samples
+// within the layer, groups x-fastest. A workgroup never straddles two layers or two designs,
+// so the per-(design, layer) reductions are done in registers and workgroup memory before one
+// set of global atomics, into the same LayerAccum as the records kernel's, flushed by the
+// same code.
 
 // Lanes along x; lanes along y, each taking ROWS_PER_LANE rows LANES_Y apart.
 override TILE_X: u32 = 16u;
@@ -38,6 +39,16 @@ override DYNAMICS: bool = false;
 @group(0) @binding(3) var<uniform> dyn_params: DynamicsParams;
 // dyn_layers[design · layer_count + k − layer_base], as `layers`.
 @group(0) @binding(4) var<storage, read_write> dyn_layers: array<DynamicsAccum>;
+
+// The row that workgroup row `k` of a dispatch's `rows` takes: (k · stride) mod rows, a
+// permutation (stride and rows coprime, rows < 2¹⁶, so the product fits). llvmpipe splits a
+// dispatch's workgroups, in order, into one contiguous run per thread; in z order one run
+// would hold the workspace's busy layers and another its empty ones. The host's stride
+// (crates/gpu/src/dispatch.rs, `row_stride`) is near rows·(√5 − 1)/2, which spreads every
+// run over all the rows (DESIGN §7, "Rows spread over the threads").
+fn dispatch_row(k: u32, rows: u32, stride: u32) -> u32 {
+    return (k * stride) % rows;
+}
 
 // Folds a sample's dynamics, where it is reachable, into a lane's extremes.
 fn add_dynamics_of(dyn_sums: ptr<function, DynamicsSums>, robot: Robot, dyn: DynamicsParams,
@@ -105,6 +116,7 @@ fn main(
     @builtin(workgroup_id) wg: vec3<u32>,
     @builtin(local_invocation_id) lid: vec3<u32>,
     @builtin(local_invocation_index) lindex: u32,
+    @builtin(num_workgroups) num_wg: vec3<u32>,
 ) {
     if (lindex == 0u) {
         reset_workgroup_sums();
@@ -118,10 +130,10 @@ fn main(
     // (see position_in).
     let g = grid;
     let dyn_once = dyn_params;
-    let design = g.design_begin + wg.z;
+    let design = g.design_begin + dispatch_row(wg.z, num_wg.z, g.design_stride);
     let robot = robots[design];
     let quick = robot.cone_limit_deg < 0.0 && !NULL_KINEMATICS;
-    let iz = g.z_begin + wg.y;
+    let iz = g.z_begin + dispatch_row(wg.y, num_wg.y, g.layer_stride);
     // Workgroup wg.x takes the TILES_PER_GROUP tiles from (first_tx, ty) along x.
     let groups_x = (g.tiles_x + TILES_PER_GROUP - 1u) / TILES_PER_GROUP;
     let group = g.group_begin + wg.x;

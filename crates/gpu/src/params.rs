@@ -143,6 +143,11 @@ pub struct MapGridParams {
     pub near_type2: f32,
     pub layer_base: u32,
     pub layer_count: u32,
+    /// Summary kernel: `dispatch::row_stride` of the dispatch's rows of layers and of designs.
+    pub layer_stride: u32,
+    pub design_stride: u32,
+    /// WGSL rounds the struct up to its vec4's alignment.
+    pub _pad: [u32; 2],
 }
 
 /// A grid's first sample as the kernels' `origin: vec4<f32>` (w unused: no vec3 in buffers).
@@ -153,7 +158,8 @@ pub fn origin_vec4(grid: &GridSpec) -> [f32; 4] {
 
 impl MapGridParams {
     /// `grid` from layer `z_begin` on, with the near-singular thresholds; the summary
-    /// kernel's fields (group, design, tiles, readback layers) 0 until it sets them.
+    /// kernel's fields (group, design, tiles, readback layers) 0 and its rows in order until
+    /// it sets them.
     pub fn new(grid: &GridSpec, z_begin: u32, near: (f64, f64)) -> Self {
         MapGridParams {
             origin: origin_vec4(grid),
@@ -169,6 +175,9 @@ impl MapGridParams {
             near_type2: near.1 as f32,
             layer_base: 0,
             layer_count: 0,
+            layer_stride: 1,
+            design_stride: 1,
+            _pad: [0; 2],
         }
     }
 }

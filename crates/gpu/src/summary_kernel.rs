@@ -10,7 +10,7 @@ use crate::context::{
     bind_group_layout, buffer, buffer_bind_group, compute_pass, pipeline_layout, uniform_for,
     GpuContext, PendingRead, Pipelines, STAGING, STORAGE,
 };
-use crate::dispatch::pieces;
+use crate::dispatch::{pieces, row_stride};
 use crate::params::{
     dynamics_block, robot_block, DynamicsParams, LayerAccum, MapGridParams, ROBOT_BYTES,
 };
@@ -332,6 +332,8 @@ impl SummaryKernel {
             params.z_begin = layers.start + piece.layer.0 as u32;
             params.group_begin = piece.chunk.0 as u32;
             params.design_begin = piece.design.0 as u32;
+            params.layer_stride = row_stride(piece.layer.1 as u32);
+            params.design_stride = row_stride(piece.design.1 as u32);
             queue.write_buffer(&self.grid, 0, bytemuck::bytes_of(&params));
             let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("sweep"),

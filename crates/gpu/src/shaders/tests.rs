@@ -298,7 +298,8 @@ fn map_grid_layout_matches_wgsl() {
             "MapGrid",
             size_of::<MapGridParams>(),
             &offsets!(MapGridParams: origin, step, nx, ny, nz, z_begin, group_begin, design_begin,
-                tiles_x, near_type1, near_type2, layer_base, layer_count),
+                tiles_x, near_type1, near_type2, layer_base, layer_count, layer_stride,
+                design_stride),
         );
     }
 }

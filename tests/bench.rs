@@ -50,6 +50,14 @@ fn bench_smoke() {
                         "{field}: {run}"
                     );
                 }
+                // GPU map rows carry the compute fraction against the ceiling timed beside
+                // each repeat; the CPU rows, timed with no GPU ceiling beside them, do not.
+                let beside = run["ceiling_beside_fraction"].as_f64();
+                if run["backend"] == "cpu" {
+                    assert!(beside.is_none(), "{run}");
+                } else {
+                    assert!(beside.is_some_and(|v| v > 0.0 && v.is_finite()), "{run}");
+                }
             }
             "ceiling" | "cpu_ceiling" => {
                 assert!(run["gflops"].as_f64().is_some_and(|v| v > 0.0));

@@ -106,6 +106,9 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CommandError> {
             ),
             None => String::new(),
         };
+        if let Some(fraction) = run.ceiling_beside_fraction {
+            extra += &format!(", {fraction:.2} of the FMA ceiling timed beside it");
+        }
         if let Some(vs_cpu) = run.vs_cpu {
             extra += &format!(", {vs_cpu:.2}× the CPU summary map");
         }

@@ -6,7 +6,10 @@
 //! how many samples it evaluated (the rest were in tiles its box test skipped), and the map's
 //! reductions give the reachable and assembly-mode counts. The roofline bound of a map run is
 //! the smaller of its floor's samples/s and the FMA ceiling ÷ flops per sample, both from the
-//! calibration kernels' fastest run; the map's own rate is its median.
+//! calibration kernels' fastest run; the map's own rate is its median. Beside it each GPU map
+//! row has `ceiling_beside_fraction`: an FMA ceiling dispatch is timed right after each of the
+//! map's repeats, and the row keeps the median of the map's GFLOP/s over that ceiling's, a
+//! compute fraction that holds where the machine's speed moves between one row and the next.
 //!
 //! With an acceleration (`bench --accel`) a third map run, "summary_accel", is the same
 //! summary-only map with every reachable sample's dynamics at rest (igus masses), its repeats
@@ -66,6 +69,10 @@ pub fn run_igus(
     Ok((grid, rotary_grid, runs))
 }
 
+/// Workgroups of the FMA ceiling timed beside each map repeat (a quarter of the roofline's
+/// ceiling, about a summary map's time on llvmpipe).
+const BESIDE_WORKGROUPS: u32 = 256;
+
 /// One map run of a group timed together: its evaluator, robot and grid, the dynamics it
 /// computes and the path counts of its last repeat.
 struct MapSlot<'a> {
@@ -77,6 +84,22 @@ struct MapSlot<'a> {
     counts: PathCounts,
     /// Each run's readback seconds, the warm-up's first.
     readbacks: Vec<f64>,
+    /// Each run's seconds and the GFLOP/s of the FMA ceiling timed right after it, the
+    /// warm-up's first.
+    seconds: Vec<f64>,
+    beside: Vec<f64>,
+}
+
+/// The median over a slot's repeats (its warm-up left out) of the map's GFLOP/s over the FMA
+/// ceiling's timed right after it: the compute fraction at the moment of each repeat, where
+/// the machine's speed moves between rows (a VM's second core that comes and goes).
+fn beside_fraction(slot: &MapSlot, flops_per_sample: f64) -> Option<f64> {
+    let gflops = slot.grid.len() as f64 * flops_per_sample / 1e9;
+    let mut fractions: Vec<f64> = (slot.seconds.iter().zip(&slot.beside))
+        .skip(1)
+        .map(|(seconds, ceiling)| gflops / seconds / ceiling)
+        .collect();
+    (!fractions.is_empty()).then(|| stats(&mut fractions).0)
 }
 
 /// Every run of `deltaspace bench` on `grid` for the igus preset `model`; with `dynamics`,
@@ -126,6 +149,7 @@ pub fn run(
             op_runs.push(op_run);
         }
         let tile = TileShape::for_adapter(&ctx.adapter.device_type);
+        let beside = Ceiling::new(ctx.clone(), BESIDE_WORKGROUPS).map_err(MapError::from)?;
         for (kind, full) in [("summary", false), ("full", true)] {
             let mut floor_eval = GpuEvaluator::memory_floor(ctx.clone()).map_err(MapError::from)?;
             let mut floor = timed("floor", &label, &backend, samples, repeats, || {
@@ -163,6 +187,8 @@ pub fn run(
                         dynamics,
                         counts: PathCounts::default(),
                         readbacks: Vec::new(),
+                        seconds: Vec::new(),
+                        beside: Vec::new(),
                     })
                 })
                 .collect::<Result<Vec<_>, GpuError>>()
@@ -189,6 +215,9 @@ pub fn run(
                     }
                     slot.counts = counts;
                     slot.readbacks.push(readback);
+                    slot.seconds.push(seconds);
+                    let ceiling_s = beside.run()?;
+                    slot.beside.push(beside.flops() as f64 / ceiling_s / 1e9);
                     Ok(seconds)
                 },
             )?;
@@ -201,6 +230,8 @@ pub fn run(
                 if let (Some(rotary_floor), true) = (&rotary_floor, slot.kind == bench_rotary::KIND)
                 {
                     bench_rotary::finish_row(&mut run, counts, tile, rotary_floor, best_gflops);
+                    run.ceiling_beside_fraction =
+                        run.flops_per_sample.and_then(|f| beside_fraction(slot, f));
                     runs.push(run);
                     continue;
                 }
@@ -213,6 +244,7 @@ pub fn run(
                 run.flops_per_sample = Some(flops_per_sample);
                 run.roofline_samples_per_s = Some(roofline);
                 run.roofline_fraction = Some(run.samples_per_s / roofline);
+                run.ceiling_beside_fraction = beside_fraction(slot, flops_per_sample);
                 run.vs_cpu = Some(run.samples_per_s / cpu_rate);
                 run.evaluated_fraction = Some(counts.evaluated as f64 / counts.samples as f64);
                 run.reachable_fraction = Some(counts.reachable as f64 / counts.samples as f64);

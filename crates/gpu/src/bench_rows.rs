@@ -232,6 +232,13 @@ pub struct BenchRun {
     pub roofline_samples_per_s: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub roofline_fraction: Option<f64>,
+    /// GPU map runs: the median over repeats of the map's GFLOP/s (flops_per_sample) over
+    /// the FMA ceiling's, a dispatch of a quarter of its workgroups timed right after each
+    /// repeat on the same adapter. A compute fraction at the moment of each repeat: the
+    /// roofline fraction takes the calibration's fastest run, which on a machine whose speed
+    /// moves (a VM's second core that comes and goes) may not be the map's machine.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ceiling_beside_fraction: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gflops: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -368,6 +375,7 @@ pub(crate) fn row(
         flops_per_sample: None,
         roofline_samples_per_s: None,
         roofline_fraction: None,
+        ceiling_beside_fraction: None,
         gflops: None,
         designs_per_s: None,
         vs_cpu: None,

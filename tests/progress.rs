@@ -156,3 +156,25 @@ fn a_map_shows_each_phase_and_times_it() {
         assert_eq!(outcome.figures.len(), 5);
     }
 }
+
+/// `bench` reports one task counting its rows: it moves up to its total, which is the number
+/// of rows it returns (a row added without being counted, or counted twice, fails this).
+#[test]
+fn bench_counts_its_rows() {
+    let recorder = Recorder::default();
+    let (_, _, runs) = deltaspace_gpu::bench::run_igus(12, 1, Some(9810.0), &recorder).unwrap();
+    let calls = recorder.calls.into_inner().unwrap();
+    let (first, last) = (calls.first().unwrap(), calls.last().unwrap());
+    assert_eq!(first.0, "start");
+    assert_eq!(first.1, format!("bench [{} rows]", runs.len()), "{calls:?}");
+    assert_eq!(last.0, "finish", "{calls:?}");
+    let sets: Vec<u64> = calls[1..calls.len() - 1]
+        .iter()
+        .map(|(kind, done)| {
+            assert_eq!(kind, "set", "{calls:?}");
+            done.parse().unwrap()
+        })
+        .collect();
+    assert!(sets.windows(2).all(|w| w[0] < w[1]), "{sets:?}");
+    assert_eq!(sets.last().copied(), Some(runs.len() as u64), "{sets:?}");
+}

@@ -6,8 +6,11 @@ use serde_json::json;
 
 use deltaspace_gpu::bench;
 
+use deltaspace_map::Progress;
+
 use super::print_json;
 use crate::errors::CommandError;
+use crate::progress::Bar;
 
 #[derive(Debug, clap::Args)]
 #[command(allow_negative_numbers = true)]
@@ -54,10 +57,12 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CommandError> {
         return Err(CommandError::flag("--repeats", args.repeats, "1 ≤ R ≤ 100"));
     }
     keep_freed_memory();
-    let (grid, rotary_grid, mut runs) = bench::run_igus(args.size, args.repeats, args.accel)?;
+    // On a terminal, and not under --json, a bar counts the rows, then the main runs.
+    let bar = Bar::new(!args.json);
+    let (grid, rotary_grid, mut runs) = bench::run_igus(args.size, args.repeats, args.accel, &bar)?;
     if !args.no_main {
         // The other rows stand without it: a main command that fails is reported, not fatal.
-        match main_run(args.repeats) {
+        match main_run(args.repeats, &bar) {
             Ok(run) => runs.push(run),
             Err(err) => eprintln!("warning: the main row was left out: {err}"),
         }
@@ -171,7 +176,14 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CommandError> {
 /// executable run as a child process into a temporary folder, after one warm-up, `repeats`
 /// times; the row's time is the child's wall time and its phases are those that the median
 /// run's summary.json records.
-fn main_run(repeats: usize) -> Result<bench::BenchRun, CommandError> {
+fn main_run(repeats: usize, progress: &dyn Progress) -> Result<bench::BenchRun, CommandError> {
+    progress.start("bench: the main command", "runs", repeats as u64 + 1);
+    let run = main_runs(repeats, progress);
+    progress.finish();
+    run
+}
+
+fn main_runs(repeats: usize, progress: &dyn Progress) -> Result<bench::BenchRun, CommandError> {
     let failed = |what: &str, message: String| {
         CommandError::from(deltaspace_map::Error::Io {
             path: format!("bench main: {what}"),
@@ -206,6 +218,7 @@ fn main_run(repeats: usize) -> Result<bench::BenchRun, CommandError> {
         // Outside the timed window.
         let _ = std::fs::remove_dir_all(&out);
         runs.push((seconds, summary));
+        progress.set(runs.len() as u64);
     }
     // The warm-up brings the executable and the driver into the page cache.
     let mut timed: Vec<_> = runs.into_iter().skip(1).collect();

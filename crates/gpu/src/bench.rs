@@ -17,7 +17,7 @@
 
 use deltaspace_map::contract::MapDynamics;
 use deltaspace_map::jobs::{map_dynamics, MAP_DYNAMICS_NAMES};
-use deltaspace_map::{Error, GpuError, MapError, Thresholds, FULL_MAP_BYTES_PER_SAMPLE};
+use deltaspace_map::{Error, GpuError, MapError, Progress, Thresholds, FULL_MAP_BYTES_PER_SAMPLE};
 use deltaspace_model::{
     snapped_default_box, step_for_samples, Geometry, GeometryError, GridSpec, Model,
 };
@@ -51,11 +51,12 @@ fn sweep_family(model: &Model) -> Result<Vec<Model>, GeometryError> {
 /// Every run of `deltaspace bench` on about `size`³ samples of the igus preset's default
 /// box, with a summary_accel run at `accel` mm/s² (igus masses) when given, and the
 /// rotary_summary run on about as many samples of the irb360-class preset's; returns the
-/// two grids (igus, rotary) with the runs.
+/// two grids (igus, rotary) with the runs. `progress` counts the rows as they are timed.
 pub fn run_igus(
     size: u32,
     repeats: usize,
     accel: Option<f64>,
+    progress: &dyn Progress,
 ) -> Result<(GridSpec, GridSpec, Vec<BenchRun>), Error> {
     let geometry = Geometry::igus_delta_360();
     let model = Model::new(&geometry)?;
@@ -65,7 +66,14 @@ pub fn run_igus(
     let grid = GridSpec::from_box(snapped_default_box(&model, step), step)?;
     let (rotary_model, rotary_grid) = bench_rotary::rotary_case(grid.len())?;
     let rotary = (&rotary_model, &rotary_grid);
-    let runs = run(&model, &grid, Some(rotary), repeats, dynamics.as_ref())?;
+    let runs = run(
+        &model,
+        &grid,
+        Some(rotary),
+        repeats,
+        dynamics.as_ref(),
+        progress,
+    )?;
     Ok((grid, rotary_grid, runs))
 }
 
@@ -102,28 +110,77 @@ fn beside_fraction(slot: &MapSlot, flops_per_sample: f64) -> Option<f64> {
     (!fractions.is_empty()).then(|| stats(&mut fractions).0)
 }
 
+/// Rows that `run` times with no adapter: the CPU's (cpu_ceiling, cpu, cpu_full) and the
+/// host memory's (memcpy, decode, first_touch).
+const HOST_ROWS: u64 = 6;
+
+/// Rows that `run` times on each adapter: four ceilings, the summary and full maps with
+/// their floors and the sweep, and the optional rows (the rotary map and its floor, the
+/// summary_accel map).
+fn adapter_rows(rotary: bool, dynamics: bool) -> u64 {
+    4 + 4 + 1 + 2 * rotary as u64 + dynamics as u64
+}
+
+/// The rows timed so far, reported to a [`Progress`] as one task.
+struct RowCount<'a> {
+    progress: &'a dyn Progress,
+    done: u64,
+}
+
+impl RowCount<'_> {
+    fn add(&mut self, rows: usize) {
+        if rows > 0 {
+            self.done += rows as u64;
+            self.progress.set(self.done);
+        }
+    }
+}
+
 /// Every run of `deltaspace bench` on `grid` for the igus preset `model`; with `dynamics`,
 /// a summary_accel run beside the summary run; with `rotary` (a rotary model and its grid),
-/// a rotary_summary run beside it too, compared with the summary run.
+/// a rotary_summary run beside it too, compared with the summary run. `progress` has one
+/// task, "bench", of as many rows as are returned.
 pub fn run(
     model: &Model,
     grid: &GridSpec,
     rotary: Option<(&Model, &GridSpec)>,
     repeats: usize,
     dynamics: Option<&MapDynamics>,
+    progress: &dyn Progress,
+) -> Result<Vec<BenchRun>, Error> {
+    let contexts = GpuContext::all().map_err(MapError::from)?;
+    let total =
+        HOST_ROWS + contexts.len() as u64 * adapter_rows(rotary.is_some(), dynamics.is_some());
+    progress.start("bench", "rows", total);
+    let runs = rows(model, grid, rotary, repeats, dynamics, contexts, progress);
+    progress.finish();
+    runs
+}
+
+fn rows(
+    model: &Model,
+    grid: &GridSpec,
+    rotary: Option<(&Model, &GridSpec)>,
+    repeats: usize,
+    dynamics: Option<&MapDynamics>,
+    contexts: Vec<Result<GpuContext, GpuError>>,
+    progress: &dyn Progress,
 ) -> Result<Vec<BenchRun>, Error> {
     let samples = grid.len();
+    let mut count = RowCount { progress, done: 0 };
     let mut runs = Vec::new();
     let mut cpu_runs = cpu_rows(model, grid, repeats)?;
+    count.add(cpu_runs.len());
     let cpu_rate = cpu_runs[1].samples_per_s;
     let memcpy = memcpy_row(samples, repeats)?;
+    count.add(1);
     // The bound uses the floor's fastest run, as the compute ceilings do.
     let memcpy_bytes_per_s =
         2.0 * (samples * FULL_MAP_BYTES_PER_SAMPLE) as f64 / memcpy.min_s / 1e9;
     for run in cpu_runs.iter_mut().filter(|run| run.kind == "cpu_full") {
         run.memcpy_fraction = Some(run.samples_per_s / memcpy.samples_per_s);
     }
-    for ctx in GpuContext::all().map_err(MapError::from)? {
+    for ctx in contexts {
         let ctx = ctx.map_err(MapError::from)?;
         let label = ctx.adapter.name.clone();
         let backend = ctx.adapter.backend.clone();
@@ -132,6 +189,7 @@ pub fn run(
         let mut ceiling_run = timed("ceiling", &label, &backend, ceiling.ops(), repeats, || {
             Ok(ceiling.run()?)
         })?;
+        count.add(1);
         let gflops = flops / ceiling_run.median_s / 1e9;
         ceiling_run.gflops = Some(gflops);
         // The bound uses the calibration kernels' fastest run: they measure what the hardware
@@ -147,6 +205,7 @@ pub fn run(
             op_run.gflops = Some(kernel.flops() as f64 / op_run.median_s / 1e9);
             op_run.op = Some(op.name());
             op_runs.push(op_run);
+            count.add(1);
         }
         let tile = TileShape::for_adapter(&ctx.adapter.device_type);
         let beside = Ceiling::new(ctx.clone(), BESIDE_WORKGROUPS).map_err(MapError::from)?;
@@ -156,6 +215,7 @@ pub fn run(
                 Ok(map_run(&mut floor_eval, model, grid, full, None)?.0)
             })?;
             floor.shape = Some(kind);
+            count.add(1);
             // The summary_accel run shares the summary's floor: the same dispatch, and
             // its dynamics reductions add one more set of workgroup atomics at most.
             let accel = dynamics
@@ -193,6 +253,7 @@ pub fn run(
                 })
                 .collect::<Result<Vec<_>, GpuError>>()
                 .map_err(MapError::from)?;
+            count.add(rotary_floor.iter().len());
             let kinds: Vec<_> = slots.iter().map(|slot| slot.kind).collect();
             let timed_runs = timed_each(
                 &kinds,
@@ -221,6 +282,7 @@ pub fn run(
                     Ok(seconds)
                 },
             )?;
+            count.add(timed_runs.len());
             let floor_best = samples as f64 / floor.min_s;
             let first_median = timed_runs[0].median_s;
             runs.push(floor);
@@ -287,16 +349,19 @@ pub fn run(
         )?;
         sweep.designs_per_s = Some(SWEEP_DESIGNS as f64 / sweep.median_s);
         runs.push(sweep);
+        count.add(1);
     }
     bench_rotary::compare_with_linear(&mut runs);
     runs.extend(cpu_runs);
     let mut decode = decode_row(grid, repeats)?;
+    count.add(1);
     decode.readback_memcpy_fraction = Some(
         (samples * READBACK_BYTES_PER_SAMPLE) as f64 / decode.median_s / (memcpy_bytes_per_s * 1e9),
     );
     runs.push(memcpy);
     runs.push(decode);
     runs.push(first_touch_row(samples, repeats)?);
+    count.add(1);
     Ok(runs)
 }
 

@@ -114,11 +114,11 @@ fn beside_fraction(slot: &MapSlot, flops_per_sample: f64) -> Option<f64> {
 /// host memory's (memcpy, decode, first_touch).
 const HOST_ROWS: u64 = 6;
 
-/// Rows that `run` times on each adapter: four ceilings, the summary and full maps with
-/// their floors and the sweep, and the optional rows (the rotary map and its floor, the
-/// summary_accel map).
+/// Rows that `run` times on each adapter: a ceiling per [`CeilingOp`], the summary and full
+/// maps with their floors, the sweep, and the optional rows (the rotary map and its floor,
+/// the summary_accel map).
 fn adapter_rows(rotary: bool, dynamics: bool) -> u64 {
-    4 + 4 + 1 + 2 * rotary as u64 + dynamics as u64
+    CeilingOp::ALL.len() as u64 + 2 * 2 + 1 + 2 * rotary as u64 + dynamics as u64
 }
 
 /// The rows timed so far, reported to a [`Progress`] as one task.

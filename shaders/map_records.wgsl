@@ -26,9 +26,9 @@ override DYNAMICS: bool = false;
 
 // Lanes per workgroup and the samples each takes (LANES · ROWS = WORKGROUP, ROWS even and at
 // most 32), in pairs of neighbours (samples 2m and 2m + 1 of a layer, whose values `store_pair`
-// writes in one store, the `record` part): one pair per invocation on a GPU; 8 lanes of 16
-// pairs on llvmpipe, which executes every branch of its 8-lane vectors and stops only loops
-// early (DESIGN §7, "The kernels' loops"), so that only the pairs with a sample that passes
+// writes in one store, the `record` part): one pair per invocation on a GPU; on llvmpipe one
+// vector of lanes (8 of 16 pairs at 256 bits, 16 of 8 at 512), which executes every branch of
+// its vectors and stops only loops early (DESIGN §7, "The kernels' loops"), so that only the pairs with a sample that passes
 // every leg and the assembly test pay for the singular values. A lane's fixed-point sums
 // (SUM_SCALE) stay below 2^32.
 override LANES: u32 = 128u;

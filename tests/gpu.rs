@@ -334,17 +334,16 @@ impl deltaspace_map::SlabOutput for Collect {
     }
 }
 
-/// The map kernel's two shapes (8 lanes of 16 pairs of neighbours in two passes, the pairs
-/// with a reachable sample through `evaluate_pair`, for llvmpipe; one pair per invocation
-/// through `evaluate` for GPUs) write the same records and reductions bit for bit, round trip
+/// The map kernel's shapes (8 lanes of 16 pairs of neighbours, or 16 of 8 at 512 bits, in two
+/// passes, the pairs with a reachable sample through `evaluate_pair`, for llvmpipe; one pair
+/// per invocation through `evaluate` for GPUs) write the same records and reductions bit for bit, round trip
 /// included, over random robots (some with a ball-joint cone) on a grid whose layers end in a
 /// partial chunk and hold an odd number of samples (the last pair's second word is padding).
 /// CI's adapters are CPUs, so this is where the GPU shape runs at all. (A planted swap of a
 /// pair's two records fails it.)
 #[test]
 fn map_kernel_shapes_agree_bit_for_bit() {
-    use deltaspace_gpu::lanes_for_adapter;
-    use deltaspace_gpu::GpuEvaluator;
+    use deltaspace_gpu::{lanes_for_cpu, GpuEvaluator, GPU_LANES};
     use deltaspace_map::{Evaluator, Slab};
     let Some(gpu) = common::gpu() else { return };
     let models: Vec<Model> = common::random_robots(11, 6)
@@ -355,8 +354,9 @@ fn map_kernel_shapes_agree_bit_for_bit() {
     let grid = GridSpec::from_box([-420.0, 420.0, -420.0, 420.0, -150.0, 700.0], 13.0).unwrap();
     assert_ne!(grid.layer_len() % 256, 0, "a partial chunk per layer");
     assert_eq!(grid.layer_len() % 2, 1, "a padded pair per layer");
-    let shapes = [lanes_for_adapter("Cpu"), lanes_for_adapter("DiscreteGpu")];
-    assert_ne!(shapes[0], shapes[1]);
+    // llvmpipe's at 256 bits (8 lanes) and at 512 (16), and a GPU's.
+    let shapes = [lanes_for_cpu(8), lanes_for_cpu(16), GPU_LANES];
+    assert_eq!(shapes.map(|(lanes, rows)| lanes * rows), [256; 3]);
     let mut results = Vec::new();
     for lanes in shapes {
         let mut evaluator = GpuEvaluator::with_lanes(gpu.context().clone(), lanes).unwrap();
@@ -388,8 +388,10 @@ fn map_kernel_shapes_agree_bit_for_bit() {
         .map(|l| l.reachable())
         .sum();
     assert!(reachable > 0);
-    for (i, (a, b)) in results[0].iter().zip(&results[1]).enumerate() {
-        assert_eq!(a.0, b.0, "robot {i}: layer stats");
-        assert!(a.1 == b.1, "robot {i}: per-sample values");
+    for (shape, other) in shapes[1..].iter().zip(&results[1..]) {
+        for (i, (a, b)) in results[0].iter().zip(other).enumerate() {
+            assert_eq!(a.0, b.0, "robot {i}, shape {shape:?}: layer stats");
+            assert!(a.1 == b.1, "robot {i}, shape {shape:?}: per-sample values");
+        }
     }
 }

@@ -202,3 +202,98 @@ fn the_figure_options_do_not_clash_with_other_flags() {
         assert!(text.contains(flag), "map --help lacks {flag}");
     }
 }
+
+/// With `LP_NATIVE_VECTOR_WIDTH=512` (an AVX-512 host) llvmpipe computes but cannot draw (its
+/// graphics pipelines crashed the process inside LLVM before `Renderer::on` refused it):
+/// `map` writes every file but the figures, with a note, the same bytes as at 256 bits, and
+/// `render` fails with an error naming the variable. Each width's shaders are cached in a
+/// fresh folder of their own, since Mesa's cache key leaves the width out.
+#[test]
+fn at_512_bits_a_map_is_written_without_its_figures() {
+    if !has_gpu() {
+        return;
+    }
+    let llvmpipe = deltaspace_gpu::GpuContext::new(None)
+        .is_ok_and(|ctx| ctx.adapter.name.starts_with("llvmpipe"));
+    #[cfg(target_arch = "x86_64")]
+    let avx512 = std::arch::is_x86_feature_detected!("avx512f");
+    #[cfg(not(target_arch = "x86_64"))]
+    let avx512 = false;
+    if !llvmpipe || !avx512 {
+        eprintln!("skipped: needs llvmpipe on an AVX-512 host");
+        return;
+    }
+    let temp = tempfile::tempdir().unwrap();
+    let caches = [temp.path().join("mesa-512"), temp.path().join("mesa-256")];
+    let [cache, cache_256] = caches.each_ref().map(|dir| dir.to_str().unwrap());
+    let wide = [
+        ("LP_NATIVE_VECTOR_WIDTH", "512"),
+        ("MESA_SHADER_CACHE_DIR", cache),
+    ];
+    let narrow = [
+        ("LP_NATIVE_VECTOR_WIDTH", "256"),
+        ("MESA_SHADER_CACHE_DIR", cache_256),
+    ];
+    let (at_512, at_256) = (temp.path().join("512"), temp.path().join("256"));
+    let args = |out: &Path| {
+        let out = out.to_str().unwrap().to_string();
+        ["map", "--step", "10", "--size", "600x450", "--out"]
+            .map(String::from)
+            .into_iter()
+            .chain([out])
+            .collect::<Vec<_>>()
+    };
+    let run = |out: &Path, env: &[(&str, &str)]| {
+        let args = args(out);
+        deltaspace(&args.iter().map(String::as_str).collect::<Vec<_>>(), env)
+    };
+    let output = run(&at_512, &wide);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let said = format!(
+        "{}{}",
+        String::from_utf8_lossy(&output.stdout),
+        stderr(&output)
+    );
+    assert!(
+        said.contains("512 bits") && said.contains("cannot draw figures"),
+        "{said}"
+    );
+    let output = run(&at_256, &narrow);
+    assert!(output.status.success(), "{}", stderr(&output));
+    let files = |dir: &Path| {
+        let mut names: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|entry| entry.unwrap().file_name().into_string().unwrap())
+            .collect();
+        names.sort();
+        names
+    };
+    let (wide_files, files_256) = (files(&at_512), files(&at_256));
+    assert!(wide_files.iter().all(|name| !name.ends_with(".png")));
+    assert!(files_256.iter().any(|name| name.ends_with(".png")));
+    // Every other file the same, byte for byte (summary.json holds timings and the adapter).
+    let data: Vec<_> = files_256
+        .iter()
+        .filter(|name| !name.ends_with(".png") && *name != "summary.json")
+        .collect();
+    assert!(data.len() >= 10, "{data:?}");
+    for name in data {
+        let read = |dir: &Path| std::fs::read(dir.join(name)).unwrap();
+        assert!(read(&at_512) == read(&at_256), "{name} differs at 512 bits");
+    }
+    let output = deltaspace(
+        &[
+            "render",
+            at_256.to_str().unwrap(),
+            "--out",
+            at_512.to_str().unwrap(),
+        ],
+        &wide,
+    );
+    assert!(!output.status.success());
+    assert!(
+        stderr(&output).contains("LP_NATIVE_VECTOR_WIDTH=512"),
+        "{}",
+        stderr(&output)
+    );
+}

@@ -41,9 +41,11 @@ fn gpu_sweep_layers_equal_the_map_kernel_on_random_robots() {
             .count()
             >= 3
     );
+    // llvmpipe's at 256 bits (8 lanes) and at 512 (16), and a GPU's.
     let shapes = [
-        TileShape::for_adapter("Cpu"),
-        TileShape::for_adapter("DiscreteGpu"),
+        TileShape::for_cpu(8),
+        TileShape::for_cpu(16),
+        TileShape::GPU,
     ];
     for tile in shapes {
         let mut sweeper = SummaryKernel::with_tile(GpuContext::new(None).unwrap(), tile).unwrap();
@@ -60,10 +62,12 @@ fn gpu_sweep_layers_equal_the_map_kernel_on_random_robots() {
     // second partial.
     let igus = common::igus();
     let b = deltaspace_model::default_box(&igus);
-    let wide = GridSpec::from_box([b[0], b[1], -40.0, 40.0, 380.0, 392.0], 1.5).unwrap();
-    let tiles_x = wide.nx().div_ceil(shapes[0].lanes_x);
-    let per_group = shapes[0].tiles_per_group;
-    assert!(tiles_x > per_group && !tiles_x.is_multiple_of(per_group));
+    let wide = GridSpec::from_box([b[0], b[1], -40.0, 40.0, 380.0, 392.0], 0.75).unwrap();
+    for cpu in &shapes[..2] {
+        let tiles_x = wide.nx().div_ceil(cpu.lanes_x);
+        let per_group = cpu.tiles_per_group;
+        assert!(tiles_x > per_group && !tiles_x.is_multiple_of(per_group));
+    }
     let expected = compute_map(&mut map, &igus, &wide, &options, &NoProgress)
         .unwrap()
         .layers;
@@ -110,14 +114,13 @@ fn evaluated_samples_are_counted() {
     assert_eq!(sweeper.take_samples_evaluated(), grid.len());
 }
 
-/// A CPU-shape workgroup sums the lci of 32 tiles (8192 samples) before its global atomics.
-/// Near an isotropic pose (rods at 54.7° from vertical rails, lci ≈ 1) that sum passes 2^32
-/// in fixed point, and its carry must reach the layer sums exactly as the map kernel's
-/// per-sample sums do.
+/// A CPU-shape workgroup sums the lci of 32 tiles (8192 samples at 8 lanes, 16384 at 16)
+/// before its global atomics. Near an isotropic pose (rods at 54.7° from vertical rails,
+/// lci ≈ 1) that sum passes 2^32 in fixed point, and its carry must reach the layer sums
+/// exactly as the map kernel's per-sample sums do.
 #[test]
 fn workgroup_lci_sums_carry_past_32_bits() {
     let Some(mut map) = common::gpu() else { return };
-    let tile = TileShape::for_adapter("Cpu");
     let isotropic = Model::new(&LinearGeometry {
         rod_length: 130.0,
         ..LinearGeometry::kossel_mini()
@@ -128,28 +131,32 @@ fn workgroup_lci_sums_carry_past_32_bits() {
         .sum::<f64>()
         / 2.0;
     let z = z.round();
-    // One workgroup's 256 × 32 samples per layer.
-    let grid = GridSpec::from_box([-12.8, 12.7, -1.6, 1.5, z, z + 0.2], 0.1).unwrap();
-    assert_eq!(
-        (grid.nx(), grid.ny()),
-        (
-            tile.lanes_x * tile.tiles_per_group,
-            tile.lanes_y * tile.rows
-        )
-    );
-    let options = MapOptions::unlimited(Default::default(), true);
-    let expected = compute_map(&mut map, &isotropic, &grid, &options, &NoProgress)
-        .unwrap()
-        .layers;
-    let per_layer = (grid.nx() * grid.ny()) as u64;
-    for layer in &expected {
-        assert_eq!(layer.reachable(), per_layer);
-        assert!(layer.lci_sum() * 1048576.0 > 2f64.powi(32), "{layer:?}");
+    for lanes in [8, 16] {
+        let tile = TileShape::for_cpu(lanes);
+        // One workgroup's (32 · lanes) × 32 samples per layer.
+        let half_x = 1.6 * lanes as f64;
+        let grid = GridSpec::from_box([-half_x, half_x - 0.1, -1.6, 1.5, z, z + 0.2], 0.1).unwrap();
+        assert_eq!(
+            (grid.nx(), grid.ny()),
+            (
+                tile.lanes_x * tile.tiles_per_group,
+                tile.lanes_y * tile.rows
+            )
+        );
+        let options = MapOptions::unlimited(Default::default(), true);
+        let expected = compute_map(&mut map, &isotropic, &grid, &options, &NoProgress)
+            .unwrap()
+            .layers;
+        let per_layer = (grid.nx() * grid.ny()) as u64;
+        for layer in &expected {
+            assert_eq!(layer.reachable(), per_layer);
+            assert!(layer.lci_sum() * 1048576.0 > 2f64.powi(32), "{layer:?}");
+        }
+        let mut sweeper = SummaryKernel::with_tile(GpuContext::new(None).unwrap(), tile).unwrap();
+        let got = sweeper
+            .evaluate_batch(&[&isotropic], &grid, Default::default(), None)
+            .unwrap()
+            .remove(0);
+        assert_eq!(got, expected, "{tile:?}");
     }
-    let mut sweeper = SummaryKernel::with_tile(GpuContext::new(None).unwrap(), tile).unwrap();
-    let got = sweeper
-        .evaluate_batch(&[&isotropic], &grid, Default::default(), None)
-        .unwrap()
-        .remove(0);
-    assert_eq!(got, expected);
 }

@@ -183,6 +183,15 @@ fn main_run(repeats: usize, progress: &dyn Progress) -> Result<bench::BenchRun, 
     run
 }
 
+/// Whether the map folder `out` holds a PNG.
+fn drew_figures(out: &std::path::Path) -> bool {
+    std::fs::read_dir(out).is_ok_and(|entries| {
+        entries
+            .flatten()
+            .any(|entry| entry.path().extension().is_some_and(|ext| ext == "png"))
+    })
+}
+
 fn main_runs(repeats: usize, progress: &dyn Progress) -> Result<bench::BenchRun, CommandError> {
     let failed = |what: &str, message: String| {
         CommandError::from(deltaspace_map::Error::Io {
@@ -215,6 +224,20 @@ fn main_runs(repeats: usize, progress: &dyn Progress) -> Result<bench::BenchRun,
             ));
         }
         let summary = deltaspace_map::load_map_folder(&out)?.summary;
+        if run == 0 && !drew_figures(&out) {
+            // An adapter that computes but cannot draw (llvmpipe at 512 bits): the row then
+            // times the map without its figures, and says so.
+            let said = String::from_utf8_lossy(&child.stderr);
+            let why = said
+                .lines()
+                .find(|line| line.contains("figures"))
+                .unwrap_or("");
+            eprintln!(
+                "note: bench: the main command drew no figures on this adapter, so its row \
+                 leaves them out ({})",
+                why.trim().trim_start_matches("note: ")
+            );
+        }
         // Outside the timed window.
         let _ = std::fs::remove_dir_all(&out);
         runs.push((seconds, summary));

@@ -4,7 +4,7 @@ use std::process::ExitCode;
 
 use serde_json::json;
 
-use deltaspace_gpu::{list_adapters, GpuContext};
+use deltaspace_gpu::{list_adapters, AdapterSummary, GpuContext};
 use deltaspace_map::MapError;
 
 use super::print_json;
@@ -32,6 +32,15 @@ pub fn run(args: InfoArgs) -> Result<ExitCode, CommandError> {
         Err(err) => format!("cpu (f64 reference): {err}"),
     };
     if args.json {
+        // Each adapter as listed, with a CPU adapter's SIMD lanes (null for a GPU).
+        let adapters: Vec<_> = adapters
+            .iter()
+            .map(|adapter| {
+                let mut value = serde_json::to_value(adapter).unwrap_or_default();
+                value["simd_lanes"] = json!(adapter.simd_lanes());
+                value
+            })
+            .collect();
         let value = json!({
             "adapters": adapters,
             "map_backend": chosen_label,
@@ -57,6 +66,9 @@ pub fn run(args: InfoArgs) -> Result<ExitCode, CommandError> {
             adapter.max_compute_invocations_per_workgroup,
             adapter.max_compute_workgroup_storage_size >> 10
         );
+        if let Some(line) = simd_line(adapter) {
+            println!("  {line}");
+        }
     }
     println!("map --backend auto uses: {chosen_label}");
     println!(
@@ -64,4 +76,36 @@ pub fn run(args: InfoArgs) -> Result<ExitCode, CommandError> {
         rayon::current_num_threads()
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// A CPU adapter's vector width and what it means here (DESIGN §7, "Workgroups as wide as
+/// llvmpipe's vector"): at 512 bits no figures; at 256 on an AVX-512 host, what 512 gives.
+fn simd_line(adapter: &AdapterSummary) -> Option<String> {
+    let lanes = adapter.simd_lanes()?;
+    let head = format!("SIMD vectors of {lanes} f32 lanes ({} bits)", lanes * 32);
+    Some(if lanes == 16 {
+        format!(
+            "{head}: no figures on this adapter (llvmpipe's 512-bit graphics pipelines crash \
+             in LLVM); unset LP_NATIVE_VECTOR_WIDTH to draw"
+        )
+    } else if lanes < 16 && host_has_avx512() {
+        format!(
+            "{head}; this host has AVX-512: LP_NATIVE_VECTOR_WIDTH=512 gives 16, which ran \
+             summary maps and sweeps 1.5–2× as fast on a Zen 5 host, without figures \
+             (PERFORMANCE.md, \"512-bit vectors\")"
+        )
+    } else {
+        head
+    })
+}
+
+fn host_has_avx512() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx512f")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
 }

@@ -207,7 +207,7 @@ fn rows(
             op_runs.push(op_run);
             count.add(1);
         }
-        let tile = TileShape::for_adapter(&ctx.adapter.device_type);
+        let tile = TileShape::for_adapter(&ctx.adapter);
         let beside = Ceiling::new(ctx.clone(), BESIDE_WORKGROUPS).map_err(MapError::from)?;
         for (kind, full) in [("summary", false), ("full", true)] {
             let mut floor_eval = GpuEvaluator::memory_floor(ctx.clone()).map_err(MapError::from)?;
@@ -379,7 +379,7 @@ mod tests {
         };
         // 180 reachable, 20 assembly-rejected, 100 leg-rejected, 700 in skipped tiles.
         // CPU tile: 8 invocations of 32 rows, each running the tile's box test.
-        let tile = TileShape::for_adapter("Cpu");
+        let tile = TileShape::for_cpu(8);
         let summary = (180.0 * 672.0 + 20.0 * 189.0 + 100.0 * 78.0) / 1000.0 + 350.0 * 8.0 / 256.0;
         assert!((counts.summary_flops(tile, false) - summary).abs() < 1e-9);
         // With dynamics, only the reachable samples' path grows, by dynamics_at_rest's 506.

@@ -125,7 +125,7 @@ mod tests {
         };
         // 180 reachable, 20 assembly-rejected, 100 leg-rejected, 700 in skipped tiles;
         // CPU tile: 8 invocations of 32 rows, each running the tile's box test (758).
-        let tile = TileShape::for_adapter("Cpu");
+        let tile = TileShape::for_cpu(8);
         let summary = (180.0 * 880.0 + 20.0 * 368.0 + 100.0 * 201.0) / 1000.0 + 758.0 * 8.0 / 256.0;
         let rotary = counts.summary_flops_for(Architecture::RotaryDelta, tile, false);
         assert!((rotary.unwrap() - summary).abs() < 1e-9);

@@ -30,6 +30,26 @@ impl AdapterSummary {
         self.device_type == "Cpu"
     }
 
+    /// The f32 lanes of one SIMD vector of a CPU adapter, None for any other. llvmpipe names
+    /// its vector width, "llvmpipe (LLVM 15.0.6, 256 bits)": 256 bits by default, 512 with
+    /// `LP_NATIVE_VECTOR_WIDTH=512` on an AVX-512 host (PERFORMANCE.md, "512-bit vectors");
+    /// a CPU adapter that names no width counts as 256 bits. A workgroup as wide as the
+    /// vector keeps every lane busy.
+    pub fn simd_lanes(&self) -> Option<u32> {
+        if !self.is_cpu() {
+            return None;
+        }
+        let bits = self
+            .name
+            .strip_suffix(" bits)")
+            .and_then(|head| head.rsplit([' ', ',']).next())
+            .and_then(|width| width.parse::<u32>().ok());
+        Some(match bits {
+            Some(bits @ (128 | 256 | 512)) => bits / 32,
+            _ => 8,
+        })
+    }
+
     fn new(adapter: &wgpu::Adapter) -> Self {
         let info = adapter.get_info();
         let limits = adapter.limits();
@@ -566,4 +586,46 @@ pub fn compute_pass(
     pass.set_pipeline(pipeline);
     pass.set_bind_group(0, bind_group, &[]);
     pass.dispatch_workgroups(x, y, z);
+}
+
+#[cfg(test)]
+impl AdapterSummary {
+    /// An adapter of this name and type with no limits, for tests of what the name decides.
+    pub(crate) fn named(name: &str, device_type: &str) -> Self {
+        AdapterSummary {
+            name: name.into(),
+            backend: "Vulkan".into(),
+            device_type: device_type.into(),
+            driver: String::new(),
+            max_storage_buffer_binding_size: 0,
+            max_buffer_size: 0,
+            max_compute_workgroups_per_dimension: 0,
+            max_compute_invocations_per_workgroup: 0,
+            max_compute_workgroup_storage_size: 0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::AdapterSummary;
+
+    fn adapter(name: &str, device_type: &str) -> AdapterSummary {
+        AdapterSummary::named(name, device_type)
+    }
+
+    #[test]
+    fn simd_lanes_come_from_llvmpipes_name() {
+        let lanes = |name: &str| adapter(name, "Cpu").simd_lanes();
+        assert_eq!(lanes("llvmpipe (LLVM 15.0.6, 256 bits)"), Some(8));
+        assert_eq!(lanes("llvmpipe (LLVM 15.0.6, 512 bits)"), Some(16));
+        assert_eq!(lanes("llvmpipe (LLVM 17.0.1, 128 bits)"), Some(4));
+        // A CPU adapter that names no width, or one llvmpipe never has, counts as 256 bits.
+        assert_eq!(lanes("SwiftShader Device (Subzero)"), Some(8));
+        assert_eq!(lanes("llvmpipe (LLVM 15.0.6, 384 bits)"), Some(8));
+        assert_eq!(lanes("llvmpipe (LLVM 15.0.6, bits)"), Some(8));
+        // A GPU has no SIMD width here, whatever its name says.
+        let gpu = adapter("NVIDIA H100 (512 bits)", "DiscreteGpu");
+        assert_eq!(gpu.simd_lanes(), None);
+    }
 }

@@ -34,7 +34,7 @@ impl Device for GpuContext {
     }
 
     fn renderer(&self) -> Result<Box<dyn FigureRenderer>, GpuError> {
-        Ok(Box::new(Renderer::on(self.clone())))
+        Ok(Box::new(Renderer::on(self.clone())?))
     }
 
     fn batch(&self) -> Result<Box<dyn BatchRunner>, GpuError> {

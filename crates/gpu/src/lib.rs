@@ -36,7 +36,7 @@ pub use context::{list_adapters, AdapterSummary, GpuContext};
 pub use devices::Wgpu;
 pub use forward_kernel::GpuForward;
 pub use params::DynamicsParams;
-pub use records_kernel::{lanes_for_adapter, GpuEvaluator, WORKGROUP};
+pub use records_kernel::{lanes_for_adapter, lanes_for_cpu, GpuEvaluator, GPU_LANES, WORKGROUP};
 pub use render::Renderer;
 pub use rotary_params::RotaryRobotParams;
 pub use simulate_kernel::GpuBatch;

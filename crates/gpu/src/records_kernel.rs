@@ -14,7 +14,7 @@ use deltaspace_model::{Architecture, GridSpec, Model};
 use crate::columns::padded_layer_len;
 use crate::context::{
     bind_group_layout, buffer, buffer_bind_group, compute_pass, pipeline_layout, uniform_for,
-    GpuContext, PendingRead, Pipelines, MAPPED_STORAGE, STAGING, STORAGE, UNIFORM,
+    AdapterSummary, GpuContext, PendingRead, Pipelines, MAPPED_STORAGE, STAGING, STORAGE, UNIFORM,
 };
 use crate::params::{
     dynamics_block, robot_block, DynamicsParams, LayerAccum, MapGridParams, ROBOT_BYTES,
@@ -26,16 +26,27 @@ use crate::summary_kernel::PendingLayers;
 pub const WORKGROUP: u64 = shaders::RECORDS_WORKGROUP;
 
 /// The map kernel's (LANES, ROWS): invocations per workgroup and the samples each takes in
-/// pairs of neighbours, LANES · ROWS = [`WORKGROUP`]. On a CPU adapter (llvmpipe) 8 lanes,
-/// one SIMD vector, each taking 16 pairs, so that the unreachable ones skip the singular
-/// values (DESIGN §7); on a GPU an invocation per pair.
-pub fn lanes_for_adapter(device_type: &str) -> (u32, u32) {
-    if device_type == "Cpu" {
-        (8, 32)
-    } else {
-        (WORKGROUP as u32 / 2, 2)
+/// pairs of neighbours, LANES · ROWS = [`WORKGROUP`]. On a CPU adapter (llvmpipe) one SIMD
+/// vector of lanes ([`AdapterSummary::simd_lanes`]: 8 at 256 bits, 16 at 512), each taking
+/// 16 or 8 pairs, so that the unreachable ones skip the singular values (DESIGN §7);
+/// on a GPU an invocation per pair.
+pub fn lanes_for_adapter(adapter: &AdapterSummary) -> (u32, u32) {
+    match adapter.simd_lanes() {
+        Some(lanes) => lanes_for_cpu(lanes),
+        None => GPU_LANES,
     }
 }
+
+/// [`lanes_for_adapter`] of a CPU adapter with `simd_lanes` lanes a vector.
+/// Vectors narrower than 8 lanes get 8 (two vectors), wider ones 16, so that ROWS stays an
+/// even divisor of [`WORKGROUP`] of at most 32.
+pub fn lanes_for_cpu(simd_lanes: u32) -> (u32, u32) {
+    let lanes = if simd_lanes >= 16 { 16 } else { 8 };
+    (lanes, WORKGROUP as u32 / lanes)
+}
+
+/// [`lanes_for_adapter`] of a GPU: an invocation per pair.
+pub const GPU_LANES: (u32, u32) = (WORKGROUP as u32 / 2, 2);
 
 /// Samples one batch of a design sweep holds (about a second on llvmpipe, far less on a GPU).
 const GPU_BATCH_SAMPLES: u64 = 1 << 26;
@@ -109,7 +120,7 @@ pub struct GpuEvaluator {
 
 impl GpuEvaluator {
     pub fn new(ctx: GpuContext) -> Result<Self, GpuError> {
-        let lanes = lanes_for_adapter(&ctx.adapter.device_type);
+        let lanes = lanes_for_adapter(&ctx.adapter);
         Self::build(ctx, false, lanes)
     }
 
@@ -130,7 +141,7 @@ impl GpuEvaluator {
     /// The memory floor of `deltaspace bench`: this evaluator's dispatch, reductions, writes
     /// and readback with no kinematics (its results are meaningless).
     pub fn memory_floor(ctx: GpuContext) -> Result<Self, GpuError> {
-        let lanes = lanes_for_adapter(&ctx.adapter.device_type);
+        let lanes = lanes_for_adapter(&ctx.adapter);
         Self::build(ctx, true, lanes)
     }
 
@@ -597,5 +608,31 @@ impl GpuEvaluator {
             })?;
         }
         Ok(stats)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{lanes_for_adapter, GPU_LANES};
+    use crate::summary_kernel::TileShape;
+    use crate::AdapterSummary;
+
+    /// The kernels' workgroups are as wide as the vector: half a 512-bit vector idle ran the
+    /// summary map no faster than 256 bits (PERFORMANCE.md, "512-bit vectors").
+    #[test]
+    fn workgroups_follow_the_vector_width() {
+        let adapter = AdapterSummary::named;
+        let cpu = |bits: u32| adapter(&format!("llvmpipe (LLVM 15.0.6, {bits} bits)"), "Cpu");
+        let widths = [128, 256, 512].map(|bits| {
+            let cpu = cpu(bits);
+            (
+                TileShape::for_adapter(&cpu).lanes_x,
+                lanes_for_adapter(&cpu),
+            )
+        });
+        assert_eq!(widths, [(8, (8, 32)), (8, (8, 32)), (16, (16, 16))]);
+        let gpu = adapter("NVIDIA H100", "DiscreteGpu");
+        assert_eq!(TileShape::for_adapter(&gpu), TileShape::GPU);
+        assert_eq!(lanes_for_adapter(&gpu), GPU_LANES);
     }
 }

@@ -8,7 +8,7 @@ use deltaspace_model::{Architecture, GridSpec, Model};
 
 use crate::context::{
     bind_group_layout, buffer, buffer_bind_group, compute_pass, pipeline_layout, uniform_for,
-    GpuContext, PendingRead, Pipelines, STAGING, STORAGE,
+    AdapterSummary, GpuContext, PendingRead, Pipelines, STAGING, STORAGE,
 };
 use crate::dispatch::{pieces, row_stride};
 use crate::params::{
@@ -30,32 +30,42 @@ pub struct TileShape {
 }
 
 impl TileShape {
-    /// On a CPU adapter (llvmpipe) a workgroup runs as one SIMD bundle looping over its
-    /// invocations, so one bundle of 8 lanes with many rows each amortises the barrier and the
-    /// atomics best (measured: 2.5× the samples/s of 16 × 4 × 4), and 32 tiles per workgroup
-    /// make a tile that the box test rules out cost only that test (PERFORMANCE.md, item 20);
-    /// rows go two at a time, so that the out-of-order core overlaps their singular values
-    /// (item 22). A GPU wants 64 lanes, a workgroup per tile and one row at a time (a pair
-    /// would make a lane with an odd row count evaluate its last row twice).
-    pub fn for_adapter(device_type: &str) -> Self {
-        if device_type == "Cpu" {
-            TileShape {
-                lanes_x: 8,
-                lanes_y: 1,
-                rows: 32,
-                tiles_per_group: 32,
-                paired: true,
-            }
-        } else {
-            TileShape {
-                lanes_x: 16,
-                lanes_y: 4,
-                rows: 4,
-                tiles_per_group: 1,
-                paired: false,
-            }
+    /// The shape for `adapter`: [`TileShape::for_cpu`] with its SIMD lanes on a CPU adapter,
+    /// [`TileShape::GPU`] on any other.
+    pub fn for_adapter(adapter: &AdapterSummary) -> Self {
+        match adapter.simd_lanes() {
+            Some(lanes) => TileShape::for_cpu(lanes),
+            None => TileShape::GPU,
         }
     }
+
+    /// On a CPU adapter (llvmpipe) a workgroup runs as one SIMD bundle looping over its
+    /// invocations, so one bundle of `simd_lanes` lanes (8 at llvmpipe's default 256 bits,
+    /// 16 at 512: a workgroup narrower than the vector leaves lanes idle; at 128 bits, not
+    /// measured, two vectors of 4 as before) with many rows each
+    /// amortises the barrier and the atomics best (measured: 2.5× the samples/s of
+    /// 16 × 4 × 4), and 32 tiles per workgroup make a tile that the box test rules out cost
+    /// only that test (PERFORMANCE.md, item 20); rows go two at a time, so that the
+    /// out-of-order core overlaps their singular values (item 22).
+    pub fn for_cpu(simd_lanes: u32) -> Self {
+        TileShape {
+            lanes_x: simd_lanes.clamp(8, 16),
+            lanes_y: 1,
+            rows: 32,
+            tiles_per_group: 32,
+            paired: true,
+        }
+    }
+
+    /// A GPU wants 64 lanes, a workgroup per tile and one row at a time (a pair would make a
+    /// lane with an odd row count evaluate its last row twice).
+    pub const GPU: TileShape = TileShape {
+        lanes_x: 16,
+        lanes_y: 4,
+        rows: 4,
+        tiles_per_group: 1,
+        paired: false,
+    };
 
     /// Whether the kernel can run this shape: a bit per row and per tile (at most 32 each, so
     /// a lane sums at most 1024 samples' lci, below 2^32 in 2^-20 fixed point) and no empty
@@ -126,7 +136,7 @@ pub struct SummaryKernel {
 
 impl SummaryKernel {
     pub fn new(ctx: GpuContext) -> Result<Self, GpuError> {
-        let tile = TileShape::for_adapter(&ctx.adapter.device_type);
+        let tile = TileShape::for_adapter(&ctx.adapter);
         Self::with_tile(ctx, tile)
     }
 
@@ -145,7 +155,7 @@ impl SummaryKernel {
     /// The memory floor of `deltaspace bench`: this kernel's dispatch and reductions with no
     /// kinematics (its results are meaningless).
     pub fn memory_floor(ctx: GpuContext) -> Result<Self, GpuError> {
-        let tile = TileShape::for_adapter(&ctx.adapter.device_type);
+        let tile = TileShape::for_adapter(&ctx.adapter);
         Self::build(ctx, tile, true)
     }
 

@@ -85,6 +85,12 @@ pub enum GpuError {
         value: String,
         accepted: &'static str,
     },
+    /// The adapter computes but cannot draw the figures.
+    #[error("the adapter {adapter} cannot draw figures: {reason}")]
+    CannotDraw {
+        adapter: String,
+        reason: &'static str,
+    },
     #[error("the adapter {adapter} refused a device: {message}")]
     RequestDevice { adapter: String, message: String },
     #[error("the GPU device was lost or failed: {message}")]

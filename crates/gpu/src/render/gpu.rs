@@ -5,7 +5,7 @@
 use super::labels::LabelCache;
 use super::shaders::{uniform_entry, Colours};
 use crate::context::bind_group;
-use crate::GpuContext;
+use crate::{AdapterSummary, GpuContext};
 use deltaspace_map::{Error, GpuError, MapError};
 
 /// The render target format: plain 8-bit values, written as they are computed (the colours
@@ -20,6 +20,22 @@ pub fn gpu_error(err: GpuError) -> Error {
     Error::Map(MapError::Gpu(err))
 }
 
+/// Whether `adapter` can draw the figures: not llvmpipe with 512-bit vectors
+/// (`LP_NATIVE_VECTOR_WIDTH=512`), which crashes inside LLVM compiling the figures' graphics
+/// pipelines (Mesa 22.3.6, LLVM 15.0.6: a SIGSEGV in EarlyCSE at the first draw; Mesa keeps
+/// 256 bits as its default for that reason), while its compute pipelines, the maps', run
+/// (PERFORMANCE.md, "512-bit vectors").
+pub(crate) fn can_draw(adapter: &AdapterSummary) -> Result<(), GpuError> {
+    if adapter.simd_lanes() == Some(16) {
+        return Err(GpuError::CannotDraw {
+            adapter: adapter.label(),
+            reason: "llvmpipe's 512-bit graphics pipelines crash in LLVM \
+                     (LP_NATIVE_VECTOR_WIDTH=512); unset it (256 bits) to draw",
+        });
+    }
+    Ok(())
+}
+
 /// A GPU device for drawing figures.
 pub struct Renderer {
     pub ctx: GpuContext,
@@ -30,15 +46,16 @@ pub struct Renderer {
 impl Renderer {
     /// Opens the adapter as [`GpuContext::new`] does (name, else the environment).
     pub fn new(adapter: Option<&str>) -> Result<Self, GpuError> {
-        Ok(Renderer::on(GpuContext::new(adapter)?))
+        Renderer::on(GpuContext::new(adapter)?)
     }
 
-    /// A renderer on an open context.
-    pub fn on(ctx: GpuContext) -> Self {
-        Renderer {
+    /// A renderer on an open context, unless the adapter cannot draw ([`can_draw`]).
+    pub fn on(ctx: GpuContext) -> Result<Self, GpuError> {
+        can_draw(&ctx.adapter)?;
+        Ok(Renderer {
             ctx,
             labels: LabelCache::default(),
-        }
+        })
     }
 
     pub fn device(&self) -> &wgpu::Device {

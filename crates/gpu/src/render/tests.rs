@@ -372,7 +372,7 @@ fn skipping_changes_no_pixel_of_the_3d_view() {
 fn a_renderer_rasterises_each_label_once() {
     let Some(shared) = renderer() else { return };
     // A renderer of its own, so that no other test's labels are in its cache.
-    let renderer = Renderer::on(shared.ctx.clone());
+    let renderer = Renderer::on(shared.ctx.clone()).unwrap();
     let map = igus_map();
     let scene = scene(map, Metric::named("lci"));
     let draw = |plane, index| {
@@ -395,4 +395,25 @@ fn a_renderer_rasterises_each_label_once() {
     );
     let (labels, pixels) = renderer.labels.kept();
     eprintln!("{labels} labels kept, {pixels} pixels");
+}
+
+/// llvmpipe at 512 bits cannot draw (its graphics pipelines crash in LLVM), and says so with an
+/// error that `map` turns into a note and that is not an unmet request; at 256 bits, or on a
+/// GPU, the check passes.
+#[test]
+fn a_512_bit_llvmpipe_cannot_draw() {
+    use crate::AdapterSummary;
+    use deltaspace_map::GpuError;
+    let wide = AdapterSummary::named("llvmpipe (LLVM 15.0.6, 512 bits)", "Cpu");
+    let err = super::gpu::can_draw(&wide).unwrap_err();
+    assert!(matches!(err, GpuError::CannotDraw { .. }), "{err:?}");
+    assert!(!err.is_unmet_request());
+    let message = err.to_string();
+    assert!(message.contains("512 bits") && message.contains("LP_NATIVE_VECTOR_WIDTH"));
+    for drawable in [
+        AdapterSummary::named("llvmpipe (LLVM 15.0.6, 256 bits)", "Cpu"),
+        AdapterSummary::named("NVIDIA H100 (512 bits)", "DiscreteGpu"),
+    ] {
+        assert_eq!(super::gpu::can_draw(&drawable), Ok(()));
+    }
 }

@@ -25,10 +25,11 @@ pub(crate) fn renderer(
     choose(Backend::Gpu, adapter, accelerator)
         .and_then(|chosen| chosen.gpu()?.renderer())
         .map_err(|err: GpuError| {
-            Error::input(
-                origin,
-                format!("the figures are drawn on the GPU and none could be opened: {err}"),
-            )
+            let message = match err {
+                GpuError::CannotDraw { .. } => err.to_string(),
+                err => format!("the figures are drawn on the GPU and none could be opened: {err}"),
+            };
+            Error::input(origin, message)
         })
 }
 

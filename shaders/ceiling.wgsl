@@ -5,6 +5,11 @@
 // ITERATIONS comes from crates/gpu/src/ceiling.rs (CEILING_ITERATIONS).
 
 override OP: u32 = 0u;
+// The adapter's SIMD lanes (crates/gpu/src/ceiling.rs; 0 on a GPU), added to the stored sum:
+// Mesa's shader cache keys llvmpipe's code without its vector width, so without a constant
+// that differs a 512-bit process could time a ceiling cached at 256 bits, or the reverse
+// (PERFORMANCE.md, "512-bit vectors"). One add per invocation, not counted.
+override LANES: u32 = 0u;
 
 @group(0) @binding(0) var<storage, read_write> sink: array<vec4<f32>>;
 
@@ -39,5 +44,5 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         d = step(d, m, k);
     }
     // Stored so that nothing is optimised away.
-    sink[gid.x] = a + b + c + d;
+    sink[gid.x] = a + b + c + d + vec4<f32>(f32(LANES));
 }

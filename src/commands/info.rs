@@ -84,9 +84,15 @@ fn simd_line(adapter: &AdapterSummary) -> Option<String> {
     let lanes = adapter.simd_lanes()?;
     let head = format!("SIMD vectors of {lanes} f32 lanes ({} bits)", lanes * 32);
     Some(if lanes == 16 {
+        // Mesa's cache key leaves the width out: the default folder mixes both widths' code.
+        let cache = if std::env::var_os("MESA_SHADER_CACHE_DIR").is_none() {
+            "; give this width a shader cache of its own (MESA_SHADER_CACHE_DIR)"
+        } else {
+            ""
+        };
         format!(
             "{head}: no figures on this adapter (llvmpipe's 512-bit graphics pipelines crash \
-             in LLVM); unset LP_NATIVE_VECTOR_WIDTH to draw"
+             in LLVM); unset LP_NATIVE_VECTOR_WIDTH to draw{cache}"
         )
     } else if lanes < 16 && host_has_avx512() {
         format!(

@@ -68,7 +68,10 @@ impl Ceiling {
             Architecture::default(),
             "ceiling",
             None,
-            &[("OP", op as u32 as f64)],
+            &[
+                ("OP", op as u32 as f64),
+                ("LANES", ctx.adapter.simd_lanes().unwrap_or(0) as f64),
+            ],
         );
         let sink = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("ceiling sink"),

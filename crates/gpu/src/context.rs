@@ -50,6 +50,14 @@ impl AdapterSummary {
         })
     }
 
+    /// The invocations of a CPU adapter's workgroups (None for any other): one vector, 8 lanes
+    /// or 16; a narrower vector (128 bits, not measured) gets two of 4, as before the shapes
+    /// followed the width.
+    pub fn workgroup_lanes(&self) -> Option<u32> {
+        self.simd_lanes()
+            .map(|lanes| if lanes >= 16 { 16 } else { 8 })
+    }
+
     fn new(adapter: &wgpu::Adapter) -> Self {
         let info = adapter.get_info();
         let limits = adapter.limits();
@@ -610,13 +618,9 @@ impl AdapterSummary {
 mod tests {
     use super::AdapterSummary;
 
-    fn adapter(name: &str, device_type: &str) -> AdapterSummary {
-        AdapterSummary::named(name, device_type)
-    }
-
     #[test]
     fn simd_lanes_come_from_llvmpipes_name() {
-        let lanes = |name: &str| adapter(name, "Cpu").simd_lanes();
+        let lanes = |name: &str| AdapterSummary::named(name, "Cpu").simd_lanes();
         assert_eq!(lanes("llvmpipe (LLVM 15.0.6, 256 bits)"), Some(8));
         assert_eq!(lanes("llvmpipe (LLVM 15.0.6, 512 bits)"), Some(16));
         assert_eq!(lanes("llvmpipe (LLVM 17.0.1, 128 bits)"), Some(4));
@@ -625,7 +629,7 @@ mod tests {
         assert_eq!(lanes("llvmpipe (LLVM 15.0.6, 384 bits)"), Some(8));
         assert_eq!(lanes("llvmpipe (LLVM 15.0.6, bits)"), Some(8));
         // A GPU has no SIMD width here, whatever its name says.
-        let gpu = adapter("NVIDIA H100 (512 bits)", "DiscreteGpu");
+        let gpu = AdapterSummary::named("NVIDIA H100 (512 bits)", "DiscreteGpu");
         assert_eq!(gpu.simd_lanes(), None);
     }
 }

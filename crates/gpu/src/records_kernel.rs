@@ -31,17 +31,15 @@ pub const WORKGROUP: u64 = shaders::RECORDS_WORKGROUP;
 /// 16 or 8 pairs, so that the unreachable ones skip the singular values (DESIGN §7);
 /// on a GPU an invocation per pair.
 pub fn lanes_for_adapter(adapter: &AdapterSummary) -> (u32, u32) {
-    match adapter.simd_lanes() {
+    match adapter.workgroup_lanes() {
         Some(lanes) => lanes_for_cpu(lanes),
         None => GPU_LANES,
     }
 }
 
-/// [`lanes_for_adapter`] of a CPU adapter with `simd_lanes` lanes a vector.
-/// Vectors narrower than 8 lanes get 8 (two vectors), wider ones 16, so that ROWS stays an
-/// even divisor of [`WORKGROUP`] of at most 32.
-pub fn lanes_for_cpu(simd_lanes: u32) -> (u32, u32) {
-    let lanes = if simd_lanes >= 16 { 16 } else { 8 };
+/// [`lanes_for_adapter`] of a CPU adapter whose workgroups take `lanes` invocations
+/// ([`AdapterSummary::workgroup_lanes`]: 8 or 16, so that ROWS is 32 or 16).
+pub fn lanes_for_cpu(lanes: u32) -> (u32, u32) {
     (lanes, WORKGROUP as u32 / lanes)
 }
 

@@ -31,8 +31,8 @@ pub struct GpuBatch {
     pipeline_layout: wgpu::PipelineLayout,
     /// By architecture, compiled on first use (`BatchRunner::run` takes `&self`).
     pipelines: Mutex<Pipelines<Architecture>>,
-    /// Invocations per workgroup: one SIMD vector on a CPU adapter (8 lanes at 256 bits, 16 at
-    /// 512; 8 where a vector is narrower), else 64.
+    /// Invocations per workgroup: one SIMD vector on a CPU adapter
+    /// ([`crate::AdapterSummary::workgroup_lanes`]), else 64.
     workgroup: u32,
     params: wgpu::Buffer,
     robot: wgpu::Buffer,
@@ -64,7 +64,7 @@ impl GpuBatch {
         let rw = wgpu::BufferBindingType::Storage { read_only: false };
         let layout =
             bind_group_layout(&ctx.device, "simulate", &[uniform, uniform, read, read, rw]);
-        let workgroup = ctx.adapter.simd_lanes().map_or(64, |lanes| lanes.max(8));
+        let workgroup = ctx.adapter.workgroup_lanes().unwrap_or(64);
         let batch = GpuBatch {
             pipeline_layout: pipeline_layout(&ctx.device, "simulate", &layout),
             layout,

@@ -33,23 +33,22 @@ impl TileShape {
     /// The shape for `adapter`: [`TileShape::for_cpu`] with its SIMD lanes on a CPU adapter,
     /// [`TileShape::GPU`] on any other.
     pub fn for_adapter(adapter: &AdapterSummary) -> Self {
-        match adapter.simd_lanes() {
+        match adapter.workgroup_lanes() {
             Some(lanes) => TileShape::for_cpu(lanes),
             None => TileShape::GPU,
         }
     }
 
     /// On a CPU adapter (llvmpipe) a workgroup runs as one SIMD bundle looping over its
-    /// invocations, so one bundle of `simd_lanes` lanes (8 at llvmpipe's default 256 bits,
-    /// 16 at 512: a workgroup narrower than the vector leaves lanes idle; at 128 bits, not
-    /// measured, two vectors of 4 as before) with many rows each
-    /// amortises the barrier and the atomics best (measured: 2.5× the samples/s of
-    /// 16 × 4 × 4), and 32 tiles per workgroup make a tile that the box test rules out cost
-    /// only that test (PERFORMANCE.md, item 20); rows go two at a time, so that the
-    /// out-of-order core overlaps their singular values (item 22).
-    pub fn for_cpu(simd_lanes: u32) -> Self {
+    /// invocations, so one bundle of `lanes` lanes ([`AdapterSummary::workgroup_lanes`]: 8 at
+    /// llvmpipe's default 256 bits, 16 at 512, where 8 would leave half of each vector idle)
+    /// with many rows each amortises the barrier and the atomics best (measured: 2.5× the
+    /// samples/s of 16 × 4 × 4), and 32 tiles per workgroup make a tile that the box test
+    /// rules out cost only that test (PERFORMANCE.md, item 20); rows go two at a time, so
+    /// that the out-of-order core overlaps their singular values (item 22).
+    pub fn for_cpu(lanes: u32) -> Self {
         TileShape {
-            lanes_x: simd_lanes.clamp(8, 16),
+            lanes_x: lanes,
             lanes_y: 1,
             rows: 32,
             tiles_per_group: 32,

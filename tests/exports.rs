@@ -1,8 +1,11 @@
 //! Map exports: .npy and .vti round trips, byte layout, XML shape, and failure modes.
 
+mod common;
+
 use std::path::Path;
 use std::time::Instant;
 
+use common::file_names;
 use deltaspace_map::export::{
     read_npy, read_vti, write_npy, write_vti, ArrayData, GridFrame, NamedArray, OwnedArray,
 };
@@ -63,15 +66,6 @@ fn assert_same(read: &OwnedArray, written: ArrayData) {
         }
         (read, written) => panic!("dtype changed: wrote {written:?}, read {read:?}"),
     }
-}
-
-fn file_names(dir: &Path) -> Vec<String> {
-    let mut names: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|entry| entry.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
-    names
 }
 
 fn named<'a>(name: &'a str, data: ArrayData<'a>) -> NamedArray<'a> {

@@ -215,11 +215,7 @@ fn at_512_bits_a_map_is_written_without_its_figures() {
     }
     let llvmpipe = deltaspace_gpu::GpuContext::new(None)
         .is_ok_and(|ctx| ctx.adapter.name.starts_with("llvmpipe"));
-    #[cfg(target_arch = "x86_64")]
-    let avx512 = std::arch::is_x86_feature_detected!("avx512f");
-    #[cfg(not(target_arch = "x86_64"))]
-    let avx512 = false;
-    if !llvmpipe || !avx512 {
+    if !llvmpipe || !deltaspace_gpu::AdapterSummary::host_has_avx512() {
         eprintln!("skipped: needs llvmpipe on an AVX-512 host");
         return;
     }
@@ -260,15 +256,7 @@ fn at_512_bits_a_map_is_written_without_its_figures() {
     );
     let output = run(&at_256, &narrow);
     assert!(output.status.success(), "{}", stderr(&output));
-    let files = |dir: &Path| {
-        let mut names: Vec<String> = std::fs::read_dir(dir)
-            .unwrap()
-            .map(|entry| entry.unwrap().file_name().into_string().unwrap())
-            .collect();
-        names.sort();
-        names
-    };
-    let (wide_files, files_256) = (files(&at_512), files(&at_256));
+    let (wide_files, files_256) = (common::file_names(&at_512), common::file_names(&at_256));
     assert!(wide_files.iter().all(|name| !name.ends_with(".png")));
     assert!(files_256.iter().any(|name| name.ends_with(".png")));
     // Every other file the same, byte for byte (summary.json holds timings and the adapter).

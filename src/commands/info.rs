@@ -4,7 +4,7 @@ use std::process::ExitCode;
 
 use serde_json::json;
 
-use deltaspace_gpu::{list_adapters, AdapterSummary, GpuContext};
+use deltaspace_gpu::{can_draw, list_adapters, AdapterSummary, GpuContext};
 use deltaspace_map::MapError;
 
 use super::print_json;
@@ -79,22 +79,20 @@ pub fn run(args: InfoArgs) -> Result<ExitCode, CommandError> {
 }
 
 /// A CPU adapter's vector width and what it means here (DESIGN §7, "Workgroups as wide as
-/// llvmpipe's vector"): at 512 bits no figures; at 256 on an AVX-512 host, what 512 gives.
+/// llvmpipe's vector"): where it cannot draw, why; at 256 bits on an AVX-512 host, what 512
+/// gives.
 fn simd_line(adapter: &AdapterSummary) -> Option<String> {
     let lanes = adapter.simd_lanes()?;
     let head = format!("SIMD vectors of {lanes} f32 lanes ({} bits)", lanes * 32);
-    Some(if lanes == 16 {
+    Some(if let Err(err) = can_draw(adapter) {
         // Mesa's cache key leaves the width out: the default folder mixes both widths' code.
         let cache = if std::env::var_os("MESA_SHADER_CACHE_DIR").is_none() {
             "; give this width a shader cache of its own (MESA_SHADER_CACHE_DIR)"
         } else {
             ""
         };
-        format!(
-            "{head}: no figures on this adapter (llvmpipe's 512-bit graphics pipelines crash \
-             in LLVM); unset LP_NATIVE_VECTOR_WIDTH to draw{cache}"
-        )
-    } else if lanes < 16 && host_has_avx512() {
+        format!("{head}: {err}{cache}")
+    } else if lanes < 16 && AdapterSummary::host_has_avx512() {
         format!(
             "{head}; this host has AVX-512: LP_NATIVE_VECTOR_WIDTH=512 gives 16, which ran \
              summary maps and sweeps 1.5–2× as fast on a Zen 5 host, without figures \
@@ -103,15 +101,4 @@ fn simd_line(adapter: &AdapterSummary) -> Option<String> {
     } else {
         head
     })
-}
-
-fn host_has_avx512() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx512f")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
 }

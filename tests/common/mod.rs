@@ -301,3 +301,13 @@ pub fn cpu_slab(
     let columns = records.map(|records| records.columns(&slab));
     CpuEvaluator.evaluate_slab(&slab, columns).unwrap()
 }
+
+/// The names of the entries of `dir`, sorted.
+pub fn file_names(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|entry| entry.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}

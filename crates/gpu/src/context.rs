@@ -58,6 +58,19 @@ impl AdapterSummary {
             .map(|lanes| if lanes >= 16 { 16 } else { 8 })
     }
 
+    /// Whether the host CPU has AVX-512F, where `LP_NATIVE_VECTOR_WIDTH=512` gives llvmpipe
+    /// 16-lane vectors.
+    pub fn host_has_avx512() -> bool {
+        #[cfg(target_arch = "x86_64")]
+        {
+            std::arch::is_x86_feature_detected!("avx512f")
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            false
+        }
+    }
+
     fn new(adapter: &wgpu::Adapter) -> Self {
         let info = adapter.get_info();
         let limits = adapter.limits();

@@ -37,7 +37,7 @@ pub use devices::Wgpu;
 pub use forward_kernel::GpuForward;
 pub use params::DynamicsParams;
 pub use records_kernel::{lanes_for_adapter, lanes_for_cpu, GpuEvaluator, GPU_LANES, WORKGROUP};
-pub use render::Renderer;
+pub use render::{can_draw, Renderer};
 pub use rotary_params::RotaryRobotParams;
 pub use simulate_kernel::GpuBatch;
 pub use summary_kernel::{SummaryKernel, TileShape};

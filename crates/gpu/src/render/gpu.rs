@@ -25,7 +25,7 @@ pub fn gpu_error(err: GpuError) -> Error {
 /// pipelines (Mesa 22.3.6, LLVM 15.0.6: a SIGSEGV in EarlyCSE at the first draw; Mesa keeps
 /// 256 bits as its default for that reason), while its compute pipelines, the maps', run
 /// (PERFORMANCE.md, "512-bit vectors").
-pub(crate) fn can_draw(adapter: &AdapterSummary) -> Result<(), GpuError> {
+pub fn can_draw(adapter: &AdapterSummary) -> Result<(), GpuError> {
     if adapter.simd_lanes() == Some(16) {
         return Err(GpuError::CannotDraw {
             adapter: adapter.label(),

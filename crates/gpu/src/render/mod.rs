@@ -43,7 +43,7 @@ use files::FileWriter;
 use rayon::prelude::*;
 
 pub use facts::MapFacts;
-pub use gpu::Renderer;
+pub use gpu::{can_draw, Renderer};
 use scene::MapScene;
 use slice::Plane;
 

@@ -6,6 +6,7 @@ use std::sync::{Arc, Mutex};
 
 use deltaspace_model::Architecture;
 
+use super::map_status::MapStatus;
 use super::shaders::ComputeKernel;
 use deltaspace_map::GpuError;
 
@@ -378,7 +379,7 @@ impl GpuContext {
         self.check()?;
         // From here this function unmaps on every path that mapped; Drop stays out of it.
         pending.finished = true;
-        match pending.status.lock().ok().and_then(|mut slot| slot.take()) {
+        match pending.status.take_after_poll() {
             Some(Ok(())) => {}
             Some(Err(err)) => {
                 return Err(GpuError::Readback {
@@ -439,7 +440,7 @@ pub struct PendingRead {
     staging: wgpu::Buffer,
     size: u64,
     submission: wgpu::SubmissionIndex,
-    status: Arc<Mutex<Option<Result<(), wgpu::BufferAsyncError>>>>,
+    status: MapStatus,
     /// Handed to `finish_read`, which unmaps; otherwise Drop unmaps (an error elsewhere
     /// abandoned this read), so that the staging buffer can be used again.
     finished: bool,
@@ -447,11 +448,7 @@ pub struct PendingRead {
 
 impl Drop for PendingRead {
     fn drop(&mut self) {
-        let failed = self
-            .status
-            .lock()
-            .map_or(true, |slot| matches!(*slot, Some(Err(_))));
-        if !self.finished && !failed {
+        if !self.finished && !self.status.failed() {
             // Pending: unmap aborts the request; mapped: it releases the mapping.
             self.staging.unmap();
         }
@@ -461,15 +458,7 @@ impl Drop for PendingRead {
 impl PendingRead {
     /// Requests the map of `staging[..size]`; `submission` must hold the copy into it.
     pub fn new(staging: &wgpu::Buffer, size: u64, submission: wgpu::SubmissionIndex) -> Self {
-        let status = Arc::new(Mutex::new(None));
-        let status_slot = Arc::clone(&status);
-        staging
-            .slice(0..size)
-            .map_async(wgpu::MapMode::Read, move |result| {
-                if let Ok(mut slot) = status_slot.lock() {
-                    *slot = Some(result);
-                }
-            });
+        let status = MapStatus::request(staging.slice(0..size));
         PendingRead {
             staging: staging.clone(),
             size,
@@ -644,5 +633,35 @@ mod tests {
         // A GPU has no SIMD width here, whatever its name says.
         let gpu = AdapterSummary::named("NVIDIA H100 (512 bits)", "DiscreteGpu");
         assert_eq!(gpu.simd_lanes(), None);
+    }
+
+    /// Threads sharing one device read buffers back at once, each its own buffers: every read
+    /// sees its own callback's outcome and its own bytes, though another thread's poll may
+    /// run that callback (`crate::map_status`; before `MapStatus` waited for it, such reads
+    /// failed now and then with "the map callback never ran": 4 runs of 6 with the wait set
+    /// to zero).
+    #[test]
+    fn reads_on_a_shared_device_see_their_callbacks() {
+        let Some(ctx) = crate::test_gpu::or_skip(super::GpuContext::new(None)) else {
+            return;
+        };
+        std::thread::scope(|scope| {
+            for thread in 0..4u32 {
+                let ctx = ctx.clone();
+                scope.spawn(move || {
+                    let source = super::buffer(&ctx.device, "source", 256, super::STORAGE);
+                    let staging = super::buffer(&ctx.device, "staging", 256, super::STAGING);
+                    for round in 0..300u32 {
+                        let word = thread << 16 | round;
+                        ctx.queue
+                            .write_buffer(&source, 0, &[word.to_le_bytes(); 64].concat());
+                        let read = ctx.read_buffer(&source, &staging, 256, |bytes| {
+                            u32::from_le_bytes(bytes[252..].try_into().unwrap())
+                        });
+                        assert_eq!(read, Ok(word), "thread {thread}, round {round}");
+                    }
+                });
+            }
+        });
     }
 }

@@ -17,6 +17,7 @@ pub mod cpu_ceiling;
 mod devices;
 mod dispatch;
 mod forward_kernel;
+mod map_status;
 pub mod memcpy_floor;
 mod params;
 mod records_kernel;

@@ -2,9 +2,8 @@
 //! the host. Texture-to-buffer copies need rows padded to 256 bytes; the draw pads them on
 //! the GPU side and strips the padding.
 
-use std::sync::{Arc, Mutex};
-
 use super::gpu::{Renderer, TARGET_FORMAT};
+use crate::map_status::MapStatus;
 use deltaspace_map::GpuError;
 
 /// Row pitch of a texture-to-buffer copy (wgpu::COPY_BYTES_PER_ROW_ALIGNMENT).
@@ -168,15 +167,9 @@ impl Renderer {
         );
         self.queue().submit([encoder.finish()]);
         let slice = readback.slice(..);
-        let status = Arc::new(Mutex::new(None));
-        let status_slot = Arc::clone(&status);
-        slice.map_async(wgpu::MapMode::Read, move |result| {
-            if let Ok(mut slot) = status_slot.lock() {
-                *slot = Some(result);
-            }
-        });
+        let status = MapStatus::request(slice);
         self.ctx.wait()?;
-        match status.lock().ok().and_then(|mut slot| slot.take()) {
+        match status.take_after_poll() {
             Some(Ok(())) => {}
             Some(Err(err)) => {
                 return Err(GpuError::Readback {

@@ -24,6 +24,10 @@ override TILE_Y: u32 = LANES_Y * ROWS_PER_LANE;
 override TILES_PER_GROUP: u32 = 1u;
 // Evaluate a lane's rows two at a time (evaluate_pair), for CPU adapters.
 override PAIRED: bool = false;
+// Skip the leg test of a tile whose four corner samples pass every leg (corners_pass), for
+// shapes with many rows a lane (CPU adapters), where that test costs an eighth of the pass
+// it saves; with a GPU's four rows it would cost as much.
+override CORNERS: bool = PAIRED;
 // A lane's fixed-point sums (SUM_SCALE), at most 1024 samples' (32 tiles of 32 rows,
 // TileShape::is_valid), stay below 2^32; the workgroup's carry into their high words.
 // Pipeline constant for `deltaspace bench`'s memory floor: the same dispatch and reductions
@@ -106,6 +110,29 @@ fn tile_nearest(bounds: vec4<u32>, iz: u32) -> vec3<f32> {
     );
 }
 
+// True when the four corner samples of the tile pass every leg's root and stroke: then its
+// samples are taken to pass too, and its leg test is skipped. Only a shortcut, never a
+// result: a sample inside that fails a leg anyway (a leg's reach is not convex) is evaluated
+// whole, `evaluate` sets its leg bits as the leg test reads them, and `add_sample` folds such
+// a sample (no ball-joint cone, so no other bit) as `add_leg_failure` does: its r² only.
+fn corners_pass(robot: Robot, g: MapGrid, bounds: vec4<u32>, iz: u32) -> bool {
+    return !(fails_a_leg(robot, leg_roots(robot, position_in(g, bounds.x, bounds.y, iz)))
+        || fails_a_leg(robot, leg_roots(robot, position_in(g, bounds.z, bounds.y, iz)))
+        || fails_a_leg(robot, leg_roots(robot, position_in(g, bounds.x, bounds.w, iz)))
+        || fails_a_leg(robot, leg_roots(robot, position_in(g, bounds.z, bounds.w, iz))));
+}
+
+// The bits of the rows of the tile that this lane (ix, row offset lane_y) has: rows
+// lane_y + k·LANES_Y ≤ bounds.w − bounds.y, none where ix is past the tile.
+fn lane_rows(bounds: vec4<u32>, ix: u32, lane_y: u32) -> u32 {
+    let height = bounds.w - bounds.y + 1u;
+    if (ix > bounds.z || lane_y >= height) {
+        return 0u;
+    }
+    let count = min(ROWS_PER_LANE, (height - 1u - lane_y) / LANES_Y + 1u);
+    return select((1u << count) - 1u, 0xffffffffu, count >= 32u);
+}
+
 // llvmpipe runs a workgroup's lanes as one SIMD vector and executes every branch, taken by a
 // lane or not; only a loop stops early, once no lane goes on. So this kernel keeps the costly
 // work inside loops that run only as often as some lane has work: the tiles that the box test
@@ -164,18 +191,23 @@ fn main(
         let bounds = tile_bounds(first_tx + firstTrailingBit(live), ty);
         live &= live - 1u;
         let ix = bounds.x + lid.x;
-        // The leg test first, keeping a bit per row whose sample passes every leg.
+        // The leg test first (none where the tile's corners pass, corners_pass), keeping a
+        // bit per row whose sample passes every leg.
         var todo = 0u;
-        for (var row = 0u; row < ROWS_PER_LANE; row++) {
-            let iy = bounds.y + lid.y + row * LANES_Y;
-            if (ix > bounds.z || iy > bounds.w) {
-                break;
-            }
-            let p = position_in(g, ix, iy, iz);
-            if (quick && fails_a_leg(robot, leg_roots(robot, p))) {
-                add_leg_failure(&sums, p);
-            } else {
-                todo |= 1u << row;
+        if (CORNERS && quick && corners_pass(robot, g, bounds, iz)) {
+            todo = lane_rows(bounds, ix, lid.y);
+        } else {
+            for (var row = 0u; row < ROWS_PER_LANE; row++) {
+                let iy = bounds.y + lid.y + row * LANES_Y;
+                if (ix > bounds.z || iy > bounds.w) {
+                    break;
+                }
+                let p = position_in(g, ix, iy, iz);
+                if (quick && fails_a_leg(robot, leg_roots(robot, p))) {
+                    add_leg_failure(&sums, p);
+                } else {
+                    todo |= 1u << row;
+                }
             }
         }
         // Then the whole evaluation of those rows only: on CPU adapters two at a time

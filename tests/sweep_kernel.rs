@@ -1,5 +1,6 @@
-//! The sweep kernel (shaders/sweep.wgsl), which also runs every summary-only map: its per-layer
-//! reductions equal the map kernel's bit for bit on both workgroup shapes, it counts the
+//! The summary kernel (shaders/map_summary.wgsl), which runs sweeps and summary-only maps: its per-layer
+//! reductions equal the map kernel's bit for bit on both workgroup shapes (tiles whose leg
+//! test it skips included), it counts the
 //! samples it evaluates, and its workgroup lci sums carry past 32 bits (its structs' layouts:
 //! tests/shaders.rs).
 
@@ -9,7 +10,10 @@ use deltaspace_gpu::GpuContext;
 use deltaspace_gpu::{SummaryKernel, TileShape};
 use deltaspace_map::{compute_map, MapOptions, NoProgress};
 use deltaspace_model::GridSpec;
-use deltaspace_model::{LinearGeometry, Model};
+use deltaspace_model::{
+    evaluate, reason_bit, LinearGeometry, Model, Point, REASON_ABOVE_STROKE, REASON_BELOW_STROKE,
+    REASON_NO_SOLUTION,
+};
 
 /// The kernel skips tiles no leg can reach and samples that fail a leg; over random robots
 /// (a third with a ball-joint cone, which turns the skipping off) and both workgroup shapes
@@ -79,6 +83,100 @@ fn gpu_sweep_layers_equal_the_map_kernel_on_random_robots() {
             .unwrap();
         assert_eq!(got[0], expected, "wide grid, tile {tile:?}");
     }
+}
+
+/// The CPU shapes skip the leg test of a tile whose four corner samples pass every leg
+/// (`corners_pass`); a leg's reach is not convex, so such a tile can hold samples that fail a
+/// leg all the same. Such tiles are found in layers of `bench`'s igus grid; a grid of one of
+/// them alone, where those samples are the only unreachable ones and so give the layer's
+/// centred disc, has the map kernel's layers, bit for bit.
+#[test]
+fn tiles_whose_corners_pass_fold_their_leg_failures() {
+    let Some(mut map) = common::gpu() else { return };
+    let igus = common::igus();
+    // `deltaspace bench --size 180`'s grid (step 1.983 mm), its layers 30–37.
+    let step = deltaspace_model::step_for_samples(
+        &deltaspace_model::snapped_default_box(&igus, 1.0),
+        180u64.pow(3),
+    );
+    let mut b = deltaspace_model::snapped_default_box(&igus, step);
+    b[4] += 30.0 * step;
+    b[5] = b[4] + 7.5 * step;
+    let layers = GridSpec::from_box(b, step).unwrap();
+    let options = MapOptions::unlimited(Default::default(), true);
+    for lanes in [8, 16] {
+        let tile = TileShape::for_cpu(lanes);
+        let found = tiles_failing_inside(&igus, &layers, &tile);
+        eprintln!("{} such tiles, {tile:?}", found.len());
+        let &[i, j, k] = found.first().expect("a tile that exercises the shortcut");
+        let corner = layers.position(i, j, k);
+        let (width, height) = (tile.lanes_x as f64, (tile.lanes_y * tile.rows) as f64);
+        let one = GridSpec::from_box(
+            [
+                corner[0],
+                corner[0] + (width - 0.5) * step,
+                corner[1],
+                corner[1] + (height - 0.5) * step,
+                corner[2],
+                corner[2] + 0.5 * step,
+            ],
+            step,
+        )
+        .unwrap();
+        assert_eq!(
+            (one.nx(), one.ny(), one.nz()),
+            (tile.lanes_x, tile.lanes_y * tile.rows, 1)
+        );
+        let expected = compute_map(&mut map, &igus, &one, &options, &NoProgress)
+            .unwrap()
+            .layers;
+        assert!(
+            expected[0].min_unreachable_radius().is_some(),
+            "{expected:?}"
+        );
+        let mut sweeper = SummaryKernel::with_tile(GpuContext::new(None).unwrap(), tile).unwrap();
+        let got = sweeper
+            .evaluate_batch(&[&igus], &one, Default::default(), None)
+            .unwrap()
+            .remove(0);
+        assert_eq!(got, expected, "{tile:?}");
+    }
+}
+
+/// The first samples (i, j, k) of the tiles of `tile`'s shape over `grid` whose four corner
+/// samples pass every leg and that hold a sample failing one (f64 reference):
+/// map_summary.wgsl's `corners_pass` skips such a tile's leg test, so that sample is evaluated
+/// whole and must fold as a leg failure.
+fn tiles_failing_inside(model: &Model, grid: &GridSpec, tile: &TileShape) -> Vec<[u32; 3]> {
+    let leg_bits: u16 = (0..3)
+        .flat_map(|leg| {
+            [REASON_NO_SOLUTION, REASON_BELOW_STROKE, REASON_ABOVE_STROKE]
+                .map(|kind| reason_bit(leg, kind))
+        })
+        .fold(0, |bits, bit| bits | bit);
+    let fails = |i: u32, j: u32, k: u32| {
+        evaluate(model, Point::from_array(grid.position(i, j, k))).reasons & leg_bits != 0
+    };
+    let (width, height) = (tile.lanes_x, tile.lanes_y * tile.rows);
+    let mut found = Vec::new();
+    for k in 0..grid.nz() {
+        for j0 in (0..grid.ny()).step_by(height as usize) {
+            for i0 in (0..grid.nx()).step_by(width as usize) {
+                let (i1, j1) = (
+                    (i0 + width).min(grid.nx()) - 1,
+                    (j0 + height).min(grid.ny()) - 1,
+                );
+                let corners = [(i0, j0), (i1, j0), (i0, j1), (i1, j1)];
+                if corners.iter().any(|&(i, j)| fails(i, j, k)) {
+                    continue;
+                }
+                if (j0..=j1).any(|j| (i0..=i1).any(|i| fails(i, j, k))) {
+                    found.push([i0, j0, k]);
+                }
+            }
+        }
+    }
+    found
 }
 
 /// The kernel counts the samples it evaluated (`deltaspace bench` counts flops from it): on

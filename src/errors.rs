@@ -74,6 +74,7 @@ fn flag_of(parameter: &str) -> Option<&'static str> {
         "tol_dynamics" => "--tol-dynamics",
         "lci" => "--tol-lci",
         "sigma_max" | "sigma_min" => "--tol-sigma",
+        "reach_margin" => "--tol-reach-margin",
         "fk_steps" => "--fk-steps",
         "tol_fk" => "--tol-fk",
         "max_batches" => "--max-batches",
@@ -101,7 +102,7 @@ fn describe(err: &LibraryError) -> String {
             accepted,
         }) => for_flag(parameter, &|flag| format!("{flag} {value}: accepted {accepted}")),
         LibraryError::Map(MapError::Grid(GridError::BadStep { step })) => {
-            format!("--step {step}: the grid step must be a finite length > 0 mm")
+            format!("--step {step}: accepted a grid step in (0, 1e6] mm")
         }
         LibraryError::Map(MapError::Grid(GridError::BadBox { axis, low, high })) => format!(
             "--box: {axis} range [{low}, {high}] is empty, inverted or too large; accepted: {axis}0 < {axis}1 within ±1e6 mm"

@@ -2,13 +2,45 @@
 
 mod common;
 
-/// The runs of `bench --size 16 --repeats 1 --json` with `extra` flags.
+/// The runs of `bench --size 16 --repeats 1 --json` with `extra` flags; its peak memory
+/// stays within its estimate.
 fn bench_runs(extra: &[&str]) -> Vec<serde_json::Value> {
     let mut args = vec!["bench", "--size", "16", "--repeats", "1", "--json"];
     args.extend(extra);
     let stdout = common::ok(&common::deltaspace(&args));
     let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    let memory = &json["memory"];
+    let (peak, estimate) = (
+        memory["peak_rss_mib"].as_f64(),
+        memory["estimated_peak_mib"].as_f64(),
+    );
+    assert!(
+        peak.zip(estimate)
+            .is_some_and(|(peak, estimate)| 0.0 < peak && peak <= estimate),
+        "{memory}"
+    );
     json["runs"].as_array().unwrap().clone()
+}
+
+/// A size whose estimated peak is over --max-memory-mib is refused before any work, naming
+/// the estimate and the largest size that fits.
+#[test]
+fn a_size_over_the_memory_limit_is_refused() {
+    let output = common::deltaspace(&["bench", "--size", "700", "--no-main"]);
+    let err = common::stderr(&output);
+    assert_eq!(output.status.code(), Some(1), "{err}");
+    assert!(err.contains("--size 700 (an estimated peak of"), "{err}");
+    assert!(
+        err.contains("within the 8192 MiB limit of --max-memory-mib"),
+        "{err}"
+    );
+    let output = common::deltaspace(&["bench", "--size", "64", "--max-memory-mib", "1"]);
+    let err = common::stderr(&output);
+    assert_eq!(output.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("accepted none within the 1 MiB limit"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -69,7 +69,12 @@ fn ik_batch_mismatch(output: &str, expected: &[Result<[f64; 3], &str>]) -> Resul
                                 .is_ok_and(|found| (found - q[leg]).abs() <= 1e-9)
                         })
                 }
-                Err(message) => row[5..8].iter().all(String::is_empty) && row[8].contains(message),
+                // Every error names its line (the header is line 1).
+                Err(message) => {
+                    row[5..8].iter().all(String::is_empty)
+                        && row[8].contains(message)
+                        && row[8].starts_with(&format!("line {}: ", i + 2))
+                }
             };
         if !fine {
             return Err(format!("row {i}: {row:?}, expected {want:?}"));

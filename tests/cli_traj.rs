@@ -228,3 +228,45 @@ fn help_documents_the_exit_codes() {
     );
     assert!(run.stdout.contains("--min-lci") && run.stdout.contains("--dt"));
 }
+
+/// The folder's files are one set: a run that fails on the way (here a figure's path is a
+/// folder) replaces none of them, and leaves no temporary.
+#[test]
+fn a_failed_run_replaces_none_of_the_folders_files() {
+    let dir = tempfile::tempdir().unwrap();
+    traj_seed(dir.path(), &["--out", "o"]).assert_exit(0, &[]);
+    let out = dir.path().join("o");
+    let read = |name: &str| std::fs::read(out.join(name)).unwrap();
+    let before = (
+        read("samples.csv"),
+        read("report.json"),
+        read("velocities.png"),
+    );
+    std::fs::remove_file(out.join("path.png")).unwrap();
+    std::fs::create_dir(out.join("path.png")).unwrap();
+    traj_seed(dir.path(), &["--out", "o", "--dt", "0.005"])
+        .assert_exit(1, &["path.png: is a folder"]);
+    assert_eq!(
+        (
+            read("samples.csv"),
+            read("report.json"),
+            read("velocities.png")
+        ),
+        before
+    );
+    let mut names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "forces.png",
+            "path.png",
+            "report.json",
+            "samples.csv",
+            "velocities.png"
+        ]
+    );
+}

@@ -348,7 +348,7 @@ fn files_without_the_geometry_are_refused_naming_the_missing_keys() {
 #[test]
 fn rotary_deltas_and_contradictions_are_refused() {
     let dir = tempfile::tempdir().unwrap();
-    let cases: [(&str, &str, String, &[&str]); 5] = [
+    let cases: [(&str, &str, String, &[&str]); 6] = [
         (
             "--from-klipper",
             "printer.cfg",
@@ -385,11 +385,27 @@ fn rotary_deltas_and_contradictions_are_refused() {
             format!("{MARLIN_EXAMPLE}#define DELTA_RADIUS_TRIM_TOWER {{ 0.1, 0.0, 0.0 }}\n"),
             &["DELTA_RADIUS_TRIM_TOWER differs", "[0.1, 0.0, 0.0]"],
         ),
+        (
+            "--from-marlin",
+            "Configuration.h",
+            format!("{MARLIN_EXAMPLE}#define DELTA_DIAGONAL_ROD 218.5\n"),
+            &[
+                "DELTA_DIAGONAL_ROD is defined twice",
+                "'218.0' on line 3, '218.5'",
+            ],
+        ),
     ];
     for (flag, file, text, needles) in cases {
         std::fs::write(dir.path().join(file), text).unwrap();
         deltaspace(dir.path(), &["robots", flag, file], "").assert_exit(1, needles);
     }
+    // One value written two ways is one value, not a contradiction.
+    let (plain, _) = import(dir.path(), "--from-marlin", "plain.h", MARLIN_EXAMPLE);
+    let twice = format!(
+        "{MARLIN_EXAMPLE}#define DELTA_DIAGONAL_ROD 218\n#define DELTA_TOWER_ANGLE_TRIM {{0,0.0,0}}\n"
+    );
+    let (again, _) = import(dir.path(), "--from-marlin", "twice.h", &twice);
+    assert_eq!(plain.replace("plain.h", "twice.h"), again);
 }
 
 #[test]
@@ -421,6 +437,19 @@ fn windows_editors_continuations_and_overflows() {
     std::fs::write(dir.path().join("huge.cfg"), huge).unwrap();
     let run = deltaspace(dir.path(), &["robots", "--from-klipper", "huge.cfg"], "");
     run.assert_exit(1, &["[stepper_a] arm_length = 1e200", "(0, 1e6] mm"]);
+    // Each tower's top is bounded, not only the lowest one (which sets the base plane).
+    for trim in ["X1e300", "Y1e300", "X-1e300"] {
+        let config = format!("M665 L250 R124 H250\nM666 {trim}\n");
+        std::fs::write(dir.path().join("trim.g"), config).unwrap();
+        let run = deltaspace(dir.path(), &["robots", "--from-reprap", "trim.g"], "");
+        run.assert_exit(
+            1,
+            &[
+                "M665 H + √(L² − R²) + M666",
+                "a carriage top in [-1e6, 1e6] mm",
+            ],
+        );
+    }
     // An [include] is not followed, and the terminal is told.
     let included = format!("{KLIPPER_EXAMPLE}[include macros.cfg]\n");
     std::fs::write(dir.path().join("included.cfg"), included).unwrap();

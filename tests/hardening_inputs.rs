@@ -261,6 +261,202 @@ fn every_value_is_bounded_and_every_message_short() {
     );
 }
 
+// A second hostile review: `map --no-render` took bad figure flags with exit 0, since only
+// drawn figures were checked.
+#[test]
+fn figure_flags_are_checked_without_figures_too() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("m");
+    let out = out.to_str().unwrap();
+    for (flag, value, needle) in [
+        ("--z", "nan", "--z NaN: accepted a finite z"),
+        ("--z", "5000", "outside the grid"),
+        ("--pose", "nan,0,0", "outside the stroke"),
+        ("--azimuth", "nan", "--azimuth NaN"),
+        ("--elevation", "91", "--elevation 91: accepted −90 … 90"),
+        ("--size", "0x0", "--size 0x0: accepted 480x360"),
+        (
+            "--metric",
+            "effort_hold",
+            "effort_hold: accepted a metric this map will have",
+        ),
+    ] {
+        let args = [
+            "map",
+            "--backend",
+            "cpu",
+            "--step",
+            "20",
+            "--no-render",
+            "--out",
+            out,
+        ];
+        refused(deltaspace(&[&args[..], &[flag, value]].concat()), &[needle]);
+        assert!(!dir.path().join("m").exists(), "{flag} {value}");
+    }
+    // accel_max needs an effort limit, which the igus preset has not.
+    refused(
+        deltaspace(&[
+            "map",
+            "--backend",
+            "cpu",
+            "--step",
+            "20",
+            "--no-render",
+            "--accel",
+            "9810",
+            "--metric",
+            "accel_max",
+            "--out",
+            out,
+        ]),
+        &["accel_max needs the robot's [actuators] force_max_n"],
+    );
+    // The flags' good values pass.
+    let good = deltaspace(&[
+        "map",
+        "--backend",
+        "cpu",
+        "--step",
+        "20",
+        "--no-render",
+        "--accel",
+        "9810",
+        "--metric",
+        "effort_hold",
+        "--z",
+        "400",
+        "--out",
+        out,
+    ]);
+    assert_eq!(good.status.code(), Some(0), "{}", stderr(&good));
+}
+
+// The same review: messages that named a flag the user never typed, or a count or bound
+// that could not be read.
+#[test]
+fn each_message_names_what_was_wrong() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("m");
+    let out = out.to_str().unwrap();
+    for (args, needle) in [
+        (
+            vec!["map", "--step", "1e308"],
+            "--step 1e308: accepted a grid step in (0, 1e6] mm",
+        ),
+        (
+            vec!["demo", "--step", "1e9"],
+            "--step 1000000000: accepted a grid step in (0, 1e6]",
+        ),
+        (
+            vec!["map", "--step", "1e-300"],
+            "4.6e302 samples along one axis",
+        ),
+        (
+            vec!["jointmap", "--joint-step", "1e-300"],
+            "more than 1.8e308 joint triples",
+        ),
+        (
+            vec!["check", "--tol-reach-margin", "-1"],
+            "--tol-reach-margin -1",
+        ),
+    ] {
+        let err = stderr(&deltaspace(&[&args[..], &["--out", out]].concat()[..]));
+        let err = if err.contains("unexpected argument '--out'") {
+            stderr(&deltaspace(&args))
+        } else {
+            err
+        };
+        assert!(err.contains(needle), "{args:?}: {needle:?} not in {err}");
+        assert!(!err.contains("--box"), "{args:?}: {err}");
+    }
+    // A plan too long for any --dt names the plan, not --dt.
+    let slow = write(
+        dir.path(),
+        "slow.toml",
+        "planner = \"trapezoid\"\npoints = [[-60, 40, 405], [-40, -90, 405]]\nmode = \"linear\"\n\
+         v_max = 1000\na_max = 1e-9\n",
+    );
+    let err = stderr(&deltaspace(&["traj", "--waypoints", &slow, "--out", out]));
+    assert!(
+        err.contains("raise v_max or a_max") && !err.contains("--dt ="),
+        "{err}"
+    );
+    // A --dt below the shortest step states that step, not 0.000000.
+    let fine = write(
+        dir.path(),
+        "fine.toml",
+        "planner = \"trapezoid\"\npoints = [[-60, 40, 405], [-40, -90, 405]]\nmode = \"linear\"\n\
+         v_max = 1000\na_max = 19620\n",
+    );
+    let err = stderr(&deltaspace(&[
+        "traj",
+        "--waypoints",
+        &fine,
+        "--dt",
+        "1e-9",
+        "--out",
+        out,
+    ]));
+    assert!(
+        err.contains("--dt = 0.000000001") && err.contains("e-8, 0.01] s"),
+        "{err}"
+    );
+    // A saved map's bad field is named as the folder's, not as --step.
+    let map = common::run_cli(
+        dir.path(),
+        &[
+            "map",
+            "--backend",
+            "cpu",
+            "--step",
+            "20",
+            "--no-render",
+            "--out",
+            "m",
+        ],
+        "",
+    );
+    assert_eq!(map.code, Some(0), "{}", map.stderr);
+    let summary = dir.path().join("m/summary.json");
+    let text = std::fs::read_to_string(&summary).unwrap();
+    let text = text.replace("\"step_mm\": 20.0", "\"step_mm\": -1.0");
+    std::fs::write(&summary, text).unwrap();
+    let err = stderr(&deltaspace(&["render", out]));
+    assert!(
+        err.contains("summary.json: box_mm and step_mm do not lay out a grid")
+            && !err.contains("--step"),
+        "{err}"
+    );
+    // A --box off the step's grid is laid out from its first bounds, and the run says so.
+    let boxed = common::run_cli(
+        dir.path(),
+        &[
+            "map",
+            "--backend",
+            "cpu",
+            "--step",
+            "10",
+            "--box=-95,103,-100,100,300,505",
+            "--no-render",
+            "--out",
+            "b",
+        ],
+        "",
+    );
+    boxed.assert_exit(
+        0,
+        &[
+            "the last samples lie on the 10 mm grid",
+            "x1 103 → 95, z1 505 → 500",
+        ],
+    );
+    // An output folder that is a file is named so (the OS said "File exists").
+    let file = write(dir.path(), "file", "");
+    let err = stderr(&deltaspace(&["demo", "--out", &format!("{file}/sub")]));
+    assert!(err.contains("is a file, not a folder"), "{err}");
+}
+
 /// stdout of a run, whatever its exit.
 fn ok_or_stdout(output: &std::process::Output) -> String {
     String::from_utf8_lossy(&output.stdout).into_owned()

@@ -193,7 +193,10 @@ fn refused(args: &[&str], needles: &[&str]) {
 #[test]
 fn bad_steps_and_boxes_are_refused() {
     let cases: [(&[&str], &[&str]); 9] = [
-        (&["--step", "0"], &["--step 0", "> 0"]),
+        (
+            &["--step", "0"],
+            &["--step 0", "accepted a grid step in (0, 1e6] mm"],
+        ),
         (&["--step", "-2"], &["--step -2"]),
         (&["--step", "NaN"], &["--step NaN"]),
         (&["--step", "inf"], &["--step inf"]),

@@ -50,7 +50,7 @@ fn request(out: &std::path::Path, backend: Backend) -> MapRequest {
         roundtrip: false,
         thresholds: Thresholds::default(),
         max_memory_mib: 16 << 10,
-        figures: Some(FigureSettings {
+        figures: FigureSettings {
             metric: Metric::default(),
             z: None,
             pose: PoseRequest::Home,
@@ -59,7 +59,8 @@ fn request(out: &std::path::Path, backend: Backend) -> MapRequest {
                 elevation_deg: 20.0,
                 size: (480, 360),
             },
-        }),
+        },
+        draw: true,
         accel: None,
         payload: None,
         area: None,

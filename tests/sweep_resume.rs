@@ -225,6 +225,12 @@ fn an_edited_row_is_refused_with_what_is_wrong() {
         .unwrap_err()
         .to_string();
     assert!(merged.contains("row_digest"), "{merged}");
+    // It names sweep's flag as sweep's: sweep-merge has no --restart of its own.
+    assert!(
+        merged.contains("rerun that shard with `sweep --shard K/N --restart`"),
+        "{merged}"
+    );
+    assert!(!merged.contains("rerun with --restart"), "{merged}");
     // Untouched, the folder resumes.
     let dir = first_batch(&spec);
     let resumed = run(&spec, &options(dir.path(), Backend::Cpu)).unwrap();

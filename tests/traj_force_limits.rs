@@ -217,3 +217,42 @@ fn the_payload_comes_from_the_flag_the_file_or_the_robot_and_is_checked() {
         traj(dir.path(), &["--waypoints", &file, "--out", "o"]).assert_exit(1, &["`payload_kg`"]);
     }
 }
+
+/// A path that leaves the stroke on a robot with masses (the igus preset has them) still
+/// writes samples.csv and exits 4: the rows where no forces exist have the header's width,
+/// their effort and force cells empty.
+#[test]
+fn unreachable_rows_leave_the_force_cells_empty() {
+    let dir = tempfile::tempdir().unwrap();
+    let waypoints = write(
+        dir.path(),
+        "up.toml",
+        "planner = \"trapezoid\"\npoints = [[0, 0, 405], [0, 0, 340]]\nmode = \"linear\"\n\
+         v_max = 1000\na_max = 19620\n",
+    );
+    let run = traj(dir.path(), &["--waypoints", &waypoints, "--out", "o"]);
+    assert_eq!(run.code, Some(4), "{}{}", run.stdout, run.stderr);
+    let csv = Csv::read(&dir.path().join("o/samples.csv"));
+    let force = ["F1", "F2", "F3", "leg1", "leg2", "leg3", "power_w"];
+    let (mut reachable, mut unreachable) = (0, 0);
+    for row in &csv.rows {
+        assert_eq!(row.len(), csv.header.len(), "{row:?}");
+        if csv.get(row, "reachable") == Some(1.0) {
+            reachable += 1;
+            assert!(
+                force.iter().all(|name| csv.get(row, name).is_some()),
+                "{row:?}"
+            );
+        } else {
+            unreachable += 1;
+            assert!(
+                force.iter().all(|name| row[csv.column(name)].is_empty()),
+                "{row:?}"
+            );
+        }
+    }
+    assert!(
+        reachable > 0 && unreachable > 0,
+        "{reachable} / {unreachable}"
+    );
+}

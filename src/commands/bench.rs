@@ -29,6 +29,10 @@ pub struct BenchArgs {
     /// end to end in a child process, phase by phase).
     #[arg(long)]
     pub no_main: bool,
+    /// Refuse a --size whose estimated peak host memory is over this (MiB): about 160 bytes a
+    /// sample and 256 MiB for the process (PERFORMANCE.md).
+    #[arg(long, default_value_t = 8192)]
+    pub max_memory_mib: u64,
     #[arg(long)]
     pub json: bool,
 }
@@ -49,6 +53,39 @@ fn keep_freed_memory() {
     }
 }
 
+/// Refuses, before any work, a `--size` whose estimated peak is over `limit_mib`, naming the
+/// largest size that fits.
+fn check_memory(size: u32, limit_mib: u64) -> Result<(), CommandError> {
+    let limit = limit_mib.saturating_mul(1 << 20);
+    let needed = bench::estimated_peak_bytes(size)?;
+    if needed <= limit {
+        return Ok(());
+    }
+    // The estimate grows with the size: the largest that fits, by bisection.
+    let (mut fits, mut over) = (1, size);
+    while over - fits > 1 {
+        let mid = (fits + over) / 2;
+        if bench::estimated_peak_bytes(mid)? <= limit {
+            fits = mid;
+        } else {
+            over = mid;
+        }
+    }
+    let accepted = if fits >= 2 {
+        format!("2 ≤ N ≤ {fits} within the {limit_mib} MiB limit of --max-memory-mib")
+    } else {
+        format!("none within the {limit_mib} MiB limit of --max-memory-mib")
+    };
+    Err(CommandError::flag(
+        "--size",
+        format!(
+            "{size} (an estimated peak of {} MiB of host memory)",
+            needed.div_ceil(1 << 20)
+        ),
+        accepted,
+    ))
+}
+
 pub fn run(args: BenchArgs) -> Result<ExitCode, CommandError> {
     if !(2..=2048).contains(&args.size) {
         return Err(CommandError::flag("--size", args.size, "2 ≤ N ≤ 2048"));
@@ -56,6 +93,7 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CommandError> {
     if !(1..=100).contains(&args.repeats) {
         return Err(CommandError::flag("--repeats", args.repeats, "1 ≤ R ≤ 100"));
     }
+    check_memory(args.size, args.max_memory_mib)?;
     keep_freed_memory();
     // On a terminal, and not under --json, a bar counts the rows, then the main runs.
     let bar = Bar::new(!args.json);
@@ -68,9 +106,13 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CommandError> {
         }
     }
     let step = grid.step;
+    // This process's peak (the main row's map runs in a child of its own) and the estimate.
+    let peak_mib = deltaspace_map::peak_rss_mib();
+    let estimated_mib = bench::estimated_peak_bytes(args.size)? as f64 / (1u64 << 20) as f64;
     if args.json {
         print_json(&json!({
             "grid": { "dims": grid.dims, "step_mm": step },
+            "memory": { "peak_rss_mib": peak_mib, "estimated_peak_mib": estimated_mib },
             "rotary_grid": {
                 "robot": bench::ROTARY_PRESET,
                 "dims": rotary_grid.dims,
@@ -169,6 +211,9 @@ pub fn run(args: BenchArgs) -> Result<ExitCode, CommandError> {
             println!("{:21} phases: {}", "", phases.join(", "));
         }
     }
+    if let Some(peak) = peak_mib {
+        println!("memory: peak {peak:.0} MiB resident (estimated: {estimated_mib:.0} MiB)");
+    }
     Ok(ExitCode::SUCCESS)
 }
 
@@ -223,7 +268,7 @@ fn main_runs(repeats: usize, progress: &dyn Progress) -> Result<bench::BenchRun,
                     .to_string(),
             ));
         }
-        let summary = deltaspace_map::load_map_folder(&out)?.summary;
+        let summary = deltaspace_map::load_map_summary(&out)?;
         if run == 0 && !drew_figures(&out) {
             // An adapter that computes but cannot draw (llvmpipe at 512 bits): the row then
             // times the map without its figures, and says so.

@@ -148,11 +148,8 @@ fn parse_firmware(text: &str) -> Result<Firmware, String> {
 }
 
 pub fn run(args: MapArgs) -> Result<ExitCode, CommandError> {
-    let figures = if args.no_render {
-        None
-    } else {
-        Some(args.render.settings()?)
-    };
+    // Every figure flag is checked, drawn or not (--no-render).
+    let figures = args.render.settings()?;
     let request = MapRequest {
         robot: args.robot.robot.clone(),
         step: args.robot.step_or_default(args.step)?,
@@ -169,6 +166,7 @@ pub fn run(args: MapArgs) -> Result<ExitCode, CommandError> {
         },
         max_memory_mib: args.max_memory_mib,
         figures,
+        draw: !args.no_render,
         accel: args.accel,
         payload: args.payload,
         area: deltaspace_map::area::AreaRequest::from_flags(args.area.as_deref(), args.area_fit)?,

@@ -48,6 +48,32 @@ fn sweep_family(model: &Model) -> Result<Vec<Model>, GeometryError> {
         .collect()
 }
 
+/// Host memory per sample of the bench at its peak, bytes: 135 were measured (peak RSS less
+/// the process's at `--size 60`, at `--size 180` and `300`), from the GPU full-map rows (the
+/// host arrays, and the device's records and staging buffers, which llvmpipe keeps in host
+/// memory) and the decode and memcpy rows' buffers; the estimate takes 160.
+pub const PEAK_BYTES_PER_SAMPLE: u64 = 160;
+
+/// Host memory of the bench beside its samples, bytes: the process, the adapters' drivers and
+/// compiled kernels (about 200 MiB were measured at `--size 60`).
+pub const BASE_BYTES: u64 = 256 << 20;
+
+/// The bench's igus grid: about `size`³ samples over the preset's default box.
+pub fn igus_grid(size: u32) -> Result<GridSpec, Error> {
+    let model = Model::new(&Geometry::igus_delta_360())?;
+    let coarse = snapped_default_box(&model, 1.0);
+    let step = step_for_samples(&coarse, (size as u64).pow(3));
+    Ok(GridSpec::from_box(snapped_default_box(&model, step), step)?)
+}
+
+/// The estimated peak host memory of `deltaspace bench --size size`, bytes.
+pub fn estimated_peak_bytes(size: u32) -> Result<u64, Error> {
+    let samples = igus_grid(size)?.len();
+    Ok(samples
+        .saturating_mul(PEAK_BYTES_PER_SAMPLE)
+        .saturating_add(BASE_BYTES))
+}
+
 /// Every run of `deltaspace bench` on about `size`³ samples of the igus preset's default
 /// box, with a summary_accel run at `accel` mm/s² (igus masses) when given, and the
 /// rotary_summary run on about as many samples of the irb360-class preset's; returns the
@@ -61,9 +87,7 @@ pub fn run_igus(
     let geometry = Geometry::igus_delta_360();
     let model = Model::new(&geometry)?;
     let dynamics = map_dynamics(&geometry, accel, None, MAP_DYNAMICS_NAMES)?;
-    let coarse = snapped_default_box(&model, 1.0);
-    let step = step_for_samples(&coarse, (size as u64).pow(3));
-    let grid = GridSpec::from_box(snapped_default_box(&model, step), step)?;
+    let grid = igus_grid(size)?;
     let (rotary_model, rotary_grid) = bench_rotary::rotary_case(grid.len())?;
     let rotary = (&rotary_model, &rotary_grid);
     let runs = run(

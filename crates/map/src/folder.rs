@@ -167,8 +167,8 @@ pub fn grid_frame(grid: &GridSpec) -> GridFrame {
     }
 }
 
-/// Loads the map folder `dir`.
-pub fn load(dir: &Path) -> Result<SavedMap, Error> {
+/// The summary.json of the map folder `dir` alone (no arrays read).
+pub fn load_summary(dir: &Path) -> Result<Summary, Error> {
     let summary_path = dir.join("summary.json");
     let origin = summary_path.display().to_string();
     let text = read_capped(&summary_path, TOML_CAP, "map summary").map_err(|err| {
@@ -177,9 +177,21 @@ pub fn load(dir: &Path) -> Result<SavedMap, Error> {
             format!("{err}; expected a folder written by `deltaspace map --out DIR`"),
         )
     })?;
-    let summary: Summary = serde_json::from_str(&text).map_err(|err| Error::input(&origin, err))?;
+    serde_json::from_str(&text).map_err(|err| Error::input(&origin, err))
+}
+
+/// Loads the map folder `dir`.
+pub fn load(dir: &Path) -> Result<SavedMap, Error> {
+    let summary = load_summary(dir)?;
+    let origin = dir.join("summary.json").display().to_string();
     let dims = summary.dims;
-    let grid = GridSpec::from_box(summary.box_mm, summary.step_mm)?;
+    // The folder's own fields, not flags the user typed.
+    let grid = GridSpec::from_box(summary.box_mm, summary.step_mm).map_err(|err| {
+        Error::input(
+            &origin,
+            format!("box_mm and step_mm do not lay out a grid: {err}"),
+        )
+    })?;
     if grid.dims != dims {
         return Err(Error::input(
             &origin,

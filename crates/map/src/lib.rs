@@ -47,7 +47,10 @@ pub use evaluator::{
     MAP_SAMPLE_BYTES,
 };
 pub use folder::write_summary as write_map_summary;
-pub use folder::{grid_frame, load as load_map_folder, write as write_map_folder, SavedMap};
+pub use folder::{
+    grid_frame, load as load_map_folder, load_summary as load_map_summary,
+    write as write_map_folder, SavedMap,
+};
 pub use folder::{owns as map_folder_owns, FIGURES as MAP_FIGURES};
 pub use output::{remove_stale_partials, write_atomic, write_bytes_atomic, WriteError};
 pub use phases::{PhaseClock, PhaseTime};

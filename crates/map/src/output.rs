@@ -139,6 +139,26 @@ pub(crate) fn follow_dangling(path: &Path) -> std::io::Result<PathBuf> {
 }
 
 /// The folder `path` sits in (`.` for a bare name).
+/// `std::fs::create_dir_all(dir)`, saying so where `dir` or a folder above it is a file
+/// (the OS says only "File exists" or "Not a directory").
+pub(crate) fn create_folder(dir: &Path) -> std::io::Result<()> {
+    if let Some(file) = dir
+        .ancestors()
+        .find(|path| std::fs::metadata(path).is_ok_and(|meta| !meta.is_dir()))
+    {
+        let message = if file == dir {
+            "a file, not a folder".to_string()
+        } else {
+            format!("{} is a file, not a folder", file.display())
+        };
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::AlreadyExists,
+            message,
+        ));
+    }
+    std::fs::create_dir_all(dir)
+}
+
 pub(crate) fn parent_of(path: &Path) -> &Path {
     match path.parent() {
         Some(parent) if !parent.as_os_str().is_empty() => parent,
@@ -161,7 +181,8 @@ fn write_in_place(
     writer.flush().map_err(|err| WriteError::new(display, err))
 }
 
-/// Writes a temporary beside the regular file (or free name) `target` and renames it over.
+/// Writes a temporary beside the regular file (or free name) `target` and renames it over,
+/// or, while a [`FileSet`] is open on this thread, leaves the rename to its commit.
 fn replace(
     target: &Path,
     permissions: Option<std::fs::Permissions>,
@@ -176,7 +197,92 @@ fn replace(
             .flush()
             .map_err(|err| WriteError::new(display, err))?;
     }
-    persist(temp, target, permissions).map_err(|err| WriteError::new(display, err))
+    let staged = Staged {
+        temp,
+        target: target.to_path_buf(),
+        permissions,
+        display: display.to_string(),
+    };
+    // Kept by the open set, or renamed now.
+    let unkept = OPEN_SET.with(|set| match set.borrow_mut().as_mut() {
+        Some(files) => {
+            files.push(staged);
+            None
+        }
+        None => Some(staged),
+    });
+    unkept.map_or(Ok(()), Staged::persist)
+}
+
+/// A whole temporary and the file it is to replace.
+struct Staged {
+    temp: tempfile::NamedTempFile,
+    target: PathBuf,
+    permissions: Option<std::fs::Permissions>,
+    display: String,
+}
+
+impl Staged {
+    fn persist(self) -> Result<(), WriteError> {
+        persist(self.temp, &self.target, self.permissions)
+            .map_err(|err| WriteError::new(&self.display, err))
+    }
+}
+
+thread_local! {
+    /// The files of the [`FileSet`] open on this thread, whole and waiting for its commit.
+    static OPEN_SET: std::cell::RefCell<Option<Vec<Staged>>> = const { std::cell::RefCell::new(None) };
+}
+
+/// Output files replaced as one set (a command's folder of results, e.g. `traj`'s).
+///
+/// While a set is open on a thread, [`write_atomic`] there writes each file to its temporary
+/// as always but renames none; [`FileSet::commit`] renames them all, one after another, once
+/// every one is whole. A set dropped before its commit (a failure on the way) removes its
+/// temporaries, so the files it would have replaced stay as they were: never some new and
+/// some old. Devices, FIFOs and sockets are streams and are written at once. A set opened
+/// while another is open on the thread joins it: the outer one commits.
+pub(crate) struct FileSet {
+    outer: bool,
+    // Bound to its thread, as its files are.
+    _thread: std::marker::PhantomData<*const ()>,
+}
+
+impl FileSet {
+    pub(crate) fn open() -> FileSet {
+        let outer = OPEN_SET.with(|set| {
+            let mut set = set.borrow_mut();
+            let outer = set.is_none();
+            if outer {
+                *set = Some(Vec::new());
+            }
+            outer
+        });
+        FileSet {
+            outer,
+            _thread: std::marker::PhantomData,
+        }
+    }
+
+    /// Renames every file of the set into place, in the order they were written.
+    pub(crate) fn commit(self) -> Result<(), WriteError> {
+        if !self.outer {
+            return Ok(());
+        }
+        let files = OPEN_SET
+            .with(|set| set.borrow_mut().take())
+            .unwrap_or_default();
+        files.into_iter().try_for_each(Staged::persist)
+    }
+}
+
+impl Drop for FileSet {
+    fn drop(&mut self) {
+        if self.outer {
+            // Uncommitted: the temporaries go (NamedTempFile removes itself).
+            OPEN_SET.with(|set| set.borrow_mut().take());
+        }
+    }
 }
 
 /// An empty temporary in the folder of `target`, named as this process's
@@ -294,6 +400,54 @@ mod tests {
         remove_stale_partials(dir.path());
         assert!(!dead_file.exists() && !dead_dir.exists());
         assert!(live.exists() && legacy.exists());
+    }
+
+    /// A file set renames its files only at its commit; dropped before, it leaves the old
+    /// files and no temporary; a set opened inside another joins it.
+    #[test]
+    fn a_file_set_replaces_all_of_its_files_or_none() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+        write_bytes_atomic(&a, b"old a").unwrap();
+        write_bytes_atomic(&b, b"old b").unwrap();
+        let listing = || -> Vec<String> {
+            let mut names: Vec<String> = std::fs::read_dir(dir.path())
+                .unwrap()
+                .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect();
+            names.sort();
+            names
+        };
+        {
+            let _set = FileSet::open();
+            write_bytes_atomic(&a, b"new a").unwrap();
+            assert_eq!(
+                std::fs::read(&a).unwrap(),
+                b"old a",
+                "renamed before the commit"
+            );
+            // b fails: the set is dropped uncommitted.
+            assert!(write_bytes_atomic(dir.path(), b"x").is_err());
+        }
+        assert_eq!(std::fs::read(&a).unwrap(), b"old a");
+        assert_eq!(listing(), ["a", "b"], "a temporary was left");
+        let set = FileSet::open();
+        write_bytes_atomic(&a, b"new a").unwrap();
+        let inner = FileSet::open();
+        write_bytes_atomic(&b, b"new b").unwrap();
+        inner.commit().unwrap();
+        assert_eq!(
+            std::fs::read(&b).unwrap(),
+            b"old b",
+            "the inner set committed"
+        );
+        set.commit().unwrap();
+        assert_eq!(std::fs::read(&a).unwrap(), b"new a");
+        assert_eq!(std::fs::read(&b).unwrap(), b"new b");
+        assert_eq!(listing(), ["a", "b"]);
+        // With no set open, a write is renamed at once.
+        write_bytes_atomic(&a, b"at once").unwrap();
+        assert_eq!(std::fs::read(&a).unwrap(), b"at once");
     }
 
     #[test]

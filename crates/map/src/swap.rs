@@ -46,7 +46,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU32, Ordering};
 
 use crate::folder::owns;
-use crate::output::{follow_dangling, is_temporary, parent_of, temp_prefix};
+use crate::output::{follow_dangling, is_temporary, parent_of, temp_prefix, FileSet};
 use crate::{remove_stale_partials, write_bytes_atomic, Error};
 
 /// The file that marks a folder as deltaspace's own: a map run may replace it.
@@ -209,13 +209,25 @@ fn is_marked(dir: &Path) -> bool {
 
 /// A folder a command writes inside of, in the folder `holder` that a map may replace:
 /// created with its parents, `holder` locked (see the module's rules) and marked when this
-/// run created it. Dropped without [`finish`](InsideFolder::finish), it removes the folders
-/// it created.
-#[derive(Debug)]
+/// run created it. The files the command writes on this thread until
+/// [`finish`](InsideFolder::finish) are one [`FileSet`]: finish renames them all into place,
+/// and a run that fails on the way replaces none of them. Dropped without finish, it also
+/// removes the folders it created.
 pub struct InsideFolder {
+    // Dropped first: an unfinished run's temporaries go before its folders.
+    files: Option<FileSet>,
     dirs: NewDirs,
     holder_dirs: NewDirs,
     _lock: FolderLock,
+}
+
+impl std::fmt::Debug for InsideFolder {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("InsideFolder")
+            .field("dirs", &self.dirs)
+            .field("holder_dirs", &self.holder_dirs)
+            .finish_non_exhaustive()
+    }
 }
 
 impl InsideFolder {
@@ -236,16 +248,21 @@ impl InsideFolder {
         }
         let dirs = NewDirs::create(dir)?;
         Ok(InsideFolder {
+            files: Some(FileSet::open()),
             dirs,
             holder_dirs,
             _lock: lock,
         })
     }
 
-    /// The outputs are written: keep the folders, release the lock.
-    pub fn finish(mut self) {
+    /// The outputs are written: rename them into place, keep the folders, release the lock.
+    pub fn finish(mut self) -> Result<(), Error> {
+        if let Some(files) = self.files.take() {
+            files.commit()?;
+        }
         self.dirs.keep();
         self.holder_dirs.keep();
+        Ok(())
     }
 }
 

@@ -161,7 +161,7 @@ pub enum DynamicsError {
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
 pub enum GridError {
-    #[error("step = {step}: the grid step must be a finite length > 0 mm")]
+    #[error("step = {step}: accepted a grid step in (0, 1e6] mm")]
     BadStep { step: f64 },
     #[error("box: {axis} range [{low}, {high}] is empty, inverted or too large; accepted: {axis}0 < {axis}1 within ±1e6 mm")]
     BadBox {
@@ -169,12 +169,24 @@ pub enum GridError {
         low: f64,
         high: f64,
     },
-    #[error("{count} {what} exceeds the limit of {limit}; use a coarser step or a smaller box")]
+    #[error("{} {what} exceeds the limit of {limit}; use a coarser step or a smaller box", count_text(*count))]
     TooManySamples {
         what: &'static str,
-        count: u64,
+        /// A float: the count asked for can be far beyond any integer type.
+        count: f64,
         limit: u64,
     },
+}
+
+/// A count, exact up to 10¹⁵, else as 5.0e302 (or beyond what a float holds).
+fn count_text(count: f64) -> String {
+    if count < 1e15 {
+        format!("{count:.0}")
+    } else if count.is_finite() {
+        format!("{count:.1e}")
+    } else {
+        format!("more than {:.1e}", f64::MAX)
+    }
 }
 
 impl From<RotaryIkError> for IkError {

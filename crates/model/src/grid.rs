@@ -40,7 +40,7 @@ impl GridSpec {
             if count > u32::MAX as f64 {
                 return Err(GridError::TooManySamples {
                     what: "samples along one axis",
-                    count: count as u64,
+                    count,
                     limit: u32::MAX as u64,
                 });
             }
@@ -54,7 +54,7 @@ impl GridSpec {
         if grid.layer_len() > MAX_LAYER_SAMPLES {
             return Err(GridError::TooManySamples {
                 what: "samples in one z layer",
-                count: grid.layer_len(),
+                count: grid.layer_len() as f64,
                 limit: MAX_LAYER_SAMPLES,
             });
         }
@@ -121,9 +121,10 @@ impl GridSpec {
     }
 }
 
-/// `step` if it is a grid step (finite and > 0 mm): the one place that rule lives.
+/// `step` if it is a grid step (in (0, 1e6] mm, as box bounds are): the one place that rule
+/// lives.
 pub fn check_step(step: f64) -> Result<f64, GridError> {
-    if step.is_finite() && step > 0.0 {
+    if step.is_finite() && step > 0.0 && step <= MAX_LENGTH_MM {
         Ok(step)
     } else {
         Err(GridError::BadStep { step })

@@ -71,7 +71,7 @@ fn defines(text: &str, origin: &str) -> Result<Defines, Error> {
             .map_or((body, ""), |(name, value)| (name, value.trim()));
         let line_number = index + 1;
         if let Some((previous, at)) = defines.get(name) {
-            if previous != value {
+            if !same_value(previous, value) {
                 return Err(Error::input(
                     origin,
                     format!(
@@ -85,6 +85,23 @@ fn defines(text: &str, origin: &str) -> Result<Defines, Error> {
         defines.insert(name.to_string(), (value.to_string(), line_number));
     }
     Ok(defines)
+}
+
+/// Whether two define values are the same: the same text, or the same numbers however
+/// written (`250` and `250.0`, `{ 0, 0, 0 }` and `{0.0,0,0}`).
+fn same_value(a: &str, b: &str) -> bool {
+    let numbers = |text: &str| -> Option<Vec<f64>> {
+        let inner = text.trim();
+        let inner = inner
+            .strip_prefix('{')
+            .and_then(|rest| rest.strip_suffix('}'))
+            .unwrap_or(inner);
+        inner
+            .split(',')
+            .map(|part| part.trim().parse::<f64>().ok())
+            .collect()
+    };
+    a == b || numbers(a).is_some_and(|x| numbers(b).is_some_and(|y| x == y))
 }
 
 /// A define's number, following a define that names another (`Z_MAX_POS MANUAL_Z_HOME_POS`).

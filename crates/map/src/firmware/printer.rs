@@ -142,14 +142,19 @@ impl PrinterDelta {
                 &format!("a height in [-{max:e}, {max:e}] mm"),
             ));
         }
-        let top = self.top_mm();
-        if !(top.is_finite() && top.abs() <= max) {
+        // Every tower's top, not only the lowest (h_top): the header prints them all.
+        if let Some(top) = self
+            .carriage_top_mm
+            .into_iter()
+            .find(|top| !(top.is_finite() && top.abs() <= max))
+        {
             return Err(bad(
                 names.top,
                 top,
                 &format!("a carriage top in [-{max:e}, {max:e}] mm above the bed"),
             ));
         }
+        let top = self.top_mm();
         if top <= self.z_min_mm {
             return Err(bad(
                 names.top,

@@ -523,7 +523,9 @@ impl Batch<'_> {
                 None => None,
             };
         }
+        // Every error cell names its line, the computation's as the parser's.
         (self.spec.convert)(&values.inputs, &values.optional, &mut values.outputs)
+            .map_err(|why| format!("line {number}: {why}"))
     }
 
     /// The input cells of a row: its fields, padded or cut to the header's columns.

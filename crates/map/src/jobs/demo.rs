@@ -99,7 +99,8 @@ pub fn run_demo(
         summary: &summary,
         model: &model,
     };
-    std::fs::create_dir_all(&request.out).map_err(|err| Error::io(request.out.display(), err))?;
+    crate::output::create_folder(&request.out)
+        .map_err(|err| Error::io(request.out.display(), err))?;
     log(format!(
         "map: {} samples on {} in {:.2} s",
         summary.samples, summary.adapter, summary.seconds

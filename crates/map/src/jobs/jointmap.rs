@@ -82,7 +82,7 @@ pub fn run_jointmap(
         memory_limit_bytes,
     )?;
     write_outputs(&out, &routes)?;
-    folder.finish();
+    folder.finish()?;
     Ok(JointMapOutcome {
         summary: routes.summary,
         out,

@@ -6,8 +6,9 @@ use deltaspace_model::{check_step, snapped_default_box, BoxMm, GridSpec, Model, 
 
 use super::file_safe;
 use super::forces::{map_dynamics, MAP_DYNAMICS_NAMES};
+use crate::contract::dynamics_index;
 use crate::export::ArrayFiles;
-use crate::figures::{resolve_pose, xy_layers, FigureSettings, MapToDraw};
+use crate::figures::{resolve_pose, xy_layers, FigureSettings, MapToDraw, Metric};
 use crate::folder::grid_frame;
 use crate::mesh::{write_meshes, MeshRequest};
 use crate::{
@@ -38,8 +39,10 @@ pub struct MapRequest {
     pub thresholds: Thresholds,
     /// Refuse a full map whose arrays need more host memory than this.
     pub max_memory_mib: u64,
-    /// The figures to draw; `None`: none.
-    pub figures: Option<FigureSettings>,
+    /// The figures' settings, checked before any work whether or not they are drawn.
+    pub figures: FigureSettings,
+    /// Draw the figures (`--no-render` clears it).
+    pub draw: bool,
     /// `--accel`: the dynamics arrays and extremes for accelerations up to this, mm/s².
     pub accel: Option<f64>,
     /// `--payload`, kg, over the robot's `[masses] payload_kg` (only with `accel`).
@@ -168,23 +171,59 @@ pub fn run_map(
     let diameter = request.cylinder_diameter.or(geometry
         .preset_facts()
         .and_then(|facts| facts.advertised_working_diameter_mm));
-    // Figure options fail before any work: a bad pose, or a z off the grid.
-    if let Some(settings) = &request.figures {
-        resolve_pose(&model, settings.pose, "pose")?;
-        if let Some(z) = settings.z {
-            let (top, bottom) = (grid.layer_z(0), grid.layer_z(grid.nz() - 1));
-            if !(top - 0.5 * grid.step..=bottom + 0.5 * grid.step).contains(&z) {
-                return Err(Error::input(
-                    "z",
-                    format!("{z} mm is outside the grid: accepted {top} … {bottom} mm"),
-                ));
+    // Figure options fail before any work, drawn or not: a bad pose, a z off the grid, or a
+    // metric the map will not have.
+    let settings = &request.figures;
+    resolve_pose(&model, settings.pose, "pose")?;
+    if let Some(z) = settings.z {
+        let (top, bottom) = (grid.layer_z(0), grid.layer_z(grid.nz() - 1));
+        if !(top - 0.5 * grid.step..=bottom + 0.5 * grid.step).contains(&z) {
+            return Err(Error::input(
+                "z",
+                format!("{z} mm is outside the grid: accepted {top} … {bottom} mm"),
+            ));
+        }
+    }
+    if let Metric::Dynamics(index) = settings.metric {
+        let why = match &dynamics {
+            None => Some("the dynamics arrays need map --accel"),
+            Some(d) if d.effort_max.is_none() && index == dynamics_index("accel_max") => {
+                Some("accel_max needs the robot's [actuators] force_max_n")
             }
+            Some(_) => None,
+        };
+        if let Some(why) = why {
+            return Err(Error::input(
+                "metric",
+                format!(
+                    "{}: accepted a metric this map will have ({why})",
+                    settings.metric.name()
+                ),
+            ));
         }
     }
     // From here until the swap no other run writes `out`; a failure removes what it made.
     let folder = MapFolder::open(&out)?;
     clock.mark("set-up");
     let mut notes = Vec::new();
+    // A --box whose far bounds are off the step's grid: say where its last samples lie.
+    if let Some(bounds) = request.bounds {
+        let last = grid.bounds();
+        let moved: Vec<String> = (0..3)
+            .filter(|&axis| (bounds[2 * axis + 1] - last[2 * axis + 1]).abs() > 1e-9 * grid.step)
+            .map(|axis| {
+                let name = ["x1", "y1", "z1"][axis];
+                format!("{name} {} → {}", bounds[2 * axis + 1], last[2 * axis + 1])
+            })
+            .collect();
+        if !moved.is_empty() {
+            notes.push(format!(
+                "--box: the last samples lie on the {} mm grid from x0, y0, z0: {}",
+                grid.step,
+                moved.join(", ")
+            ));
+        }
+    }
     let chosen = choose(request.backend, request.adapter.as_deref(), accelerator)?;
     if let Some(err) = &chosen.fallback {
         notes.push(format!("{err}"));
@@ -198,8 +237,8 @@ pub fn run_map(
         dynamics,
     };
     // The figures' renderer opens before the estimate, so that its device counts in it.
-    let drawing = match (&request.figures, full) {
-        (Some(settings), true) => Some((
+    let drawing = match (request.draw, full) {
+        (true, true) => Some((
             settings,
             match &chosen.device {
                 Some(device) => device.renderer(),
@@ -207,13 +246,13 @@ pub fn run_map(
                     .and_then(|gpu| gpu.gpu()?.renderer()),
             },
         )),
-        (Some(_), false) => {
+        (true, false) => {
             notes.push(
                 "figures skipped: a summary-only map has no per-sample arrays to draw".into(),
             );
             None
         }
-        (None, _) => None,
+        (false, _) => None,
     };
     let mut evaluator = chosen.evaluator()?;
     let figure_bytes = match &drawing {

@@ -77,7 +77,7 @@ pub fn render_folder(
         Some(out) if !into_dir => {
             let folder = InsideFolder::open(out, out, LockMode::Exclusive)?;
             let written = renderer.map_figures(out, map, settings, progress)?;
-            folder.finish();
+            folder.finish()?;
             Ok(written.paths)
         }
         _ => Ok(renderer.map_figures(dir, map, settings, progress)?.paths),
@@ -113,7 +113,7 @@ pub fn draw_pose(
     let holder = parent_of(&path);
     let folder = InsideFolder::open(holder, holder, LockMode::Shared)?;
     renderer.pose_figure(&path, &model, &pose, view)?;
-    folder.finish();
+    folder.finish()?;
     Ok(PoseOutcome {
         geometry,
         pose,

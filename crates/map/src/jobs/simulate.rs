@@ -179,7 +179,7 @@ pub fn run_simulate(
         .collect();
     let json = serde_json::to_string_pretty(&report).expect("the report is plain data");
     write_bytes_atomic(&report_path, format!("{json}\n").as_bytes())?;
-    folder.finish();
+    folder.finish()?;
     Ok(SimulateOutcome { report, json })
 }
 

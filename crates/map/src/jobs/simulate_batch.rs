@@ -398,7 +398,7 @@ pub fn run_simulate_batch(
     };
     let json = serde_json::to_string_pretty(&summary).expect("plain data");
     write_bytes_atomic(&json_path, format!("{json}\n").as_bytes())?;
-    folder.finish();
+    folder.finish()?;
     Ok(BatchOutcome {
         clean: saturated_runs == 0 && stopped_runs == 0,
         summary,

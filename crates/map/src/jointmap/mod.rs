@@ -38,7 +38,7 @@ pub fn joint_grid(model: &Model, n: u32) -> Result<JointGrid, MapError> {
     if (n as u64).pow(3) > MAX_TRIPLES {
         return Err(MapError::Grid(GridError::TooManySamples {
             what: "joint triples",
-            count: (n as u64).pow(3),
+            count: (n as f64).powi(3),
             limit: MAX_TRIPLES,
         }));
     }
@@ -73,7 +73,7 @@ pub fn joint_grid_with_step(model: &Model, step: f64) -> Result<JointGrid, MapEr
     if cells + 1.0 > 2048.0 {
         return Err(MapError::Grid(GridError::TooManySamples {
             what: "joint triples",
-            count: ((cells + 1.0) as u64).pow(3),
+            count: (cells + 1.0).powi(3),
             limit: MAX_TRIPLES,
         }));
     }

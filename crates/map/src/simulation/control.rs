@@ -397,7 +397,11 @@ impl ControlSpec {
             return Err(error(
                 "sample_dt_s",
                 self.sample_dt_s,
-                &format!("a whole multiple of the control period {period} s"),
+                &format!(
+                    "a whole multiple of the control period {period} s, from 1 to 1e6 periods \
+                     ({period} … {} s)",
+                    1e6 * period
+                ),
             ));
         }
         Ok(())

@@ -102,7 +102,15 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, SweepError> {
     let mut rows = Vec::with_capacity(first.designs as usize);
     for (dir, state) in &shards {
         let path = dir.join(RESULTS);
-        let loaded = results::read(&path, spec)?;
+        // A shard's results that cannot be resumed cannot be merged either: its own run must
+        // be redone (the reader's advice, --restart, is the sweep's flag, not this command's).
+        let loaded = results::read(&path, spec).map_err(|err| match err {
+            SweepError::Resume { dir, message } => fail(format!(
+                "{dir}: {message}; rerun that shard with `sweep --shard K/N --restart` into its \
+                 folder"
+            )),
+            other => other,
+        })?;
         let expected = state.shard.size(state.designs);
         let incomplete = || {
             fail(format!(
@@ -139,7 +147,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, SweepError> {
         }
         rows.extend(loaded.rows);
     }
-    std::fs::create_dir_all(out).map_err(|err| SweepError::write(out, err))?;
+    crate::output::create_folder(out).map_err(|err| SweepError::write(out, err))?;
     let mut adapters: Vec<String> = shards.iter().map(|(_, s)| s.adapter.clone()).collect();
     adapters.sort();
     adapters.dedup();

@@ -148,7 +148,7 @@ pub fn run(
         dir: dir.display().to_string(),
         message,
     };
-    std::fs::create_dir_all(dir).map_err(|err| SweepError::write(dir, err))?;
+    crate::output::create_folder(dir).map_err(|err| SweepError::write(dir, err))?;
     if options.restart {
         for file in owned_files(dir) {
             match std::fs::remove_file(&file) {

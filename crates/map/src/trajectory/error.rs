@@ -90,6 +90,17 @@ pub enum TrajectoryError {
         point: [f64; 3],
         error: IkError,
     },
+    #[error(
+        "the planned trajectory lasts {duration:.3} s, more than the {limit_s:.0} s that \
+         {samples} samples cover at the coarsest --dt ({dt} s): raise v_max or a_max (or \
+         j_max), or shorten the dwells, in the waypoint file"
+    )]
+    TooLong {
+        duration: f64,
+        limit_s: f64,
+        samples: usize,
+        dt: f64,
+    },
     #[error("{option} = {value} is out of range: accepted {accepted}")]
     BadOption {
         option: String,

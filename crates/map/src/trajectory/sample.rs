@@ -112,6 +112,17 @@ pub fn sample_times(duration: f64, dt: f64) -> Result<Vec<f64>, TrajectoryError>
             accepted: format!("a step in (0, {MAX_DT_S}] s"),
         });
     }
+    // The shortest step that keeps to MAX_SAMPLES; past MAX_DT_S no --dt can, and the plan
+    // (its limits and dwells) is what to change.
+    let shortest = duration / (MAX_SAMPLES as f64 - 2.0);
+    if shortest > MAX_DT_S {
+        return Err(TrajectoryError::TooLong {
+            duration,
+            limit_s: MAX_DT_S * (MAX_SAMPLES as f64 - 2.0),
+            samples: MAX_SAMPLES,
+            dt: MAX_DT_S,
+        });
+    }
     let steps = (duration / dt + 1e-9).floor();
     if steps + 2.0 > MAX_SAMPLES as f64 {
         return Err(TrajectoryError::BadOption {
@@ -119,8 +130,7 @@ pub fn sample_times(duration: f64, dt: f64) -> Result<Vec<f64>, TrajectoryError>
             value: dt,
             accepted: format!(
                 "a step that samples the {duration:.3} s trajectory in at most {MAX_SAMPLES} \
-                 samples (>= {:.6} s)",
-                duration / (MAX_SAMPLES as f64 - 2.0)
+                 samples: [{shortest:.3e}, {MAX_DT_S}] s"
             ),
         });
     }

@@ -71,7 +71,10 @@ pub fn write(
                     row.extend(cells(Some(f.leg_force)));
                     row.push(format!("{:.9}", f.power_w));
                 }
-                None => row.extend(std::iter::repeat_n(String::new(), FORCE_COLUMNS.len())),
+                None => row.extend(std::iter::repeat_n(
+                    String::new(),
+                    units.effort_columns.len() + FORCE_COLUMNS.len(),
+                )),
             }
         }
         csv.write_record(&row)?;

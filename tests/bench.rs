@@ -10,16 +10,53 @@ fn bench_runs(extra: &[&str]) -> Vec<serde_json::Value> {
     let stdout = common::ok(&common::deltaspace(&args));
     let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     let memory = &json["memory"];
-    let (peak, estimate) = (
-        memory["peak_rss_mib"].as_f64(),
-        memory["estimated_peak_mib"].as_f64(),
-    );
-    assert!(
-        peak.zip(estimate)
-            .is_some_and(|(peak, estimate)| 0.0 < peak && peak <= estimate),
-        "{memory}"
-    );
+    let estimate = memory["estimated_peak_mib"].as_f64().unwrap();
+    // The peak is known where /proc is.
+    if let Some(peak) = memory["peak_rss_mib"].as_f64() {
+        assert!(0.0 < peak && peak <= estimate, "{memory}");
+    }
     json["runs"].as_array().unwrap().clone()
+}
+
+/// `bench --size N --repeats 1 --no-main --json`'s peak memory and its estimate, MiB; `None`
+/// where the peak is not known (no /proc).
+fn peak_and_estimate(size: &str) -> Option<(f64, f64)> {
+    let args = [
+        "bench",
+        "--size",
+        size,
+        "--repeats",
+        "1",
+        "--no-main",
+        "--json",
+    ];
+    let json: serde_json::Value =
+        serde_json::from_str(&common::ok(&common::deltaspace(&args))).unwrap();
+    let memory = &json["memory"];
+    Some((
+        memory["peak_rss_mib"].as_f64()?,
+        memory["estimated_peak_mib"].as_f64().unwrap(),
+    ))
+}
+
+/// The estimate's part per sample holds: from `--size 16` to `--size 140` (2.6 M samples) the
+/// peak grows by no more than the estimate, and by at least half as much (an estimate far
+/// above the peak would refuse sizes that fit).
+#[test]
+fn the_peak_grows_as_the_estimate_does() {
+    let (Some((small, small_estimate)), Some((large, large_estimate))) =
+        (peak_and_estimate("16"), peak_and_estimate("140"))
+    else {
+        eprintln!("skipped: no peak RSS on this system");
+        return;
+    };
+    assert!(large <= large_estimate, "{large} MiB over {large_estimate}");
+    let (grown, allowed) = (large - small, large_estimate - small_estimate);
+    eprintln!("the peak grew by {grown:.0} MiB, the estimate by {allowed:.0}");
+    assert!(
+        grown <= allowed && grown >= 0.5 * allowed,
+        "{grown} vs {allowed}"
+    );
 }
 
 /// A size whose estimated peak is over --max-memory-mib is refused before any work, naming

@@ -9,7 +9,7 @@ mod hardening_common;
 use deltaspace_model::{LinearGeometry, Model};
 
 use common::{command, deltaspace, ok, stderr};
-use hardening_common::{refused, write};
+use hardening_common::{quick_map, refused, write};
 
 // Item 15: `robots ../x.toml` blamed `--robot`, a flag the user never typed.
 #[test]
@@ -196,12 +196,7 @@ fn every_value_is_bounded_and_every_message_short() {
         ),
         (vec!["check", "--tol-fk", "nan"], "--tol-fk NaN"),
     ] {
-        let err = stderr(&deltaspace(&[&args[..], &["--out", out]].concat()[..]));
-        let err = if err.contains("unexpected argument '--out'") {
-            stderr(&deltaspace(&args))
-        } else {
-            err
-        };
+        let err = stderr_into(&args, out);
         assert!(err.contains(needle), "{args:?}: {needle:?} not in {err}");
         assert!(err.len() < 400, "{err}");
     }
@@ -233,20 +228,7 @@ fn every_value_is_bounded_and_every_message_short() {
         &["--adapter = 'nvidia'"],
     );
     // The current folder is never swapped away.
-    let run = common::run_cli(
-        dir.path(),
-        &[
-            "map",
-            "--backend",
-            "cpu",
-            "--step",
-            "20",
-            "--no-render",
-            "--out",
-            ".",
-        ],
-        "",
-    );
+    let run = common::run_cli(dir.path(), &quick_map("."), "");
     run.assert_exit(1, &["is the current folder or holds it"]);
     // A waypoint beyond 1e6 mm is named as such, not blamed on --dt.
     let waypoints = write(
@@ -268,67 +250,31 @@ fn figure_flags_are_checked_without_figures_too() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("m");
     let out = out.to_str().unwrap();
-    for (flag, value, needle) in [
-        ("--z", "nan", "--z NaN: accepted a finite z"),
-        ("--z", "5000", "outside the grid"),
-        ("--pose", "nan,0,0", "outside the stroke"),
-        ("--azimuth", "nan", "--azimuth NaN"),
-        ("--elevation", "91", "--elevation 91: accepted −90 … 90"),
-        ("--size", "0x0", "--size 0x0: accepted 480x360"),
+    let map = quick_map(out);
+    let with = |flags: &[&str]| deltaspace(&[&map[..], flags].concat());
+    for (flags, needle) in [
+        (&["--z", "nan"][..], "--z NaN: accepted a finite z"),
+        (&["--z", "5000"], "outside the grid"),
+        (&["--pose", "nan,0,0"], "outside the stroke"),
+        (&["--azimuth", "nan"], "--azimuth NaN"),
+        (&["--elevation", "91"], "--elevation 91: accepted −90 … 90"),
+        (&["--size", "0x0"], "--size 0x0: accepted 480x360"),
         (
-            "--metric",
-            "effort_hold",
+            &["--metric", "effort_hold"],
             "effort_hold: accepted a metric this map will have",
         ),
+        // accel_max needs an effort limit, which the igus preset has not.
+        (
+            &["--accel", "9810", "--metric", "accel_max"],
+            "accel_max: accepted a metric this map will have (it is of an effort limit: the robot's \
+             [actuators] force_max_n)",
+        ),
     ] {
-        let args = [
-            "map",
-            "--backend",
-            "cpu",
-            "--step",
-            "20",
-            "--no-render",
-            "--out",
-            out,
-        ];
-        refused(deltaspace(&[&args[..], &[flag, value]].concat()), &[needle]);
-        assert!(!dir.path().join("m").exists(), "{flag} {value}");
+        refused(with(flags), &[needle]);
+        assert!(!dir.path().join("m").exists(), "{flags:?}");
     }
-    // accel_max needs an effort limit, which the igus preset has not.
-    refused(
-        deltaspace(&[
-            "map",
-            "--backend",
-            "cpu",
-            "--step",
-            "20",
-            "--no-render",
-            "--accel",
-            "9810",
-            "--metric",
-            "accel_max",
-            "--out",
-            out,
-        ]),
-        &["accel_max needs the robot's [actuators] force_max_n"],
-    );
     // The flags' good values pass.
-    let good = deltaspace(&[
-        "map",
-        "--backend",
-        "cpu",
-        "--step",
-        "20",
-        "--no-render",
-        "--accel",
-        "9810",
-        "--metric",
-        "effort_hold",
-        "--z",
-        "400",
-        "--out",
-        out,
-    ]);
+    let good = with(&["--accel", "9810", "--metric", "effort_hold", "--z", "400"]);
     assert_eq!(good.status.code(), Some(0), "{}", stderr(&good));
 }
 
@@ -361,12 +307,7 @@ fn each_message_names_what_was_wrong() {
             "--tol-reach-margin -1",
         ),
     ] {
-        let err = stderr(&deltaspace(&[&args[..], &["--out", out]].concat()[..]));
-        let err = if err.contains("unexpected argument '--out'") {
-            stderr(&deltaspace(&args))
-        } else {
-            err
-        };
+        let err = stderr_into(&args, out);
         assert!(err.contains(needle), "{args:?}: {needle:?} not in {err}");
         assert!(!err.contains("--box"), "{args:?}: {err}");
     }
@@ -403,20 +344,7 @@ fn each_message_names_what_was_wrong() {
         "{err}"
     );
     // A saved map's bad field is named as the folder's, not as --step.
-    let map = common::run_cli(
-        dir.path(),
-        &[
-            "map",
-            "--backend",
-            "cpu",
-            "--step",
-            "20",
-            "--no-render",
-            "--out",
-            "m",
-        ],
-        "",
-    );
+    let map = common::run_cli(dir.path(), &quick_map("m"), "");
     assert_eq!(map.code, Some(0), "{}", map.stderr);
     let summary = dir.path().join("m/summary.json");
     let text = std::fs::read_to_string(&summary).unwrap();
@@ -455,6 +383,16 @@ fn each_message_names_what_was_wrong() {
     let file = write(dir.path(), "file", "");
     let err = stderr(&deltaspace(&["demo", "--out", &format!("{file}/sub")]));
     assert!(err.contains("is a file, not a folder"), "{err}");
+}
+
+/// stderr of `args` run with `--out out`, or without it for a command that has no --out.
+fn stderr_into(args: &[&str], out: &str) -> String {
+    let err = stderr(&deltaspace(&[args, &["--out", out]].concat()));
+    if err.contains("unexpected argument '--out'") {
+        stderr(&deltaspace(args))
+    } else {
+        err
+    }
 }
 
 /// stdout of a run, whatever its exit.

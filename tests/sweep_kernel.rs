@@ -1,19 +1,16 @@
-//! The summary kernel (shaders/map_summary.wgsl), which runs sweeps and summary-only maps: its per-layer
-//! reductions equal the map kernel's bit for bit on both workgroup shapes (tiles whose leg
-//! test it skips included), it counts the
-//! samples it evaluates, and its workgroup lci sums carry past 32 bits (its structs' layouts:
-//! tests/shaders.rs).
+//! The summary kernel (shaders/map_summary.wgsl), which runs sweeps and summary-only maps:
+//! its per-layer reductions equal the map kernel's bit for bit on both workgroup shapes
+//! (tiles whose leg test it skips included), it counts the samples it evaluates, and its
+//! workgroup lci sums carry past 32 bits (its structs' layouts: tests/shaders.rs).
 
 mod common;
 
 use deltaspace_gpu::GpuContext;
 use deltaspace_gpu::{SummaryKernel, TileShape};
+use deltaspace_map::contract::LEG_FAILURE_BITS;
 use deltaspace_map::{compute_map, MapOptions, NoProgress};
 use deltaspace_model::GridSpec;
-use deltaspace_model::{
-    evaluate, reason_bit, LinearGeometry, Model, Point, REASON_ABOVE_STROKE, REASON_BELOW_STROKE,
-    REASON_NO_SOLUTION,
-};
+use deltaspace_model::{evaluate, LinearGeometry, Model, Point};
 
 /// The kernel skips tiles no leg can reach and samples that fail a leg; over random robots
 /// (a third with a ball-joint cone, which turns the skipping off) and both workgroup shapes
@@ -143,29 +140,26 @@ fn tiles_whose_corners_pass_fold_their_leg_failures() {
     }
 }
 
-/// The first samples (i, j, k) of the tiles of `tile`'s shape over `grid` whose four corner
+/// The first samples (i, j, k) of the whole tiles of `tile`'s shape over `grid` whose four corner
 /// samples pass every leg and that hold a sample failing one (f64 reference):
 /// map_summary.wgsl's `corners_pass` skips such a tile's leg test, so that sample is evaluated
 /// whole and must fold as a leg failure.
 fn tiles_failing_inside(model: &Model, grid: &GridSpec, tile: &TileShape) -> Vec<[u32; 3]> {
-    let leg_bits: u16 = (0..3)
-        .flat_map(|leg| {
-            [REASON_NO_SOLUTION, REASON_BELOW_STROKE, REASON_ABOVE_STROKE]
-                .map(|kind| reason_bit(leg, kind))
-        })
-        .fold(0, |bits, bit| bits | bit);
     let fails = |i: u32, j: u32, k: u32| {
-        evaluate(model, Point::from_array(grid.position(i, j, k))).reasons & leg_bits != 0
+        u32::from(evaluate(model, Point::from_array(grid.position(i, j, k))).reasons)
+            & LEG_FAILURE_BITS
+            != 0
     };
     let (width, height) = (tile.lanes_x, tile.lanes_y * tile.rows);
     let mut found = Vec::new();
     for k in 0..grid.nz() {
         for j0 in (0..grid.ny()).step_by(height as usize) {
             for i0 in (0..grid.nx()).step_by(width as usize) {
-                let (i1, j1) = (
-                    (i0 + width).min(grid.nx()) - 1,
-                    (j0 + height).min(grid.ny()) - 1,
-                );
+                // Whole tiles only: the one-tile grid made of one is whole.
+                if i0 + width > grid.nx() || j0 + height > grid.ny() {
+                    continue;
+                }
+                let (i1, j1) = (i0 + width - 1, j0 + height - 1);
                 let corners = [(i0, j0), (i1, j0), (i0, j1), (i1, j1)];
                 if corners.iter().any(|&(i, j)| fails(i, j, k)) {
                     continue;

@@ -227,7 +227,7 @@ fn an_edited_row_is_refused_with_what_is_wrong() {
     assert!(merged.contains("row_digest"), "{merged}");
     // It names sweep's flag as sweep's: sweep-merge has no --restart of its own.
     assert!(
-        merged.contains("rerun that shard with `sweep --shard K/N --restart`"),
+        merged.contains("rerun that shard with `sweep --shard 1/1 --restart`"),
         "{merged}"
     );
     assert!(!merged.contains("rerun with --restart"), "{merged}");

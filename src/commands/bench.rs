@@ -29,8 +29,8 @@ pub struct BenchArgs {
     /// end to end in a child process, phase by phase).
     #[arg(long)]
     pub no_main: bool,
-    /// Refuse a --size whose estimated peak host memory is over this (MiB): about 160 bytes a
-    /// sample and 256 MiB for the process (PERFORMANCE.md).
+    /// Refuse a --size whose estimated peak host memory is over this (MiB): 162 bytes a
+    /// sample and 384 MiB for the process (PERFORMANCE.md).
     #[arg(long, default_value_t = 8192)]
     pub max_memory_mib: u64,
     #[arg(long)]

@@ -26,3 +26,17 @@ pub fn write(dir: &Path, name: &str, text: &str) -> String {
     std::fs::write(&path, text).unwrap();
     path.to_str().unwrap().to_string()
 }
+
+/// `map` on the CPU at 20 mm without figures into `out`: a quick run to add flags to.
+pub fn quick_map(out: &str) -> [&str; 8] {
+    [
+        "map",
+        "--backend",
+        "cpu",
+        "--step",
+        "20",
+        "--no-render",
+        "--out",
+        out,
+    ]
+}

@@ -48,15 +48,17 @@ fn sweep_family(model: &Model) -> Result<Vec<Model>, GeometryError> {
         .collect()
 }
 
-/// Host memory per sample of the bench at its peak, bytes: 135 were measured (peak RSS less
-/// the process's at `--size 60`, at `--size 180` and `300`), from the GPU full-map rows (the
-/// host arrays, and the device's records and staging buffers, which llvmpipe keeps in host
-/// memory) and the decode and memcpy rows' buffers; the estimate takes 160.
-pub const PEAK_BYTES_PER_SAMPLE: u64 = 160;
+/// Host memory per sample of the bench at its peak, bytes: a GPU full map's host arrays and
+/// the device's records and two staging buffers of a word a value (llvmpipe keeps device
+/// memory in host memory), 130 bytes, and a quarter more. Measured: 130 and 135 bytes a
+/// sample (peak RSS less `--size 60`'s, at `--size 180` and `300`).
+pub const PEAK_BYTES_PER_SAMPLE: u64 =
+    (FULL_MAP_BYTES_PER_SAMPLE + 3 * 4 * deltaspace_map::sample_words(false, false) as u64) * 5 / 4;
 
 /// Host memory of the bench beside its samples, bytes: the process, the adapters' drivers and
-/// compiled kernels (about 200 MiB were measured at `--size 60`).
-pub const BASE_BYTES: u64 = 256 << 20;
+/// compiled kernels (150–200 MiB were measured on llvmpipe at `--size 16` and `60`; a
+/// machine with a GPU driver as well loads more).
+pub const BASE_BYTES: u64 = 384 << 20;
 
 /// The bench's igus grid: about `size`³ samples over the preset's default box.
 pub fn igus_grid(size: u32) -> Result<GridSpec, Error> {

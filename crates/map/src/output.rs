@@ -138,7 +138,6 @@ pub(crate) fn follow_dangling(path: &Path) -> std::io::Result<PathBuf> {
     )))
 }
 
-/// The folder `path` sits in (`.` for a bare name).
 /// `std::fs::create_dir_all(dir)`, saying so where `dir` or a folder above it is a file
 /// (the OS says only "File exists" or "Not a directory").
 pub(crate) fn create_folder(dir: &Path) -> std::io::Result<()> {
@@ -159,6 +158,7 @@ pub(crate) fn create_folder(dir: &Path) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)
 }
 
+/// The folder `path` sits in (`.` for a bare name).
 pub(crate) fn parent_of(path: &Path) -> &Path {
     match path.parent() {
         Some(parent) if !parent.as_os_str().is_empty() => parent,
@@ -197,10 +197,11 @@ fn replace(
             .flush()
             .map_err(|err| WriteError::new(display, err))?;
     }
+    // Whole on disk before it waits: a set's commit then only renames.
+    seal(&temp, permissions).map_err(|err| WriteError::new(display, err))?;
     let staged = Staged {
         temp,
         target: target.to_path_buf(),
-        permissions,
         display: display.to_string(),
     };
     // Kept by the open set, or renamed now.
@@ -214,18 +215,20 @@ fn replace(
     unkept.map_or(Ok(()), Staged::persist)
 }
 
-/// A whole temporary and the file it is to replace.
+/// A whole, synced temporary and the file it is to replace.
+#[derive(Debug)]
 struct Staged {
     temp: tempfile::NamedTempFile,
     target: PathBuf,
-    permissions: Option<std::fs::Permissions>,
     display: String,
 }
 
 impl Staged {
     fn persist(self) -> Result<(), WriteError> {
-        persist(self.temp, &self.target, self.permissions)
-            .map_err(|err| WriteError::new(&self.display, err))
+        self.temp
+            .persist(&self.target)
+            .map(|_| ())
+            .map_err(|err| WriteError::new(&self.display, err.error))
     }
 }
 
@@ -242,30 +245,41 @@ thread_local! {
 /// temporaries, so the files it would have replaced stay as they were: never some new and
 /// some old. Devices, FIFOs and sockets are streams and are written at once. A set opened
 /// while another is open on the thread joins it: the outer one commits.
+#[derive(Debug)]
 pub(crate) struct FileSet {
     outer: bool,
+    /// How many files the open set held when this one opened: an inner set dropped
+    /// uncommitted discards what it added, not the outer set's.
+    start: usize,
+    committed: bool,
     // Bound to its thread, as its files are.
     _thread: std::marker::PhantomData<*const ()>,
 }
 
 impl FileSet {
     pub(crate) fn open() -> FileSet {
-        let outer = OPEN_SET.with(|set| {
+        let (outer, start) = OPEN_SET.with(|set| {
             let mut set = set.borrow_mut();
-            let outer = set.is_none();
-            if outer {
-                *set = Some(Vec::new());
+            match set.as_ref() {
+                Some(files) => (false, files.len()),
+                None => {
+                    *set = Some(Vec::new());
+                    (true, 0)
+                }
             }
-            outer
         });
         FileSet {
             outer,
+            start,
+            committed: false,
             _thread: std::marker::PhantomData,
         }
     }
 
-    /// Renames every file of the set into place, in the order they were written.
-    pub(crate) fn commit(self) -> Result<(), WriteError> {
+    /// Renames every file of the set into place, in the order they were written (an inner
+    /// set's wait for the outer set's commit).
+    pub(crate) fn commit(mut self) -> Result<(), WriteError> {
+        self.committed = true;
         if !self.outer {
             return Ok(());
         }
@@ -278,10 +292,18 @@ impl FileSet {
 
 impl Drop for FileSet {
     fn drop(&mut self) {
-        if self.outer {
-            // Uncommitted: the temporaries go (NamedTempFile removes itself).
-            OPEN_SET.with(|set| set.borrow_mut().take());
+        if self.committed {
+            return;
         }
+        // Uncommitted: its temporaries go (NamedTempFile removes itself).
+        OPEN_SET.with(|set| {
+            let mut set = set.borrow_mut();
+            if self.outer {
+                set.take();
+            } else if let Some(files) = set.as_mut() {
+                files.truncate(self.start);
+            }
+        });
     }
 }
 
@@ -297,10 +319,20 @@ pub(crate) fn temporary_beside(target: &Path) -> std::io::Result<tempfile::Named
 }
 
 /// Gives the whole temporary `temp` the mode of the file it replaces (`permissions`; a new
-/// file 0644), syncs it and renames it to `target`.
+/// file 0644), syncs it ([`seal`]) and renames it to `target`.
 pub(crate) fn persist(
     temp: tempfile::NamedTempFile,
     target: &Path,
+    permissions: Option<std::fs::Permissions>,
+) -> std::io::Result<()> {
+    seal(&temp, permissions)?;
+    temp.persist(target).map_err(|err| err.error)?;
+    Ok(())
+}
+
+/// Gives the whole temporary `temp` its final mode and syncs it to disk.
+fn seal(
+    temp: &tempfile::NamedTempFile,
     permissions: Option<std::fs::Permissions>,
 ) -> std::io::Result<()> {
     // tempfile creates 0600: a new output is an ordinary file others may read, and a
@@ -318,9 +350,7 @@ pub(crate) fn persist(
     if let Some(permissions) = permissions {
         temp.as_file().set_permissions(permissions)?;
     }
-    temp.as_file().sync_all()?;
-    temp.persist(target).map_err(|err| err.error)?;
-    Ok(())
+    temp.as_file().sync_all()
 }
 
 /// Runs [`remove_stale_partials`] on `dir` the first time this process writes there.
@@ -433,6 +463,11 @@ mod tests {
         assert_eq!(listing(), ["a", "b"], "a temporary was left");
         let set = FileSet::open();
         write_bytes_atomic(&a, b"new a").unwrap();
+        {
+            // An inner set that fails takes its files with it, not the outer set's.
+            let _failed = FileSet::open();
+            write_bytes_atomic(&dir.path().join("c"), b"lost").unwrap();
+        }
         let inner = FileSet::open();
         write_bytes_atomic(&b, b"new b").unwrap();
         inner.commit().unwrap();

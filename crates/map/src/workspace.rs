@@ -77,7 +77,7 @@ impl MapOptions {
 
 /// Whether a map with `dynamics` keeps the array of dynamics value `index`: every one but
 /// `accel_max`, which is the effort limit's.
-fn dynamics_kept(dynamics: &MapDynamics, index: usize) -> bool {
+pub(crate) fn dynamics_kept(dynamics: &MapDynamics, index: usize) -> bool {
     index != dynamics_index("accel_max") || dynamics.effort_max.is_some()
 }
 

@@ -34,7 +34,7 @@ const MIN_UNREACHABLE_R2: usize = layer_reduction_index("min_unreachable_r2");
 const LCI_SUM: usize = layer_reduction_index("lci_sum");
 
 /// Every leg's no-solution and stroke bits, which no count of unreachable samples may name.
-const LEG_FAILURE_BITS: u32 = {
+pub const LEG_FAILURE_BITS: u32 = {
     let mut bits = 0;
     let mut leg = 0;
     while leg < 3 {

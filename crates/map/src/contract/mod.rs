@@ -23,7 +23,7 @@ pub use dynamics::{
     DYNAMICS_WORDS,
 };
 pub use lanes::MetricLanes;
-pub use layer::{LayerStats, ACCUM_WORDS, LAYER_VALUES, SUM_SCALE};
+pub use layer::{LayerStats, ACCUM_WORDS, LAYER_VALUES, LEG_FAILURE_BITS, SUM_SCALE};
 
 use deltaspace_model::{REASON_ASSEMBLY_MODE_BIT, REASON_BALL_JOINT};
 

@@ -6,11 +6,11 @@ use deltaspace_model::{check_step, snapped_default_box, BoxMm, GridSpec, Model, 
 
 use super::file_safe;
 use super::forces::{map_dynamics, MAP_DYNAMICS_NAMES};
-use crate::contract::dynamics_index;
 use crate::export::ArrayFiles;
 use crate::figures::{resolve_pose, xy_layers, FigureSettings, MapToDraw, Metric};
 use crate::folder::grid_frame;
 use crate::mesh::{write_meshes, MeshRequest};
+use crate::workspace::dynamics_kept;
 use crate::{
     check_memory, choose, compute_map_into, peak_rss_mib, resolve_model, write_map_folder,
     write_map_summary, Accelerator, Backend, Error, MapError, MapFolder, MapOptions,
@@ -187,8 +187,8 @@ pub fn run_map(
     if let Metric::Dynamics(index) = settings.metric {
         let why = match &dynamics {
             None => Some("the dynamics arrays need map --accel"),
-            Some(d) if d.effort_max.is_none() && index == dynamics_index("accel_max") => {
-                Some("accel_max needs the robot's [actuators] force_max_n")
+            Some(d) if !dynamics_kept(d, index) => {
+                Some("it is of an effort limit: the robot's [actuators] force_max_n")
             }
             Some(_) => None,
         };

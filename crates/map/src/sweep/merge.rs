@@ -106,8 +106,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, SweepError> {
         // be redone (the reader's advice, --restart, is the sweep's flag, not this command's).
         let loaded = results::read(&path, spec).map_err(|err| match err {
             SweepError::Resume { dir, message } => fail(format!(
-                "{dir}: {message}; rerun that shard with `sweep --shard K/N --restart` into its \
-                 folder"
+                "{dir}: {message}; rerun that shard with `sweep --shard {} --restart` into its \
+                 folder",
+                state.shard
             )),
             other => other,
         })?;

@@ -130,7 +130,8 @@ pub fn sample_times(duration: f64, dt: f64) -> Result<Vec<f64>, TrajectoryError>
             value: dt,
             accepted: format!(
                 "a step that samples the {duration:.3} s trajectory in at most {MAX_SAMPLES} \
-                 samples: [{shortest:.3e}, {MAX_DT_S}] s"
+                 samples: [{}, {MAX_DT_S}] s",
+                rounded_up(shortest)
             ),
         });
     }
@@ -140,6 +141,12 @@ pub fn sample_times(duration: f64, dt: f64) -> Result<Vec<f64>, TrajectoryError>
         times.push(duration);
     }
     Ok(times)
+}
+
+/// `x` > 0 to four significant digits, rounded up (so that the printed bound is accepted).
+fn rounded_up(x: f64) -> String {
+    let scale = 10f64.powi(x.log10().floor() as i32 - 3);
+    format!("{:.3e}", (x / scale).ceil() * scale)
 }
 
 /// Samples `plan` every `dt` seconds.

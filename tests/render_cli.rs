@@ -77,6 +77,35 @@ fn render_of_a_saved_map_equals_the_maps_own_pngs() {
             "{name} must differ for t2"
         );
     }
+    // `render --out`'s figures are one set: a render that fails at its last figure (here
+    // its path is a folder) replaces none of the earlier ones.
+    std::fs::remove_file(again.join("view3d.png")).unwrap();
+    std::fs::create_dir(again.join("view3d.png")).unwrap();
+    let args = [
+        "render",
+        first.to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+        "--size",
+        "600x450",
+        "--metric",
+        "t2",
+    ];
+    let output = deltaspace(&args, &[]);
+    assert_eq!(output.status.code(), Some(1), "{}", stderr(&output));
+    assert!(
+        stderr(&output).contains("view3d.png: is a folder"),
+        "{}",
+        stderr(&output)
+    );
+    for name in ["slice_xy.png", "slice_xz.png", "slice_yz.png"] {
+        let original = std::fs::read(first.join(name)).unwrap();
+        assert_eq!(
+            original,
+            std::fs::read(again.join(name)).unwrap(),
+            "{name} was replaced"
+        );
+    }
 }
 
 #[test]

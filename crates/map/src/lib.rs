@@ -52,7 +52,10 @@ pub use folder::{
     write as write_map_folder, SavedMap,
 };
 pub use folder::{owns as map_folder_owns, FIGURES as MAP_FIGURES};
-pub use output::{remove_stale_partials, write_atomic, write_bytes_atomic, WriteError};
+pub use output::{
+    remove_stale_partials, write_atomic, write_bytes_atomic, FileSetShare, JoinedFileSet,
+    WriteError,
+};
 pub use phases::{PhaseClock, PhaseTime};
 pub use progress::{NoProgress, Progress};
 pub use robot_file::{resolve_model, resolve_robot};

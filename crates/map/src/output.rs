@@ -205,9 +205,9 @@ fn replace(
         display: display.to_string(),
     };
     // Kept by the open set, or renamed now.
-    let unkept = OPEN_SET.with(|set| match set.borrow_mut().as_mut() {
+    let unkept = OPEN_SET.with(|set| match set.borrow().as_ref() {
         Some(files) => {
-            files.push(staged);
+            lock(files).push(staged);
             None
         }
         None => Some(staged),
@@ -232,9 +232,20 @@ impl Staged {
     }
 }
 
+/// The files of a [`FileSet`], whole and waiting for its commit; shared with the threads that
+/// join it ([`FileSetShare`]).
+type SetFiles = std::sync::Arc<std::sync::Mutex<Vec<Staged>>>;
+
 thread_local! {
-    /// The files of the [`FileSet`] open on this thread, whole and waiting for its commit.
-    static OPEN_SET: std::cell::RefCell<Option<Vec<Staged>>> = const { std::cell::RefCell::new(None) };
+    /// The set this thread writes into, if any.
+    static OPEN_SET: std::cell::RefCell<Option<SetFiles>> = const { std::cell::RefCell::new(None) };
+}
+
+fn lock(files: &SetFiles) -> std::sync::MutexGuard<'_, Vec<Staged>> {
+    // A writer that panicked left whole entries only: the list stays usable.
+    files
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
 /// Output files replaced as one set (a command's folder of results, e.g. `traj`'s).
@@ -244,7 +255,8 @@ thread_local! {
 /// every one is whole. A set dropped before its commit (a failure on the way) removes its
 /// temporaries, so the files it would have replaced stay as they were: never some new and
 /// some old. Devices, FIFOs and sockets are streams and are written at once. A set opened
-/// while another is open on the thread joins it: the outer one commits.
+/// while another is open on the thread joins it: the outer one commits. A thread the command
+/// starts to write files (the figures' writer) joins the set through [`FileSetShare`].
 #[derive(Debug)]
 pub(crate) struct FileSet {
     outer: bool,
@@ -261,9 +273,9 @@ impl FileSet {
         let (outer, start) = OPEN_SET.with(|set| {
             let mut set = set.borrow_mut();
             match set.as_ref() {
-                Some(files) => (false, files.len()),
+                Some(files) => (false, lock(files).len()),
                 None => {
-                    *set = Some(Vec::new());
+                    *set = Some(SetFiles::default());
                     (true, 0)
                 }
             }
@@ -285,6 +297,7 @@ impl FileSet {
         }
         let files = OPEN_SET
             .with(|set| set.borrow_mut().take())
+            .map(|files| std::mem::take(&mut *lock(&files)))
             .unwrap_or_default();
         files.into_iter().try_for_each(Staged::persist)
     }
@@ -298,12 +311,51 @@ impl Drop for FileSet {
         // Uncommitted: its temporaries go (NamedTempFile removes itself).
         OPEN_SET.with(|set| {
             let mut set = set.borrow_mut();
-            if self.outer {
-                set.take();
-            } else if let Some(files) = set.as_mut() {
-                files.truncate(self.start);
+            match (self.outer, set.as_ref()) {
+                (true, Some(files)) => {
+                    lock(files).clear();
+                    set.take();
+                }
+                (false, Some(files)) => lock(files).truncate(self.start),
+                (_, None) => {}
             }
         });
+    }
+}
+
+/// The [`FileSet`] open on a thread, for a thread it starts to write files as well: that
+/// thread's writes then wait for the set's commit too (a thread with nothing to join
+/// renames each file when whole, as without a set).
+#[derive(Debug, Clone, Default)]
+pub struct FileSetShare(Option<SetFiles>);
+
+impl FileSetShare {
+    /// The set open on the calling thread, if any.
+    pub fn current() -> Self {
+        FileSetShare(OPEN_SET.with(|set| set.borrow().clone()))
+    }
+
+    /// Makes the calling thread write into the set until the guard is dropped.
+    pub fn join(self) -> JoinedFileSet {
+        let previous = OPEN_SET.with(|set| std::mem::replace(&mut *set.borrow_mut(), self.0));
+        JoinedFileSet {
+            previous,
+            _thread: std::marker::PhantomData,
+        }
+    }
+}
+
+/// A thread's membership of a [`FileSet`] ([`FileSetShare::join`]).
+#[derive(Debug)]
+pub struct JoinedFileSet {
+    previous: Option<SetFiles>,
+    _thread: std::marker::PhantomData<*const ()>,
+}
+
+impl Drop for JoinedFileSet {
+    fn drop(&mut self) {
+        let previous = self.previous.take();
+        OPEN_SET.with(|set| *set.borrow_mut() = previous);
     }
 }
 
@@ -480,6 +532,20 @@ mod tests {
         assert_eq!(std::fs::read(&a).unwrap(), b"new a");
         assert_eq!(std::fs::read(&b).unwrap(), b"new b");
         assert_eq!(listing(), ["a", "b"]);
+        // A thread that joins the set writes into it; its file waits for the commit too.
+        let set = FileSet::open();
+        let share = FileSetShare::current();
+        let c = dir.path().join("c");
+        std::thread::scope(|scope| {
+            scope.spawn(|| {
+                let _joined = share.join();
+                write_bytes_atomic(&c, b"from a thread").unwrap();
+            });
+        });
+        assert!(!c.exists(), "renamed before the commit");
+        set.commit().unwrap();
+        assert_eq!(std::fs::read(&c).unwrap(), b"from a thread");
+        std::fs::remove_file(&c).unwrap();
         // With no set open, a write is renamed at once.
         write_bytes_atomic(&a, b"at once").unwrap();
         assert_eq!(std::fs::read(&a).unwrap(), b"at once");

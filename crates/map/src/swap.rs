@@ -211,9 +211,8 @@ fn is_marked(dir: &Path) -> bool {
 /// created with its parents, `holder` locked (see the module's rules) and marked when this
 /// run created it. The files the command writes on this thread until
 /// [`finish`](InsideFolder::finish) are one [`FileSet`]: finish renames them all into place,
-/// and a run that fails on the way replaces none of them (`render --out`'s figures are
-/// written on the renderer's writer thread, each renamed when whole: not in the set).
-/// Dropped without finish, it also removes the folders it created.
+/// and a run that fails on the way replaces none of them (the figures' writer thread joins
+/// the set). Dropped without finish, it also removes the folders it created.
 #[derive(Debug)]
 pub struct InsideFolder {
     // Dropped first: an unfinished run's temporaries go before its folders.

@@ -1,12 +1,14 @@
 //! The figures' PNG files, written in the order they are drawn, on a thread of their own:
 //! each write syncs its file to disk (`write_bytes_atomic`), a wait that the drawing of the
-//! next figure need not sit through.
+//! next figure need not sit through. The thread writes into the file set of the thread that
+//! starts it, if one is open (`FileSetShare`): `render --out`'s figures are then renamed
+//! together, when the command is done.
 
 use std::path::PathBuf;
 use std::sync::mpsc::{channel, Sender};
 use std::thread::{Scope, ScopedJoinHandle};
 
-use deltaspace_map::{write_bytes_atomic, Error};
+use deltaspace_map::{write_bytes_atomic, Error, FileSetShare};
 
 /// The writing thread and its queue.
 pub struct FileWriter<'scope> {
@@ -19,7 +21,9 @@ impl<'scope> FileWriter<'scope> {
     /// first that fails.
     pub fn spawn<'env>(scope: &'scope Scope<'scope, 'env>) -> Self {
         let (queue, files) = channel::<(PathBuf, Vec<u8>)>();
+        let set = FileSetShare::current();
         let thread = scope.spawn(move || {
+            let _joined = set.join();
             let mut written = Vec::new();
             for (path, bytes) in files {
                 write_bytes_atomic(&path, &bytes)?;

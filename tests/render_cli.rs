@@ -63,11 +63,12 @@ fn render_of_a_saved_map_equals_the_maps_own_pngs() {
             "--metric",
             metric,
         ];
-        let output = deltaspace(&args, &[]);
-        assert!(output.status.success(), "{}", stderr(&output));
+        deltaspace(&args, &[])
     };
-    render(&again, "lci");
-    render(&other, "t2");
+    for (out, metric) in [(&again, "lci"), (&other, "t2")] {
+        let output = render(out, metric);
+        assert!(output.status.success(), "{}", stderr(&output));
+    }
     for name in ["slice_xy.png", "slice_xz.png", "slice_yz.png", "view3d.png"] {
         let original = std::fs::read(first.join(name)).unwrap();
         assert_eq!(original, std::fs::read(again.join(name)).unwrap(), "{name}");
@@ -81,17 +82,7 @@ fn render_of_a_saved_map_equals_the_maps_own_pngs() {
     // its path is a folder) replaces none of the earlier ones.
     std::fs::remove_file(again.join("view3d.png")).unwrap();
     std::fs::create_dir(again.join("view3d.png")).unwrap();
-    let args = [
-        "render",
-        first.to_str().unwrap(),
-        "--out",
-        again.to_str().unwrap(),
-        "--size",
-        "600x450",
-        "--metric",
-        "t2",
-    ];
-    let output = deltaspace(&args, &[]);
+    let output = render(&again, "t2");
     assert_eq!(output.status.code(), Some(1), "{}", stderr(&output));
     assert!(
         stderr(&output).contains("view3d.png: is a folder"),

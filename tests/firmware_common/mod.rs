@@ -1,5 +1,5 @@
-//! Shared by tests/firmware.rs and tests/firmware_map.rs: Klipper's example geometry and the
-//! import through `robots --from-*`.
+//! Shared by tests/firmware.rs, tests/firmware_inputs.rs and tests/firmware_map.rs: Klipper's
+//! and Marlin's example geometries and the import through `robots --from-*`.
 #![allow(
     dead_code,
     reason = "each test binary uses a different part of this module"
@@ -29,6 +29,21 @@ step_pin: ar46
 kinematics: delta
 max_velocity: 300
 delta_radius: 174.75
+";
+
+/// From MarlinFirmware/Configurations config/examples/delta/FLSUN/kossel_mini/Configuration.h
+/// (commit 004e326c): the delta settings, with the file's commented-out trims.
+pub const MARLIN_EXAMPLE: &str = "\
+#define DELTA
+  #define DELTA_PRINTABLE_RADIUS 85.0     // (mm)
+  #define DELTA_DIAGONAL_ROD 218.0        // (mm)
+  #define DELTA_HEIGHT 280.00             // (mm) Get this value from G33 auto calibrate
+  #define DELTA_ENDSTOP_ADJ { 0.0, 0.0, 0.0 } // Get these values from G33 auto calibrate
+  #define DELTA_RADIUS 101.0              // (mm) Get this value from G33 auto calibrate
+  #define DELTA_TOWER_ANGLE_TRIM { 0.0, 0.0, 0.0 } // Get these values from G33 auto calibrate
+  //#define DELTA_RADIUS_TRIM_TOWER { 0.0, 0.0, 0.0 }
+  //#define DELTA_DIAGONAL_ROD_TRIM_TOWER { 0.0, 0.0, 0.0 }
+#define Z_MIN_POS 0
 ";
 
 /// Imports `text` with `robots FLAG FILE` and returns the printed robot file and its model.

@@ -192,6 +192,14 @@ fn compact(word: &str) -> String {
         rest = &rest[run..];
     }
     out.push_str(rest);
+    // The head of an excerpt the library made (its byte count follows as the next words) is
+    // cut again without a second count.
+    if let Some(head) = out.strip_suffix('…') {
+        return match head.char_indices().nth(TOKEN_CHARS) {
+            Some((end, _)) => format!("{}…", &head[..end]),
+            None => out,
+        };
+    }
     deltaspace_model::excerpt(&out, TOKEN_CHARS)
 }
 
@@ -209,5 +217,12 @@ mod tests {
         assert!(message.len() < 200, "{message}");
         assert!(message.ends_with("for '--step'\n"), "{message}");
         assert!(message.contains("(100002 bytes in all)"), "{message}");
+        // A long excerpt from the library is cut again, keeping its own count only.
+        let quoted = deltaspace_model::excerpt(&"x".repeat(5000), 120);
+        let message = bounded(&format!("found {quoted})"));
+        assert_eq!(
+            message,
+            format!("found {}… (5000 bytes in all))", "x".repeat(80))
+        );
     }
 }

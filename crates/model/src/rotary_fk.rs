@@ -5,6 +5,7 @@
 use crate::robot::Point;
 use crate::rotary::{arm_direction, sphere_intersection, ArmAngles, RotaryModel};
 use crate::rotary_errors::RotaryFkError;
+use crate::rotary_geometry::RotaryGeometry;
 use crate::rotary_ik::cone_excess;
 use crate::rotary_metrics::BallJointCos;
 
@@ -13,22 +14,12 @@ use crate::rotary_metrics::BallJointCos;
 /// it, so that `ik(fk(q)) = q` wherever `fk` succeeds.
 pub fn fk(model: &RotaryModel, q: ArmAngles) -> Result<Point, RotaryFkError> {
     let geometry = &model.geometry;
-    for (leg, &value) in q.iter().enumerate() {
-        if !value.is_finite() {
-            return Err(RotaryFkError::NotFinite {
-                leg: leg + 1,
-                value,
-            });
-        }
-        if !(model.joint_min_rad..=model.joint_max_rad).contains(&value) {
-            return Err(RotaryFkError::OutsideJointRange {
-                leg: leg + 1,
-                q_deg: value.to_degrees(),
-                joint_min_deg: geometry.joint_min_deg,
-                joint_max_deg: geometry.joint_max_deg,
-            });
-        }
-    }
+    check_angles(
+        q,
+        (model.joint_min_rad, model.joint_max_rad),
+        f64::to_degrees,
+        geometry,
+    )?;
     let p = sphere_intersection(model, q)?;
     for (leg, &value) in q.iter().enumerate() {
         let rod = model.rod_vector(leg, p, value);
@@ -54,6 +45,38 @@ pub fn fk(model: &RotaryModel, q: ArmAngles) -> Result<Point, RotaryFkError> {
 }
 
 /// [`fk`] with arm angles in degrees, the interface unit.
+/// The range is checked in degrees first, so that an error names the angle as it was given
+/// (converted to radians and back, 1e9° would read 1000000000.0000001°); `to_radians` is
+/// monotone, so an angle inside the range in degrees is inside it in radians too.
 pub fn fk_deg(model: &RotaryModel, q_deg: ArmAngles) -> Result<Point, RotaryFkError> {
+    let geometry = &model.geometry;
+    let range = (geometry.joint_min_deg, geometry.joint_max_deg);
+    check_angles(q_deg, range, |deg| deg, geometry)?;
     fk(model, q_deg.map(f64::to_radians))
+}
+
+/// Every angle finite and inside `range` (the unit of `q`); `to_deg` gives the error's degrees.
+fn check_angles(
+    q: ArmAngles,
+    range: (f64, f64),
+    to_deg: impl Fn(f64) -> f64,
+    geometry: &RotaryGeometry,
+) -> Result<(), RotaryFkError> {
+    for (leg, &value) in q.iter().enumerate() {
+        if !value.is_finite() {
+            return Err(RotaryFkError::NotFinite {
+                leg: leg + 1,
+                value,
+            });
+        }
+        if !(range.0..=range.1).contains(&value) {
+            return Err(RotaryFkError::OutsideJointRange {
+                leg: leg + 1,
+                q_deg: to_deg(value),
+                joint_min_deg: geometry.joint_min_deg,
+                joint_max_deg: geometry.joint_max_deg,
+            });
+        }
+    }
+    Ok(())
 }

@@ -247,4 +247,15 @@ fn ik_and_fk_refuse_bad_input_without_panicking() {
         names_all(&err.to_string(), &["q3", "101", "[-60, 100]"]),
         "{err}"
     );
+    // The angle as given, not converted to radians and back (1000000000.0000001°).
+    let err = rotary_fk_deg(&model, [1e9, 0.0, 0.0]).expect_err("past joint_max_deg");
+    assert!(
+        err.to_string().contains("q1 = 1000000000° is outside"),
+        "{err}"
+    );
+    let err = rotary_fk_deg(&model, [0.0, -123.456789, 0.0]).expect_err("past joint_min_deg");
+    assert!(
+        err.to_string().contains("q2 = -123.456789° is outside"),
+        "{err}"
+    );
 }

@@ -100,6 +100,43 @@ fn forces_are_torques_in_newton_metres() {
             reference.effort
         );
     }
+    // The batch's columns are DESIGN §9's: T1,T2,T3 (N·m) on a rotary delta.
+    let input = std::env::temp_dir().join(format!(
+        "deltaspace-rotary-forces-{}.csv",
+        std::process::id()
+    ));
+    std::fs::write(
+        &input,
+        "x,y,z,vx,vy,vz,ax,ay,az\n50,20,780,300,0,-200,0,4000,1000\n",
+    )
+    .unwrap();
+    let batch = ok(&deltaspace(&[
+        "forces",
+        "--robot",
+        "irb360-class",
+        "--input",
+        input.to_str().unwrap(),
+    ]));
+    std::fs::remove_file(&input).unwrap();
+    let header = batch.lines().next().unwrap();
+    assert_eq!(
+        header,
+        "x,y,z,vx,vy,vz,ax,ay,az,T1,T2,T3,leg1,leg2,leg3,power_w,error"
+    );
+    let row: Vec<f64> = batch
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .take(12)
+        .map(|v| v.parse().unwrap())
+        .collect();
+    for leg in 0..3 {
+        assert!(
+            (row[9 + leg] - torques[leg]).abs() <= 1e-6 * torques[leg].abs().max(1.0),
+            "{row:?}"
+        );
+    }
 }
 
 #[test]
@@ -154,7 +191,7 @@ fn a_rotary_trajectory_reports_arm_speeds_and_torques() {
     assert!(text.contains("deg/s") && text.contains("N·m"), "{text}");
     let csv = std::fs::read_to_string(out.join("samples.csv")).unwrap();
     let (header, rows) = common::parse_csv(&csv);
-    for column in ["q1_deg", "qd1_deg_s", "qdd3_deg_s2", "tau1", "tau3"] {
+    for column in ["q1_deg", "qd1_deg_s", "qdd3_deg_s2", "T1", "T3"] {
         assert!(header.iter().any(|h| h == column), "{column}: {header:?}");
     }
     // The Jacobian's arm rates against central differences of the sampled angles.

@@ -203,7 +203,7 @@ fn the_cli_reports_degrees_and_newton_metres() {
     assert!(report["friction"].get("viscous_nm_s_per_deg").is_some());
     assert!(report["tracking_error_mm"]["max"].as_f64().unwrap() < 5e-3);
     let (header, rows) = common::parse_csv(&read(&out.join("samples.csv")));
-    for column in ["q1_cmd_deg", "q3_deg", "e2_deg", "tau1", "tau3", "sat1"] {
+    for column in ["q1_cmd_deg", "q3_deg", "e2_deg", "T1", "T3", "sat1"] {
         assert!(header.iter().any(|h| h == column), "{column}: {header:?}");
     }
     assert!(!header.iter().any(|h| h == "F1" || h == "q1_mm"));

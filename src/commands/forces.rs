@@ -16,7 +16,7 @@ use crate::args::{parse_triple, RobotArg};
 use crate::errors::CommandError;
 
 pub const FORCES_HELP: &str = "Inverse dynamics (DESIGN §8): the actuator forces F1..F3 \
-(N along each rail; on a rotary delta the torques tau1..tau3, N·m about each shoulder axis, \
+(N along each rail; on a rotary delta the torques T1..T3, N·m about each shoulder axis, \
 positive where the arm angle grows; friction from the robot's [actuators] included), the leg (rod-pair) \
 forces leg1..leg3 (N, tension positive) and the power (W) that move the platform through \
 position --p (mm, z down), velocity --v (mm/s) and acceleration --a (mm/s²); gravity acts \

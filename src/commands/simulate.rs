@@ -39,7 +39,7 @@ rotary delta N·m, else [actuators] torque_max_nm); t2_min \
 
 Outputs in --out: samples.csv (commanded and actual positions, velocity, tracking error, \
 commanded and actual joints and their errors, efforts F1..F3 in N, saturation flags; on a \
-rotary delta the joints in deg and the torques tau1..tau3 in N·m), \
+rotary delta the joints in deg and the torques T1..T3 in N·m), \
 report.json (tracking error max and rms overall and per segment, final settling error, peak \
 efforts, time in saturation and where, energy, a stop's reason), tracking.png, efforts.png.
 

@@ -60,7 +60,7 @@ pub struct Dynamics {
 pub fn effort_columns(architecture: Architecture) -> [&'static str; 3] {
     match architecture {
         Architecture::LinearDelta => ["F1", "F2", "F3"],
-        Architecture::RotaryDelta => ["tau1", "tau2", "tau3"],
+        Architecture::RotaryDelta => ["T1", "T2", "T3"],
     }
 }
 

@@ -3,7 +3,7 @@
 //! are 0 or 1): the commanded and actual platform position, the velocity, the tracking error,
 //! the commanded and actual joints and their errors, the applied efforts and whether each
 //! saturated. On a rotary delta the joints are in degrees (`q1_cmd_deg`, `e1_deg`) and the
-//! efforts tau1..tau3 in N·m, as `traj` names them ([`crate::trajectory::joint_units`]).
+//! efforts T1..T3 in N·m, as `traj` names them ([`crate::trajectory::joint_units`]).
 
 use deltaspace_model::Architecture;
 
@@ -41,7 +41,7 @@ pub const COLUMNS: [&str; 27] = [
 ];
 
 /// The columns for a robot of `architecture`: [`COLUMNS`] on a linear delta; the joints'
-/// `_mm` in `_deg` and F1..F3 as tau1..tau3 on a rotary one.
+/// `_mm` in `_deg` and F1..F3 as T1..T3 on a rotary one.
 pub fn columns(architecture: Architecture) -> Vec<String> {
     let units = joint_units(architecture);
     COLUMNS

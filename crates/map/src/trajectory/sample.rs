@@ -149,13 +149,66 @@ fn rounded_up(x: f64) -> String {
     format!("{:.3e}", (x / scale).ceil() * scale)
 }
 
-/// Samples `plan` every `dt` seconds.
+/// The samples a segment's ramp holds at least: with fewer, the step would pass over the
+/// ramp's speed and acceleration peaks (a 0.4 ms move sampled every ms is two samples at rest).
+pub const RAMP_SAMPLES: f64 = 10.0;
+
+/// The segment (1-based, as reports number them) with the shortest ramp, and that ramp, s.
+fn shortest_ramp(plan: &Plan) -> Option<(usize, f64)> {
+    plan.segments
+        .iter()
+        .enumerate()
+        .filter(|(_, segment)| segment.profile.t_accel > 0.0)
+        .map(|(index, segment)| (index + 1, segment.profile.t_accel))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+}
+
+/// `dt` against the plan's ramps: at most a [`RAMP_SAMPLES`]th of the shortest.
+fn check_dt_against_ramps(plan: &Plan, dt: f64) -> Result<(), TrajectoryError> {
+    let Some((segment, ramp_s)) = shortest_ramp(plan) else {
+        return Ok(());
+    };
+    let dt_max = ramp_s / RAMP_SAMPLES;
+    if !(dt > dt_max) {
+        return Ok(());
+    }
+    let shortest = plan.duration / (MAX_SAMPLES as f64 - 2.0);
+    if shortest > dt_max {
+        return Err(TrajectoryError::RampTooShort {
+            segment,
+            ramp_s,
+            dt_max,
+            duration: plan.duration,
+            samples: MAX_SAMPLES,
+        });
+    }
+    Err(TrajectoryError::BadOption {
+        option: "--dt".into(),
+        value: dt,
+        accepted: format!(
+            "a step of at most a {RAMP_SAMPLES}th of the shortest ramp (segment {segment}'s, \
+             {ramp_s:.3e} s): [{}, {}] s",
+            rounded_up(shortest),
+            rounded_down(dt_max)
+        ),
+    })
+}
+
+/// `x` > 0 to four significant digits, rounded down (so that the printed bound is accepted).
+fn rounded_down(x: f64) -> String {
+    let scale = 10f64.powi(x.log10().floor() as i32 - 3);
+    format!("{:.3e}", (x / scale).floor() * scale)
+}
+
+/// Samples `plan` every `dt` seconds; `dt` must hold [`RAMP_SAMPLES`] samples in every ramp.
 pub fn sample_plan(
     model: &Model,
     plan: &Plan,
     dt: f64,
 ) -> Result<Vec<TrajSample>, TrajectoryError> {
-    Ok(sample_times(plan.duration, dt)?
+    let times = sample_times(plan.duration, dt)?;
+    check_dt_against_ramps(plan, dt)?;
+    Ok(times
         .into_iter()
         .map(|t| sample_at(model, plan, t))
         .collect())

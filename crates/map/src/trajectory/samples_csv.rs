@@ -10,7 +10,7 @@ use super::validate::Validation;
 
 /// The force columns after the efforts, as the `forces` command names them: the leg forces
 /// leg1..leg3 (N along each rod pair, tension positive) and the power Σ Eᵢ·q̇ᵢ (W). The
-/// efforts before them are F1..F3 (N along each rail) or tau1..tau3 (N·m about each shoulder
+/// efforts before them are F1..F3 (N along each rail) or T1..T3 (N·m about each shoulder
 /// axis): [`JointUnits::effort_columns`].
 pub const FORCE_COLUMNS: [&str; 4] = ["leg1", "leg2", "leg3", "power_w"];
 

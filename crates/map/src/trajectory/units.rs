@@ -51,7 +51,7 @@ pub const fn joint_units(architecture: Architecture) -> JointUnits {
             what: "arm angle",
             body: "arm",
             effort: "N·m",
-            effort_columns: ["tau1", "tau2", "tau3"],
+            effort_columns: ["T1", "T2", "T3"],
             q_columns: [
                 "q1_deg",
                 "q2_deg",

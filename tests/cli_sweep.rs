@@ -234,6 +234,59 @@ fn sweep_merge_combines_shards_into_the_single_run_outputs() {
         let single = std::fs::read(dir.path().join("single").join(name)).unwrap();
         assert_eq!(merged, single, "{name}");
     }
+    // A merge into its own earlier output replaces it; into a shard's folder, a folder of
+    // someone's own files or another sweep's folder it is refused, and nothing there changes.
+    let merge_into = |out: &str| {
+        deltaspace(&[
+            "sweep-merge",
+            &path("s1"),
+            &path("s2"),
+            &path("s3"),
+            "--out",
+            out,
+        ])
+    };
+    ok(&merge_into(&path("merged")));
+    let mine = dir.path().join("mine");
+    std::fs::create_dir(&mine).unwrap();
+    std::fs::write(mine.join("best.toml"), "my robot").unwrap();
+    let err = refused(&merge_into(mine.to_str().unwrap()));
+    assert!(
+        err.contains("best.toml exists but sweep.json does not"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(mine.join("best.toml")).unwrap(),
+        "my robot"
+    );
+    assert!(!mine.join("results.csv").exists());
+    let err = refused(&cpu_sweep(&spec, mine.to_str().unwrap(), &["--restart"]));
+    assert!(
+        err.contains("best.toml exists but sweep.json does not"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(mine.join("best.toml")).unwrap(),
+        "my robot"
+    );
+    ok(&cpu_sweep(&spec, &path("s4"), &["--shard", "1/2"]));
+    let err = refused(&merge_into(&path("s4")));
+    assert!(err.contains("it is the folder of shard 1/2"), "{err}");
+    let other_dir = dir.path().join("other-spec");
+    std::fs::create_dir(&other_dir).unwrap();
+    let other = write_spec(
+        &other_dir,
+        &spec_text().replace("step = 12.0", "step = 14.0"),
+    );
+    ok(&cpu_sweep(&other, &path("other"), &[]));
+    let before = std::fs::read(dir.path().join("other").join("results.csv")).unwrap();
+    let err = refused(&merge_into(&path("other")));
+    assert!(
+        err.contains("it holds the results of another sweep"),
+        "{err}"
+    );
+    let after = std::fs::read(dir.path().join("other").join("results.csv")).unwrap();
+    assert_eq!(before, after);
 }
 
 /// A sweep killed (SIGKILL) in the middle, then rerun with the same --out, says how many

@@ -149,6 +149,22 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, SweepError> {
         rows.extend(loaded.rows);
     }
     crate::output::create_folder(out).map_err(|err| SweepError::write(out, err))?;
+    let into = |message: String| fail(format!("--out {}: {message}", out.display()));
+    super::run::refuse_foreign(out).map_err(into)?;
+    match State::read(out)? {
+        Some(earlier) if earlier.shard != Shard::ALL => {
+            return Err(into(format!(
+                "it is the folder of shard {}; merge into another folder",
+                earlier.shard
+            )))
+        }
+        Some(earlier) if earlier.table_hash != first.table_hash => {
+            return Err(into(
+                "it holds the results of another sweep; merge into another folder".into(),
+            ))
+        }
+        _ => {}
+    }
     let mut adapters: Vec<String> = shards.iter().map(|(_, s)| s.adapter.clone()).collect();
     adapters.sort();
     adapters.dedup();

@@ -83,6 +83,25 @@ fn owned_files(dir: &Path) -> Vec<PathBuf> {
     files
 }
 
+/// Refuses `dir` when it holds a file a sweep writes ([`owned_files`]) but no sweep.json: a
+/// folder of someone's own files, which a sweep (or its `--restart`) would overwrite.
+pub(super) fn refuse_foreign(dir: &Path) -> Result<(), String> {
+    if dir.join(State::FILE).symlink_metadata().is_ok() {
+        return Ok(());
+    }
+    match owned_files(dir)
+        .into_iter()
+        .find(|file| file.symlink_metadata().is_ok())
+    {
+        Some(file) => Err(format!(
+            "{} exists but {} does not: not a folder a sweep wrote (give a new or empty folder)",
+            file.file_name().unwrap_or_default().to_string_lossy(),
+            State::FILE
+        )),
+        None => Ok(()),
+    }
+}
+
 /// Why the folder's earlier run cannot be continued with this spec, if it cannot; else what
 /// a person should know about the difference (a renamed spec). The specs are compared key
 /// by key (see [`Changes`]), so a refusal names what changed; the spec file's name and
@@ -149,6 +168,7 @@ pub fn run(
         message,
     };
     crate::output::create_folder(dir).map_err(|err| SweepError::write(dir, err))?;
+    refuse_foreign(dir).map_err(refuse)?;
     if options.restart {
         for file in owned_files(dir) {
             match std::fs::remove_file(&file) {
@@ -164,12 +184,6 @@ pub fn run(
     match &previous {
         Some(previous) => {
             notes.extend(compare(previous, spec, options, backend.backend_name()).map_err(refuse)?)
-        }
-        None if results_path.exists() => {
-            return Err(refuse(format!(
-                "{RESULTS} exists but {} does not: not a folder this sweep wrote",
-                State::FILE
-            )))
         }
         None => {}
     }

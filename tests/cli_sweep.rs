@@ -410,3 +410,28 @@ fn a_spec_saved_under_another_name_resumes_and_edits_are_named() {
         "{message}"
     );
 }
+
+/// Designs with no reachable sample have no gci (a mean over no samples): the column is
+/// empty and no design is ranked by it (gci was 0, which `minimise = "gci"` picked).
+#[test]
+fn empty_designs_have_no_gci_and_are_not_ranked_by_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = write_spec(
+        dir.path(),
+        "robot = \"igus-delta-360\"\nstep = 20.0\nbox = [1000, 2000, 1000, 2000, 0, 100]\n\
+         [params]\nrod_length = [380, 420]\n[objective]\nminimise = \"gci\"\n",
+    );
+    let out = dir.path().join("out");
+    let stdout = ok(&cpu_sweep(&spec, out.to_str().unwrap(), &[]));
+    assert!(
+        stdout.contains("no design is feasible: none has a value of gci"),
+        "{stdout}"
+    );
+    for design in 0..2 {
+        let row = row(&out.join("results.csv"), design);
+        let cell = |name: &str| row.iter().find(|(k, _)| k == name).unwrap().1.clone();
+        assert_eq!(cell("reachable"), "0");
+        assert_eq!(cell("gci"), "", "{row:?}");
+    }
+    assert!(!out.join("best.toml").exists());
+}

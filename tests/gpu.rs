@@ -172,8 +172,9 @@ fn gpu_and_cpu_summaries_agree() {
             b.reductions.reachable
         );
         assert!(
-            (a.reductions.gci - b.reductions.gci).abs() < 1e-4,
-            "gci {} vs {}",
+            (a.reductions.gci.unwrap_or(0.0) - b.reductions.gci.unwrap_or(0.0)).abs() < 1e-4
+                && a.reductions.gci.is_some() == b.reductions.gci.is_some(),
+            "gci {:?} vs {:?}",
             a.reductions.gci,
             b.reductions.gci
         );

@@ -239,7 +239,7 @@ fn an_empty_workspace_is_reported_without_nan() {
     assert!(!text.to_lowercase().contains("nan"), "{text}");
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert_eq!(json["reachable"], 0);
-    assert_eq!(json["gci"], 0.0);
+    assert!(json["gci"].is_null(), "{json}");
     assert!(json["z_range_mm"].is_null());
     // A rod too short to assemble the robot at all: a clear error naming rod_length.
     let robot = dir.path().join("short.toml");

@@ -289,8 +289,15 @@ fn print_report(s: &Summary, out: &Path) {
         }
     }
     println!(
-        "GCI (mean lci) {:.4}; near type-1 (t1 < {}): {} samples; near type-2 (t2 < {}): {} samples",
-        r.gci, r.thresholds.near_type1, r.near_type1, r.thresholds.near_type2, r.near_type2
+        "GCI (mean lci) {}; near type-1 (t1 < {}): {} samples; near type-2 (t2 < {}): {} samples",
+        r.gci
+            .map_or("none (no reachable sample)".into(), |gci| format!(
+                "{gci:.4}"
+            )),
+        r.thresholds.near_type1,
+        r.near_type1,
+        r.thresholds.near_type2,
+        r.near_type2
     );
     if r.ball_joint_limited > 0 || r.assembly_mode_excluded > 0 {
         println!(

@@ -318,8 +318,9 @@ pub struct Reductions {
     pub cylinder: Option<Cylinder>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cylinder_at_diameter: Option<CylinderAtDiameter>,
-    /// Mean lci over reachable samples (0 for an empty workspace).
-    pub gci: f64,
+    /// Mean lci over reachable samples; `None` (null) for an empty workspace, a mean over no
+    /// samples (0 before the session of 2026-12-25, eighth, which ranked empty designs).
+    pub gci: Option<f64>,
     pub near_type1: u64,
     pub near_type2: u64,
     pub thresholds: Thresholds,
@@ -426,11 +427,7 @@ pub fn reduce(
         max_disc_z_mm: widest.map(|k| grid.layer_z(k as u32)),
         cylinder: largest_cylinder(&radii, grid),
         cylinder_at_diameter: diameter.map(|d| cylinder_at_diameter(&radii, grid, d)),
-        gci: if reachable > 0 {
-            lci_sum / reachable as f64
-        } else {
-            0.0
-        },
+        gci: (reachable > 0).then(|| lci_sum / reachable as f64),
         near_type1: total("near_type1"),
         near_type2: total("near_type2"),
         thresholds,

@@ -139,7 +139,7 @@ const FIXED: [Field; 19] = [
     field("cylinder_at_diameter.z_bottom_mm", false, "mm", |r| {
         r.cylinder_at_diameter.and_then(|c| c.z_bottom_mm)
     }),
-    field("gci", false, "", |r| Some(r.gci)),
+    field("gci", false, "", |r| r.gci),
     field("near_type1", true, "samples", |r| Some(r.near_type1 as f64)),
     field("near_type2", true, "samples", |r| Some(r.near_type2 as f64)),
     field("ball_joint_limited", true, "samples", |r| {

@@ -105,10 +105,13 @@ pub fn run_ik(args: IkArgs) -> Result<ExitCode, CommandError> {
     let p = Point::new(args.point[0], args.point[1], args.point[2]);
     match ik(&model, p) {
         Ok(q) => {
+            // IK forgives the round-off at a joint limit (LIMIT_ROUNDOFF); the evaluation keeps
+            // the maps' exact test, and has no metrics for a point it counts unreachable.
             let sample = evaluate(&model, p);
+            let evaluated = sample.reasons == 0;
             let metrics = METRICS
                 .iter()
-                .map(|metric| (metric.name, (metric.of)(&sample)));
+                .map(|metric| (metric.name, evaluated.then(|| (metric.of)(&sample))));
             if args.batch.json {
                 let mut value = json!({
                     "robot": model.name(),
@@ -125,10 +128,17 @@ pub fn run_ik(args: IkArgs) -> Result<ExitCode, CommandError> {
                     "q1 = {:.6} {unit}\nq2 = {:.6} {unit}\nq3 = {:.6} {unit}",
                     q[0], q[1], q[2]
                 );
-                let line: Vec<String> = metrics
-                    .map(|(name, metric)| format!("{name} = {metric:.6}"))
-                    .collect();
-                println!("{}", line.join("  "));
+                if evaluated {
+                    let line: Vec<String> = metrics
+                        .map(|(name, metric)| format!("{name} = {:.6}", metric.unwrap_or(f64::NAN)))
+                        .collect();
+                    println!("{}", line.join("  "));
+                } else {
+                    println!(
+                        "no metrics: a joint is within round-off of its limit, where a map counts \
+                         the point unreachable"
+                    );
+                }
             }
             Ok(ExitCode::SUCCESS)
         }

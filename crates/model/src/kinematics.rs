@@ -7,6 +7,7 @@ use glam::DVec3;
 
 use crate::errors::{FkError, GeometryError, IkError, IkFailure};
 use crate::geometry::{Architecture, Geometry, MAX_LENGTH_MM};
+use crate::limits::limit_roundoff_mm;
 use crate::linear_geometry::LinearGeometry;
 use crate::linear_lanes::LaneWork;
 use crate::robot::{Joints, LaneNeeds, LanePoints, LaneSamples, LinearModel, Point, Sample};
@@ -115,6 +116,18 @@ impl Model {
         match self {
             Model::Linear(model) => model.stroke(),
             Model::Rotary(model) => (model.geometry.joint_min_deg, model.geometry.joint_max_deg),
+        }
+    }
+
+    /// How far past [`Self::joint_range`] IK and FK still take a joint value, in interface
+    /// units: [`crate::LIMIT_ROUNDOFF`] of the rod length in mm of travel, or of arc at a
+    /// rotary arm's elbow in degrees.
+    pub fn joint_roundoff(&self) -> f64 {
+        match self {
+            Model::Linear(model) => limit_roundoff_mm(model.geometry.rod_length),
+            Model::Rotary(model) => (limit_roundoff_mm(model.geometry.rod_length)
+                / model.geometry.upper_arm_length)
+                .to_degrees(),
         }
     }
 

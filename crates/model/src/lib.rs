@@ -49,6 +49,7 @@ pub use kinematics::{
     box_fails_a_leg, evaluate, evaluate_lanes, evaluate_lanes_in, fk, ik, jacobian,
     sphere_intersection, Model,
 };
+pub use limits::LIMIT_ROUNDOFF;
 pub use linalg::{singular_values3, singular_values3_lanes, RowLanes};
 pub use linear::{leg_root, rod_vector, LegRoot};
 pub use linear_dynamics::SINGULAR_T1;

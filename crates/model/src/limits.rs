@@ -35,6 +35,20 @@ pub const MAX_NAME_CHARS: usize = 100;
 /// squares of lengths lose the millimetre, and nothing built is that large.
 pub const MAX_LENGTH_MM: f64 = 1e6;
 
+/// The round-off that single-point IK and FK forgive at a joint limit, relative to the rod
+/// length: mm of carriage travel (or of arc at a rotary arm's elbow) per mm of rod, 0.4 nm on
+/// igus-delta-360. FK of joint values at a limit, then IK of that point, gives the limit back
+/// only to about 1e-13 mm there, and refusing it ("carriage travel -0.000000 mm is below
+/// stroke_min = 0 mm") would make FK's own output unreachable. The joint value is returned as
+/// computed, not clamped; maps keep the exact test (their grids do not land on a limit, and
+/// the GPU must agree with them bit for bit).
+pub const LIMIT_ROUNDOFF: f64 = 1e-12;
+
+/// [`LIMIT_ROUNDOFF`] for a rod of `rod_length` mm, mm.
+pub(crate) fn limit_roundoff_mm(rod_length: f64) -> f64 {
+    LIMIT_ROUNDOFF * rod_length
+}
+
 /// Each azimuth finite and within two turns, and no two legs closer than
 /// [`MIN_AZIMUTH_GAP_DEG`]: the check every architecture's robot file makes.
 pub(crate) fn check_azimuths(azimuths_deg: &[f64; 3]) -> Result<(), GeometryError> {

@@ -5,6 +5,7 @@
 use glam::DVec3;
 
 use crate::errors::{FkError, IkError, IkFailure};
+use crate::limits::limit_roundoff_mm;
 use crate::linear_lanes::{ball_joint_angle_deg, evaluate_lanes, LaneWork};
 use crate::robot::{Joints, LaneNeeds, LanePoints, LaneSamples, LinearModel, Point, Sample};
 
@@ -44,9 +45,12 @@ pub fn rod_vector(model: &LinearModel, leg: usize, p: Point, q: f64) -> DVec3 {
     p - model.sphere_centre(leg, q)
 }
 
-/// Inverse kinematics with every limit checked; the first failing leg is reported.
+/// Inverse kinematics with every limit checked (the stroke's to
+/// [`crate::LIMIT_ROUNDOFF`]); the
+/// first failing leg is reported.
 pub(crate) fn ik(model: &LinearModel, p: Point) -> Result<Joints, IkError> {
     let (stroke_min, stroke_max) = model.stroke();
+    let roundoff = limit_roundoff_mm(model.geometry.rod_length);
     let mut q = [0.0; 3];
     for (leg, slot) in q.iter_mut().enumerate() {
         let root = leg_root(model, leg, p);
@@ -57,13 +61,13 @@ pub(crate) fn ik(model: &LinearModel, p: Point) -> Result<Joints, IkError> {
         let value = root.q.ok_or(fail(IkFailure::NoRealSolution {
             discriminant: root.discriminant,
         }))?;
-        if value < stroke_min {
+        if value < stroke_min - roundoff {
             return Err(fail(IkFailure::BelowStroke {
                 q: value,
                 stroke_min,
             }));
         }
-        if value > stroke_max {
+        if value > stroke_max + roundoff {
             return Err(fail(IkFailure::AboveStroke {
                 q: value,
                 stroke_max,
@@ -83,11 +87,13 @@ pub(crate) fn ik(model: &LinearModel, p: Point) -> Result<Joints, IkError> {
     Ok(q)
 }
 
-/// Forward kinematics: joint values must be finite and inside the stroke, and the platform
+/// Forward kinematics: joint values must be finite and inside the stroke (to
+/// [`crate::LIMIT_ROUNDOFF`], as IK's), and the platform
 /// must be on IK's branch (every rod pointing down its rail, ρᵢ·wᵢ ≥ 0), so that
 /// `ik(fk(q)) = q` wherever `fk` succeeds.
 pub(crate) fn fk(model: &LinearModel, q: Joints) -> Result<Point, FkError> {
     let (stroke_min, stroke_max) = model.stroke();
+    let roundoff = limit_roundoff_mm(model.geometry.rod_length);
     for (leg, &value) in q.iter().enumerate() {
         if !value.is_finite() {
             return Err(FkError::NotFinite {
@@ -95,7 +101,8 @@ pub(crate) fn fk(model: &LinearModel, q: Joints) -> Result<Point, FkError> {
                 value,
             });
         }
-        if !(stroke_min..=stroke_max).contains(&value) {
+        let range = stroke_min - roundoff..=stroke_max + roundoff;
+        if !range.contains(&value) {
             return Err(FkError::OutsideStroke {
                 leg: leg + 1,
                 value,

@@ -2,6 +2,7 @@
 //! larger z (the platform below the elbows), then the checks that put the result on IK's
 //! branch, so that IK of FK's result gives the arm angles back.
 
+use crate::limits::limit_roundoff_mm;
 use crate::robot::Point;
 use crate::rotary::{arm_direction, sphere_intersection, ArmAngles, RotaryModel};
 use crate::rotary_errors::RotaryFkError;
@@ -11,15 +12,13 @@ use crate::rotary_metrics::BallJointCos;
 
 /// Forward kinematics, radians: arm angles finite and inside the joint range, the platform on
 /// IK's elbow-out branch (ρᵢ·bᵢ ≥ 0 on every leg) and, with a cone, every ball joint inside
-/// it, so that `ik(fk(q)) = q` wherever `fk` succeeds.
+/// it, so that `ik(fk(q)) = q` wherever `fk` succeeds. The range holds to
+/// [`crate::LIMIT_ROUNDOFF`] at the elbow, as IK's does.
 pub fn fk(model: &RotaryModel, q: ArmAngles) -> Result<Point, RotaryFkError> {
     let geometry = &model.geometry;
-    check_angles(
-        q,
-        (model.joint_min_rad, model.joint_max_rad),
-        f64::to_degrees,
-        geometry,
-    )?;
+    let slack = roundoff_rad(geometry);
+    let range = (model.joint_min_rad - slack, model.joint_max_rad + slack);
+    check_angles(q, range, f64::to_degrees, geometry)?;
     let p = sphere_intersection(model, q)?;
     for (leg, &value) in q.iter().enumerate() {
         let rod = model.rod_vector(leg, p, value);
@@ -50,9 +49,18 @@ pub fn fk(model: &RotaryModel, q: ArmAngles) -> Result<Point, RotaryFkError> {
 /// monotone, so an angle inside the range in degrees is inside it in radians too.
 pub fn fk_deg(model: &RotaryModel, q_deg: ArmAngles) -> Result<Point, RotaryFkError> {
     let geometry = &model.geometry;
-    let range = (geometry.joint_min_deg, geometry.joint_max_deg);
+    let slack = roundoff_rad(geometry).to_degrees();
+    let range = (
+        geometry.joint_min_deg - slack,
+        geometry.joint_max_deg + slack,
+    );
     check_angles(q_deg, range, |deg| deg, geometry)?;
     fk(model, q_deg.map(f64::to_radians))
+}
+
+/// [`crate::LIMIT_ROUNDOFF`] at the elbow as an angle, rad: the joint range's slack, as IK's.
+fn roundoff_rad(geometry: &RotaryGeometry) -> f64 {
+    limit_roundoff_mm(geometry.rod_length) / geometry.upper_arm_length
 }
 
 /// Every angle finite and inside `range` (the unit of `q`); `to_deg` gives the error's degrees.

@@ -1,7 +1,7 @@
 //! The rotary delta's inverse kinematics with every limit checked (DESIGN §11): each leg's
 //! root, joint range and ball-joint cones, then the assembly mode.
 
-use crate::limits::MAX_LENGTH_MM;
+use crate::limits::{limit_roundoff_mm, MAX_LENGTH_MM};
 use crate::robot::Point;
 use crate::rotary::{ArmAngles, RotaryModel};
 use crate::rotary_errors::{BallJoint, RotaryIkError, RotaryIkFailure};
@@ -37,7 +37,8 @@ pub fn ik(model: &RotaryModel, p: Point) -> Result<ArmAngles, RotaryIkError> {
             }));
         }
         let q_deg = check.root.q.to_degrees();
-        if !holds(check.slack_joint_mm) {
+        // The joint range to the round-off that FK and IK leave at a limit.
+        if !holds(check.slack_joint_mm + limit_roundoff_mm(model.geometry.rod_length)) {
             let geometry = &model.geometry;
             return Err(fail(if check.offset < 0.0 {
                 let joint_min_deg = geometry.joint_min_deg;

@@ -127,20 +127,26 @@ pub fn resolve_pose(model: &Model, request: PoseRequest, origin: &str) -> Result
     };
     let sample = evaluate(model, p);
     let mut violations: [Vec<String>; 3] = Default::default();
+    // The stroke is judged on the joint values themselves, to the round-off IK and FK forgive:
+    // FK of `--q 0,0,0` evaluated again gives q ≈ −4e-14, which the map's exact test would
+    // call "0.0 mm below stroke_min 0 mm".
+    let roundoff = model.joint_roundoff();
     for (leg, messages) in violations.iter_mut().enumerate() {
         let bit = |kind: u32| sample.reasons & (1 << (4 * leg as u32 + kind)) != 0;
+        let below = bit(REASON_BELOW_STROKE) && q[leg] < stroke_min - roundoff;
+        let above = bit(REASON_ABOVE_STROKE) && q[leg] > stroke_max + roundoff;
         let (low, high) = match model {
             Model::Linear(_) => ("stroke_min", "stroke_max"),
             Model::Rotary(_) => ("joint_min_deg", "joint_max_deg"),
         };
-        if bit(REASON_BELOW_STROKE) {
+        if below {
             messages.push(format!(
                 "leg {}: q = {:.1} {unit} below {low} {stroke_min} {unit}",
                 leg + 1,
                 q[leg]
             ));
         }
-        if bit(REASON_ABOVE_STROKE) {
+        if above {
             messages.push(format!(
                 "leg {}: q = {:.1} {unit} above {high} {stroke_max} {unit}",
                 leg + 1,

@@ -181,11 +181,8 @@ pub fn run(
     let mut notes = Vec::new();
     let previous = State::read(dir)?;
     let results_path = dir.join(RESULTS);
-    match &previous {
-        Some(previous) => {
-            notes.extend(compare(previous, spec, options, backend.backend_name()).map_err(refuse)?)
-        }
-        None => {}
+    if let Some(previous) = &previous {
+        notes.extend(compare(previous, spec, options, backend.backend_name()).map_err(refuse)?);
     }
     if let Some(previous) = previous.as_ref().filter(|p| p.adapter != backend.adapter()) {
         notes.push(format!(

@@ -169,7 +169,8 @@ fn check_dt_against_ramps(plan: &Plan, dt: f64) -> Result<(), TrajectoryError> {
         return Ok(());
     };
     let dt_max = ramp_s / RAMP_SAMPLES;
-    if !(dt > dt_max) {
+    // `dt` is finite and positive here (sample_times checked it).
+    if dt <= dt_max {
         return Ok(());
     }
     let shortest = plan.duration / (MAX_SAMPLES as f64 - 2.0);

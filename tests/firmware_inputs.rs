@@ -133,18 +133,14 @@ fn windows_editors_continuations_and_overflows() {
     std::fs::write(dir.path().join("huge.cfg"), huge).unwrap();
     let run = deltaspace(dir.path(), &["robots", "--from-klipper", "huge.cfg"], "");
     run.assert_exit(1, &["[stepper_a] arm_length = 1e200", "(0, 1e6] mm"]);
-    // Each tower's top is bounded, not only the lowest one (which sets the base plane).
+    // Each tower's top is bounded, not only the lowest one (which sets the base plane), and
+    // the refusal names the tower's M666 word as written.
     for trim in ["X1e300", "Y1e300", "X-1e300"] {
         let config = format!("M665 L250 R124 H250\nM666 {trim}\n");
         std::fs::write(dir.path().join("trim.g"), config).unwrap();
         let run = deltaspace(dir.path(), &["robots", "--from-reprap", "trim.g"], "");
-        run.assert_exit(
-            1,
-            &[
-                "M665 H + √(L² − R²) + M666",
-                "a carriage top in [-1e6, 1e6] mm",
-            ],
-        );
+        let word = format!("trim.g: line 2: M666 {trim}: accepted a value in");
+        run.assert_exit(1, &[&word, "a carriage top in [-1e6, 1e6] mm"]);
     }
     // An [include] is not followed, and the terminal is told.
     let included = format!("{KLIPPER_EXAMPLE}[include macros.cfg]\n");

@@ -17,9 +17,7 @@ pub(super) fn command(
     origin: &str,
     number: usize,
 ) -> Result<Option<(String, Params)>, Error> {
-    let line = line.split(';').next().unwrap_or("").trim();
-    let mut words = line.split_whitespace();
-    let Some(name) = words.next() else {
+    let Some((name, words)) = words(line) else {
         return Ok(None);
     };
     let mut params = Params::new();
@@ -60,4 +58,25 @@ pub(super) fn command(
         }
     }
     Ok(Some((name.to_ascii_uppercase(), params)))
+}
+
+/// A line's command and its parameter words, the comment cut off; `None` for no command.
+fn words(line: &str) -> Option<(&str, std::str::SplitWhitespace<'_>)> {
+    let mut words = line.split(';').next().unwrap_or("").split_whitespace();
+    words.next().map(|name| (name, words))
+}
+
+/// The text of each parameter of a line as written (`M665 H1e9` → `H` → `1e9`), for the
+/// messages that quote a value as the file gives it; the last word of a letter wins.
+pub(super) fn texts(line: &str) -> BTreeMap<char, String> {
+    let Some((_, words)) = words(line) else {
+        return BTreeMap::new();
+    };
+    words
+        .filter_map(|word| {
+            let mut chars = word.chars();
+            let letter = chars.next()?.to_ascii_uppercase();
+            Some((letter, chars.as_str().to_string()))
+        })
+        .collect()
 }

@@ -14,6 +14,7 @@ use std::collections::BTreeMap;
 use super::klipper_rotary;
 use super::printer::{centred_rise, differing, missing_keys, number, Firmware, PrinterDelta};
 use super::printers::Printer;
+use super::written::{DeltaKeys, Written};
 use crate::Error;
 
 const TOWERS: [&str; 3] = ["stepper_a", "stepper_b", "stepper_c"];
@@ -88,10 +89,24 @@ pub(super) fn parse(text: &str, origin: &str) -> Result<Printer, Error> {
             }),
         }
     };
+    // A key as the file writes it, or its default.
+    let written = |section: &str, key: &str| {
+        get(section, key).map(|text| {
+            Written::given(
+                format!("[{section}] {key}"),
+                format!("[{section}] {key} = {text}"),
+            )
+        })
+    };
+    let or_default = |section: &str, key: &str, default: f64| {
+        written(section, key)
+            .unwrap_or_else(|| Written::default(format!("[{section}] {key}"), default))
+    };
     match get("printer", "kinematics").map(String::as_str) {
         Some("delta") => {}
         Some("rotary_delta") => {
-            return klipper_rotary::parse(&value, includes, origin).map(Printer::Rotary)
+            return klipper_rotary::parse(&value, &or_default, includes, origin)
+                .map(Printer::Rotary)
         }
         Some(other) => {
             return Err(Error::input(
@@ -132,6 +147,9 @@ pub(super) fn parse(text: &str, origin: &str) -> Result<Printer, Error> {
         };
         return Err(missing_keys(Firmware::Klipper, origin, &missing, hint));
     };
+    let rod_written = written(TOWERS[0], "arm_length")
+        .or_else(|| written("printer", "delta_arm_length"))
+        .unwrap_or_else(|| or_default(TOWERS[0], "arm_length", arm_a));
     let mut arms = [arm_a; 3];
     let mut endstops = [endstop_a; 3];
     let mut angles = DEFAULT_ANGLES_DEG;
@@ -142,6 +160,13 @@ pub(super) fn parse(text: &str, origin: &str) -> Result<Printer, Error> {
         }
         angles[tower] = value(section, "angle")?.unwrap_or(DEFAULT_ANGLES_DEG[tower]);
     }
+    // B's and C's position_endstop default to A's: A's is the one written.
+    let endstop_written: [Written; 3] = std::array::from_fn(|tower| {
+        written(TOWERS[tower], "position_endstop")
+            .unwrap_or_else(|| or_default(TOWERS[0], "position_endstop", endstop_a))
+    });
+    let angles_written: [Written; 3] =
+        std::array::from_fn(|tower| or_default(TOWERS[tower], "angle", DEFAULT_ANGLES_DEG[tower]));
     if arms.iter().any(|&arm| arm != arm_a) {
         return Err(differing(
             origin,
@@ -157,6 +182,20 @@ pub(super) fn parse(text: &str, origin: &str) -> Result<Printer, Error> {
     if includes {
         notes.push("[include] files were not followed.".into());
     }
+    let top_why = format!(
+        "the carriage top is position_endstop + √(arm_length² − delta_radius²) = \
+         position_endstop + {rise} mm"
+    );
+    let written = DeltaKeys {
+        rod: rod_written,
+        radius: or_default("printer", "delta_radius", radius),
+        effector: None,
+        angles: angles_written,
+        height: None,
+        tops: endstop_written.map(|endstop| endstop.plus(rise, top_why.clone())),
+        z_min: or_default("printer", "minimum_z_position", 0.0),
+        print_radius: Some(or_default("printer", "print_radius", radius)),
+    };
     Ok(Printer::Linear(PrinterDelta {
         firmware: Firmware::Klipper,
         origin: origin.to_string(),
@@ -168,5 +207,6 @@ pub(super) fn parse(text: &str, origin: &str) -> Result<Printer, Error> {
         z_min_mm: value("printer", "minimum_z_position")?.unwrap_or(0.0),
         print_radius_mm: Some(value("printer", "print_radius")?.unwrap_or(radius)),
         notes,
+        written: Box::new(written),
     }))
 }

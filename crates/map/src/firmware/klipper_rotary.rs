@@ -17,9 +17,11 @@
 
 use deltaspace_model::{
     rotary_leg_root, KlipperRotaryConfig, Point, RotaryArchitecture, RotaryGeometry, RotaryModel,
+    MAX_LENGTH_MM,
 };
 
 use super::printer::{differing, missing_keys, Firmware, DEFAULT_EFFECTOR_RADIUS_MM};
+use super::written::{distinct_towers, Range, Written};
 use crate::Error;
 
 const TOWERS: [&str; 3] = ["stepper_a", "stepper_b", "stepper_c"];
@@ -40,8 +42,18 @@ pub struct PrinterRotary {
 /// A number of the parsed printer.cfg by section and key, `None` where absent (klipper.rs).
 pub(super) type Value<'a> = dyn Fn(&str, &str) -> Result<Option<f64>, Error> + 'a;
 
-/// Reads a rotary delta through `value` of a parsed printer.cfg (klipper.rs).
-pub(super) fn parse(value: &Value, includes: bool, origin: &str) -> Result<PrinterRotary, Error> {
+/// A key of the parsed printer.cfg as written, or its default (the number given) where
+/// absent (klipper.rs).
+pub(super) type Shown<'a> = dyn Fn(&str, &str, f64) -> Written + 'a;
+
+/// Reads a rotary delta through `value` of a parsed printer.cfg (klipper.rs), `shown` naming
+/// its keys in refusals.
+pub(super) fn parse(
+    value: &Value,
+    shown: &Shown,
+    includes: bool,
+    origin: &str,
+) -> Result<PrinterRotary, Error> {
     let shoulder_radius = value("printer", "shoulder_radius")?;
     let shoulder_height = value("printer", "shoulder_height")?;
     let upper = value(TOWERS[0], "upper_arm_length")?;
@@ -91,6 +103,41 @@ pub(super) fn parse(value: &Value, includes: bool, origin: &str) -> Result<Print
             return Err(differing(origin, field, &values, one_value));
         }
     }
+    let max = MAX_LENGTH_MM;
+    let length = Range::above(0.0, max, "mm");
+    let effector = DEFAULT_EFFECTOR_RADIUS_MM;
+    shown("printer", "shoulder_radius", shoulder_radius).check(
+        origin,
+        shoulder_radius,
+        Range::above(0.0, max - effector, "mm"),
+        "a shoulder radius",
+        &format!(
+            "the base radius, shoulder_radius + the effector radius {effector} mm, within \
+             {max:e} mm"
+        ),
+    )?;
+    for (section, key, number) in [
+        ("printer", "shoulder_height", shoulder_height),
+        (TOWERS[0], "upper_arm_length", upper),
+        (TOWERS[0], "lower_arm_length", lower),
+    ] {
+        shown(section, key, number).check(origin, number, length, "a length", "")?;
+    }
+    let angle = Range::closed(-720.0, 720.0, "degrees");
+    let angle_keys: [Written; 3] =
+        std::array::from_fn(|tower| shown(TOWERS[tower], "angle", DEFAULT_ANGLES_DEG[tower]));
+    for (tower, written) in angle_keys.iter().enumerate() {
+        written.check(origin, angles[tower], angle, "an angle", "")?;
+    }
+    distinct_towers(origin, &angles, &angle_keys, angle)?;
+    let minimum_z = value("printer", "minimum_z_position")?.unwrap_or(0.0);
+    shown("printer", "minimum_z_position", 0.0).check(
+        origin,
+        minimum_z,
+        Range::closed(-max, max, "mm"),
+        "a height",
+        "",
+    )?;
     let config = KlipperRotaryConfig {
         shoulder_radius,
         shoulder_height,
@@ -98,7 +145,7 @@ pub(super) fn parse(value: &Value, includes: bool, origin: &str) -> Result<Print
         lower_arm_length: lower,
         angles_deg: angles,
         position_endstop: endstop,
-        minimum_z_position: value("printer", "minimum_z_position")?.unwrap_or(0.0),
+        minimum_z_position: minimum_z,
     };
     let mut notes = vec![format!(
         "Klipper: shoulder_radius = {shoulder_radius}, shoulder_height = {shoulder_height}, upper_arm_length = {upper}, lower_arm_length = {lower}, position_endstop = {endstop}, angle = {angles:?}."
@@ -159,13 +206,21 @@ impl PrinterRotary {
             masses: None,
             actuators: None,
         };
+        // `parse` refuses the file's out-of-range values by their keys; what is left (a
+        // robot that does not assemble) is named by the file.
+        let refused = |err: deltaspace_model::GeometryError| {
+            Error::input(
+                &self.origin,
+                format!("the robot this file describes: {err}"),
+            )
+        };
         // A range about the homing angle only, for the legs' roots over Klipper's bound.
-        let probe = RotaryModel::new(&geometry(home - 0.5, home + 0.5))?;
+        let probe = RotaryModel::new(&geometry(home - 0.5, home + 0.5)).map_err(refused)?;
         let deepest = self.deepest_angle_deg(&probe);
         let (joint_min, joint_max) = ((home - 0.5).floor(), (deepest + 0.5).ceil().min(180.0));
         let robot = geometry(joint_min.max(-179.0), joint_max);
-        robot.validate()?;
-        RotaryModel::new(&robot)?;
+        robot.validate().map_err(refused)?;
+        RotaryModel::new(&robot).map_err(refused)?;
         Ok(robot)
     }
 

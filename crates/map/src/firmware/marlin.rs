@@ -15,7 +15,10 @@
 
 use std::collections::BTreeMap;
 
+use deltaspace_model::MAX_LENGTH_MM;
+
 use super::printer::{centred_rise, missing_keys, number, rotary_refused, Firmware, PrinterDelta};
+use super::written::{DeltaKeys, Range, Written};
 use crate::Error;
 
 /// Name → (value text, line number).
@@ -104,23 +107,32 @@ fn same_value(a: &str, b: &str) -> bool {
     a == b || numbers(a).is_some_and(|x| numbers(b).is_some_and(|y| x == y))
 }
 
+/// A define's number as the file writes it: `NAME = text (line N)`, through any define it
+/// names (`DELTA_HEIGHT = MANUAL_Z_HOME_POS = 280.0 (line 9)`).
+fn written(name: &str, chain: &[&str], value: &str, line: usize) -> Written {
+    let via: String = chain.iter().map(|link| format!(" = {link}")).collect();
+    Written::given(name, format!("{name}{via} = {value} (line {line})"))
+}
+
 /// A define's number, following a define that names another (`Z_MAX_POS MANUAL_Z_HOME_POS`).
-fn resolve(defines: &Defines, name: &str, origin: &str) -> Result<Option<f64>, Error> {
+fn resolve(defines: &Defines, name: &str, origin: &str) -> Result<Option<(f64, Written)>, Error> {
     let mut current = name;
+    let mut chain = Vec::new();
     for _ in 0..8 {
         let Some((value, line)) = defines.get(current) else {
             return Ok(None);
         };
-        if let Some(value) = number(value) {
-            return Ok(Some(value));
+        if let Some(number) = number(value) {
+            return Ok(Some((number, written(name, &chain, value, *line))));
         }
         let inner = value
             .trim()
             .trim_start_matches('(')
             .trim_end_matches(')')
             .trim();
-        if defines.contains_key(inner) {
-            current = inner;
+        if let Some((link, _)) = defines.get_key_value(inner) {
+            current = link;
+            chain.push(link.as_str());
             continue;
         }
         return Err(Error::input(
@@ -131,8 +143,13 @@ fn resolve(defines: &Defines, name: &str, origin: &str) -> Result<Option<f64>, E
     Ok(None)
 }
 
-/// A `{ a, b, c }` define; `None` when absent.
-fn triple(defines: &Defines, name: &str, origin: &str) -> Result<Option<[f64; 3]>, Error> {
+/// A `{ a, b, c }` define: each element's number and its text as written (`NAME[2] = 1e9
+/// (line 7)`); `None` when absent.
+fn triple(
+    defines: &Defines,
+    name: &str,
+    origin: &str,
+) -> Result<Option<[(f64, Written); 3]>, Error> {
     let Some((value, line)) = defines.get(name) else {
         return Ok(None);
     };
@@ -140,14 +157,29 @@ fn triple(defines: &Defines, name: &str, origin: &str) -> Result<Option<[f64; 3]
         .trim()
         .strip_prefix('{')
         .and_then(|v| v.strip_suffix('}'));
-    let numbers: Option<Vec<f64>> = inner.and_then(|inner| inner.split(',').map(number).collect());
-    match numbers.as_deref() {
-        Some(&[a, b, c]) => Ok(Some([a, b, c])),
+    let parts: Vec<&str> = inner.map_or(Vec::new(), |inner| inner.split(',').collect());
+    let numbers: Option<Vec<f64>> = parts.iter().map(|part| number(part)).collect();
+    match (numbers.as_deref(), parts.as_slice()) {
+        (Some(&[a, b, c]), texts) => {
+            let element = |index: usize, number: f64| {
+                let key = format!("{name}[{index}]");
+                let shown = format!("{key} = {} (line {line})", texts[index].trim());
+                (number, Written::given(key, shown))
+            };
+            Ok(Some([element(0, a), element(1, b), element(2, c)]))
+        }
         _ => Err(Error::input(
             origin,
             format!("{name} = '{value}' (line {line}): accepted three numbers {{ a, b, c }}"),
         )),
     }
+}
+
+/// The numbers of a triple, or `[0; 3]` where absent.
+fn numbers(triple: &Option<[(f64, Written); 3]>) -> [f64; 3] {
+    triple
+        .as_ref()
+        .map_or([0.0; 3], |t| t.each_ref().map(|(n, _)| *n))
 }
 
 pub(super) fn parse(text: &str, origin: &str) -> Result<PrinterDelta, Error> {
@@ -161,16 +193,32 @@ pub(super) fn parse(text: &str, origin: &str) -> Result<PrinterDelta, Error> {
     }
     let get = |name| resolve(&defines, name, origin);
     let rod = get("DELTA_DIAGONAL_ROD")?;
-    let effector_offset = get("DELTA_EFFECTOR_OFFSET")?;
+    let effector = get("DELTA_EFFECTOR_OFFSET")?;
     let radius = match defines.get("DELTA_RADIUS").map(|(value, _)| number(value)) {
-        Some(Some(radius)) => Some(radius),
+        Some(Some(_)) => get("DELTA_RADIUS")?,
         // The older form: DELTA_RADIUS = (SMOOTH_ROD_OFFSET − EFFECTOR_OFFSET − CARRIAGE_OFFSET).
         _ => match (
             get("DELTA_SMOOTH_ROD_OFFSET")?,
-            effector_offset,
+            &effector,
             get("DELTA_CARRIAGE_OFFSET")?,
         ) {
-            (Some(smooth), Some(effector), Some(carriage)) => Some(smooth - effector - carriage),
+            (Some((smooth, written)), Some((effector, _)), Some((carriage, carriage_written))) => {
+                // A term only: its own range, so that the smooth rod offset is not blamed.
+                carriage_written.check(
+                    origin,
+                    carriage,
+                    Range::closed(-MAX_LENGTH_MM, MAX_LENGTH_MM, "mm"),
+                    "a length",
+                    "",
+                )?;
+                let offset = -effector - carriage;
+                let why = format!(
+                    "DELTA_RADIUS = DELTA_SMOOTH_ROD_OFFSET − DELTA_EFFECTOR_OFFSET {effector} − \
+                     DELTA_CARRIAGE_OFFSET {carriage} = DELTA_SMOOTH_ROD_OFFSET {}",
+                    signed(offset)
+                );
+                Some((smooth + offset, written.plus(offset, why)))
+            }
             _ => get("DELTA_RADIUS")?,
         },
     };
@@ -188,7 +236,9 @@ pub(super) fn parse(text: &str, origin: &str) -> Result<PrinterDelta, Error> {
     if height.is_none() {
         missing.push("#define DELTA_HEIGHT");
     }
-    let (Some(rod), Some(radius), Some(height)) = (rod, radius, height) else {
+    let (Some((rod, rod_written)), Some((radius, radius_written)), Some((height, height_written))) =
+        (rod, radius, height)
+    else {
         let hint = if defines.contains_key("DELTA") {
             ""
         } else {
@@ -196,25 +246,39 @@ pub(super) fn parse(text: &str, origin: &str) -> Result<PrinterDelta, Error> {
         };
         return Err(missing_keys(Firmware::Marlin, origin, &missing, hint));
     };
-    for name in ["DELTA_RADIUS_TRIM_TOWER", "DELTA_DIAGONAL_ROD_TRIM_TOWER"] {
-        if let Some(trim) = triple(&defines, name, origin)? {
-            if trim != [trim[0]; 3] {
-                return Err(super::printer::differing(
-                    origin,
-                    name,
-                    &trim,
-                    "deltaspace models one delta radius and one rod length for all three towers",
-                ));
-            }
+    // One trim for the three towers, added to DELTA_RADIUS or DELTA_DIAGONAL_ROD.
+    let one_trim = |name: &str, base: Written| -> Result<(f64, Written), Error> {
+        let Some(elements) = triple(&defines, name, origin)? else {
+            return Ok((0.0, base));
+        };
+        let trims = elements.each_ref().map(|(trim, _)| *trim);
+        let [(trim, written), ..] = elements;
+        if trims != [trim; 3] {
+            return Err(super::printer::differing(
+                origin,
+                name,
+                &trims,
+                "deltaspace models one delta radius and one rod length for all three towers",
+            ));
         }
-    }
-    let radius =
-        radius + triple(&defines, "DELTA_RADIUS_TRIM_TOWER", origin)?.map_or(0.0, |trim| trim[0]);
-    let rod = rod
-        + triple(&defines, "DELTA_DIAGONAL_ROD_TRIM_TOWER", origin)?.map_or(0.0, |trim| trim[0]);
-    let trim = triple(&defines, "DELTA_TOWER_ANGLE_TRIM", origin)?.unwrap_or([0.0; 3]);
-    let endstop_adj = triple(&defines, "DELTA_ENDSTOP_ADJ", origin)?.unwrap_or([0.0; 3]);
-    let top = height + centred_rise(rod, radius);
+        written.check(
+            origin,
+            trim,
+            Range::closed(-MAX_LENGTH_MM, MAX_LENGTH_MM, "mm"),
+            "a trim",
+            "",
+        )?;
+        let why = format!("{name} adds {trim} mm to {}", base.key);
+        Ok((trim, base.plus(trim, why)))
+    };
+    let (radius_trim, radius_written) = one_trim("DELTA_RADIUS_TRIM_TOWER", radius_written)?;
+    let (rod_trim, rod_written) = one_trim("DELTA_DIAGONAL_ROD_TRIM_TOWER", rod_written)?;
+    let (radius, rod) = (radius + radius_trim, rod + rod_trim);
+    let angle_trims = triple(&defines, "DELTA_TOWER_ANGLE_TRIM", origin)?;
+    let trim = numbers(&angle_trims);
+    let endstop_adj = numbers(&triple(&defines, "DELTA_ENDSTOP_ADJ", origin)?);
+    let rise = centred_rise(rod, radius);
+    let top = height + rise;
     let notes = vec![
         format!(
             "Marlin: DELTA_DIAGONAL_ROD = {rod}, DELTA_RADIUS = {radius}, {height_name} = {height} (every carriage's top = {height_name} + √(L² − R²)), DELTA_TOWER_ANGLE_TRIM = {trim:?} (towers at 210°, 330°, 90° + trim)."
@@ -223,16 +287,58 @@ pub(super) fn parse(text: &str, origin: &str) -> Result<PrinterDelta, Error> {
             "DELTA_ENDSTOP_ADJ = {endstop_adj:?}: where the switches sit above the homed carriages; it does not move the base plane."
         ),
     ];
+    let angles = std::array::from_fn(|tower| {
+        let key = format!("DELTA_TOWER_ANGLE_TRIM[{tower}]");
+        let written = angle_trims.as_ref().map_or_else(
+            || Written::default(&key, 0.0),
+            |trims| trims[tower].1.clone(),
+        );
+        let nominal = NOMINAL_ANGLES_DEG[tower];
+        written.plus(nominal, format!("the tower's angle is {nominal}° + {key}"))
+    });
+    let top_why = format!(
+        "every carriage's top is {height_name} + √(DELTA_DIAGONAL_ROD² − DELTA_RADIUS²) = \
+         {height_name} + {rise} mm"
+    );
+    let height_written = height_written.plus(rise, top_why);
+    let z_min = get("Z_MIN_POS")?;
+    let print_radius = get("DELTA_PRINTABLE_RADIUS")?;
+    let written = DeltaKeys {
+        rod: rod_written,
+        radius: radius_written,
+        effector: effector.as_ref().map(|(_, written)| written.clone()),
+        angles,
+        height: Some((height_written.clone(), top)),
+        tops: [(); 3].map(|_| height_written.clone()),
+        z_min: z_min.as_ref().map_or_else(
+            || Written::default("Z_MIN_POS", 0.0),
+            |(_, written)| written.clone(),
+        ),
+        print_radius: print_radius.as_ref().map(|(_, written)| written.clone()),
+    };
     Ok(PrinterDelta {
         firmware: Firmware::Marlin,
         origin: origin.to_string(),
         rod_length: rod,
         delta_radius: radius,
-        effector_radius: effector_offset,
-        tower_angles_deg: [210.0 + trim[0], 330.0 + trim[1], 90.0 + trim[2]],
+        effector_radius: effector.map(|(radius, _)| radius),
+        tower_angles_deg: std::array::from_fn(|tower| NOMINAL_ANGLES_DEG[tower] + trim[tower]),
         carriage_top_mm: [top; 3],
-        z_min_mm: get("Z_MIN_POS")?.unwrap_or(0.0),
-        print_radius_mm: get("DELTA_PRINTABLE_RADIUS")?,
+        z_min_mm: z_min.map_or(0.0, |(z, _)| z),
+        print_radius_mm: print_radius.map(|(radius, _)| radius),
         notes,
+        written: Box::new(written),
     })
+}
+
+/// Marlin's towers before DELTA_TOWER_ANGLE_TRIM, degrees.
+const NOMINAL_ANGLES_DEG: [f64; 3] = [210.0, 330.0, 90.0];
+
+/// `x` with its sign, as a term: `+ 5`, `− 24`.
+fn signed(x: f64) -> String {
+    if x < 0.0 {
+        format!("− {}", -x)
+    } else {
+        format!("+ {x}")
+    }
 }

@@ -28,6 +28,10 @@
 //! The firmware gives only R = R_b − r_e, which is all the kinematics read. The effector
 //! radius is the file's where it has one (Marlin's older `DELTA_EFFECTOR_OFFSET`), else
 //! [`DEFAULT_EFFECTOR_RADIUS_MM`]; base_radius = R + effector_radius.
+//!
+//! A value outside what a robot file holds is refused by the file's own key with the value
+//! as the file writes it and the range that key accepts (`written`), never by the robot
+//! file's field derived from it: `[stepper_c] position_endstop = 1e9`, not a carriage top.
 
 mod export;
 mod gcode;
@@ -40,6 +44,7 @@ mod reprap;
 mod reprap_rotary;
 mod reprap_rotary_parse;
 mod settings;
+mod written;
 
 use crate::Error;
 

@@ -2,8 +2,9 @@
 //! conversion to a deltaspace robot (see the parent module's documentation), with the
 //! helpers the three readers share.
 
-use deltaspace_model::LinearGeometry;
+use deltaspace_model::{LinearGeometry, MAX_LENGTH_MM};
 
+use super::written::{distinct_towers, DeltaKeys, Range};
 use crate::Error;
 
 /// The effector pivot radius used where a firmware file does not give one, mm: a Kossel-size
@@ -69,6 +70,8 @@ pub struct PrinterDelta {
     pub print_radius_mm: Option<f64>,
     /// Facts of the conversion a reader of the robot file should know, one line each.
     pub notes: Vec<String>,
+    /// The file's numbers these fields are made of, as written, for its refusals.
+    pub(crate) written: Box<DeltaKeys>,
 }
 
 impl PrinterDelta {
@@ -94,105 +97,103 @@ impl PrinterDelta {
         [printer[0], -printer[1], self.top_mm() - printer[2]]
     }
 
+    /// Every quantity within what a robot file holds, each refusal naming the file's key and
+    /// value as written (`Written`), then the robot itself (a last guard, with the file named).
     pub(super) fn check(&self) -> Result<(), Error> {
-        let bad = |field: &str, value: f64, accepted: &str| {
-            Error::input(
-                &self.origin,
-                format!("{field} = {value}: accepted {accepted}"),
-            )
-        };
-        let names = self.field_names();
-        let max = deltaspace_model::MAX_LENGTH_MM;
-        if !(self.delta_radius.is_finite() && self.delta_radius > 0.0 && self.delta_radius <= max) {
-            return Err(bad(
-                names.radius,
-                self.delta_radius,
-                &format!("a length in (0, {max:e}] mm"),
-            ));
+        let (origin, keys) = (self.origin.as_str(), &self.written);
+        let max = MAX_LENGTH_MM;
+        let length = Range::above(0.0, max, "mm");
+        if let (Some(radius), Some(written)) = (self.effector_radius, &keys.effector) {
+            written.check(origin, radius, length, "an effector radius", "")?;
         }
-        if self.rod_length.is_nan() || self.rod_length > max {
-            return Err(bad(
-                names.rod,
-                self.rod_length,
-                &format!("a length in (0, {max:e}] mm"),
-            ));
+        let effector = self.effector_radius_mm();
+        keys.radius.check(
+            origin,
+            self.delta_radius,
+            Range::above(0.0, max - effector, "mm"),
+            "a delta radius",
+            &format!(
+                "the base radius, delta radius + effector radius {effector} mm, within {max:e} mm"
+            ),
+        )?;
+        keys.rod
+            .check(origin, self.rod_length, length, "a rod length", "")?;
+        keys.rod.check(
+            origin,
+            self.rod_length,
+            Range::above(self.delta_radius, max, "mm"),
+            "a rod length",
+            &format!(
+                "longer than the delta radius {} mm ({}), else a centred effector cannot hang \
+                 below the carriages",
+                self.delta_radius, keys.radius.key
+            ),
+        )?;
+        let angle = Range::closed(-720.0, 720.0, "degrees");
+        for (tower, written) in keys.angles.iter().enumerate() {
+            written.check(
+                origin,
+                self.tower_angles_deg[tower],
+                angle,
+                "an angle",
+                "a tower angle in [-720, 720] degrees",
+            )?;
         }
-        if let Some(angle) = self
-            .tower_angles_deg
-            .iter()
-            .find(|angle| !(angle.is_finite() && angle.abs() <= 720.0))
-        {
-            return Err(bad(names.angle, *angle, "an angle in [-720, 720] degrees"));
-        }
-        if !(self.rod_length.is_finite() && self.rod_length > self.delta_radius) {
-            return Err(bad(
-                names.rod,
-                self.rod_length,
-                &format!(
-                    "a rod longer than the delta radius {} mm (else a centred effector cannot \
-                     hang below the carriages)",
-                    self.delta_radius
-                ),
-            ));
-        }
-        if !(self.z_min_mm.is_finite() && self.z_min_mm.abs() <= max) {
-            return Err(bad(
-                names.z_min,
-                self.z_min_mm,
-                &format!("a height in [-{max:e}, {max:e}] mm"),
-            ));
+        distinct_towers(origin, &self.tower_angles_deg, &keys.angles, angle)?;
+        let height = Range::closed(-max, max, "mm");
+        let top_range = format!("a carriage top in [-{max:e}, {max:e}] mm above the bed");
+        keys.z_min
+            .check(origin, self.z_min_mm, height, "a height", "")?;
+        if let Some((written, top)) = &keys.height {
+            written.check(origin, *top, height, "a height", &top_range)?;
         }
         // Every tower's top, not only the lowest (h_top): the header prints them all.
-        if let Some(top) = self
-            .carriage_top_mm
-            .into_iter()
-            .find(|top| !(top.is_finite() && top.abs() <= max))
-        {
-            return Err(bad(
-                names.top,
-                top,
-                &format!("a carriage top in [-{max:e}, {max:e}] mm above the bed"),
-            ));
+        for (tower, written) in keys.tops.iter().enumerate() {
+            written.check(
+                origin,
+                self.carriage_top_mm[tower],
+                height,
+                "a value",
+                &top_range,
+            )?;
         }
-        let top = self.top_mm();
-        if top <= self.z_min_mm {
-            return Err(bad(
-                names.top,
+        // The stroke, the lowest top less z_min, in (0, max]: the file's z_min is named where
+        // it writes one, else the lowest tower's top.
+        let lowest = (0..3)
+            .min_by(|&a, &b| self.carriage_top_mm[a].total_cmp(&self.carriage_top_mm[b]))
+            .unwrap_or(0);
+        let (top, top_key) = (self.top_mm(), &keys.tops[lowest]);
+        let stroke = format!("the carriages' stroke in (0, {max:e}] mm");
+        if keys.z_min.default {
+            top_key.check(
+                origin,
                 top,
+                Range::above(self.z_min_mm, self.z_min_mm + max, "mm"),
+                "a value",
                 &format!(
-                    "a carriage top above the lowest nozzle height {} mm ({}), so that the \
-                     carriages have a stroke",
-                    self.z_min_mm, names.z_min
+                    "{stroke}: the lowest carriage top above the lowest nozzle height ({})",
+                    keys.z_min.shown
+                ),
+            )?;
+        } else if !(top > self.z_min_mm && top - self.z_min_mm <= max) {
+            let accepted = Range {
+                high_open: true,
+                ..Range::closed(top - max, top, "mm")
+            };
+            return Err(keys.z_min.refused(
+                origin,
+                &accepted,
+                "a height",
+                &format!(
+                    "{stroke}: below the lowest carriage top {top} mm ({}; {})",
+                    top_key.shown, top_key.offset_why
                 ),
             ));
         }
-        Ok(())
-    }
-
-    fn field_names(&self) -> FieldNames {
-        match self.firmware {
-            Firmware::Klipper => FieldNames {
-                radius: "[printer] delta_radius",
-                rod: "[stepper_a] arm_length",
-                z_min: "[printer] minimum_z_position",
-                top: "position_endstop + √(arm_length² − delta_radius²)",
-                angle: "[stepper_*] angle",
-            },
-            Firmware::Marlin => FieldNames {
-                radius: "DELTA_RADIUS",
-                rod: "DELTA_DIAGONAL_ROD",
-                z_min: "Z_MIN_POS",
-                top: "DELTA_HEIGHT + √(DELTA_DIAGONAL_ROD² − DELTA_RADIUS²)",
-                angle: "DELTA_TOWER_ANGLE_TRIM",
-            },
-            Firmware::Reprap => FieldNames {
-                radius: "M665 R",
-                rod: "M665 L",
-                z_min: "M208 S1 Z",
-                top: "M665 H + √(L² − R²) + M666",
-                angle: "M665 X/Y/Z",
-            },
+        if let (Some(radius), Some(written)) = (self.print_radius_mm, &keys.print_radius) {
+            written.check(origin, radius, length, "a printable radius", "")?;
         }
+        self.to_geometry().map(drop)
     }
 
     /// The deltaspace robot: vertical rails, azimuths −θ, the base plane at the lowest tower
@@ -216,7 +217,14 @@ impl PrinterDelta {
             masses: None,
             actuators: None,
         };
-        geometry.validate()?;
+        // `check` refuses, by the file's keys, every value this refuses: the file is named
+        // should a case slip through.
+        geometry.validate().map_err(|err| {
+            Error::input(
+                &self.origin,
+                format!("the robot this file describes: {err}"),
+            )
+        })?;
         Ok(geometry)
     }
 
@@ -260,14 +268,6 @@ impl PrinterDelta {
         text.push_str(&geometry.to_toml());
         Ok(text)
     }
-}
-
-struct FieldNames {
-    radius: &'static str,
-    rod: &'static str,
-    z_min: &'static str,
-    top: &'static str,
-    angle: &'static str,
 }
 
 /// The error for a file that lacks the keys in `missing` (each as the file spells it).

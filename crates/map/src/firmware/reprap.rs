@@ -8,10 +8,11 @@
 //! `reprap_rotary_parse`; any other M669 kinematics than K3 (linear delta) is refused. Comments
 //! start with `;`; a parameter letter given twice in one command of those read is refused.
 
-use super::gcode::{command, Params};
+use super::gcode::{command, texts, Params};
 use super::printer::{centred_rise, differing, missing_keys, Firmware, PrinterDelta};
 use super::printers::Printer;
 use super::reprap_rotary_parse;
+use super::written::{DeltaKeys, Written};
 use crate::Error;
 
 fn single(params: &Params, letter: char, what: &str, origin: &str) -> Result<Option<f64>, Error> {
@@ -47,10 +48,20 @@ fn parse_linear(text: &str, origin: &str) -> Result<PrinterDelta, Error> {
     let mut m665 = Params::new();
     let mut m666 = Params::new();
     let mut z_min = None;
+    // Each parameter of M665 and M666 as the file last writes it, and M208's Z minimum.
+    let mut written = std::collections::BTreeMap::<String, Written>::new();
+    let mut z_min_written = None;
     for (index, line) in text.lines().enumerate() {
         let Some((name, params)) = command(line, origin, index + 1)? else {
             continue;
         };
+        if name == "M665" || name == "M666" {
+            for (letter, text) in texts(line) {
+                let key = format!("{name} {letter}");
+                let shown = format!("line {}: {name} {letter}{text}", index + 1);
+                written.insert(key.clone(), Written::given(key, shown));
+            }
+        }
         match name.as_str() {
             "M665" => m665.extend(params),
             "M666" => m666.extend(params),
@@ -69,10 +80,16 @@ fn parse_linear(text: &str, origin: &str) -> Result<PrinterDelta, Error> {
             },
             "M208" => {
                 let minima = params.get(&'S').is_some_and(|s| s.first() == Some(&1.0));
-                match params.get(&'Z').map(Vec::as_slice) {
-                    Some([low, _high]) => z_min = Some(*low),
-                    Some([value]) if minima => z_min = Some(*value),
-                    _ => {}
+                let low = match params.get(&'Z').map(Vec::as_slice) {
+                    Some([low, _high]) => Some(*low),
+                    Some([value]) if minima => Some(*value),
+                    _ => None,
+                };
+                if low.is_some() {
+                    z_min = low;
+                    let command = line.split(';').next().unwrap_or("").trim();
+                    let shown = format!("line {}: {command}", index + 1);
+                    z_min_written = Some(Written::given("M208 S1 Z", shown));
                 }
             }
             _ => {}
@@ -113,6 +130,41 @@ fn parse_linear(text: &str, origin: &str) -> Result<PrinterDelta, Error> {
         }
     }
     let rise = centred_rise(rod, radius);
+    let key = |command: &str, letter: char| {
+        let key = format!("{command} {letter}");
+        written
+            .get(&key)
+            .cloned()
+            .unwrap_or_else(|| Written::default(key, 0.0))
+    };
+    let top_why = format!(
+        "a tower's carriage top is M665 H + √(L² − R²) + its M666 = M665 H + {rise} mm + M666"
+    );
+    let height_written = key("M665", 'H').plus(rise, top_why.clone());
+    let towers = ['X', 'Y', 'Z'];
+    let keys = DeltaKeys {
+        rod: key("M665", 'L'),
+        radius: key("M665", 'R'),
+        effector: None,
+        angles: std::array::from_fn(|tower| {
+            let nominal = NOMINAL_ANGLES_DEG[tower];
+            let letter = towers[tower];
+            key("M665", letter).plus(
+                nominal,
+                format!("the tower's angle is {nominal}° + M665 {letter}"),
+            )
+        }),
+        height: Some((height_written.clone(), height + rise)),
+        tops: std::array::from_fn(|tower| {
+            let letter = towers[tower];
+            match written.get(&format!("M666 {letter}")) {
+                Some(given) => given.clone().plus(height + rise, top_why.clone()),
+                None => height_written.clone(),
+            }
+        }),
+        z_min: z_min_written.unwrap_or_else(|| Written::default("M208 S1 Z", 0.0)),
+        print_radius: written.get("M665 B").cloned(),
+    };
     let notes = vec![format!(
         "RepRapFirmware: M665 L{rod} R{radius} H{height}, tower corrections {corrections:?} (towers at 210°, 330°, 90° + X, Y, Z), M666 {endstops:?} (a tower's top = H + √(L² − R²) + its M666)."
     )];
@@ -122,14 +174,16 @@ fn parse_linear(text: &str, origin: &str) -> Result<PrinterDelta, Error> {
         rod_length: rod,
         delta_radius: radius,
         effector_radius: None,
-        tower_angles_deg: [
-            210.0 + corrections[0],
-            330.0 + corrections[1],
-            90.0 + corrections[2],
-        ],
+        tower_angles_deg: std::array::from_fn(|tower| {
+            NOMINAL_ANGLES_DEG[tower] + corrections[tower]
+        }),
         carriage_top_mm: endstops.map(|adjust| height + rise + adjust),
         z_min_mm: z_min.unwrap_or(0.0),
         print_radius_mm: single(&m665, 'B', "M665 B", origin)?,
         notes,
+        written: Box::new(keys),
     })
 }
+
+/// RepRapFirmware's towers before M665 X, Y, Z, degrees.
+const NOMINAL_ANGLES_DEG: [f64; 3] = [210.0, 330.0, 90.0];

@@ -8,13 +8,14 @@
 
 use deltaspace_model::MAX_LENGTH_MM;
 
-use super::gcode::{command, Params};
-use super::printer::{differing, missing_keys, Firmware};
+use super::gcode::{command, texts, Params};
+use super::printer::{differing, missing_keys, Firmware, DEFAULT_EFFECTOR_RADIUS_MM};
 use super::reprap_rotary::shown_limit;
 use super::reprap_rotary::{
     ReprapRotary, ReprapRotaryConfig, DEFAULT_ARM_ANGLES_DEG, DEFAULT_PRINT_RADIUS_MM,
     RRF_ARM_ANGLE_LIMIT_DEG, RRF_TOWER_ANGLES_DEG,
 };
+use super::written::{distinct_towers, Range, Written};
 use crate::Error;
 
 /// One parameter as the file last set it: its values and line.
@@ -89,14 +90,17 @@ pub(super) fn parse(text: &str, origin: &str) -> Result<ReprapRotary, Error> {
         }
     }
     let selected = selected.unwrap_or_default();
+    let lines: Vec<&str> = text.lines().collect();
+    // A parameter as its line writes it (`1e9`, not 1000000000).
+    let as_written =
+        |letter: char, line: usize| texts(lines[line - 1]).remove(&letter).unwrap_or_default();
     let bad = |letter: char, what: &str, accepted: &str| {
-        let (values, line) = &m669[&letter];
-        let shown: Vec<String> = values.iter().map(f64::to_string).collect();
+        let line = m669[&letter].1;
         Error::input(
             origin,
             format!(
                 "line {line}: M669 {letter}{} ({what}): accepted {accepted}",
-                shown.join(":")
+                as_written(letter, line)
             ),
         )
     };
@@ -146,14 +150,22 @@ pub(super) fn parse(text: &str, origin: &str) -> Result<ReprapRotary, Error> {
         return Err(missing_keys(Firmware::Reprap, origin, &missing, &hint));
     };
     let length = format!("a length in (0, {MAX_LENGTH_MM:e}] mm");
-    for (letter, value, what) in [
-        ('U', arm, "arm length"),
-        ('L', rod, "rod length"),
-        ('R', radius, "delta radius"),
-    ] {
+    for (letter, value, what) in [('U', arm, "arm length"), ('L', rod, "rod length")] {
         if !(value > 0.0 && value <= MAX_LENGTH_MM) {
             return Err(bad(letter, what, &length));
         }
+    }
+    // The robot's base radius is R + the default effector radius, which must fit too.
+    let radius_max = MAX_LENGTH_MM - DEFAULT_EFFECTOR_RADIUS_MM;
+    if !(radius > 0.0 && radius <= radius_max) {
+        return Err(bad(
+            'R',
+            "delta radius",
+            &format!(
+                "a length in (0, {radius_max}] mm (the base radius, R + the effector radius \
+                 {DEFAULT_EFFECTOR_RADIUS_MM} mm, within {MAX_LENGTH_MM:e} mm)"
+            ),
+        ));
     }
     if height.abs() > MAX_LENGTH_MM {
         return Err(bad(
@@ -199,6 +211,27 @@ pub(super) fn parse(text: &str, origin: &str) -> Result<ReprapRotary, Error> {
             corrections[tower] = value;
         }
     }
+    // Two towers at one azimuth: named by the correction that puts them there.
+    let angle_keys: [Written; 3] = std::array::from_fn(|tower| {
+        let letter = ['X', 'Y', 'Z'][tower];
+        let key = format!("M669 {letter}");
+        let nominal = RRF_TOWER_ANGLES_DEG[tower];
+        let written = match m669.get(&letter) {
+            Some((_, line)) => Written::given(
+                &key,
+                format!("line {line}: {key}{}", as_written(letter, *line)),
+            ),
+            None => Written::default(&key, 0.0),
+        };
+        written.plus(nominal, format!("the tower's angle is {nominal}° + {key}"))
+    });
+    let angles = std::array::from_fn(|tower| RRF_TOWER_ANGLES_DEG[tower] + corrections[tower]);
+    distinct_towers(
+        origin,
+        &angles,
+        &angle_keys,
+        Range::closed(-720.0, 720.0, "degrees"),
+    )?;
     let mut trims = [0.0; 3];
     for (tower, letter) in ['X', 'Y', 'Z'].into_iter().enumerate() {
         if let Some((values, line)) = m666.get(&letter) {
@@ -214,11 +247,7 @@ pub(super) fn parse(text: &str, origin: &str) -> Result<ReprapRotary, Error> {
                             "line {line}: M666 {letter}{} (the homing switch's trim, \
                              degrees): accepted one number that keeps the homing angle A max + \
                              trim within ({}, {limit}] degrees",
-                            values
-                                .iter()
-                                .map(f64::to_string)
-                                .collect::<Vec<_>>()
-                                .join(":"),
+                            as_written(letter, *line),
                             arm_angles[0]
                         ),
                     ))

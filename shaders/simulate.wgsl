@@ -283,7 +283,6 @@ fn advance(lane: LaneParams, s: ptr<function, LaneState>) {
     let e2 = saturate(mid.effort + feedback, lane.effort_max).effort;
     let e4 = saturate(end.effort + feedback, lane.effort_max).effort;
     (*s).effort_max = vec4<f32>(max((*s).effort_max.xyz, abs(e1.effort)), 0.0);
-    (*s).saturated += vec4<u32>(select(vec3<u32>(0u), vec3<u32>(1u), e1.saturated), 0u);
     // Stage positions as p_hi + (p_lo + δ): the small parts are added first.
     let p_hi = (*s).p_hi.xyz;
     let p_lo = (*s).p_lo.xyz;
@@ -311,6 +310,9 @@ fn advance(lane: LaneParams, s: ptr<function, LaneState>) {
         stop_lane(s, stop, p);
         return;
     }
+    // A step in saturation counts once it is integrated, so that the time saturated never
+    // exceeds the time simulated (the reference's account_saturation).
+    (*s).saturated += vec4<u32>(select(vec3<u32>(0u), vec3<u32>(1u), e1.saturated), 0u);
     // (h/6)(v + 2v₂ + 2v₃ + v₄) = h·v + (h²/6)(a₁ + a₂ + a₃), v = v_hi + v_lo.
     let dp_small = h * v_lo + (h * h / 6.0) * (s1.a + s2.a + s3.a);
     let position = add3(p_hi, p_lo, h * v_hi, dp_small);

@@ -117,6 +117,18 @@ fn a_move_too_fast_for_the_effort_limit_saturates_and_says_where() {
     assert!(stretches
         .iter()
         .all(|s| ["1", "2", "settle"].contains(&s["segment"].as_str().unwrap())));
+    // Never more time in saturation than was simulated: with a limit of 1e-9 N every step
+    // saturates, and the time is the whole run's to the bit (a sum of dt's was 8.6e-16 over).
+    let (_, always) = simulate(
+        dir.path(),
+        &example("seed-pick-2g.toml"),
+        &["--effort-max", "1e-9"],
+    );
+    let always = always.unwrap();
+    let simulated = always["simulated_s"].as_f64().unwrap();
+    for s in numbers(&always["saturated_s"]) {
+        assert!(s <= simulated && s > 0.99 * simulated, "{s} of {simulated}");
+    }
     assert!(numbers(&report["effort_max"])
         .iter()
         .all(|&e| (e - 5.0).abs() < 1e-12));

@@ -299,6 +299,7 @@ fn integrate(
     let mut feedback = [0.0; 3];
     let mut measured_prev: Option<[f64; 3]> = None;
     let mut open: [Option<Saturation>; 3] = [None; 3];
+    let mut saturated_steps = [0u64; 3];
     let mut ff_cache: Option<(u64, Commanded, [f64; 3])> = None;
     let ticks = setup.steps_per_control as u64;
     let sample_every = ticks * setup.controls_per_sample as u64;
@@ -307,6 +308,8 @@ fn integrate(
             progress.set(step);
         }
         let t = step as f64 * h;
+        // The state at t has been reached (integrated to), whatever stops the run below.
+        run.simulated_s = t;
         let stop = |kind, message| Stop {
             t,
             p,
@@ -402,7 +405,6 @@ fn integrate(
                 });
             }
         }
-        run.simulated_s = t;
         if is_end {
             break;
         }
@@ -434,7 +436,6 @@ fn integrate(
         for i in 0..3 {
             run.effort_max[i] = run.effort_max[i].max(effort0[i].abs());
             run.effort_demand_max[i] = run.effort_demand_max[i].max(demand0[i].abs());
-            account_saturation(&mut run, &mut open[i], i, saturated0[i], t, h, now.segment);
         }
         let stages = (|| -> Result<_, DynamicsError> {
             let (a1, w1) = plant(model, setup, p, v, efforts[0].0)?;
@@ -453,6 +454,20 @@ fn integrate(
             Ok((dp, dv, work)) => {
                 p += dp;
                 v += dv;
+                // Time in saturation counts the steps integrated, so it never exceeds
+                // simulated_s (it did by a step when the next state left the workspace).
+                for i in 0..3 {
+                    let steps = &mut saturated_steps[i];
+                    account_saturation(
+                        &mut run,
+                        &mut open[i],
+                        steps,
+                        saturated0[i],
+                        t,
+                        i,
+                        now.segment,
+                    );
+                }
                 run.energy_j += work.iter().sum::<f64>();
                 run.positive_work_j += work.iter().map(|w| w.max(0.0)).sum::<f64>();
             }
@@ -469,6 +484,7 @@ fn integrate(
         }
         ff_cache = Some((step + 1, end.0, end.1));
     }
+    run.saturated_s = saturated_steps.map(|count| count as f64 * h);
     let t_end = run.simulated_s;
     for slot in open.iter_mut() {
         if let Some(mut interval) = slot.take() {
@@ -485,17 +501,20 @@ fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     std::array::from_fn(|i| a[i] + b[i])
 }
 
+/// Counts the step from `t` (integrated) for `actuator` in `steps`, opening or closing its
+/// saturation interval. The time is the count × h at the end, never a sum of h's, so that it
+/// stays at most simulated_s (= the step × h) and equals the GPU's count × dt.
 fn account_saturation(
     run: &mut SimRun,
     open: &mut Option<Saturation>,
-    actuator: usize,
+    steps: &mut u64,
     saturated: bool,
     t: f64,
-    h: f64,
+    actuator: usize,
     segment: usize,
 ) {
     if saturated {
-        run.saturated_s[actuator] += h;
+        *steps += 1;
         open.get_or_insert(Saturation {
             actuator,
             t_start: t,

@@ -6,7 +6,7 @@ mod common;
 
 use deltaspace_map::{compute_map, CpuEvaluator, MapOptions, NoProgress, Thresholds};
 use deltaspace_model::Model;
-use deltaspace_model::{capsule_box, default_box, GridSpec, LinearGeometry};
+use deltaspace_model::{capsule_box, default_box, GridError, GridSpec, LinearGeometry};
 
 fn reachable_on_faces(model: &Model, bounds: [f64; 6], step: f64) -> (u64, u64) {
     let grid = GridSpec::from_box(bounds, step).unwrap();
@@ -110,4 +110,34 @@ fn grids_cover_their_box_and_refuse_bad_input() {
         GridSpec::from_box([0.0, 1e6, 0.0, 1e6, 0.0, 1.0], 1e-3).is_err(),
         "a layer beyond u32 is refused"
     );
+    // A grid too large names the step and the smallest step that fits, and that step fits.
+    for (bounds, step) in [
+        ([-400.0, 400.0, -300.0, 500.0, 0.0, 10.0], 1e-3),
+        ([0.0, 1e6, 0.0, 1.0, 0.0, 1.0], 1e-4),
+    ] {
+        let err = GridSpec::from_box(bounds, step).unwrap_err();
+        let GridError::TooManySamples { min_step, .. } = err else {
+            panic!("{err}")
+        };
+        let message = err.to_string();
+        assert!(
+            message.contains(&format!("step = {step} mm gives")),
+            "{message}"
+        );
+        let printed: f64 = message
+            .split("at least ")
+            .nth(1)
+            .and_then(|rest| rest.split(' ').next())
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert!(printed >= min_step * (1.0 - 1e-9), "{message}");
+        GridSpec::from_box(bounds, printed).unwrap_or_else(|err| panic!("{printed}: {err}"));
+        // The bound is the continuous one (it ignores the floor of each axis's count), so it
+        // is safe and close: a tenth less is refused.
+        assert!(
+            GridSpec::from_box(bounds, min_step * 0.9).is_err(),
+            "{min_step} is near the smallest"
+        );
+    }
 }

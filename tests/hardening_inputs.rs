@@ -63,7 +63,7 @@ fn check_refuses_every_bad_numeric_flag() {
         ("--tol-q", "nan", ">= 0"),
         ("--tol-lci", "-1", ">= 0"),
         ("--tol-sigma", "inf", ">= 0"),
-        ("--samples", "0", ">= 1"),
+        ("--samples", "0", "1 ≤ N ≤ 2e8"),
     ] {
         let output = deltaspace(&["check", flag, value]);
         refused(output, &[&format!("{flag} {value}"), accepted]);
@@ -195,6 +195,19 @@ fn every_value_is_bounded_and_every_message_short() {
             "--samples 0",
         ),
         (vec!["check", "--tol-fk", "nan"], "--tol-fk NaN"),
+        // Past what one layer's records can bind on a GPU: refused up front, not by wgpu.
+        (
+            vec!["check", "--samples", "99999999999"],
+            "--samples 99999999999: accepted 1 ≤ N ≤ 2e8 samples",
+        ),
+        (
+            vec!["check", "--step", "0.01"],
+            "--step 0.01: accepted a step ≥ ",
+        ),
+        (
+            vec!["map", "--step", "1e-3"],
+            "step = 0.001 mm gives 238155722749 samples in one z layer",
+        ),
     ] {
         let err = stderr_into(&args, out);
         assert!(err.contains(needle), "{args:?}: {needle:?} not in {err}");
@@ -300,7 +313,7 @@ fn each_message_names_what_was_wrong() {
         ),
         (
             vec!["jointmap", "--joint-step", "1e-300"],
-            "more than 1.8e308 joint triples",
+            "--joint-step 1e-300: accepted a step ≥ 7.1715e-2 mm",
         ),
         (
             vec!["check", "--tol-reach-margin", "-1"],

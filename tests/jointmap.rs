@@ -110,6 +110,10 @@ fn coverage_grows_to_one_and_nothing_lies_outside_the_ik_map() {
             s.coverage
         );
         assert_eq!(s.fk_outside_ik, 0, "N = {n}: {s:?}");
+        // Coverage counts the hit voxels that are IK-reachable, never more than those.
+        assert!(s.ik_reachable_voxels_hit <= s.ik_reachable_voxels.min(s.voxels_hit));
+        let ratio = s.ik_reachable_voxels_hit as f64 / s.ik_reachable_voxels as f64;
+        assert_eq!(s.coverage, ratio, "{s:?}");
         last = s.coverage;
     }
     assert!(last > 0.99, "coverage at N = 192 (2 mm voxels): {last}");
@@ -149,7 +153,14 @@ fn refused(args: &[&str], needle: &str) {
 #[test]
 fn bad_joint_grids_are_refused() {
     refused(&["jointmap", "--steps", "1"], "--steps 1");
-    refused(&["jointmap", "--steps", "5000"], "joint triples");
+    refused(
+        &["jointmap", "--steps", "5000"],
+        "--steps 5000: accepted 2 ≤ N ≤ 2048",
+    );
+    refused(
+        &["jointmap", "--joint-step", "1e-9"],
+        "accepted a step ≥ 7.1715e-2 mm",
+    );
     refused(
         &["jointmap", "--joint-step", "500"],
         "fewer than 2 joint values",

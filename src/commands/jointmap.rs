@@ -75,8 +75,13 @@ pub fn run(args: JointMapArgs) -> Result<ExitCode, CommandError> {
             s.ok, s.near_type2, s.no_intersection, s.other_branch, s.ball_joint, s.degenerate
         );
         println!(
-            "voxels hit {} of {} IK-reachable: coverage {:.5}; fk_outside_ik {} hits in {} voxels (beyond one boundary cell)",
-            s.voxels_hit, s.ik_reachable_voxels, s.coverage, s.fk_outside_ik, s.fk_outside_ik_voxels
+            "voxels hit {}, of them {} of the {} IK-reachable: coverage {:.5}; fk_outside_ik {} hits in {} voxels (beyond one boundary cell)",
+            s.voxels_hit,
+            s.ik_reachable_voxels_hit,
+            s.ik_reachable_voxels,
+            s.coverage,
+            s.fk_outside_ik,
+            s.fk_outside_ik_voxels
         );
         println!(
             "{:.3} s, {:.2} M triples/s; wrote {}",

@@ -169,12 +169,19 @@ pub enum GridError {
         low: f64,
         high: f64,
     },
-    #[error("{} {what} exceeds the limit of {limit}; use a coarser step or a smaller box", count_text(*count))]
+    #[error(
+        "step = {step} mm gives {} {what} over this box, more than the limit of {limit}: \
+         accepted a step of at least {min_step:.4e} mm for this box (or a smaller box)",
+        count_text(*count)
+    )]
     TooManySamples {
         what: &'static str,
         /// A float: the count asked for can be far beyond any integer type.
         count: f64,
         limit: u64,
+        step: f64,
+        /// The smallest step that keeps this count within `limit` (rounded up).
+        min_step: f64,
     },
 }
 

@@ -20,6 +20,30 @@ pub struct GridSpec {
 /// Beyond this many samples per layer a layer index no longer fits the GPU's u32 arithmetic.
 pub const MAX_LAYER_SAMPLES: u64 = 1 << 31;
 
+/// The smallest step s with (a/s + 1)(b/s + 1) ≤ `limit` samples in a layer of `widths`
+/// (a, b) mm: the positive root of a·b·u² + (a + b)·u + 1 − limit = 0 in u = 1/s.
+fn smallest_layer_step((a, b): (f64, f64), limit: f64) -> f64 {
+    let (quadratic, linear) = (a * b, a + b);
+    let u =
+        (-linear + (linear * linear + 4.0 * quadratic * (limit - 1.0)).sqrt()) / (2.0 * quadratic);
+    1.0 / u
+}
+
+/// The smallest step (rounded up) at which `bounds` holds at most u32::MAX samples along
+/// each axis and [`MAX_LAYER_SAMPLES`] in a layer (the box already checked).
+fn smallest_step(bounds: BoxMm) -> f64 {
+    let width = |axis: usize| bounds[2 * axis + 1] - bounds[2 * axis];
+    let along = (0..3).map(|axis| width(axis) / (u32::MAX as f64 - 1.0));
+    let layer = smallest_layer_step((width(0), width(1)), MAX_LAYER_SAMPLES as f64);
+    rounded_up(along.fold(layer, f64::max))
+}
+
+/// `x` rounded up in its fifth significant digit, so that the step printed is accepted.
+fn rounded_up(x: f64) -> f64 {
+    let scale = 10f64.powi(x.log10().floor() as i32 - 4);
+    (x / scale).ceil() * scale * (1.0 + 1e-12)
+}
+
 impl GridSpec {
     /// A grid covering `bounds` with `step`; the last sample on each axis is at or before the
     /// upper bound. Refuses a step that is not finite and > 0, and an empty or inverted box.
@@ -42,6 +66,8 @@ impl GridSpec {
                     what: "samples along one axis",
                     count,
                     limit: u32::MAX as u64,
+                    step,
+                    min_step: smallest_step(bounds),
                 });
             }
             dims[axis] = count as u32;
@@ -56,6 +82,8 @@ impl GridSpec {
                 what: "samples in one z layer",
                 count: grid.layer_len() as f64,
                 limit: MAX_LAYER_SAMPLES,
+                step,
+                min_step: smallest_step(bounds),
             });
         }
         Ok(grid)

@@ -1,7 +1,7 @@
 //! `deltaspace check`: the GPU (f32) against the f64 reference on the same grid, and with
 //! `fk` the FK route too.
 
-use deltaspace_model::{check_step, default_box, snapped_default_box, step_for_samples, GridSpec};
+use deltaspace_model::{check_step, default_box, snap_box, step_for_samples, BoxMm, GridSpec};
 
 use super::forces::{map_dynamics, MAP_DYNAMICS_NAMES};
 use crate::contract::MapDynamics;
@@ -61,6 +61,33 @@ pub struct CheckOutcome {
     pub pass: bool,
 }
 
+/// The most samples a check compares: both maps are evaluated slab by slab, but one layer's
+/// records must fit a GPU storage binding (128 MiB on llvmpipe), and 2e8 samples keep a layer
+/// of any preset's default box near a fifth of that (and take a minute on the CPU reference).
+pub const MAX_CHECK_SAMPLES: u64 = 200_000_000;
+
+/// The samples of a check's grid at `step` (the default box `unsnapped` snapped to it), as a
+/// float: the grid's own count, or the product of the axes' where no grid can be laid out.
+pub fn samples_at(unsnapped: BoxMm, step: f64) -> f64 {
+    let bounds = snap_box(unsnapped, step);
+    match GridSpec::from_box(bounds, step) {
+        Ok(grid) => grid.len() as f64,
+        Err(_) => (0..3)
+            .map(|axis| ((bounds[2 * axis + 1] - bounds[2 * axis]) / step).floor() + 1.0)
+            .product(),
+    }
+}
+
+/// The smallest step, to 1e-4 mm and rounded up, whose grid over `unsnapped` holds at most
+/// [`MAX_CHECK_SAMPLES`].
+pub fn smallest_step(unsnapped: BoxMm) -> f64 {
+    let mut smallest = step_for_samples(&unsnapped, MAX_CHECK_SAMPLES);
+    while samples_at(unsnapped, smallest) > MAX_CHECK_SAMPLES as f64 {
+        smallest *= 1.0 + 1e-4;
+    }
+    (smallest * 1e4).ceil() / 1e4
+}
+
 pub fn run_check(
     request: &CheckRequest,
     accelerator: &dyn Accelerator,
@@ -70,8 +97,13 @@ pub fn run_check(
     tol.validate()?;
     // Every value is checked, also one that this run does not use (--samples beside --step,
     // the FK bounds without --fk).
-    if request.samples == 0 {
-        return Err(MapError::bad_parameter("samples", 0, "a number of samples >= 1").into());
+    if !(1..=MAX_CHECK_SAMPLES).contains(&request.samples) {
+        return Err(MapError::bad_parameter(
+            "samples",
+            request.samples,
+            format!("1 ≤ N ≤ {MAX_CHECK_SAMPLES:.0e} samples"),
+        )
+        .into());
     }
     if !(2..=2048).contains(&request.fk_steps) {
         return Err(MapError::bad_parameter(
@@ -85,11 +117,33 @@ pub fn run_check(
     if !(tol_fk.is_finite() && tol_fk >= 0.0) {
         return Err(MapError::bad_parameter("tol_fk", tol_fk, "a finite bound >= 0 mm").into());
     }
-    let step = match request.step {
+    let unsnapped = default_box(&model);
+    let step = check_step(match request.step {
         Some(step) => step,
-        None => step_for_samples(&default_box(&model), request.samples),
-    };
-    let grid = GridSpec::from_box(snapped_default_box(&model, check_step(step)?), step)?;
+        None => step_for_samples(&unsnapped, request.samples),
+    })?;
+    let bounds = snap_box(unsnapped, step);
+    // Counted before the grid is laid out, so that a step too fine for a check is refused as
+    // such, not as one too fine for a grid.
+    let count = samples_at(unsnapped, step);
+    if count > MAX_CHECK_SAMPLES as f64 {
+        let count = if count.is_finite() {
+            format!("{count:.3e}")
+        } else {
+            "more than 1.8e308".into()
+        };
+        return Err(MapError::bad_parameter(
+            "step",
+            step,
+            format!(
+                "a step ≥ {} mm: {count} samples over the default box, more than the \
+                 {MAX_CHECK_SAMPLES:.0e} a check takes",
+                smallest_step(unsnapped)
+            ),
+        )
+        .into());
+    }
+    let grid = GridSpec::from_box(bounds, step)?;
     let dynamics = match (request.no_dynamics, request.accel, geometry.has_masses()) {
         (true, _, _) => None,
         (false, Some(accel), _) => map_dynamics(&geometry, Some(accel), None, MAP_DYNAMICS_NAMES)?,
@@ -149,4 +203,24 @@ pub fn run_check(
         fk,
         pass,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{samples_at, smallest_step, MAX_CHECK_SAMPLES};
+    use deltaspace_model::{default_box, Geometry, Model, PRESET_NAMES};
+
+    /// The smallest step a refusal names is accepted: its grid holds at most the limit, and
+    /// a tenth less holds more.
+    #[test]
+    fn the_step_a_refusal_names_fits() {
+        let limit = MAX_CHECK_SAMPLES as f64;
+        for name in PRESET_NAMES {
+            let model = Model::new(&Geometry::preset(name).unwrap()).unwrap();
+            let unsnapped = default_box(&model);
+            let printed = smallest_step(unsnapped);
+            assert!(samples_at(unsnapped, printed) <= limit, "{name}");
+            assert!(samples_at(unsnapped, 0.9 * printed) > limit, "{name}");
+        }
+    }
 }

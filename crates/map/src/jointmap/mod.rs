@@ -11,7 +11,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use deltaspace_model::{
-    ball_joint_angle_deg, fk, rod_vector, FkError, GridError, GridSpec, Model, Point, RotaryFkError,
+    ball_joint_angle_deg, fk, rod_vector, FkError, GridSpec, Model, Point, RotaryFkError,
 };
 
 use crate::contract::metric_index;
@@ -28,19 +28,13 @@ pub const MAX_TRIPLES: u64 = 1 << 33;
 /// An N³ joint grid over the joint range³ (the stroke, or the arm angles); N ≥ 2.
 pub fn joint_grid(model: &Model, n: u32) -> Result<JointGrid, MapError> {
     let (stroke_min, stroke_max) = model.joint_range();
-    if n < 2 {
+    // 2048³ = MAX_TRIPLES.
+    if !(2..=2048).contains(&n) {
         return Err(MapError::bad_parameter(
             "steps",
             n,
             "2 ≤ N ≤ 2048 joint values per rail",
         ));
-    }
-    if (n as u64).pow(3) > MAX_TRIPLES {
-        return Err(MapError::Grid(GridError::TooManySamples {
-            what: "joint triples",
-            count: (n as f64).powi(3),
-            limit: MAX_TRIPLES,
-        }));
     }
     Ok(JointGrid {
         q_min: stroke_min,
@@ -71,11 +65,16 @@ pub fn joint_grid_with_step(model: &Model, step: f64) -> Result<JointGrid, MapEr
         ));
     }
     if cells + 1.0 > 2048.0 {
-        return Err(MapError::Grid(GridError::TooManySamples {
-            what: "joint triples",
-            count: (cells + 1.0).powi(3),
-            limit: MAX_TRIPLES,
-        }));
+        let range = stroke_max - stroke_min;
+        return Err(MapError::bad_parameter(
+            "joint_step",
+            step,
+            format!(
+                "a step ≥ {:.4e} {unit}: at most 2048 joint values over the joint range \
+                 [{stroke_min}, {stroke_max}] {unit} ({range} {unit}), 2048³ triples",
+                range / 2047.0 * (1.0 + 1e-9)
+            ),
+        ));
     }
     joint_grid(model, cells as u32 + 1)
 }
@@ -113,6 +112,8 @@ pub struct Crossing {
     pub voxels_hit: u64,
     /// Voxels the IK map calls reachable.
     pub ik_reachable: u64,
+    /// IK-reachable voxels with at least one FK hit (`voxels_hit` counts the others too).
+    pub ik_reachable_hit: u64,
     /// IK-reachable voxels with a hit ÷ IK-reachable voxels.
     pub coverage: f64,
     /// Hits in voxels the IK map calls unreachable and that have no reachable voxel among
@@ -180,6 +181,7 @@ pub fn cross_check(
     Crossing {
         voxels_hit: partial[0],
         ik_reachable: partial[1],
+        ik_reachable_hit: partial[2],
         coverage: if partial[1] > 0 {
             partial[2] as f64 / partial[1] as f64
         } else {
@@ -299,6 +301,8 @@ pub struct JointMapSummary {
     pub dims: [u32; 3],
     pub voxels_hit: u64,
     pub ik_reachable_voxels: u64,
+    /// The IK-reachable voxels among `voxels_hit`.
+    pub ik_reachable_voxels_hit: u64,
     pub coverage: f64,
     pub fk_outside_ik: u64,
     pub fk_outside_ik_voxels: u64,
@@ -339,6 +343,7 @@ impl JointMapSummary {
             dims: grid.dims,
             voxels_hit: crossing.voxels_hit,
             ik_reachable_voxels: crossing.ik_reachable,
+            ik_reachable_voxels_hit: crossing.ik_reachable_hit,
             coverage: crossing.coverage,
             fk_outside_ik: crossing.fk_outside_ik,
             fk_outside_ik_voxels: crossing.fk_outside_ik_voxels,

@@ -255,7 +255,11 @@ fn control_tables_and_flags_are_checked_and_named() {
     );
     run.assert_exit(
         1,
-        &["--step = 0.0001", "an integration step <=", "softer gains"],
+        &[
+            "--kp = 1000000 is out of range: accepted kp <= 205700 N/mm",
+            "or an integration step <= 0.00004536 s",
+            "(0.0001 s, the default)",
+        ],
     );
     let (run, _) = simulate(
         dir.path(),
@@ -271,7 +275,13 @@ fn control_tables_and_flags_are_checked_and_named() {
             "0.01",
         ],
     );
-    run.assert_exit(1, &["--control-period = 0.01", "a control period <="]);
+    run.assert_exit(
+        1,
+        &[
+            "--kp = 100 is out of range: accepted kp <= 20.57 N/mm",
+            "or a control period <= 0.004536 s (--control-period)",
+        ],
+    );
     let (run, _) = simulate(
         dir.path(),
         &example("seed-pick-2g.toml"),

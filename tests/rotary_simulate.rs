@@ -28,6 +28,7 @@ fn origin() -> Origin<'static> {
     Origin {
         file: "rotary-pick.toml",
         payload_error: "payload_error_kg",
+        robot: "test-robot.toml",
     }
 }
 

@@ -8,6 +8,7 @@ use deltaspace_map::jobs::{
     run_simulate, run_simulate_batch, BatchRate, SimulateBatchRequest, SimulateRequest,
 };
 use deltaspace_map::simulation::batch::BatchRunner;
+use deltaspace_map::simulation::batch_spec::{gain_notes, runs};
 use deltaspace_map::simulation::{ControlOverrides, Controller};
 use deltaspace_map::trajectory::{Mode, Overrides, Planner};
 use deltaspace_map::{choose, Backend};
@@ -140,10 +141,10 @@ pub struct SimulateArgs {
 
 fn rate_line(rate: &BatchRate) -> String {
     format!(
-        "{} ({}): {} runs in {:.3} s, {:.1} runs/s, {:.1} simulated s per wall s",
+        "{} ({}): {} in {:.3} s, {:.1} runs/s, {:.1} simulated s per wall s",
         rate.backend,
         rate.adapter,
-        rate.runs,
+        runs(rate.runs),
         rate.wall_s,
         rate.runs_per_s,
         rate.simulated_s_per_wall_s
@@ -215,6 +216,9 @@ pub fn run(args: SimulateArgs) -> Result<ExitCode, CommandError> {
             eprintln!("note: no GPU ({err}); the batch runs on the CPU");
         }
         let runner: Box<dyn BatchRunner> = chosen.batch()?;
+        for note in gain_notes(&spec, overrides, &control) {
+            eprintln!("note: {note}");
+        }
         let request = SimulateBatchRequest {
             spec,
             robot: args.robot,
@@ -229,9 +233,9 @@ pub fn run(args: SimulateArgs) -> Result<ExitCode, CommandError> {
             println!("{}", outcome.json);
         } else {
             println!(
-                "{}: {} runs of {} ({} controller, {} steps of {} s); {} saturated, {} stopped",
+                "{}: {} of {} ({} controller, {} steps of {} s); {} saturated, {} stopped",
                 summary.robot,
-                summary.runs,
+                runs(summary.runs),
                 summary.waypoints,
                 summary.controller,
                 summary.steps,
@@ -274,6 +278,9 @@ pub fn run(args: SimulateArgs) -> Result<ExitCode, CommandError> {
         control,
     };
     let outcome = run_simulate(&request, &Bar::new(!args.json))?;
+    for note in &outcome.report.notes {
+        eprintln!("note: {note}");
+    }
     if args.json {
         println!("{}", outcome.json);
     } else {

@@ -40,6 +40,7 @@ pub fn setup_for(
     let origin = Origin {
         file: "test.toml",
         payload_error: "payload_error_kg",
+        robot: "test-robot.toml",
     };
     resolve(
         model,

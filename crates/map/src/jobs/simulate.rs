@@ -44,6 +44,8 @@ pub struct SimulateOutcome {
 
 /// Everything a simulation of a waypoint file starts from (shared with `simulate --batch`).
 pub struct Prepared {
+    /// The robot as the user named it: a preset, or the robot file's path.
+    pub robot: String,
     pub geometry: deltaspace_model::Geometry,
     pub model: deltaspace_model::Model,
     pub waypoints: Waypoints,
@@ -82,6 +84,7 @@ pub fn prepare(
     };
     let plan = plan(&model, &waypoints)?;
     Ok(Prepared {
+        robot: robot.to_string(),
         geometry,
         model,
         waypoints,
@@ -122,6 +125,7 @@ pub fn run_simulate(
         Origin {
             file: &waypoints.origin,
             payload_error: "--payload-error",
+            robot: &prepared.robot,
         },
     )?;
     // The output folder first: a bad --out is refused before the work.

@@ -187,6 +187,7 @@ fn lane(
     let names = Origin {
         file: origin,
         payload_error: &payload_error,
+        robot: &prepared.robot,
     };
     let setup = resolve(&prepared.model, command, masses, actuators, &spec, names)?.setup;
     Ok((

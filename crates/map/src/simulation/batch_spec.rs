@@ -14,9 +14,10 @@
 
 use std::path::{Path, PathBuf};
 
+use super::control::{ControlOverrides, ControlSpec};
 use crate::input::{read_capped, TOML_CAP};
 use crate::trajectory::fields::Reader;
-use crate::trajectory::TrajectoryError;
+use crate::trajectory::{Overrides, TrajectoryError, Waypoints};
 
 /// The keys `[vary]` accepts, in the order of the product (the last varies fastest).
 pub const VARY_KEYS: [&str; 9] = [
@@ -97,10 +98,14 @@ impl BatchFile {
         }
         let runs: f64 = vary.iter().map(|(_, v)| v.len() as f64).product();
         if runs > MAX_RUNS as f64 {
-            return Err(reader.out_of_range(
+            let counts: Vec<String> = vary.iter().map(|(_, v)| v.len().to_string()).collect();
+            return Err(reader.conflict(
                 "vary",
-                runs,
-                &format!("a product of at most {MAX_RUNS} runs"),
+                &format!(
+                    "its lists make {runs:.0} runs ({}): accepted a product of at most \
+                     {MAX_RUNS} runs",
+                    counts.join(" × ")
+                ),
             ));
         }
         Ok(BatchFile {
@@ -131,20 +136,26 @@ impl BatchFile {
     }
 }
 
-/// A list of numbers, or { start, stop, step } (stop included within 1e-9 of a step).
+/// A list of numbers, or { start, stop, step } (stop included within 1e-9 of a step). The
+/// values are not checked here: each run checks its own against the key's range, NaN too,
+/// as the base's values are.
 fn values(reader: &Reader, value: &toml::Value, field: &str) -> Result<Vec<f64>, TrajectoryError> {
     if let Some(list) = value.as_array() {
         if list.is_empty() || list.len() > MAX_RUNS {
-            return Err(reader.out_of_range(
+            let what = if list.is_empty() {
+                "an empty list (0 values)".to_string()
+            } else {
+                format!("a list of {} values", list.len())
+            };
+            return Err(reader.conflict(
                 field,
-                list.len() as f64,
-                &format!("a list of 1 to {MAX_RUNS} values"),
+                &format!("{what}: accepted a list of 1 to {MAX_RUNS} values"),
             ));
         }
         return list
             .iter()
             .enumerate()
-            .map(|(i, v)| reader.number(v, &format!("{field}[{i}]")))
+            .map(|(i, v)| reader.raw_number(v, &format!("{field}[{i}]")))
             .collect();
     }
     let Some(range) = value.as_table() else {
@@ -154,7 +165,7 @@ fn values(reader: &Reader, value: &toml::Value, field: &str) -> Result<Vec<f64>,
     let get = |key: &str| -> Result<f64, TrajectoryError> {
         let name = format!("{field}.{key}");
         match range.get(key) {
-            Some(v) => reader.number(v, &name),
+            Some(v) => reader.raw_number(v, &name),
             None => Err(TrajectoryError::MissingField {
                 origin: reader.origin.to_string(),
                 field: name,
@@ -163,15 +174,80 @@ fn values(reader: &Reader, value: &toml::Value, field: &str) -> Result<Vec<f64>,
         }
     };
     let (start, stop, step) = (get("start")?, get("stop")?, get("step")?);
-    let count = ((stop - start) / step + 1e-9).floor() + 1.0;
-    if !(step > 0.0 && stop >= start && count <= MAX_RUNS as f64) {
+    if !start.is_finite() {
         return Err(reader.out_of_range(
-            &format!("{field}.step"),
-            step,
-            &format!("a step > 0 with start <= stop, at most {MAX_RUNS} values"),
+            &format!("{field}.start"),
+            start,
+            "a finite first value (each run checks its value against the key's range)",
+        ));
+    }
+    if !(stop.is_finite() && stop >= start) {
+        return Err(reader.out_of_range(
+            &format!("{field}.stop"),
+            stop,
+            &format!("a finite last value >= start ({start})"),
+        ));
+    }
+    if !(step.is_finite() && step > 0.0) {
+        return Err(reader.out_of_range(&format!("{field}.step"), step, "a finite step > 0"));
+    }
+    let count = ((stop - start) / step + 1e-9).floor() + 1.0;
+    if count > MAX_RUNS as f64 {
+        return Err(reader.conflict(
+            field,
+            &format!(
+                "{{ start = {start}, stop = {stop}, step = {step} }} makes {count:.0} values: \
+                 accepted at most {MAX_RUNS} (a step >= {})",
+                round_up((stop - start) / (MAX_RUNS - 1) as f64)
+            ),
         ));
     }
     Ok((0..count as usize)
         .map(|i| start + i as f64 * step)
         .collect())
+}
+
+/// A lower bound `x` > 0 on a step rounded up to 6 significant digits, for a message: the
+/// count forgives 1e-9 of a step, so may the rounding.
+fn round_up(x: f64) -> f64 {
+    let scale = 10f64.powi(5 - x.log10().floor() as i32);
+    (x * scale * (1.0 - 1e-9)).ceil() / scale
+}
+
+/// "N run" or "N runs".
+pub fn runs(count: usize) -> String {
+    format!("{count} run{}", if count == 1 { "" } else { "s" })
+}
+
+/// Notes on a batch's gain settings ([`ControlSpec::gain_notes`]): its base, merged as
+/// `simulate --batch` merges it (the waypoint file's `[control]`, the spec's over it, the
+/// flags over both), with the `[vary]` gains. Empty where a file does not read: the batch
+/// itself then names the error.
+pub fn gain_notes(spec: &Path, overrides: Overrides, flags: &ControlOverrides) -> Vec<String> {
+    let Ok(file) = BatchFile::from_file(spec) else {
+        return Vec::new();
+    };
+    let Ok(waypoints) = Waypoints::from_file(&file.waypoints, overrides) else {
+        return Vec::new();
+    };
+    let mut control = waypoints.control.clone().unwrap_or_default();
+    for (key, value) in file.control.iter().flatten() {
+        control.insert(key.clone(), value.clone());
+    }
+    let Ok(mut base) = ControlSpec::from_table(Some(&control), &file.origin, flags) else {
+        return Vec::new();
+    };
+    for (key, values) in &file.vary {
+        if matches!(*key, "kp" | "kd") {
+            base.set(key, values[0]);
+        }
+    }
+    let in_spec = |key: &str| file.control.as_ref().is_some_and(|t| t.contains_key(key));
+    base.gain_notes(&|key| {
+        if in_spec(key) {
+            file.origin.clone()
+        } else {
+            waypoints.origin.clone()
+        }
+    })
 }

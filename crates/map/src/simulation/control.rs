@@ -123,6 +123,9 @@ pub struct ControlSpec {
     pub t2_min: f64,
     /// The step of samples.csv and the figures, s: a whole number of control periods.
     pub sample_dt_s: f64,
+    /// Who set each key of [`CONTROL_KEYS`] (same order); `None`: the default, or a caller
+    /// that wrote the field itself.
+    pub set_by: [Option<SetBy>; CONTROL_KEYS.len()],
 }
 
 impl Default for ControlSpec {
@@ -146,6 +149,7 @@ impl Default for ControlSpec {
             effort_max_n: None,
             t2_min: 0.02,
             sample_dt_s: 1e-3,
+            set_by: [None; CONTROL_KEYS.len()],
         }
     }
 }
@@ -223,12 +227,11 @@ impl ControlSpec {
                         .ok_or_else(|| reader.choice(&field, name, CONTROLLERS))?;
                     continue;
                 }
-                let number = reader.number(value, &field)?;
-                spec.set(key, number);
+                // Any number: `check` refuses it with the key's own range (NaN too).
+                let number = reader.raw_number(value, &field)?;
+                spec.set_from(key, number, SetBy::Table);
             }
-            spec.check(&|field, value, accepted| {
-                reader.out_of_range(&format!("control.{field}"), value, accepted)
-            })?;
+            spec.check(&|field, value, accepted| spec.refuse(origin, field, value, accepted))?;
         }
         let o = overrides;
         spec.controller = o.controller.unwrap_or(spec.controller);
@@ -248,19 +251,28 @@ impl ControlSpec {
             ("sample_dt_s", o.sample_dt_s),
         ] {
             if let Some(value) = value {
-                spec.set(key, value);
+                spec.set_from(key, value, SetBy::Flag);
             }
         }
-        spec.check(&|field, value, accepted| TrajectoryError::BadOption {
-            option: flag_of(field).into(),
-            value,
-            accepted: accepted.into(),
-        })?;
+        spec.check(&|field, value, accepted| spec.refuse(origin, field, value, accepted))?;
         Ok(spec)
     }
 
-    /// Sets the numeric `[control]` key `key` (one of [`CONTROL_KEYS`] but `controller`).
+    /// Sets the numeric `[control]` key `key` (one of [`CONTROL_KEYS`] but `controller`) as a
+    /// batch run's `[vary]` value: messages name it `vary.KEY`.
     pub fn set(&mut self, key: &str, value: f64) {
+        self.set_from(key, value, SetBy::Vary);
+    }
+
+    /// Sets `key` (one of [`CONTROL_KEYS`] but `controller`) to `value`, set by `by`.
+    pub fn set_from(&mut self, key: &str, value: f64, by: SetBy) {
+        self.assign(key, value);
+        if let Some(index) = key_index(key) {
+            self.set_by[index] = Some(by);
+        }
+    }
+
+    fn assign(&mut self, key: &str, value: f64) {
         match key {
             "kp" => self.kp = Some(value),
             "kd" => self.kd = Some(value),
@@ -344,8 +356,8 @@ impl ControlSpec {
                 "control_period_s",
                 period,
                 &format!(
-                    "a whole multiple of dt_s = {} s, at most 1e4 of them",
-                    self.dt_s
+                    "a whole multiple of the integration step ({}), at most 1e4 of them",
+                    self.describe("dt_s", self.dt_s, "s")
                 ),
             ));
         }
@@ -394,12 +406,19 @@ impl ControlSpec {
             && (1.0 - 1e-9..=1e6).contains(&samples)
             && whole(samples))
         {
+            let period_is = match self.control_period_s {
+                Some(period) => self.describe("control_period_s", period, "s"),
+                None => format!(
+                    "one integration step, {}",
+                    self.describe("dt_s", self.dt_s, "s")
+                ),
+            };
             return Err(error(
                 "sample_dt_s",
                 self.sample_dt_s,
                 &format!(
-                    "a whole multiple of the control period {period} s, from 1 to 1e6 periods \
-                     ({period} … {} s)",
+                    "a whole multiple of the control period ({period_is}), from 1 to 1e6 \
+                     periods ({period} … {} s)",
                     1e6 * period
                 ),
             ));
@@ -443,4 +462,20 @@ pub fn flag_of(field: &str) -> &'static str {
         "t2_min" => "control.t2_min",
         _ => "control",
     }
+}
+
+/// Who set a `[control]` value: messages, notes and the report name it as the user wrote it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SetBy {
+    /// The `[control]` table of the waypoint file (or of a batch spec): `control.KEY`.
+    Table,
+    /// The command line: the key's flag (`--kp`).
+    Flag,
+    /// A batch run's `[vary]` list: `vary.KEY`.
+    Vary,
+}
+
+/// The index of `key` in [`CONTROL_KEYS`].
+pub(super) fn key_index(key: &str) -> Option<usize> {
+    CONTROL_KEYS.iter().position(|&known| known == key)
 }

@@ -61,6 +61,10 @@ pub struct SimReport {
     pub outcome: &'static str,
     pub rate: Rate,
     pub files: Vec<String>,
+    /// Settings another made moot, or that did less than their name says (a bandwidth with
+    /// both gains given); the command line prints each as a note.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
     /// The words of the summary text.
     #[serde(skip)]
     pub gain_units: GainUnits,
@@ -87,8 +91,19 @@ pub struct Gains {
     pub kp_nm_per_deg: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub kd_nm_s_per_deg: Option<f64>,
-    /// "given", or "bandwidth" (kp = m·ω², kd = 2ζ·m·ω on the joint-space mass).
+    /// "given" (both), "bandwidth" (both: kp = m·ω², kd = 2ζ·m·ω on the joint-space mass)
+    /// or "mixed" (one of each: `kp_source` and `kd_source` say which).
     pub source: &'static str,
+    /// Each gain's: "given" or "bandwidth".
+    pub kp_source: &'static str,
+    pub kd_source: &'static str,
+    /// Where a given gain was set: "--kp", "control.kp" (the waypoint file's); absent where
+    /// it came from the bandwidth.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kp_given_by: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kd_given_by: Option<String>,
+    /// What the bandwidth gains aim at (used only by a gain that is not given).
     pub bandwidth_hz: f64,
     pub damping_ratio: f64,
 }
@@ -224,6 +239,10 @@ impl SimReport {
                 kp_nm_per_deg: rotary_only(setup.kp),
                 kd_nm_s_per_deg: rotary_only(setup.kd),
                 source: inputs.resolved.gains_source,
+                kp_source: inputs.resolved.kp_source,
+                kd_source: inputs.resolved.kd_source,
+                kp_given_by: spec.kp.map(|_| spec.name_of("kp")),
+                kd_given_by: spec.kd.map(|_| spec.name_of("kd")),
                 bandwidth_hz: spec.bandwidth_hz,
                 damping_ratio: spec.damping_ratio,
             },
@@ -307,87 +326,8 @@ impl SimReport {
                 simulated_s_per_wall_s: run.simulated_s / inputs.wall_s.max(1e-9),
             },
             files: Vec::new(),
+            notes: spec.gain_notes(&|_| inputs.waypoints.to_string()),
             gain_units: units,
         }
-    }
-
-    /// A few lines for the terminal.
-    pub fn summary_text(&self) -> String {
-        let u = &self.gain_units;
-        let kp = self.gains.kp_n_per_mm.or(self.gains.kp_nm_per_deg);
-        let kd = self.gains.kd_n_s_per_mm.or(self.gains.kd_nm_s_per_deg);
-        let limit = self.effort_limit_n.or(self.effort_limit_nm).flatten();
-        let mut text = format!(
-            "{}: {} on {} ({} planner), kp {:.4} {}, kd {:.5} {} ({}), step {} s, control every {} s\n",
-            self.robot,
-            self.controller,
-            self.name.as_deref().unwrap_or(&self.waypoints),
-            self.planner,
-            kp.unwrap_or(f64::NAN),
-            u.kp,
-            kd.unwrap_or(f64::NAN),
-            u.kd,
-            self.gains.source,
-            self.integration.step_s,
-            self.integration.control_period_s,
-        );
-        text += &format!(
-            "payload: plant {} kg, model {} kg; model masses × {:?} ({}, rod, platform); effort limit {}\n",
-            self.payload_kg.plant,
-            self.payload_kg.model,
-            self.model_mass_ratio,
-            if u.joint == "deg" { "arm" } else { "carriage" },
-            limit.map_or("none".into(), |l| format!(
-                "{l} {} ({})",
-                u.effort,
-                self.effort_limit_source
-            )),
-        );
-        text += &format!(
-            "tracking error: max {:.4e} mm, rms {:.4e} mm; final {:.3e} mm after {:.3} s of {:.3} s planned\n",
-            self.tracking_error_mm.max,
-            self.tracking_error_mm.rms,
-            self.final_error_mm,
-            self.simulated_s,
-            self.planned_s,
-        );
-        text += &format!(
-            "effort max [{:.3}, {:.3}, {:.3}] {}; saturated [{:.4}, {:.4}, {:.4}] s; energy {:.4} J (positive work {:.4} J)\n",
-            self.effort_max[0],
-            self.effort_max[1],
-            self.effort_max[2],
-            u.effort,
-            self.saturated_s[0],
-            self.saturated_s[1],
-            self.saturated_s[2],
-            self.energy_j,
-            self.positive_work_j,
-        );
-        if self.saturation_count > 0 {
-            text += &format!(
-                "asked for up to [{:.3}, {:.3}, {:.3}] {} before saturation\n",
-                self.effort_demand_max[0],
-                self.effort_demand_max[1],
-                self.effort_demand_max[2],
-                u.effort
-            );
-        }
-        if let Some(first) = self.saturations.first() {
-            text += &format!(
-                "first saturation: actuator {} from {:.4} s to {:.4} s (segment {}); {} stretch(es) in all\n",
-                first.actuator, first.t_start_s, first.t_end_s, first.segment, self.saturation_count
-            );
-        }
-        if let Some(stop) = &self.stopped {
-            text += &format!(
-                "STOPPED at t = {:.4} s, p = ({:.3}, {:.3}, {:.3}) mm: {}\n",
-                stop.t_s, stop.p_mm[0], stop.p_mm[1], stop.p_mm[2], stop.message
-            );
-        }
-        text += &format!(
-            "{:.3} s simulated in {:.3} s ({:.1} simulated s per wall s)\n",
-            self.simulated_s, self.rate.wall_s, self.rate.simulated_s_per_wall_s
-        );
-        text
     }
 }

@@ -6,18 +6,25 @@ use deltaspace_model::{
 };
 
 use super::command::Command;
-use super::control::{gain_units, ControlSpec, MAX_SAMPLES, MAX_STEPS};
+use super::control::SetBy;
+use super::control::{gain_units, ControlSpec, GainUnits, MAX_SAMPLES, MAX_STEPS};
 use super::run::{default_gains, joint_masses, SimSetup};
+use super::stiffness::{Stiffness, MAX_RATE_STEP};
 use crate::trajectory::TrajectoryError;
 
 /// A [`SimSetup`] and where its values came from, for the report.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Resolved {
     pub setup: SimSetup,
-    /// "given" (kp and kd set) or "bandwidth" (from bandwidth_hz and damping_ratio).
+    /// "given" (kp and kd set), "bandwidth" (both from bandwidth_hz and damping_ratio) or
+    /// "mixed" (one of each: `kp_source` and `kd_source` say which).
     pub gains_source: &'static str,
+    /// Each gain's: "given" or "bandwidth".
+    pub kp_source: &'static str,
+    pub kd_source: &'static str,
     /// "[actuators] force_max_n" (a rotary delta's "[actuators] torque_max_nm"),
-    /// "--effort-max" / "control.effort_max_n", or "none".
+    /// "--effort-max", "control.effort_max_n", "vary.effort_max_n" (or "effort_max_n", set by
+    /// a caller), or "none".
     pub effort_max_source: &'static str,
 }
 
@@ -27,11 +34,9 @@ pub struct Resolved {
 pub struct Origin<'a> {
     pub file: &'a str,
     pub payload_error: &'a str,
+    /// The robot as the user named it (a preset, or its file): where `[masses]` is.
+    pub robot: &'a str,
 }
-
-/// RK4 is stable for h·|λ| up to about 2.8 on the real and imaginary axes; a closed loop
-/// whose fastest rate times the step (or the control period) exceeds this is refused.
-pub const MAX_RATE_STEP: f64 = 2.0;
 
 /// The robot's actuators as the loop reads them: the plant's friction per actuator and the
 /// robot file's effort limit (`[actuators] force_max_n`, N, or `torque_max_nm`, N·m).
@@ -136,18 +141,20 @@ pub fn resolve(
         .into_iter()
         .fold(f64::INFINITY, f64::min);
     if !(plant_mass.is_finite() && plant_mass > 0.0) {
-        return Err(conflict(
-            "[masses]",
-            format!(
-                "the plant's joint-space mass at the start is {plant_mass:e} {}: its \
-                 {}s, rods and platform need a mass for it to move",
-                units.mass,
-                crate::trajectory::joint_units(model.architecture()).body
-            ),
-        ));
+        return Err(massless(origin.robot, &plant, plant_mass, units));
     }
-    let (kp, kd, gains_source) = match (spec.kp, spec.kd) {
-        (Some(kp), Some(kd)) => (kp, kd, "given"),
+    let kp_source = if spec.kp.is_some() {
+        "given"
+    } else {
+        "bandwidth"
+    };
+    let kd_source = if spec.kd.is_some() {
+        "given"
+    } else {
+        "bandwidth"
+    };
+    let (kp, kd) = match (spec.kp, spec.kd) {
+        (Some(kp), Some(kd)) => (kp, kd),
         (kp, kd) => {
             let (kp_default, kd_default) = default_gains(
                 model,
@@ -157,69 +164,67 @@ pub fn resolve(
                 spec.damping_ratio,
             )
             .map_err(|message| conflict("control.kp", message))?;
-            (
-                kp.unwrap_or(kp_default),
-                kd.unwrap_or(kd_default),
-                "bandwidth",
-            )
+            (kp.unwrap_or(kp_default), kd.unwrap_or(kd_default))
         }
     };
-    // The loop's fastest rate on the plant's lightest joint: ω = √(kp/m), or kd/m where
-    // the damping dominates.
-    let rate = (kp / plant_mass).sqrt().max(kd / plant_mass);
-    let period = spec.control_period_s.unwrap_or(spec.dt_s);
-    for (option, value, what) in [
-        ("--step", spec.dt_s, "an integration step"),
-        ("--control-period", period, "a control period"),
-    ] {
-        if rate * value > MAX_RATE_STEP {
-            return Err(TrajectoryError::BadOption {
-                option: option.into(),
-                value,
-                accepted: format!(
-                    "{what} <= {:.3e} s for kp {kp} {} and kd {kd} {} on the plant's \
-                     lightest joint ({plant_mass:.4e} {}: its fastest rate {rate:.4e} /s \
-                     times it must stay <= {MAX_RATE_STEP}), or softer gains",
-                    MAX_RATE_STEP / rate,
-                    units.kp,
-                    units.kd,
-                    units.mass
-                ),
-            });
-        }
+    let gains_source = match (kp_source, kd_source) {
+        ("given", "given") => "given",
+        ("bandwidth", "bandwidth") => "bandwidth",
+        _ => "mixed",
+    };
+    let stiffness = Stiffness {
+        kp,
+        kd,
+        kp_given: spec.kp.is_some(),
+        kd_given: spec.kd.is_some(),
+        plant_mass,
+    };
+    // The control period is a whole number of steps, at least one: a loop stable over the
+    // period is stable over the step.
+    let period = spec.control_period_s.unwrap_or(spec.dt_s).max(spec.dt_s);
+    if stiffness.rate() * period > MAX_RATE_STEP {
+        return Err(stiffness.refusal(spec, origin.file, units));
     }
     let robot_limit = match model {
         Model::Linear(_) => "[actuators] force_max_n",
         Model::Rotary(_) => "[actuators] torque_max_nm",
     };
+    let given_limit = match spec.set_by("effort_max_n") {
+        Some(SetBy::Flag) => "--effort-max",
+        Some(SetBy::Table) => "control.effort_max_n",
+        Some(SetBy::Vary) => "vary.effort_max_n",
+        None => "effort_max_n",
+    };
     let (effort_max, effort_max_source) = match (spec.effort_max_n, actuators.effort_max) {
-        (Some(limit), _) => (Some(limit), "--effort-max"),
+        (Some(limit), _) => (Some(limit), given_limit),
         (None, Some(limit)) => (Some(limit), robot_limit),
         (None, None) => (None, "none"),
     };
     let steps = (total / spec.dt_s - 1e-9).ceil().max(1.0);
     if steps > MAX_STEPS as f64 {
-        return Err(TrajectoryError::BadOption {
-            option: "--step".into(),
-            value: spec.dt_s,
-            accepted: format!(
+        return Err(spec.refuse(
+            origin.file,
+            "dt_s",
+            spec.dt_s,
+            &format!(
                 "a step that integrates the {total:.3} s run in at most {MAX_STEPS} steps \
                  (>= {:.3e} s)",
                 total / MAX_STEPS as f64
             ),
-        });
+        ));
     }
     let samples = steps / (spec.steps_per_control() as f64 * spec.controls_per_sample() as f64);
     if samples + 2.0 > MAX_SAMPLES as f64 {
-        return Err(TrajectoryError::BadOption {
-            option: "--dt".into(),
-            value: spec.sample_dt_s,
-            accepted: format!(
+        return Err(spec.refuse(
+            origin.file,
+            "sample_dt_s",
+            spec.sample_dt_s,
+            &format!(
                 "a sample step that records the {total:.3} s run in at most {MAX_SAMPLES} \
                  samples (>= {:.3e} s)",
                 total / (MAX_SAMPLES as f64 - 2.0)
             ),
-        });
+        ));
     }
     Ok(Resolved {
         setup: SimSetup {
@@ -238,8 +243,54 @@ pub fn resolve(
             t2_min: spec.t2_min,
         },
         gains_source,
+        kp_source,
+        kd_source,
         effort_max_source,
     })
+}
+
+/// The refusal of a plant with no joint-space mass at the start (`min_joint_mass`, the
+/// lightest joint's). Its masses are the robot file's `[masses]`, which the origin names as
+/// `robot NAME` (the command line names the file).
+fn massless(
+    robot: &str,
+    plant: &RobotMasses,
+    min_joint_mass: f64,
+    units: GainUnits,
+) -> TrajectoryError {
+    let (bodies, fields) = match *plant {
+        RobotMasses::Linear(m) => (
+            format!(
+                "slider_kg = {}, rod_kg = {}, platform_kg = {}",
+                m.slider_kg, m.rod_kg, m.platform_kg
+            ),
+            "slider_kg, rod_kg or platform_kg",
+        ),
+        RobotMasses::Rotary(m) => (
+            format!(
+                "arm_kg = {}, arm_inertia_kgm2 = {}, rotor_inertia_kgm2 = {}, rod_kg = {}, \
+                 platform_kg = {}",
+                m.arm_kg, m.arm_inertia_kgm2, m.rotor_inertia_kgm2, m.rod_kg, m.platform_kg
+            ),
+            "arm_kg, arm_inertia_kgm2, rotor_inertia_kgm2, rod_kg or platform_kg",
+        ),
+    };
+    TrajectoryError::Conflict {
+        // The robot file (a preset's masses are never all 0, but a preset is named as such).
+        origin: match deltaspace_model::Geometry::preset(robot) {
+            Some(_) => format!("robot {robot}"),
+            None => robot.to_string(),
+        },
+        field: "[masses]".into(),
+        message: format!(
+            "{bodies} with a {} kg payload give the plant a joint-space mass of {} {} at the \
+             start, which no effort can move: accepted [masses] with {fields} > 0 (or a \
+             payload > 0)",
+            plant.payload_kg(),
+            min_joint_mass,
+            units.mass
+        ),
+    }
 }
 
 /// The commanded motion inside the workspace at every `every` seconds over `total` (and at

@@ -105,10 +105,11 @@ pub enum TrajectoryError {
         "segment {segment}'s ramps last {ramp_s:.3e} s, so --dt must be at most {dt_max:.3e} s \
          ({ramp_samples} samples a ramp, to see its speed and acceleration peaks), and the \
          {duration:.3} s trajectory then needs more than {samples} samples: lower v_max or \
-         raise a_max (or j_max) for that segment, or split the trajectory, in the waypoint file",
-        ramp_samples = super::sample::RAMP_SAMPLES
+         raise a_max (or j_max) for that segment, or split the trajectory, in the waypoint file"
     )]
     RampTooShort {
+        /// The samples a ramp must hold.
+        ramp_samples: f64,
         segment: usize,
         ramp_s: f64,
         dt_max: f64,

@@ -6,8 +6,8 @@ use glam::DVec3;
 
 use super::TrajectoryError;
 
-/// The largest magnitude of any number in a waypoint file (speeds, accelerations, jerks,
-/// times, lengths): beyond it a plan's arithmetic loses all meaning.
+/// The largest speed, acceleration or jerk limit and the longest dwell a waypoint file may
+/// give: beyond it a plan's arithmetic loses all meaning.
 pub const MAX_NUMBER: f64 = 1e9;
 
 /// Field readers that turn every mistake into an error naming the field.
@@ -82,8 +82,6 @@ impl Reader<'_> {
             .ok_or_else(|| self.wrong_type(field, "a string", value))
     }
 
-    /// A finite number of magnitude at most [`MAX_NUMBER`]; TOML integers are accepted
-    /// (`v_max = [3, 7, 3]`).
     /// `table[key]` as a table, if present.
     pub(crate) fn sub_table(
         &self,
@@ -101,20 +99,35 @@ impl Reader<'_> {
         }
     }
 
-    pub(crate) fn number(&self, value: &toml::Value, field: &str) -> Result<f64, TrajectoryError> {
-        let number = match value {
-            toml::Value::Integer(int) => *int as f64,
-            toml::Value::Float(float) => *float,
-            other => return Err(self.wrong_type(field, "a number", other)),
-        };
-        if !(number.is_finite() && number.abs() <= MAX_NUMBER) {
-            return Err(self.out_of_range(
-                field,
-                number,
-                &format!("a finite number of magnitude at most {MAX_NUMBER:e}"),
-            ));
+    /// A number of any value, NaN and infinities included (TOML integers are accepted:
+    /// `v_max = [3, 7, 3]`): the caller checks it against the field's own range, so that a
+    /// NaN is refused with the same accepted range as any other value out of it.
+    pub(crate) fn raw_number(
+        &self,
+        value: &toml::Value,
+        field: &str,
+    ) -> Result<f64, TrajectoryError> {
+        match value {
+            toml::Value::Integer(int) => Ok(*int as f64),
+            toml::Value::Float(float) => Ok(*float),
+            other => Err(self.wrong_type(field, "a number", other)),
         }
-        Ok(number)
+    }
+
+    /// A number in `[low, high]` (NaN is not), else an error with `accepted`.
+    pub(crate) fn number_in(
+        &self,
+        value: &toml::Value,
+        field: &str,
+        (low, high): (f64, f64),
+        accepted: &str,
+    ) -> Result<f64, TrajectoryError> {
+        let number = self.raw_number(value, field)?;
+        if (low..=high).contains(&number) {
+            Ok(number)
+        } else {
+            Err(self.out_of_range(field, number, accepted))
+        }
     }
 
     /// Three coordinates in mm, each of magnitude at most [`MAX_LENGTH_MM`] (what `ik`
@@ -126,7 +139,8 @@ impl Reader<'_> {
     ) -> Result<[f64; 3], TrajectoryError> {
         let xyz = self.vec3(value, field, false)?;
         for (axis, coordinate) in xyz.iter().enumerate() {
-            if coordinate.abs() > MAX_LENGTH_MM {
+            // NaN is in no range.
+            if !(-MAX_LENGTH_MM..=MAX_LENGTH_MM).contains(coordinate) {
                 return Err(self.out_of_range(
                     &format!("{field}[{axis}]"),
                     *coordinate,
@@ -137,7 +151,8 @@ impl Reader<'_> {
         Ok(xyz)
     }
 
-    /// Three numbers; with `broadcast`, one number stands for all three axes.
+    /// Three numbers, unchecked (the caller checks its field's range); with `broadcast`, one
+    /// number stands for all three axes.
     pub(crate) fn vec3(
         &self,
         value: &toml::Value,
@@ -148,12 +163,12 @@ impl Reader<'_> {
             toml::Value::Array(items) if items.len() == 3 => {
                 let mut out = [0.0; 3];
                 for (slot, (index, item)) in out.iter_mut().zip(items.iter().enumerate()) {
-                    *slot = self.number(item, &format!("{field}[{index}]"))?;
+                    *slot = self.raw_number(item, &format!("{field}[{index}]"))?;
                 }
                 Ok(out)
             }
             toml::Value::Integer(_) | toml::Value::Float(_) if broadcast => {
-                Ok([self.number(value, field)?; 3])
+                Ok([self.raw_number(value, field)?; 3])
             }
             other => Err(self.wrong_type(
                 field,
@@ -167,7 +182,7 @@ impl Reader<'_> {
         }
     }
 
-    /// Three limits, each finite and > 0.
+    /// Three limits, each in (0, [`MAX_NUMBER`]].
     pub(crate) fn limits(
         &self,
         value: &toml::Value,
@@ -176,7 +191,8 @@ impl Reader<'_> {
     ) -> Result<[f64; 3], TrajectoryError> {
         let limits = self.vec3(value, field, true)?;
         for (index, limit) in limits.iter().enumerate() {
-            if *limit <= 0.0 {
+            // NaN fails both comparisons.
+            if !(*limit > 0.0 && *limit <= MAX_NUMBER) {
                 let name = match value {
                     toml::Value::Array(_) => format!("{field}[{index}]"),
                     _ => field.to_string(),
@@ -184,7 +200,7 @@ impl Reader<'_> {
                 return Err(self.out_of_range(
                     &name,
                     *limit,
-                    &format!("a finite limit > 0 {unit}"),
+                    &format!("a limit in (0, {MAX_NUMBER:e}] {unit}"),
                 ));
             }
         }

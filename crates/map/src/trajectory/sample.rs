@@ -176,6 +176,7 @@ fn check_dt_against_ramps(plan: &Plan, dt: f64) -> Result<(), TrajectoryError> {
     let shortest = plan.duration / (MAX_SAMPLES as f64 - 2.0);
     if shortest > dt_max {
         return Err(TrajectoryError::RampTooShort {
+            ramp_samples: RAMP_SAMPLES,
             segment,
             ramp_s,
             dt_max,

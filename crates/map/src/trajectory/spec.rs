@@ -21,7 +21,7 @@
 
 use glam::DVec3;
 
-use super::fields::Reader;
+use super::fields::{Reader, MAX_NUMBER};
 use super::TrajectoryError;
 use crate::input::{read_capped, toml_message, TOML_CAP};
 
@@ -355,7 +355,7 @@ impl Waypoints {
         let payload_kg = match table.get("payload_kg") {
             None => None,
             Some(value) => {
-                let payload = reader.number(value, "payload_kg")?;
+                let payload = reader.raw_number(value, "payload_kg")?;
                 if !payload_in_range(payload) {
                     return Err(reader.out_of_range("payload_kg", payload, &payload_range()));
                 }
@@ -413,11 +413,12 @@ fn segment_fields(
         fields.j_max = Some(reader.limits(value, &field("j_max"), "mm/s³")?);
     }
     if let Some(value) = table.get("dwell") {
-        let dwell = reader.number(value, &field("dwell"))?;
-        if dwell < 0.0 {
-            return Err(reader.out_of_range(&field("dwell"), dwell, "a time >= 0 s"));
-        }
-        fields.dwell = Some(dwell);
+        fields.dwell = Some(reader.number_in(
+            value,
+            &field("dwell"),
+            (0.0, MAX_NUMBER),
+            &format!("a time in [0, {MAX_NUMBER:e}] s"),
+        )?);
     }
     if let Some(value) = table.get("blend") {
         fields.blend = Some(

@@ -369,3 +369,31 @@ fn the_maps_figures_are_its_own_and_go_with_the_next_map() {
     ok(&cpu_map(&out, &["--step", "12"]));
     assert!(names(&out).iter().all(|name| !name.ends_with(".png")));
 }
+
+/// A saved full map whose lci.npy is gone still loads its lci, from workspace.vti; with
+/// neither, lci is empty and `render` says which file the figures need.
+#[test]
+fn a_lost_npy_is_read_from_the_vti_and_named_when_both_are_gone() {
+    use deltaspace_map::contract::metric_index;
+    let temp = tempfile::tempdir().unwrap();
+    let out = temp.path().join("robot");
+    ok(&cpu_map(&out, &["--step", "12"]));
+    let lci = metric_index("lci");
+    let whole = load_map_folder(&out).unwrap();
+    assert!(!whole.arrays.metric(lci).is_empty());
+    std::fs::remove_file(out.join("lci.npy")).unwrap();
+    let from_vti = load_map_folder(&out).unwrap();
+    let bits = |values: &[f32]| values.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(
+        bits(from_vti.arrays.metric(lci)),
+        bits(whole.arrays.metric(lci))
+    );
+    std::fs::remove_file(out.join("workspace.vti")).unwrap();
+    assert!(load_map_folder(&out).unwrap().arrays.metric(lci).is_empty());
+    if common::has_gpu() {
+        let output = common::deltaspace(&["render", path_str(&out)]);
+        assert_eq!(output.status.code(), Some(1));
+        let err = stderr(&output);
+        assert!(err.contains("the map has no array lci (lci.npy"), "{err}");
+    }
+}

@@ -212,7 +212,25 @@ pub fn load(dir: &Path) -> Result<SavedMap, Error> {
     }
     let (_, model) = crate::resolve_model(&robot_path.display().to_string())?;
     let arrays = if dir.join("reasons.npy").exists() {
-        read_npy_arrays(dir, &grid)?
+        let mut arrays = read_npy_arrays(dir, &grid)?;
+        // An exported metric whose .npy is gone is taken from workspace.vti, which holds
+        // every array too (the `render` of a folder missing lci.npy failed on it).
+        let lacking: Vec<usize> = ARRAYS
+            .iter()
+            .filter_map(|decl| match decl.source {
+                ArraySource::Metric(index) if arrays.metric(index).is_empty() => Some(index),
+                _ => None,
+            })
+            .collect();
+        if !lacking.is_empty() && dir.join("workspace.vti").exists() {
+            let mut from_vti = read_vti_arrays(dir, &grid)?;
+            for index in lacking {
+                if let Some(values) = from_vti.metrics.get_mut(index) {
+                    arrays.metrics[index] = std::mem::take(values);
+                }
+            }
+        }
+        arrays
     } else if dir.join("workspace.vti").exists() {
         read_vti_arrays(dir, &grid)?
     } else {

@@ -10,8 +10,25 @@ use crate::input::{read_capped, TOML_CAP};
 /// cannot be assembled.
 pub fn resolve_model(spec: &str) -> Result<(Geometry, Model), GeometryError> {
     let geometry = resolve_robot(spec)?;
-    let model = Model::new(&geometry)?;
+    let model = Model::new(&geometry).map_err(|error| match Geometry::preset(spec) {
+        Some(_) => error,
+        None => in_file(spec, error),
+    })?;
     Ok((geometry, model))
+}
+
+/// A robot file's error with the file it is in: a value out of range names only its field.
+/// (A parse error and a read error name the file already.)
+fn in_file(path: &str, error: GeometryError) -> GeometryError {
+    match error {
+        GeometryError::Parse { .. } | GeometryError::Read { .. } | GeometryError::InFile { .. } => {
+            error
+        }
+        error => GeometryError::InFile {
+            path: path.to_string(),
+            error: Box::new(error),
+        },
+    }
 }
 
 /// A preset name, or a path to a robot TOML file (read up to [`TOML_CAP`] bytes: a larger
@@ -31,7 +48,7 @@ pub fn resolve_robot(spec: &str) -> Result<Geometry, GeometryError> {
         path: spec.to_string(),
         message: err.to_string(),
     })?;
-    let mut geometry = Geometry::from_toml_str(&text, spec)?;
+    let mut geometry = Geometry::from_toml_str(&text, spec).map_err(|err| in_file(spec, err))?;
     if geometry.name().is_empty() {
         geometry.set_name(
             path.file_stem()

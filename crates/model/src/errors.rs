@@ -34,6 +34,13 @@ pub enum GeometryError {
     EmptyStroke { stroke_min: f64, stroke_max: f64 },
     #[error("robot file {origin}: {message}")]
     Parse { origin: String, message: String },
+    /// A robot file that reads but holds a value out of range (or no robot that assembles):
+    /// the check's error, with the file it is in.
+    #[error("robot file {path}: {error}")]
+    InFile {
+        path: String,
+        error: Box<GeometryError>,
+    },
     #[error("cannot read robot file {path}: {message}")]
     Read { path: String, message: String },
     #[error("robot {spec}: neither a preset nor an existing file (presets: {presets})")]

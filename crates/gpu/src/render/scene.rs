@@ -58,6 +58,17 @@ impl<'a> MapScene<'a> {
             }
         }
         for (name, len) in lengths {
+            // An array a saved folder lacks is read as empty (folders written before it was
+            // exported); the figures need it, so say which file to bring back.
+            if len == 0 && samples > 0 {
+                return Err(Error::input(
+                    "figure",
+                    format!(
+                        "the map has no array {name} ({name}.npy, or {name} in workspace.vti), \
+                         which the figures draw: rewrite the folder with `deltaspace map --out DIR`"
+                    ),
+                ));
+            }
             if len != samples {
                 return Err(Error::input(
                     "figure",

@@ -61,6 +61,11 @@ fn one_state_as_text_and_json_is_the_models_inverse_dynamics() {
     assert_close(&triple(&value, "q_dot_mm_s"), &expected.q_dot, 1e-12);
     assert_eq!(value["rod_model"], "exact");
     assert_eq!(value["payload_kg"], 0.0);
+    // −0 kg is read as 0 kg (printed "-0" before).
+    let mut negative_zero = with_json.clone();
+    negative_zero.extend(["--payload", "-0"]);
+    let run = forces(dir.path(), &negative_zero);
+    assert_eq!(json_of(&run)["payload_kg"].to_string(), "0.0");
     assert_eq!(value["friction"]["coulomb_n"], 0.0);
     assert_eq!(value["robot"], "igus-delta-360");
 

@@ -306,4 +306,21 @@ fn a_header_naming_a_column_twice_is_refused() {
         run.assert_exit(1, &["in.csv", needle]);
         assert!(!dir.path().join("out.csv").exists(), "{header}");
     }
+    // A column the output adds would be named twice in the output's header.
+    for (command, header, column) in [
+        ("ik", "x,y,z,q1,q2,q3,error", "q1"),
+        ("ik", "x,y,z,error", "error"),
+        ("fk", "q1,q2,q3,Z", "z"),
+    ] {
+        let input = format!("{header}\n0,0,400,1,2,3,x\n");
+        std::fs::write(dir.path().join("in.csv"), input).unwrap();
+        let run = deltaspace(
+            dir.path(),
+            &[command, "--input", "in.csv", "--output", "out.csv"],
+            "",
+        );
+        let needle = format!("the header has a column '{column}', which the output adds");
+        run.assert_exit(1, &["in.csv", &needle]);
+        assert!(!dir.path().join("out.csv").exists(), "{header}");
+    }
 }

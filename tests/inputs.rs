@@ -153,6 +153,8 @@ fn a_huge_value_is_quoted_as_a_short_excerpt() {
             format!("\"{huge}\""),
         ),
         ("constraint.toml", "\">= 0.15\"", format!("\">= {huge}\"")),
+        ("op.toml", "\">= 0.15\"", "\"~ 0.2\"".to_string()),
+        ("range.toml", "step = 20 }", "step = 1e-300 }".to_string()),
     ] {
         write(name, spec.replace(from, &to));
     }
@@ -172,6 +174,16 @@ fn a_huge_value_is_quoted_as_a_short_excerpt() {
         (
             "constraint.toml",
             &["[constraints] gci", "AAAA", "accepted"],
+        ),
+        // The constraint as written, not TOML-quoted twice ("\"~ 0.2\"").
+        ("op.toml", &["[constraints] gci = \"~ 0.2\": accepted"]),
+        (
+            "range.toml",
+            &[
+                "base_radius",
+                "step = 1e-300 makes 4.000e301 values from 200 to 240",
+                "accepted a step ≥ 4.0000e-11",
+            ],
         ),
     ] {
         let run = sweep(name);

@@ -235,6 +235,12 @@ fn an_empty_workspace_is_reported_without_nan() {
     // A box above the base plane (z < 0): nothing there is reachable.
     let (dir, stdout) = cpu_map_ok(&["--step", "10", "--box", "-100,100,-100,100,-300,-100"]);
     assert!(stdout.contains("EMPTY"));
+    // A grid too coarse for the workspace is blamed on the step, not on the robot.
+    let (_coarse_dir, coarse) = cpu_map_ok(&["--step", "500"]);
+    assert!(
+        coarse.contains("EMPTY") && coarse.contains("try a finer --step"),
+        "{coarse}"
+    );
     let text = std::fs::read_to_string(dir.path().join("summary.json")).unwrap();
     assert!(!text.to_lowercase().contains("nan"), "{text}");
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();

@@ -111,6 +111,16 @@ fn merged_shards_equal_the_unsharded_run() {
         incomplete.contains("incomplete") && incomplete.contains("2/4"),
         "{incomplete}"
     );
+    // Bytes after the last whole row (here not even UTF-8) are named as such, not as a shard
+    // short of designs.
+    let mut torn = full.clone().into_bytes();
+    torn.extend([0xff, 0xfe]);
+    std::fs::write(&csv, torn).unwrap();
+    let tail = merge::merge(&dirs, &out).unwrap_err().to_string();
+    assert!(
+        tail.contains("ends with 2 bytes that are not a whole row") && tail.contains("2/4"),
+        "{tail}"
+    );
     std::fs::write(&csv, full).unwrap();
     let merged = merge::merge(&dirs, &out).unwrap();
     assert_eq!(merged.rows, single.rows);

@@ -78,7 +78,8 @@ fn effort_key(architecture: Architecture) -> &'static str {
 pub fn run(args: ForcesArgs) -> Result<ExitCode, CommandError> {
     let request = ForcesRequest {
         robot: args.robot.robot.clone(),
-        payload_kg: args.payload,
+        // −0 kg is 0 kg (it printed "payload -0 kg").
+        payload_kg: args.payload.map(|kg| kg + 0.0),
         rod_model: match args.rod_model.as_str() {
             "lumped" => RodModel::Lumped,
             _ => RodModel::Exact,

@@ -209,7 +209,18 @@ fn print_report(s: &Summary, out: &Path) {
         s.robot, s.backend, s.adapter, s.step_mm, s.dims[0], s.dims[1], s.dims[2], s.samples
     );
     let Some([z_min, z_max]) = r.z_range_mm else {
-        println!("the workspace is EMPTY: no grid sample is reachable (check rod_length, the stroke and the radii)");
+        // A grid of a few samples a side misses a workspace it could hold: name the step then.
+        let coarse = s.dims.iter().filter(|&&n| n < 8).count() >= 2;
+        let why = if coarse {
+            format!(
+                "the grid has only {}×{}×{} samples at step {} mm: try a finer --step (or check \
+                 rod_length, the stroke and the radii)",
+                s.dims[0], s.dims[1], s.dims[2], s.step_mm
+            )
+        } else {
+            "check rod_length, the stroke and the radii, or the --box".to_string()
+        };
+        println!("the workspace is EMPTY: no grid sample is reachable ({why})");
         println!("wrote {}", out.display());
         return;
     };

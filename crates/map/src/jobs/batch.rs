@@ -75,6 +75,22 @@ pub fn run_batch(
     let headers = read_header(&mut lines).map_err(|message| Error::input(&origin, message))?;
     let index = column_indices(&headers, spec.input_columns)
         .map_err(|message| Error::input(&origin, message))?;
+    // The output repeats the input's columns and adds its own: one named like an output
+    // column would make a header with that name twice, which this reader itself refuses.
+    let added = spec.output_columns.iter().copied().chain(["error"]);
+    if let Some(name) = added
+        .clone()
+        .find(|name| position(&headers, name).is_some())
+    {
+        return Err(Error::input(
+            &origin,
+            format!(
+                "the header has a column '{name}', which the output adds (it adds {}): rename \
+                 or drop that column",
+                added.collect::<Vec<_>>().join(",")
+            ),
+        ));
+    }
     let optional = spec
         .optional_columns
         .iter()

@@ -64,7 +64,7 @@ pub enum SweepError {
     Dynamics { message: String },
     #[error("[objective]: {message}; accepted: maximise = \"FIELD\" or minimise = \"FIELD\", optionally then_maximise / then_minimise = \"FIELD\" to break ties")]
     BadObjective { message: String },
-    #[error("[constraints] {} = {:?}: accepted \"OP NUMBER\" with OP one of >=, >, <=, <, e.g. \">= 0.2\" (or a list of such)", excerpt(.field, KEY_CHARS), excerpt(.text, EXCERPT_CHARS))]
+    #[error("[constraints] {} = {}: accepted \"OP NUMBER\" with OP one of >=, >, <=, <, e.g. \">= 0.2\" (or a list of such)", excerpt(.field, KEY_CHARS), excerpt(.text, EXCERPT_CHARS))]
     BadConstraint { field: String, text: String },
     #[error("{field} = {value}: accepted {accepted}")]
     BadValue {

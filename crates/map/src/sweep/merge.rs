@@ -122,7 +122,17 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Merged, SweepError> {
             ))
         };
         if loaded.discarded_bytes > 0 {
-            return Err(incomplete());
+            // A last line without its newline: a run cut short mid-row, or bytes added to a
+            // finished file. Either way it is not a row, and the shard's own run redoes it.
+            return Err(fail(format!(
+                "{} ends with {} bytes that are not a whole row (a line without its newline: \
+                 a run cut short, or an edit); {} of shard {}'s {expected} designs are whole \
+                 rows before it; rerun it with the same --shard and --out to finish it",
+                path.display(),
+                loaded.discarded_bytes,
+                loaded.rows.len(),
+                state.shard,
+            )));
         }
         let mut designs: Vec<u64> = loaded.rows.iter().map(|r| r.design).collect();
         designs.sort_unstable();

@@ -228,7 +228,21 @@ pub fn read(
             // The slack keeps a stop that is a whole number of steps away inside.
             let steps = ((stop - start) / step * (1.0 + 1e-12) + 1e-9).floor();
             if steps + 1.0 > MAX_RANGE_VALUES {
-                return Err(bad(name, format!("{} values is too many", steps + 1.0)));
+                let count = steps + 1.0;
+                let count = if count.is_finite() {
+                    format!("{count:.3e}")
+                } else {
+                    "more than 1.8e308".into()
+                };
+                return Err(bad(
+                    name,
+                    format!(
+                        "step = {step} makes {count} values from {start} to {stop}: accepted a \
+                         step ≥ {:.4e} (at most {MAX_RANGE_VALUES:.0e} values a range; a sweep \
+                         runs at most --max-designs of them)",
+                        (stop - start) / (MAX_RANGE_VALUES - 1.0) * (1.0 + 1e-9)
+                    ),
+                ));
             }
             Ok(Values::Range {
                 start,

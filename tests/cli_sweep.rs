@@ -250,25 +250,19 @@ fn sweep_merge_combines_shards_into_the_single_run_outputs() {
     let mine = dir.path().join("mine");
     std::fs::create_dir(&mine).unwrap();
     std::fs::write(mine.join("best.toml"), "my robot").unwrap();
-    let err = refused(&merge_into(mine.to_str().unwrap()));
-    assert!(
-        err.contains("best.toml exists but sweep.json does not"),
-        "{err}"
-    );
-    assert_eq!(
-        std::fs::read_to_string(mine.join("best.toml")).unwrap(),
-        "my robot"
-    );
-    assert!(!mine.join("results.csv").exists());
-    let err = refused(&cpu_sweep(&spec, mine.to_str().unwrap(), &["--restart"]));
-    assert!(
-        err.contains("best.toml exists but sweep.json does not"),
-        "{err}"
-    );
-    assert_eq!(
-        std::fs::read_to_string(mine.join("best.toml")).unwrap(),
-        "my robot"
-    );
+    // Refused, naming the file, and the folder left as it was.
+    let refused_untouched = |output: &Output| {
+        let err = refused(output);
+        assert!(
+            err.contains("best.toml exists but sweep.json does not"),
+            "{err}"
+        );
+        let kept = std::fs::read_to_string(mine.join("best.toml")).unwrap();
+        assert_eq!(kept, "my robot");
+        assert!(!mine.join("results.csv").exists());
+    };
+    refused_untouched(&merge_into(mine.to_str().unwrap()));
+    refused_untouched(&cpu_sweep(&spec, mine.to_str().unwrap(), &["--restart"]));
     ok(&cpu_sweep(&spec, &path("s4"), &["--shard", "1/2"]));
     let err = refused(&merge_into(&path("s4")));
     assert!(err.contains("it is the folder of shard 1/2"), "{err}");

@@ -8,7 +8,7 @@ use deltaspace_map::jobs::{
     run_simulate, run_simulate_batch, BatchRate, SimulateBatchRequest, SimulateRequest,
 };
 use deltaspace_map::simulation::batch::BatchRunner;
-use deltaspace_map::simulation::batch_spec::{gain_notes, runs};
+use deltaspace_map::simulation::batch_spec::runs;
 use deltaspace_map::simulation::{ControlOverrides, Controller};
 use deltaspace_map::trajectory::{Mode, Overrides, Planner};
 use deltaspace_map::{choose, Backend};
@@ -216,9 +216,6 @@ pub fn run(args: SimulateArgs) -> Result<ExitCode, CommandError> {
             eprintln!("note: no GPU ({err}); the batch runs on the CPU");
         }
         let runner: Box<dyn BatchRunner> = chosen.batch()?;
-        for note in gain_notes(&spec, overrides, &control) {
-            eprintln!("note: {note}");
-        }
         let request = SimulateBatchRequest {
             spec,
             robot: args.robot,
@@ -228,6 +225,9 @@ pub fn run(args: SimulateArgs) -> Result<ExitCode, CommandError> {
             compare_cpu: args.compare_cpu,
         };
         let outcome = run_simulate_batch(&request, runner.as_ref(), &Bar::new(!args.json))?;
+        for note in &outcome.notes {
+            eprintln!("note: {note}");
+        }
         let summary = &outcome.summary;
         if args.json {
             println!("{}", outcome.json);

@@ -16,7 +16,7 @@ use crate::output::parent_of;
 use crate::simulation::batch::{
     BatchProblem, BatchRunner, CommandTable, CpuBatch, LaneResult, LaneSpec,
 };
-use crate::simulation::batch_spec::{BatchFile, Variation};
+use crate::simulation::batch_spec::{gain_notes, BatchFile, Variation};
 use crate::simulation::{
     check_plan, resolve, ControlOverrides, ControlSpec, Origin, PlanCommand, PlantActuators,
 };
@@ -83,6 +83,8 @@ pub struct BatchSummary {
 
 pub struct BatchOutcome {
     pub summary: BatchSummary,
+    /// Notes on gain settings that others make moot (`gain_notes`).
+    pub notes: Vec<String>,
     pub json: String,
     /// Every run followed without saturation or a stop.
     pub clean: bool,
@@ -261,6 +263,7 @@ pub fn run_simulate_batch(
     let architecture = prepared.geometry.architecture();
     let base =
         ControlSpec::from_table_for(architecture, Some(&control), &file.origin, &request.control)?;
+    let notes = gain_notes(&file, &prepared.waypoints.origin, &base);
     let command = PlanCommand {
         model: &prepared.model,
         plan: &prepared.plan,
@@ -401,6 +404,7 @@ pub fn run_simulate_batch(
     write_bytes_atomic(&json_path, format!("{json}\n").as_bytes())?;
     folder.finish()?;
     Ok(BatchOutcome {
+        notes,
         clean: saturated_runs == 0 && stopped_runs == 0,
         summary,
         json,

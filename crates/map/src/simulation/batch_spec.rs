@@ -14,10 +14,10 @@
 
 use std::path::{Path, PathBuf};
 
-use super::control::{ControlOverrides, ControlSpec};
+use super::control::ControlSpec;
 use crate::input::{read_capped, TOML_CAP};
 use crate::trajectory::fields::Reader;
-use crate::trajectory::{Overrides, TrajectoryError, Waypoints};
+use crate::trajectory::TrajectoryError;
 
 /// The keys `[vary]` accepts, in the order of the product (the last varies fastest).
 pub const VARY_KEYS: [&str; 9] = [
@@ -219,24 +219,12 @@ pub fn runs(count: usize) -> String {
     format!("{count} run{}", if count == 1 { "" } else { "s" })
 }
 
-/// Notes on a batch's gain settings ([`ControlSpec::gain_notes`]): its base, merged as
-/// `simulate --batch` merges it (the waypoint file's `[control]`, the spec's over it, the
-/// flags over both), with the `[vary]` gains. Empty where a file does not read: the batch
-/// itself then names the error.
-pub fn gain_notes(spec: &Path, overrides: Overrides, flags: &ControlOverrides) -> Vec<String> {
-    let Ok(file) = BatchFile::from_file(spec) else {
-        return Vec::new();
-    };
-    let Ok(waypoints) = Waypoints::from_file(&file.waypoints, overrides) else {
-        return Vec::new();
-    };
-    let mut control = waypoints.control.clone().unwrap_or_default();
-    for (key, value) in file.control.iter().flatten() {
-        control.insert(key.clone(), value.clone());
-    }
-    let Ok(mut base) = ControlSpec::from_table(Some(&control), &file.origin, flags) else {
-        return Vec::new();
-    };
+/// Notes on a batch's gain settings ([`ControlSpec::gain_notes`]): `base` as
+/// `simulate --batch` merged it (the waypoint file's `[control]`, the spec's over it, the
+/// flags over both), with the `[vary]` gains; a key is named in the spec or else in the
+/// waypoint file `waypoints_origin`.
+pub fn gain_notes(file: &BatchFile, waypoints_origin: &str, base: &ControlSpec) -> Vec<String> {
+    let mut base = *base;
     for (key, values) in &file.vary {
         if matches!(*key, "kp" | "kd") {
             base.set(key, values[0]);
@@ -247,7 +235,7 @@ pub fn gain_notes(spec: &Path, overrides: Overrides, flags: &ControlOverrides) -
         if in_spec(key) {
             file.origin.clone()
         } else {
-            waypoints.origin.clone()
+            waypoints_origin.to_string()
         }
     })
 }
